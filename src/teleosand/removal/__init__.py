@@ -1,0 +1,43 @@
+"""The physics core: contact model, abrasive-speed models and the force-for-depth law.
+
+Pure numpy/scipy (with numba-compiled kernels); imports nothing else of teleosand. All
+quantities are SI floats or arrays: m, s, N, Pa, rad.
+"""
+
+from .contact import Contact, ContactCase, contact_for_force, contact_for_offset, pressure_field
+from .errors import (
+    CurvatureOrderError,
+    InvalidParameterError,
+    NonFiniteParameterError,
+    ParameterOutOfRangeError,
+    SolverError,
+    TeleosandError,
+)
+from .law import LawResult, WidthModel, depth_for_force, force_for_depth
+from .sander import Preston, Sander
+from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel, mean_circle_speed
+
+__all__ = [
+    "Contact",
+    "ContactCase",
+    "CurvatureOrderError",
+    "EllipticSpeed",
+    "InvalidParameterError",
+    "LawResult",
+    "NonFiniteParameterError",
+    "OrbitSpeed",
+    "PadRotationSpeed",
+    "ParameterOutOfRangeError",
+    "Preston",
+    "Sander",
+    "SolverError",
+    "SpeedModel",
+    "TeleosandError",
+    "WidthModel",
+    "contact_for_force",
+    "contact_for_offset",
+    "depth_for_force",
+    "force_for_depth",
+    "mean_circle_speed",
+    "pressure_field",
+]

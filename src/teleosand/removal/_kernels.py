@@ -1,0 +1,439 @@
+"""Compiled scalar kernels of the contact model and the force-for-depth law.
+
+Everything here works on plain floats in SI units and is compiled with numba, so that one
+call of the law costs about a microsecond in every contact case; the public wrappers in
+:mod:`.contact` and :mod:`.law` validate input and build named results around them.
+
+Notation (thesis sec. 3.4-3.5): the part is ``z = (k2 x^2 + k1 y^2) / 2`` in the pad frame
+(x along the minimum-curvature direction), the pad a disk of radius ``R`` whose pressure is
+``p = s * max(0, d - z)`` with ``s`` the pad stiffness. ``d`` is the *offset*: the compression
+at the pad centre. For convex surfaces it is the maximum compression the thesis calls d; on
+concave and saddle surfaces it may be negative (the centre lifts off and the rim carries the
+load). ``rho = 2 d / R^2`` compares the offset with the curvatures: the rim point at polar
+angle theta touches when ``k2 cos^2 + k1 sin^2 <= rho``.
+
+The force integral in polar form has a closed radial integral at every angle; integrated over
+the angle it gives one closed form for every surface shape (the angular integrals of the
+thesis's eqs. 3.39 and 3.40, extended to the arctanh forms of saddles and to concave rims).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+# Contact-case codes; must match ContactCase in .contact.
+FLAT = 0
+UNCONSTRAINED = 1
+PARTIAL = 2
+FULL = 3
+
+WIDTH_EXACT = 0
+WIDTH_THESIS = 1
+
+_HALF_PI = 0.5 * math.pi
+_jit = numba.njit(cache=True, fastmath=False, nogil=True)
+
+
+@_jit
+def _atanh_from(a: float, one_minus_a2: float) -> float:
+    """artanh(a) for 0 <= a < 1, accurate when a is close to 1 (1 - a^2 given separately)."""
+    return 0.5 * math.log((1.0 + a) * (1.0 + a) / one_minus_a2)
+
+
+@_jit
+def _t_pos(k1: float, k2: float, rho: float, full_quadrant: bool) -> float:
+    """Integral of 1/(k2 cos^2 + k1 sin^2) over [theta*, pi/2], where the pressure region
+    ends inside the pad (requires k1 > 0 and rho > 0)."""
+    if full_quadrant:  # theta* = 0: only reached with k2 > 0
+        return _HALF_PI / math.sqrt(k1 * k2)
+    u = math.sqrt((k1 - rho) / (rho - k2))  # cot(theta*)
+    if k2 > 0.0:
+        return math.atan(u * math.sqrt(k2 / k1)) / math.sqrt(k1 * k2)
+    if k2 == 0.0:
+        return u / k1
+    a = u * math.sqrt(-k2 / k1)
+    one_minus_a2 = rho * (k1 - k2) / (k1 * (rho - k2))
+    return _atanh_from(a, one_minus_a2) / math.sqrt(-k1 * k2)
+
+
+@_jit
+def _t_neg(k1: float, k2: float, rho: float, full_quadrant: bool) -> float:
+    """Integral of 1/(k2 cos^2 + k1 sin^2) over [0, theta*], where the centre is out of
+    contact and the pressure region starts inside the pad (requires k2 < 0 and rho < 0)."""
+    if full_quadrant:  # theta* = pi/2: the whole rim touches, only reached with k1 < 0
+        return -_HALF_PI / math.sqrt(k1 * k2)
+    t = math.sqrt((rho - k2) / (k1 - rho))  # tan(theta*)
+    if k1 < 0.0:
+        return -math.atan(t * math.sqrt(k1 / k2)) / math.sqrt(k1 * k2)
+    if k1 == 0.0:
+        return t / k2
+    b = t * math.sqrt(-k1 / k2)
+    one_minus_b2 = rho * (k1 - k2) / (k2 * (k1 - rho))
+    return -_atanh_from(b, one_minus_b2) / math.sqrt(-k1 * k2)
+
+
+@_jit
+def min_offset(k2: float, R: float) -> float:
+    """Offset at which contact begins (force zero): the lowest point of the part under the pad."""
+    return min(0.0, k2) * R * R / 2.0
+
+
+@_jit
+def full_offset(k1: float, R: float) -> float:
+    """Offset from which the whole pad is in contact."""
+    return max(0.0, k1) * R * R / 2.0
+
+
+@_jit
+def force_and_area(d: float, k1: float, k2: float, R: float, s: float) -> tuple[float, float]:
+    """Contact force (N) and contact area (m^2) at offset ``d`` (m).
+
+    The area is the derivative of the force with respect to the offset, divided by ``s``.
+    """
+    R2 = R * R
+    if d <= min_offset(k2, R):
+        return 0.0, 0.0
+    rho = 2.0 * d / R2
+    if rho >= k1:  # the whole rim touches
+        theta = _HALF_PI
+        sc = 0.0
+        full_q = True
+    elif rho <= k2:  # no rim point touches (unconstrained ellipse)
+        theta = 0.0
+        sc = 0.0
+        full_q = True
+    else:
+        sin2 = (rho - k2) / (k1 - k2)
+        theta = math.atan2(math.sqrt(rho - k2), math.sqrt(k1 - rho))
+        sc = math.sqrt(sin2 * (1.0 - sin2))
+        full_q = False
+    force = 2.0 * d * R2 * theta - 0.25 * R2 * R2 * ((k1 + k2) * theta + (k2 - k1) * sc)
+    area = 2.0 * R2 * theta
+    if d > 0.0 and theta < _HALF_PI:
+        tp = _t_pos(k1, k2, rho, full_q)
+        force += 2.0 * d * d * tp
+        area += 4.0 * d * tp
+    elif d < 0.0 and theta > 0.0:
+        tn = _t_neg(k1, k2, rho, full_q)
+        force -= 2.0 * d * d * tn
+        area -= 4.0 * d * tn
+    return s * max(force, 0.0), max(area, 0.0)
+
+
+@_jit
+def classify(d: float, k1: float, k2: float, R: float) -> int:
+    """Contact case at offset ``d``."""
+    if k1 == 0.0 and k2 == 0.0:
+        return FLAT
+    if d >= full_offset(k1, R):
+        return FULL
+    if k2 > 0.0 and d <= k2 * R * R / 2.0:
+        return UNCONSTRAINED
+    return PARTIAL
+
+
+@_jit
+def max_compression(d: float, k2: float, R: float) -> float:
+    """Largest pad compression over the contact, m (equals ``d`` on convex surfaces)."""
+    return max(0.0, d - min_offset(k2, R))
+
+
+@_jit
+def exact_width(d: float, k1: float, k2: float, R: float, heading: float) -> float:
+    """Removal width perpendicular to travel: the length of the contact region's projection.
+
+    ``heading`` is the angle between travel and the k2 principal direction. The extremes of a
+    linear function over the contact region (disk intersected with the conic ``q <= d``) lie
+    at the disk's support point, at a point of the conic whose normal is the projection
+    direction, or at a corner where circle and conic cross; the width is read off those
+    candidates, each kept only if it lies in the region.
+    """
+    if d <= min_offset(k2, R):
+        return 0.0
+    R2 = R * R
+    rho = 2.0 * d / R2
+    if rho >= k1:  # whole rim in contact: the projection is the full diameter
+        return 2.0 * R
+    nx = abs(math.sin(heading))
+    ny = abs(math.cos(heading))
+    q_rim = 0.5 * R2 * (k2 * nx * nx + k1 * ny * ny)
+    if d >= 0.0:
+        # Star-shaped, centrally symmetric region: width = 2 * max(n . p).
+        if q_rim <= d:
+            return 2.0 * R
+        best = 0.0
+        if rho > k2:  # circle and conic cross
+            cos2c = (k1 + k2 - 2.0 * rho) / (k1 - k2)
+            cos2c = min(1.0, max(-1.0, cos2c))
+            cc = math.sqrt(0.5 * (1.0 + cos2c))
+            sc = math.sqrt(0.5 * (1.0 - cos2c))
+            best = R * (nx * cc + ny * sc)
+        if k2 != 0.0:
+            D = nx * nx / k2 + ny * ny / k1
+            if D > 0.0:
+                mu = math.sqrt(2.0 * d / D)
+                px = mu * nx / k2
+                py = mu * ny / k1
+                if px * px + py * py <= R2 * (1.0 + 1e-12):
+                    best = max(best, mu * D)
+        return 2.0 * best
+    # d < 0 and not the whole rim: two lobes around (+-R, 0); project the one with x > 0.
+    cos2c = (k1 + k2 - 2.0 * rho) / (k1 - k2)
+    cos2c = min(1.0, max(-1.0, cos2c))
+    cc = math.sqrt(0.5 * (1.0 + cos2c))
+    sc = math.sqrt(0.5 * (1.0 - cos2c))
+    hi = R * (nx * cc + ny * sc)
+    lo = R * (nx * cc - ny * sc)
+    if q_rim <= d and nx > 0.0:
+        hi = max(hi, R)
+    D = nx * nx / k2 + ny * ny / k1
+    if D < 0.0:
+        mu = math.sqrt(2.0 * d / D)
+        for sign in (-1.0, 1.0):
+            px = sign * mu * nx / k2
+            py = sign * mu * ny / k1
+            if px > 0.0 and px * px + py * py <= R2 * (1.0 + 1e-12):
+                v = sign * mu * D
+                hi = max(hi, v)
+                lo = min(lo, v)
+    if lo >= 0.0:
+        return 2.0 * (hi - lo)
+    return 2.0 * max(hi, -lo)
+
+
+@_jit
+def thesis_width(d: float, k1: float, k2: float, R: float, heading: float) -> float:
+    """The thesis's width, ``min(2R, sqrt(d) * w_s)`` (eqs. 3.25, 3.27; sec. 3.5.3).
+
+    Defined for ``k2 >= 0``; a cylinder (``k2 = 0``) gives ``2R``.
+    """
+    if d <= 0.0:
+        return 0.0 if (k1 > 0.0 or k2 > 0.0) else 2.0 * R
+    if k2 == 0.0:
+        return 2.0 * R
+    sn = math.sin(heading)
+    cs = math.cos(heading)
+    ws = 2.0 * math.sqrt(2.0 * (sn * sn / k2 + cs * cs / k1))
+    return min(2.0 * R, math.sqrt(d) * ws)
+
+
+@_jit
+def width(d: float, k1: float, k2: float, R: float, heading: float, mode: int) -> float:
+    if mode == WIDTH_THESIS:
+        return thesis_width(d, k1, k2, R, heading)
+    return exact_width(d, k1, k2, R, heading)
+
+
+@_jit
+def offset_for_force(f: float, k1: float, k2: float, R: float, s: float) -> float:
+    """Offset ``d`` at which the contact force is ``f`` (inverse of :func:`force_and_area`).
+
+    Closed forms where the thesis has them (eqs. 3.30, 3.48); elsewhere Newton's method from
+    above, which converges monotonically because the force is convex in the offset.
+    """
+    R2 = R * R
+    d_min = min_offset(k2, R)
+    if f <= 0.0:
+        return d_min
+    d_full = full_offset(k1, R)
+    f_full, _ = force_and_area(d_full, k1, k2, R, s)
+    if f >= f_full:  # eq. 3.48
+        return f / (s * math.pi * R2) + R2 * (k1 + k2) / 8.0
+    if k2 > 0.0:
+        d_unc = k2 * R2 / 2.0
+        f_unc, _ = force_and_area(d_unc, k1, k2, R, s)
+        if f <= f_unc:  # eq. 3.30
+            return math.sqrt(f * math.sqrt(k1 * k2) / (s * math.pi))
+    d = d_full
+    for _ in range(100):
+        g, a = force_and_area(d, k1, k2, R, s)
+        step = (g - f) / (s * a)
+        d_new = max(d - step, d_min)
+        if abs(d_new - d) <= 1e-15 * max(abs(d), R2 * (abs(k1) + abs(k2))):
+            return d_new
+        d = d_new
+    return d
+
+
+@_jit
+def depth_ratio(
+    d: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> float:
+    """Force per unit removal width at offset ``d``, N/m (zero where there is no contact)."""
+    w = width(d, k1, k2, R, heading, mode)
+    if w <= 0.0:
+        return 0.0
+    f, _ = force_and_area(d, k1, k2, R, s)
+    return f / w
+
+
+@_jit
+def _brent(
+    g: float,
+    lo: float,
+    hi: float,
+    f_lo: float,
+    f_hi: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+) -> float:
+    """Brent's bracketed root of ``depth_ratio(d) - g`` on [lo, hi], to ~1e-13 relative."""
+    a, b = lo, hi
+    fa, fb = f_lo, f_hi
+    c, fc = a, fa
+    e = b - a
+    dd = e
+    scale = max(abs(lo), abs(hi))
+    for _ in range(200):
+        if (fb > 0.0) == (fc > 0.0):
+            c, fc = a, fa
+            e = b - a
+            dd = e
+        if abs(fc) < abs(fb):
+            a, fa = b, fb
+            b, fb = c, fc
+            c, fc = a, fa
+        tol = 2e-16 * abs(b) + 1e-14 * scale
+        m = 0.5 * (c - b)
+        if abs(m) <= tol or fb == 0.0:
+            return b
+        if abs(e) >= tol and abs(fa) > abs(fb):
+            r = fb / fa
+            if a == c:  # secant
+                p = 2.0 * m * r
+                q = 1.0 - r
+            else:  # inverse quadratic interpolation
+                q0 = fa / fc
+                r0 = fb / fc
+                p = r * (2.0 * m * q0 * (q0 - r0) - (b - a) * (r0 - 1.0))
+                q = (q0 - 1.0) * (r0 - 1.0) * (r - 1.0)
+            if p > 0.0:
+                q = -q
+            else:
+                p = -p
+            if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
+                e = dd
+                dd = p / q
+            else:
+                dd = m
+                e = m
+        else:
+            dd = m
+            e = m
+        a, fa = b, fb
+        if abs(dd) > tol:
+            b += dd
+        else:
+            b += tol if m > 0.0 else -tol
+        fb = depth_ratio(b, k1, k2, R, s, heading, mode) - g
+    return b
+
+
+@_jit
+def offset_for_ratio(
+    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> float:
+    """Offset ``d`` at which force per removal width equals ``g`` (N/m).
+
+    Closed forms in the flat, fully constrained and unconstrained cases (eqs. 3.46-3.48); a
+    bracketed root in the partially constrained range, whose ends those two cases bound.
+    """
+    R2 = R * R
+    d_min = min_offset(k2, R)
+    if g <= 0.0:
+        return d_min
+    d_fullpad = (2.0 * R * g) / (s * math.pi * R2) + R2 * (k1 + k2) / 8.0  # eqs. 3.46, 3.48
+    d_full = full_offset(k1, R)
+    if d_fullpad >= d_full:
+        return d_fullpad
+    lo = d_min
+    if k2 > 0.0:
+        nx = math.sin(heading)
+        ny = math.cos(heading)
+        ws = 2.0 * math.sqrt(2.0 * (nx * nx / k2 + ny * ny / k1))
+        d_unc: float = (g * ws * math.sqrt(k1 * k2) / (s * math.pi)) ** (2.0 / 3.0)  # eq. 3.47
+        lo = k2 * R2 / 2.0
+        if d_unc <= lo:
+            return d_unc
+    f_lo = depth_ratio(lo, k1, k2, R, s, heading, mode) - g
+    f_hi = depth_ratio(d_full, k1, k2, R, s, heading, mode) - g
+    if f_lo >= 0.0:
+        return lo
+    if f_hi <= 0.0:
+        return d_full
+    return _brent(g, lo, d_full, f_lo, f_hi, k1, k2, R, s, heading, mode)
+
+
+@_jit
+def law_from_force(
+    f: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> tuple[float, float, float, int]:
+    """(force per width N/m, width m, max compression m, case) for contact force ``f``."""
+    d = offset_for_force(f, k1, k2, R, s)
+    w = width(d, k1, k2, R, heading, mode)
+    ratio = f / w if w > 0.0 else 0.0
+    return ratio, w, max_compression(d, k2, R), classify(d, k1, k2, R)
+
+
+@_jit
+def law_from_ratio(
+    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> tuple[float, float, float, int]:
+    """(force N, width m, max compression m, case) for force per width ``g`` (N/m)."""
+    d = offset_for_ratio(g, k1, k2, R, s, heading, mode)
+    f, _ = force_and_area(d, k1, k2, R, s)
+    if g <= 0.0:
+        f = 0.0
+    w = width(d, k1, k2, R, heading, mode)
+    return f, w, max_compression(d, k2, R), classify(d, k1, k2, R)
+
+
+@numba.njit(cache=True, nogil=True)
+def law_from_ratio_many(
+    g: np.ndarray,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    heading: np.ndarray,
+    R: float,
+    s: float,
+    mode: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    n = g.size
+    force = np.empty(n)
+    w = np.empty(n)
+    comp = np.empty(n)
+    case = np.empty(n, dtype=np.int8)
+    for i in range(n):
+        force[i], w[i], comp[i], case[i] = law_from_ratio(
+            g[i], k1[i], k2[i], R, s, heading[i], mode
+        )
+    return force, w, comp, case
+
+
+@numba.njit(cache=True, nogil=True)
+def law_from_force_many(
+    f: np.ndarray,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    heading: np.ndarray,
+    R: float,
+    s: float,
+    mode: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    n = f.size
+    ratio = np.empty(n)
+    w = np.empty(n)
+    comp = np.empty(n)
+    case = np.empty(n, dtype=np.int8)
+    for i in range(n):
+        ratio[i], w[i], comp[i], case[i] = law_from_force(
+            f[i], k1[i], k2[i], R, s, heading[i], mode
+        )
+    return ratio, w, comp, case

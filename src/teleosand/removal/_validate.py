@@ -1,0 +1,80 @@
+"""Input checks shared by the public functions of the physics core.
+
+Each check raises the specific :mod:`~teleosand.removal.errors` subclass, naming the
+parameter and the allowed range, and returns the value as a float or a float array.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import CurvatureOrderError, NonFiniteParameterError, ParameterOutOfRangeError
+
+FloatOrArray = float | NDArray[np.float64]
+
+
+def _first_bad(values: NDArray[np.float64], bad: NDArray[np.bool_]) -> float:
+    return float(values[np.argmax(bad)])
+
+
+def finite(name: str, value: Any, unit: str) -> FloatOrArray:
+    """Return ``value`` as a float (or float array) after checking it is finite."""
+    if isinstance(value, float | int) and not isinstance(value, bool):
+        x = float(value)
+        if not math.isfinite(x):
+            raise NonFiniteParameterError(name, x, f"a finite number in {unit}")
+        return x
+    arr = np.asarray(value, dtype=np.float64)
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        raise NonFiniteParameterError(name, _first_bad(arr, bad), f"a finite number in {unit}")
+    return arr if arr.ndim else float(arr)
+
+
+def non_negative(name: str, value: Any, unit: str) -> FloatOrArray:
+    """Return ``value`` after checking it is finite and ``>= 0``."""
+    x = finite(name, value, unit)
+    if isinstance(x, float):
+        if x < 0.0:
+            raise ParameterOutOfRangeError(name, x, f"finite and >= 0 {unit}")
+        return x
+    bad = x < 0.0
+    if bad.any():
+        raise ParameterOutOfRangeError(name, _first_bad(x, bad), f"finite and >= 0 {unit}")
+    return x
+
+
+def positive(name: str, value: Any, unit: str) -> float:
+    """Return the scalar ``value`` after checking it is finite and ``> 0``."""
+    x = finite(name, value, unit)
+    if not isinstance(x, float):
+        raise ParameterOutOfRangeError(name, value, f"a single finite number > 0 {unit}")
+    if x <= 0.0:
+        raise ParameterOutOfRangeError(name, x, f"finite and > 0 {unit}")
+    return x
+
+
+def curvature_pair(k1: Any, k2: Any) -> tuple[FloatOrArray, FloatOrArray]:
+    """Return the principal curvatures after checking they are finite and ``k1 >= k2``."""
+    c1 = finite("k1", k1, "1/m")
+    c2 = finite("k2", k2, "1/m")
+    if isinstance(c1, float) and isinstance(c2, float):
+        if c1 < c2:
+            raise CurvatureOrderError(
+                "k1", c1, f">= k2 = {c2!r} 1/m (k1 is the larger principal curvature)"
+            )
+        return c1, c2
+    a1, a2 = np.broadcast_arrays(np.asarray(c1), np.asarray(c2))
+    bad = a1 < a2
+    if bad.any():
+        i = np.argmax(bad)
+        raise CurvatureOrderError(
+            "k1",
+            float(a1.flat[i]),
+            f">= k2 = {float(a2.flat[i])!r} 1/m (k1 is the larger principal curvature)",
+        )
+    return c1, c2

@@ -1,0 +1,341 @@
+"""The force-for-depth law: the contact force that removes a chosen average depth.
+
+Preston's law averaged over the removal width (eq. 3.15) links the average depth ``h`` removed
+by one pass of the pad to the contact force ``f``::
+
+    h = k_p * v * f / (w * v_l)
+
+with ``v`` the mean abrasive speed, ``v_l`` the travel speed and ``w`` the removal width
+perpendicular to travel, which depends on the contact and hence on ``f``. The thesis inverts it
+case by case (eqs. 3.46-3.49); here the width is exact for every contact region, every surface
+shape and every heading, and the one case without a closed form is solved by a bracketed root.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import brentq
+
+from . import _kernels
+from ._validate import FloatOrArray, curvature_pair, finite, non_negative
+from .contact import ContactCase
+from .errors import InvalidParameterError
+from .sander import Preston, Sander
+from .speed import OrbitSpeed, SpeedModel
+
+__all__ = ["LawResult", "WidthModel", "depth_for_force", "force_for_depth"]
+
+WidthModel = Literal["exact", "thesis"]
+_WIDTH_CODES = {"exact": _kernels.WIDTH_EXACT, "thesis": _kernels.WIDTH_THESIS}
+_DEFAULT_SPEED = OrbitSpeed()
+
+
+@dataclass(frozen=True, slots=True)
+class LawResult:
+    """Force, depth and contact of one application of the law.
+
+    For array inputs every attribute is an array of the broadcast shape and ``case`` holds
+    the :class:`ContactCase` values as small integers (``ContactCase(result.case[i])``).
+
+    Attributes
+    ----------
+    force : float or ndarray
+        Contact force, N.
+    depth : float or ndarray
+        Average depth removed over the removal width in one pass, m (eq. 3.5).
+    compression : float or ndarray
+        Maximum pad compression, m.
+    width : float or ndarray
+        Removal width perpendicular to travel, m.
+    case : ContactCase or ndarray
+    """
+
+    force: FloatOrArray
+    depth: FloatOrArray
+    compression: FloatOrArray
+    width: FloatOrArray
+    case: ContactCase | NDArray[np.int8]
+
+
+def _preston(preston: Preston | float) -> float:
+    if isinstance(preston, Preston):
+        return preston.coefficient
+    return Preston(preston).coefficient
+
+
+def _width_code(width: str, k2: FloatOrArray) -> int:
+    try:
+        code = _WIDTH_CODES[width]
+    except (KeyError, TypeError):
+        raise InvalidParameterError("width", width, "'exact' or 'thesis'") from None
+    if code == _kernels.WIDTH_THESIS and np.any(np.asarray(k2) < 0.0):
+        raise InvalidParameterError(
+            "width", width, "'exact' when k2 < 0 (the thesis's width needs a convex part)"
+        )
+    return code
+
+
+def _all_scalar(*values: Any) -> bool:
+    return all(isinstance(v, float | int) and not isinstance(v, bool) for v in values)
+
+
+def force_for_depth(
+    depth: Any,
+    speed: Any,
+    k1: Any,
+    k2: Any,
+    heading: Any = math.pi / 2,
+    *,
+    sander: Sander,
+    preston: Preston | float,
+    speed_model: SpeedModel = _DEFAULT_SPEED,
+    width: WidthModel = "exact",
+) -> LawResult:
+    """Contact force that removes average depth ``depth`` in one pass at ``speed``.
+
+    Parameters
+    ----------
+    depth : float or array_like
+        Target average depth h-bar, m, >= 0.
+    speed : float or array_like
+        Travel speed of the sander over the part v_l, m/s, >= 0.
+    k1, k2 : float or array_like
+        Principal curvatures at the tool, 1/m, ``k1 >= k2``, positive where convex.
+    heading : float or array_like
+        Angle between the direction of travel and the principal direction of ``k2``, rad:
+        0 travels along the flatter direction, pi/2 (the default) along the more curved one.
+    sander : Sander
+    preston : Preston or float
+        Preston coefficient, m s^2/kg.
+    speed_model : SpeedModel
+        Mean abrasive speed; the thesis's ``E * omega_m`` by default.
+    width : {"exact", "thesis"}
+        ``"exact"`` measures the width of the true contact region; ``"thesis"`` uses the
+        thesis's ``min(2R, sqrt(d) w_s)`` in the partially constrained case, which is exact
+        only at headings 0 and pi/2.
+
+    Returns
+    -------
+    LawResult
+        Inputs broadcast together; arrays in, arrays out.
+
+    Notes
+    -----
+    Flat parts use eq. 3.46; fully constrained contact eqs. 3.46 and 3.48; unconstrained
+    contact eqs. 3.47 and 3.30. The partially constrained case (and every non-convex surface)
+    has no closed form: the centre offset is found by Brent's bracketed root of
+    ``f(d) / w(d) = h v_l / (k_p v)`` between the unconstrained and fully constrained limits,
+    to about 1e-13 relative. Zero speed or zero depth gives zero force, and the case is the
+    one the contact tends to as the force goes to zero.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> r = force_for_depth(10e-6, 0.1, 2.0, 1.33, sander=pad, preston=1.362e-9)
+    >>> round(r.force, 3), r.case.name
+    (21.532, 'UNCONSTRAINED')
+    """
+    mode = _width_code(width, k2)
+    kp = _preston(preston)
+    if _all_scalar(depth, speed, k1, k2, heading) and not speed_model.varies_over_pad:
+        h, v_l, c1, c2, psi = _scalar_inputs(depth, speed, k1, k2, heading, "depth", "m")
+        g = h * v_l / (kp * float(speed_model.mean_speed(sander, v_l)))
+        f, w, comp, case = _kernels.law_from_ratio(
+            g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
+        )
+        return LawResult(f, h, comp, w, ContactCase(case))
+
+    return _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, speed_model, mode)
+
+
+def _force_for_depth_array(
+    depth: Any,
+    speed: Any,
+    k1: Any,
+    k2: Any,
+    heading: Any,
+    sander: Sander,
+    kp: float,
+    speed_model: SpeedModel,
+    mode: int,
+) -> LawResult:
+    h, v_l, c1, c2, psi = _broadcast_inputs(depth, speed, k1, k2, heading, name="depth", unit="m")
+    if speed_model.varies_over_pad:
+        return _solve_weighted(h, v_l, c1, c2, psi, sander, kp, speed_model, mode, "depth")
+    v = np.asarray(speed_model.mean_speed(sander, v_l))
+    g = h * v_l / (kp * v)
+    f, w, comp, case = _kernels.law_from_ratio_many(
+        g.ravel(),
+        c1.ravel(),
+        c2.ravel(),
+        psi.ravel(),
+        sander.pad_radius,
+        sander.stiffness,
+        mode,
+    )
+    shape = h.shape
+    return LawResult(
+        f.reshape(shape), h, comp.reshape(shape), w.reshape(shape), case.reshape(shape)
+    )
+
+
+def depth_for_force(
+    force: Any,
+    speed: Any,
+    k1: Any,
+    k2: Any,
+    heading: Any = math.pi / 2,
+    *,
+    sander: Sander,
+    preston: Preston | float,
+    speed_model: SpeedModel = _DEFAULT_SPEED,
+    width: WidthModel = "exact",
+) -> LawResult:
+    """Average depth one pass at ``speed`` removes with contact force ``force``.
+
+    The parameters are those of :func:`force_for_depth`, with ``force`` (N, >= 0) in place of
+    ``depth``. A stationary sander (``speed = 0``) with a positive force removes without
+    bound: the depth is ``inf``.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> r = depth_for_force(18.5, 0.1, 2.0, 1.33, sander=pad, preston=1.362e-9)
+    >>> round(r.depth * 1e6, 2), r.case.name  # um
+    (8.92, 'UNCONSTRAINED')
+    """
+    mode = _width_code(width, k2)
+    kp = _preston(preston)
+    if _all_scalar(force, speed, k1, k2, heading) and not speed_model.varies_over_pad:
+        f, v_l, c1, c2, psi = _scalar_inputs(force, speed, k1, k2, heading, "force", "N")
+        ratio, w, comp, case = _kernels.law_from_force(
+            f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
+        )
+        v = float(speed_model.mean_speed(sander, v_l))
+        return LawResult(f, _depth(kp * v * ratio, v_l), comp, w, ContactCase(case))
+
+    return _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, speed_model, mode)
+
+
+def _depth_for_force_array(
+    force: Any,
+    speed: Any,
+    k1: Any,
+    k2: Any,
+    heading: Any,
+    sander: Sander,
+    kp: float,
+    speed_model: SpeedModel,
+    mode: int,
+) -> LawResult:
+    f, v_l, c1, c2, psi = _broadcast_inputs(force, speed, k1, k2, heading, name="force", unit="N")
+    if speed_model.varies_over_pad:
+        return _solve_weighted(f, v_l, c1, c2, psi, sander, kp, speed_model, mode, "force")
+    ratio, w, comp, case = _kernels.law_from_force_many(
+        f.ravel(),
+        c1.ravel(),
+        c2.ravel(),
+        psi.ravel(),
+        sander.pad_radius,
+        sander.stiffness,
+        mode,
+    )
+    v = np.asarray(speed_model.mean_speed(sander, v_l))
+    shape = f.shape
+    removal = kp * v * ratio.reshape(shape)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        depth = np.where(removal > 0.0, removal / v_l, 0.0)
+    return LawResult(f, depth, comp.reshape(shape), w.reshape(shape), case.reshape(shape))
+
+
+def _depth(removal_per_time: float, v_l: float) -> float:
+    """Depth from removal rate per width (m^2/s) and travel speed; inf for a stationary pad."""
+    if removal_per_time <= 0.0:
+        return 0.0
+    if v_l == 0.0:
+        return math.inf
+    return removal_per_time / v_l
+
+
+def _scalar_inputs(
+    value: Any, speed: Any, k1: Any, k2: Any, heading: Any, name: str, unit: str
+) -> tuple[float, float, float, float, float]:
+    c1, c2 = curvature_pair(k1, k2)
+    return (
+        float(non_negative(name, value, unit)),
+        float(non_negative("speed", speed, "m/s")),
+        float(c1),
+        float(c2),
+        float(finite("heading", heading, "rad")),
+    )
+
+
+def _broadcast_inputs(
+    value: Any, speed: Any, k1: Any, k2: Any, heading: Any, *, name: str, unit: str
+) -> tuple[NDArray[np.float64], ...]:
+    arrays = (
+        np.asarray(non_negative(name, value, unit)),
+        np.asarray(non_negative("speed", speed, "m/s")),
+        *(np.asarray(c) for c in curvature_pair(k1, k2)),
+        np.asarray(finite("heading", heading, "rad")),
+    )
+    return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in np.broadcast_arrays(*arrays))
+
+
+def _solve_weighted(
+    value: NDArray[np.float64],
+    v_l: NDArray[np.float64],
+    k1: NDArray[np.float64],
+    k2: NDArray[np.float64],
+    heading: NDArray[np.float64],
+    sander: Sander,
+    kp: float,
+    model: SpeedModel,
+    mode: int,
+    given: str,
+) -> LawResult:
+    """The law for a speed model that varies over the pad: one root per point, in Python."""
+    R, s = sander.pad_radius, sander.stiffness
+    force = np.empty(value.shape)
+    depth = np.empty(value.shape)
+    comp = np.empty(value.shape)
+    w = np.empty(value.shape)
+    case = np.empty(value.shape, dtype=np.int8)
+    for i in np.ndindex(value.shape):
+        c1, c2, psi, v = float(k1[i]), float(k2[i]), float(heading[i]), float(v_l[i])
+
+        def removal_rate(
+            d: float, c1: float = c1, c2: float = c2, psi: float = psi, v: float = v
+        ) -> float:
+            """k_p * (integral of p * speed) / w: removal rate per unit width, m^2/s."""
+            width_d = _kernels.width(d, c1, c2, R, psi, mode)
+            if width_d <= 0.0:
+                return 0.0
+            f_d, _ = _kernels.force_and_area(d, c1, c2, R, s)
+            return kp * f_d * model.contact_weighted_speed(sander, v, c1, c2, d) / width_d
+
+        if given == "force":
+            d = _kernels.offset_for_force(float(value[i]), c1, c2, R, s)
+            force[i] = value[i]
+            depth[i] = _depth(removal_rate(d), v)
+        else:
+            target = float(value[i]) * v
+            d = _kernels.min_offset(c2, R)
+            if target > 0.0:
+                hi = max(_kernels.full_offset(c1, R), abs(d), 1e-6)
+                while removal_rate(hi) < target:
+                    hi *= 2.0
+                d = brentq(lambda x, t=target: removal_rate(x) - t, d, hi, xtol=1e-15, rtol=1e-13)
+            force[i] = _kernels.force_and_area(d, c1, c2, R, s)[0] if target > 0.0 else 0.0
+            depth[i] = value[i]
+        comp[i] = _kernels.max_compression(d, c2, R)
+        w[i] = _kernels.width(d, c1, c2, R, psi, mode)
+        case[i] = _kernels.classify(d, c1, c2, R)
+    if value.ndim == 0:
+        return LawResult(float(force), float(depth), float(comp), float(w), ContactCase(int(case)))
+    return LawResult(force, depth, comp, w, case)
