@@ -44,6 +44,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -72,6 +73,7 @@ RTOL = 1e-12  # target relative accuracy of every quadrature (the cross-check ne
 _EXACT_NODES, _EXACT_WEIGHTS = np.polynomial.legendre.leggauss(3)
 # Panel rule of the adaptive integrator; its error estimate is panel vs. two half panels.
 _PANEL_NODES, _PANEL_WEIGHTS = np.polynomial.legendre.leggauss(10)
+_MAX_PANELS = 20_000  # a smooth piece needs a few dozen; more means a kink was missed
 _SCAN_POINTS = 4001  # scan of s over [-R, R] before bisection (contact lobes are mm wide)
 
 
@@ -128,13 +130,16 @@ def _adaptive(
     lo: Array,
     hi: Array,
     tag: NDArray[np.intp],
+    atol: float,
     rtol: float = RTOL,
 ) -> tuple[float, float]:
     """Integrate ``f(x, tag)`` over the panels ``[lo, hi]``, refining where needed.
 
     ``f`` must be smooth inside every initial panel. A panel is accepted when its two halves
-    agree with the whole to ``rtol`` times the total, shared out in proportion to the panel's
-    length. Returns the integral and the sum of the accepted error estimates.
+    agree with the whole to ``rtol`` times the panel's value or times its share (by length) of
+    the total, or when the error is below its share of ``atol``, the rounding level of the
+    integrand (``d - q`` is a difference of nearly equal numbers where the pad barely presses).
+    Returns the integral and the sum of the accepted error estimates.
     """
     lo, hi, tag = np.asarray(lo, float), np.asarray(hi, float), np.asarray(tag, np.intp)
     keep = hi > lo
@@ -150,13 +155,18 @@ def _adaptive(
         return np.asarray(half * (f(x, np.broadcast_to(t[:, None], x.shape)) @ _PANEL_WEIGHTS))
 
     for _ in range(60):
+        if lo.size > _MAX_PANELS:
+            break
         mid = 0.5 * (lo + hi)
         whole = rule(lo, hi, tag)
         halves = rule(lo, mid, tag) + rule(mid, hi, tag)
         err = np.abs(halves - whole)
         if scale is None:
             scale = max(float(np.sum(np.abs(halves))), 1e-300)
-        ok = err <= rtol * scale * (hi - lo) / span
+        # Relative to the panel itself, or to its share of the total: a concentrated integrand
+        # would otherwise ask more of its peak than the rounding of d - q allows.
+        share = (hi - lo) / span
+        ok = err <= np.maximum(rtol * np.maximum(np.abs(halves), scale * share), atol * share)
         total += float(np.sum(halves[ok]))
         error += float(np.sum(err[ok]))
         if ok.all():
@@ -167,7 +177,10 @@ def _adaptive(
             np.concatenate([mid[bad], hi[bad]]),
             np.concatenate([tag[bad], tag[bad]]),
         )
-    raise RuntimeError("gridcheck: adaptive quadrature did not converge")
+    raise RuntimeError(
+        f"gridcheck: adaptive quadrature did not converge; {lo.size} panels left, e.g. "
+        f"[{lo[0]!r}, {hi[0]!r}] of piece {tag[0]}"
+    )
 
 
 # --- the pressure along a travel line --------------------------------------------------------
@@ -176,7 +189,7 @@ def _adaptive(
 def _line_quadratic(
     s: Array, d: float, heading: float, k1: float, k2: float, R: float
 ) -> tuple[Array, Array, Array, Array]:
-    """Coefficients of ``q`` along the line ``s n + t u`` (``q = A t^2 + B t + C``) and its chord.
+    """Line ``s n + t u``: ``d - q = -(A t^2 + B t + C)`` there, and the half chord of the pad.
 
     The coefficients are read off ``q`` at three points of the line, so they follow from the
     surface as defined, with no algebra of our own in between.
@@ -228,7 +241,7 @@ def line_pressure_integral(
     cuts_arr = np.sort(np.stack(cuts, axis=-1), axis=-1)
 
     def g(t: Array) -> Array:
-        return d - ((A[..., None] * t + B[..., None]) * t + C[..., None] + d)
+        return -((A[..., None] * t + B[..., None]) * t + C[..., None])  # = d - q
 
     total = np.zeros_like(s)
     for j in range(3):  # between consecutive cuts the pressure is one polynomial, or zero
@@ -298,7 +311,7 @@ def _rim_crossings(d: float, k1: float, k2: float, R: float) -> Array:
     values = rim(grid)
     found = []
     for i in np.flatnonzero(np.sign(values[1:]) * np.sign(values[:-1]) < 0.0):
-        found.append(optimize.brentq(rim, grid[i], grid[i + 1], xtol=1e-15, rtol=4e-16))
+        found.append(optimize.brentq(rim, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15))
     found.extend(grid[1:-1][values[1:-1] == 0.0])
     return np.sort(np.asarray(found, dtype=float))
 
@@ -331,8 +344,16 @@ def pad_force(d: float, k1: float, k2: float, *, sander: Sander) -> float:
 
     edges = np.unique(np.concatenate([[0.0, 2.0 * math.pi], _rim_crossings(d, k1, k2, R)]))
     lo, hi = edges[:-1], edges[1:]
-    value, _ = _adaptive(ray, lo, hi, np.zeros(lo.size, dtype=np.intp))
+    value, _ = _adaptive(
+        ray, lo, hi, np.zeros(lo.size, dtype=np.intp), atol=_rounding_force(d, k1, k2, R, K)
+    )
     return value
+
+
+def _rounding_force(d: float, k1: float, k2: float, R: float, K: float) -> float:
+    """A force below which ``K (d - q)`` integrated over the pad is rounding noise, N."""
+    q_low, q_high = _surface_range(k1, k2, R)
+    return 1e-13 * K * math.pi * R * R * max(abs(d), abs(q_low), abs(q_high))
 
 
 def _surface_range(k1: float, k2: float, R: float) -> tuple[float, float]:
@@ -348,7 +369,9 @@ def offset_for_force(force: float, k1: float, k2: float, *, sander: Sander) -> f
     if force <= 0.0:
         return q_min
     lo = q_min  # no contact yet
-    hi = q_max + force / (K * math.pi * R * R)  # full contact with at least this much force
+    # At q_max + f / (K pi R^2) the pad is in full contact and presses with at least f (exactly
+    # f when flat, hence the margin against rounding).
+    hi = q_max + 1.01 * force / (K * math.pi * R * R)
     span = hi - lo
     return float(
         optimize.brentq(
@@ -386,7 +409,7 @@ def _profile_pieces(
     for lo, hi in intervals:
         inner = sorted(e for e in events if lo + 1e-12 * R < e < hi - 1e-12 * R)
         cuts = [lo, *inner, hi]
-        pieces.extend(zip(cuts[:-1], cuts[1:], strict=True))
+        pieces.extend(pairwise(cuts))
     return pieces
 
 
@@ -417,7 +440,9 @@ def _profile_force(
     lo = np.tile([0.0, 0.5 * math.pi], n)
     hi = np.tile([0.5 * math.pi, math.pi], n)
     tag = np.repeat(np.arange(n), 2)
-    value, _ = _adaptive(integrand, lo, hi, tag)
+    value, _ = _adaptive(
+        integrand, lo, hi, tag, atol=_rounding_force(d, k1, k2, R, _pad(sander)[1])
+    )
     return value
 
 
@@ -431,11 +456,14 @@ def profile_force_quad(
     """
     R, _ = _pad(sander)
     intervals = contact_intervals(d, heading, k1, k2, sander=sander)
+
+    def line(s: float) -> float:
+        return float(line_pressure_integral(np.array([s]), d, heading, k1, k2, sander=sander)[0])
+
     total, error = 0.0, 0.0
     for lo, hi in _profile_pieces(d, heading, k1, k2, R, intervals):
-        value, err, info, *msg = integrate.quad(
-            lambda s: float(line_pressure_integral(np.array([s]), d, heading, k1, k2,
-                                                   sander=sander)[0]),
+        value, err, _info, *msg = integrate.quad(
+            line,
             lo,
             hi,
             epsabs=0.0,

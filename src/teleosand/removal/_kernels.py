@@ -39,7 +39,9 @@ _jit = numba.njit(cache=True, fastmath=False, nogil=True)
 
 @_jit
 def _atanh_from(a: float, one_minus_a2: float) -> float:
-    """artanh(a) for 0 <= a < 1, accurate when a is close to 1 (1 - a^2 given separately)."""
+    """artanh(a) for 0 <= a < 1, accurate also close to 1 where 1 - a^2 is given separately."""
+    if a < 0.5:
+        return math.atanh(a)
     return 0.5 * math.log((1.0 + a) * (1.0 + a) / one_minus_a2)
 
 
@@ -73,6 +75,22 @@ def _t_neg(k1: float, k2: float, rho: float, full_quadrant: bool) -> float:
     b = t * math.sqrt(-k1 / k2)
     one_minus_b2 = rho * (k1 - k2) / (k2 * (k1 - rho))
     return -_atanh_from(b, one_minus_b2) / math.sqrt(-k1 * k2)
+
+
+@_jit
+def _theta_minus_sincos(theta: float, sc: float) -> float:
+    """``theta - sin(theta) cos(theta)`` without cancellation when theta is small."""
+    if theta > 0.25:
+        return theta - sc
+    # (x - sin x) / 2 with x = 2 theta, by its Taylor series (terms to x^17 suffice here)
+    x = 2.0 * theta
+    x2 = x * x
+    term = x * x2 / 6.0
+    total = 0.0
+    for n in range(1, 9):
+        total += term
+        term *= -x2 / ((2 * n + 2) * (2 * n + 3))
+    return 0.5 * total
 
 
 @_jit
@@ -110,7 +128,10 @@ def force_and_area(d: float, k1: float, k2: float, R: float, s: float) -> tuple[
         theta = math.atan2(math.sqrt(rho - k2), math.sqrt(k1 - rho))
         sc = math.sqrt(sin2 * (1.0 - sin2))
         full_q = False
-    force = 2.0 * d * R2 * theta - 0.25 * R2 * R2 * ((k1 + k2) * theta + (k2 - k1) * sc)
+    # (k1 + k2) theta + (k2 - k1) sin cos, regrouped so that small theta loses no digits
+    t_minus = _theta_minus_sincos(theta, sc)
+    angular = k1 * t_minus + k2 * (2.0 * theta - t_minus)
+    force = 2.0 * d * R2 * theta - 0.25 * R2 * R2 * angular
     area = 2.0 * R2 * theta
     if d > 0.0 and theta < _HALF_PI:
         tp = _t_pos(k1, k2, rho, full_q)
@@ -189,7 +210,7 @@ def exact_width(d: float, k1: float, k2: float, R: float, heading: float) -> flo
     lo = R * (nx * cc - ny * sc)
     if q_rim <= d and nx > 0.0:
         hi = max(hi, R)
-    D = nx * nx / k2 + ny * ny / k1
+    D = nx * nx / k2 + ny * ny / k1 if k1 != 0.0 else 0.0  # k1 = 0: straight edges, corners do
     if D < 0.0:
         mu = math.sqrt(2.0 * d / D)
         for sign in (-1.0, 1.0):
@@ -250,8 +271,11 @@ def offset_for_force(f: float, k1: float, k2: float, R: float, s: float) -> floa
     d = d_full
     for _ in range(100):
         g, a = force_and_area(d, k1, k2, R, s)
-        step = (g - f) / (s * a)
-        d_new = max(d - step, d_min)
+        if a <= 0.0:
+            return d
+        d_new = d - (g - f) / (s * a)
+        if d_new <= d_min:  # rounding near the onset of contact: halve the step instead
+            d_new = 0.5 * (d + d_min)
         if abs(d_new - d) <= 1e-15 * max(abs(d), R2 * (abs(k1) + abs(k2))):
             return d_new
         d = d_new
@@ -290,7 +314,6 @@ def _brent(
     c, fc = a, fa
     e = b - a
     dd = e
-    scale = max(abs(lo), abs(hi))
     for _ in range(200):
         if (fb > 0.0) == (fc > 0.0):
             c, fc = a, fa
@@ -300,7 +323,7 @@ def _brent(
             a, fa = b, fb
             b, fb = c, fc
             c, fc = a, fa
-        tol = 2e-16 * abs(b) + 1e-14 * scale
+        tol = 4e-16 * abs(b) + 1e-300
         m = 0.5 * (c - b)
         if abs(m) <= tol or fb == 0.0:
             return b

@@ -58,8 +58,23 @@ def positive(name: str, value: Any, unit: str) -> float:
     return x
 
 
+#: Curvatures smaller in magnitude than this (1/m; a radius beyond 1000 km) are taken as zero:
+#: under any pad they bend the part by less than a picometre, and below it the closed forms
+#: would divide by numbers that underflow.
+CURVATURE_FLOOR = 1e-9
+
+
+def _snap(k: FloatOrArray) -> FloatOrArray:
+    if isinstance(k, float):
+        return 0.0 if abs(k) < CURVATURE_FLOOR else k
+    return np.where(np.abs(k) < CURVATURE_FLOOR, 0.0, k)
+
+
 def curvature_pair(k1: Any, k2: Any) -> tuple[FloatOrArray, FloatOrArray]:
-    """Return the principal curvatures after checking they are finite and ``k1 >= k2``."""
+    """Return the principal curvatures after checking they are finite and ``k1 >= k2``.
+
+    Magnitudes below :data:`CURVATURE_FLOOR` come back as exactly zero.
+    """
     c1 = finite("k1", k1, "1/m")
     c2 = finite("k2", k2, "1/m")
     if isinstance(c1, float) and isinstance(c2, float):
@@ -67,7 +82,7 @@ def curvature_pair(k1: Any, k2: Any) -> tuple[FloatOrArray, FloatOrArray]:
             raise CurvatureOrderError(
                 "k1", c1, f">= k2 = {c2!r} 1/m (k1 is the larger principal curvature)"
             )
-        return c1, c2
+        return _snap(c1), _snap(c2)
     a1, a2 = np.broadcast_arrays(np.asarray(c1), np.asarray(c2))
     bad = a1 < a2
     if bad.any():
@@ -77,4 +92,4 @@ def curvature_pair(k1: Any, k2: Any) -> tuple[FloatOrArray, FloatOrArray]:
             float(a1.flat[i]),
             f">= k2 = {float(a2.flat[i])!r} 1/m (k1 is the larger principal curvature)",
         )
-    return c1, c2
+    return _snap(c1), _snap(c2)

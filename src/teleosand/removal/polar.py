@@ -28,10 +28,10 @@ def radial_limits(
     """Inner and outer contact radius (m) along each polar angle; equal where no contact."""
     c = 0.5 * (k2 * np.cos(theta) ** 2 + k1 * np.sin(theta) ** 2)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(c != 0.0, d / c, np.inf)
-    r_out = np.where(c > 0.0, np.sqrt(np.clip(ratio, 0.0, R * R)), np.where(d >= 0.0, R, 0.0))
-    r_in = np.where((c < 0.0) & (d < 0.0), np.sqrt(np.clip(ratio, 0.0, R * R)), 0.0)
-    r_out = np.where((c == 0.0) & (d < 0.0), 0.0, r_out)
+        edge = np.sqrt(np.clip(np.where(c != 0.0, d / c, np.inf), 0.0, R * R))
+    # c > 0: the pressure vanishes beyond sqrt(d / c); c < 0: below it (only when d < 0).
+    r_out = np.where(c > 0.0, edge, np.where((c < 0.0) | (d >= 0.0), R, 0.0))
+    r_in = np.where((c < 0.0) & (d < 0.0), edge, 0.0)
     return r_in, np.maximum(r_out, r_in)
 
 
