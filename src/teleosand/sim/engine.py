@@ -1,0 +1,474 @@
+"""The removal simulator: Preston's law accumulated over a grid on the part.
+
+At every sample of a trajectory the pad presses on the part with the force the strategy
+chose (after the actuation's non-idealities); the contact model of :mod:`teleosand.removal`
+turns that force into the pad's offset and its pressure field, the very functions the law
+uses, and every grid point under the pad deepens at Preston's rate (thesis eq. 3.1)::
+
+    dh/dt = k_p * p(x, y) * v_abrasive
+
+Grid offsets from the pad centre are turned into the principal frame of the part under the
+pad centre, so any contact case and any heading are simulated; the local quadric of the pad
+centre stands for the surface under the whole pad (thesis eq. 3.17).
+
+Engines: ``"reference"`` evaluates the pressure over the whole grid at every sample with
+:func:`~teleosand.removal.pressure_field` - the straightforward method, kept to check the
+others; ``"window"`` does the same on the pad's bounding box only; ``"fast"`` (the default)
+visits only the points under the pad in compiled code. All three give the same depth map to
+the last bit (pad-varying speed models run ``"window"`` when ``"fast"`` is asked for).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import ClassVar, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..removal import (
+    ContactCase,
+    InvalidParameterError,
+    OrbitSpeed,
+    PadRotationSpeed,
+    Preston,
+    Sander,
+    SpeedModel,
+    pressure_field,
+)
+from ..removal._validate import curvature_pair
+from . import _accumulate
+from ._checks import positive
+from .actuation import Actuation
+from .errors import ScenarioError
+from .parts import Part
+from .strategy import Strategy, ToolState
+from .trajectory import Samples, Trajectory
+
+__all__ = ["Engine", "SimulationResult", "check_on_part", "grid_axis", "simulate"]
+
+Array = NDArray[np.float64]
+Engine = Literal["fast", "window", "reference"]
+ProgressCallback = Callable[[int, int], None]
+
+_CHUNK = 256  # samples per compiled call, so that progress can be reported
+
+
+def grid_axis(extent: float, spacing: float) -> Array:
+    """Grid coordinates (m) across ``extent`` (m): symmetric, odd in number, 0 included.
+
+    Examples
+    --------
+    >>> grid_axis(0.06, 0.025).round(4).tolist()
+    [-0.025, 0.0, 0.025]
+    """
+    half = math.floor(0.5 * extent / spacing + 1e-9)
+    return np.arange(-half, half + 1, dtype=np.float64) * spacing
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Depth removed over a part, and what the pad did, sample by sample.
+
+    Attributes
+    ----------
+    x, y : ndarray
+        Grid coordinates on the part, m; ``depth[i, j]`` is at ``(x[j], y[i])``.
+    depth : ndarray
+        Depth of material removed, m, shape ``(len(y), len(x))``.
+    t : ndarray
+        Sample times, s.
+    pad_x, pad_y : ndarray
+        Pad-centre position, m.
+    speed : ndarray
+        Travel speed, m/s.
+    heading : ndarray
+        Angle between travel and the ``k2`` principal direction, rad.
+    k1, k2 : ndarray
+        Principal curvatures under the pad centre, 1/m.
+    force_command : ndarray
+        The strategy's force, N.
+    force : ndarray
+        The force on the part, N (the command after the actuation's non-idealities).
+    offset : ndarray
+        Pad compression at its centre, m.
+    case : ndarray
+        :class:`~teleosand.removal.ContactCase` values, int8.
+    spacing : float
+        Grid spacing, m.
+    pad_radius : float
+        m.
+    info : dict
+        Descriptions of the part, trajectory, strategy, actuation, speed model and engine.
+    """
+
+    x: Array
+    y: Array
+    depth: Array
+    t: Array
+    pad_x: Array
+    pad_y: Array
+    speed: Array
+    heading: Array
+    k1: Array
+    k2: Array
+    force_command: Array
+    force: Array
+    offset: Array
+    case: NDArray[np.int8]
+    spacing: float
+    pad_radius: float
+    info: Mapping[str, str] = field(default_factory=dict)
+
+    #: Names of the array attributes, in the order :meth:`save` writes them.
+    ARRAYS: ClassVar[tuple[str, ...]] = (
+        "x",
+        "y",
+        "depth",
+        "t",
+        "pad_x",
+        "pad_y",
+        "speed",
+        "heading",
+        "k1",
+        "k2",
+        "force_command",
+        "force",
+        "offset",
+        "case",
+    )
+
+    @property
+    def centreline(self) -> Array:
+        """Depth along ``y = 0`` (or the row nearest it), m."""
+        return np.asarray(self.depth[int(np.argmin(np.abs(self.y)))])
+
+    @property
+    def cases_visited(self) -> tuple[ContactCase, ...]:
+        """The contact cases met along the trajectory, in the order of ContactCase."""
+        return tuple(ContactCase(int(c)) for c in np.unique(self.case))
+
+    def mean_depth_profile(self) -> Array:
+        """Mean depth across the part at each ``x``, over the points where removal happened, m.
+
+        The grid's counterpart of the average depth over the removal width (eq. 3.5) that
+        depth control holds (thesis Figs 4.10, 4.18, 4.25); 0 where nothing was removed.
+        """
+        removed = self.depth > 0.0
+        count = removed.sum(axis=0)
+        total = np.where(removed, self.depth, 0.0).sum(axis=0)
+        return np.asarray(np.where(count > 0, total / np.maximum(count, 1), 0.0))
+
+    def save(self, path: str | Path) -> None:
+        """Write the result to a compressed ``.npz`` file."""
+        arrays = {name: getattr(self, name) for name in self.ARRAYS}
+        meta = {"spacing": self.spacing, "pad_radius": self.pad_radius, "info": dict(self.info)}
+        np.savez_compressed(Path(path), meta=np.array(json.dumps(meta)), **arrays)
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulationResult:
+        """Read a result written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            arrays = {name: np.array(data[name]) for name in cls.ARRAYS}
+        return cls(
+            **arrays,
+            spacing=float(meta["spacing"]),
+            pad_radius=float(meta["pad_radius"]),
+            info={str(k): str(v) for k, v in meta["info"].items()},
+        )
+
+
+def _headings(samples: Samples, k2_dir: Array) -> Array:
+    """Angle between travel and the k2 axis, folded into [0, pi/2]; pi/2 where at rest."""
+    along = np.abs(samples.vx * k2_dir[:, 0] + samples.vy * k2_dir[:, 1])
+    across = np.abs(-samples.vx * k2_dir[:, 1] + samples.vy * k2_dir[:, 0])
+    moving = (along > 0.0) | (across > 0.0)
+    return np.where(moving, np.arctan2(across, along), 0.5 * math.pi)
+
+
+def check_on_part(part: Part, samples: Samples, pad_radius: float) -> None:
+    """Raise :class:`ScenarioError` naming ``trajectory`` if the pad leaves the part."""
+    inside = part.contains(samples.x, samples.y, margin=pad_radius)
+    if not inside.all():
+        k = int(np.argmin(inside))
+        raise ScenarioError(
+            "trajectory",
+            f"pad centre at ({samples.x[k] * 1e3:.6g}, {samples.y[k] * 1e3:.6g}) mm "
+            f"at t = {samples.t[k]:.6g} s",
+            f"a path that keeps the {2e3 * pad_radius:g} mm pad on the "
+            f"{part.length * 1e3:g} x {part.width * 1e3:g} mm part "
+            f"(|x| <= {(0.5 * part.length - pad_radius) * 1e3:.6g} mm, "
+            f"|y| <= {(0.5 * part.width - pad_radius) * 1e3:.6g} mm)",
+        )
+
+
+def _contact_bounds(
+    offset: Array, k1: Array, k2: Array, k2_dir: Array, R: float
+) -> tuple[Array, Array]:
+    """Half-extents along x and y (m) of a box around each sample's contact region.
+
+    The pad's disk bounds every contact; an unconstrained contact is the smaller ellipse
+    ``k2 u^2 + k1 w^2 <= 2 d`` in the principal frame, whose box is tighter.
+    """
+    half_x = np.full(offset.shape, R)
+    half_y = np.full(offset.shape, R)
+    convex = (k2 > 0.0) & (offset > 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a_u = np.where(convex, np.sqrt(2.0 * offset / np.where(convex, k2, 1.0)), R)
+        a_w = np.where(convex, np.sqrt(2.0 * offset / np.where(convex, k1, 1.0)), R)
+    ex, ey = k2_dir[:, 0], k2_dir[:, 1]
+    ellipse_x = np.hypot(a_u * ex, a_w * ey)
+    ellipse_y = np.hypot(a_u * ey, a_w * ex)
+    # 1e-9 relative slack: the box must hold every point the exact test admits.
+    half_x = np.where(convex, np.minimum(half_x, ellipse_x * (1.0 + 1e-9)), half_x)
+    half_y = np.where(convex, np.minimum(half_y, ellipse_y * (1.0 + 1e-9)), half_y)
+    return half_x, half_y
+
+
+def simulate(
+    part: Part,
+    trajectory: Trajectory,
+    strategy: Strategy,
+    *,
+    sander: Sander,
+    preston: Preston | float,
+    speed_model: SpeedModel | None = None,
+    grid: float = 0.25e-3,
+    actuation: Actuation | None = None,
+    engine: Engine = "fast",
+    centreline_only: bool = False,
+    progress: ProgressCallback | None = None,
+    info: Mapping[str, str] | None = None,
+) -> SimulationResult:
+    """Simulate sanding ``part`` along ``trajectory`` with forces chosen by ``strategy``.
+
+    Parameters
+    ----------
+    part : Part
+    trajectory : Trajectory
+        The pad centre's path; its sample times are the simulator's time steps. The whole
+        pad must stay on the part.
+    strategy : Strategy
+    sander : Sander
+    preston : Preston or float
+        Preston coefficient, m s^2/kg.
+    speed_model : SpeedModel, optional
+        Mean abrasive speed; the thesis's ``OrbitSpeed()`` by default. A model that varies
+        over the pad (``PadRotationSpeed``) is applied point by point.
+    grid : float
+        Grid spacing, m (0.25 mm by default; Table 4.1 needs <= 0.25 mm).
+    actuation : Actuation, optional
+        Force-unit and robot non-idealities; ideal by default.
+    engine : {"fast", "window", "reference"}
+        How the removal is accumulated; every engine gives the same result.
+    centreline_only : bool
+        Simulate only the grid row ``y = 0`` (its values are those of the full grid's row).
+    progress : callable, optional
+        Called as ``progress(samples_done, samples_total)`` while accumulating.
+    info : mapping, optional
+        Extra descriptions stored in the result.
+
+    Returns
+    -------
+    SimulationResult
+
+    Examples
+    --------
+    >>> from teleosand.sim import ConstantForce, FlatPart, Sinusoid
+    >>> pad = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
+    >>> r = simulate(FlatPart(0.3, 0.09), Sinusoid(0.104, 4.0, 1, 200.0), ConstantForce(40.0),
+    ...              sander=pad, preston=1.362e-9, grid=1e-3)
+    >>> r.depth.shape, round(float(r.depth.max()) * 1e6, 2)  # um
+    ((91, 301), 26.6)
+    """
+    spacing = positive("grid", grid, "m")
+    if engine not in ("fast", "window", "reference"):
+        raise ScenarioError("engine", engine, "'fast', 'window' or 'reference'")
+    kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
+    model = OrbitSpeed() if speed_model is None else speed_model
+    act = Actuation() if actuation is None else actuation
+    plan = _plan(part, trajectory, strategy, sander, kp, model, act)
+
+    x = grid_axis(part.length, spacing)
+    y = np.zeros(1) if centreline_only else grid_axis(part.width, spacing)
+    depth = np.zeros((y.size, x.size))
+    radial = model if isinstance(model, PadRotationSpeed) else None
+    chosen: Engine = "window" if (radial is not None and engine == "fast") else engine
+    if chosen == "fast":
+        _accumulate_fast(depth, x, y, spacing, plan, sander, progress)
+    else:
+        _accumulate_numpy(depth, x, y, plan, sander, radial, chosen == "window", progress)
+
+    meta = {
+        "part": part.label,
+        "trajectory": trajectory.label,
+        "strategy": strategy.label,
+        "actuation": act.label,
+        "speed_model": type(model).__name__,
+        "engine": chosen,
+        **(info or {}),
+    }
+    s = plan.samples
+    return SimulationResult(
+        x=x,
+        y=y,
+        depth=depth,
+        t=s.t,
+        pad_x=s.x,
+        pad_y=s.y,
+        speed=s.speed,
+        heading=plan.heading,
+        k1=plan.k1,
+        k2=plan.k2,
+        force_command=plan.command,
+        force=plan.force,
+        offset=plan.offset,
+        case=plan.case,
+        spacing=spacing,
+        pad_radius=sander.pad_radius,
+        info=meta,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Plan:
+    """Everything about each sample but the grid: where the pad is and how it presses."""
+
+    samples: Samples
+    k1: Array
+    k2: Array
+    k2_dir: Array  # (n, 2) unit vectors
+    heading: Array
+    command: Array
+    force: Array
+    offset: Array  # pad compression at its centre, m
+    case: NDArray[np.int8]
+    coef: Array  # k_p * abrasive speed * quadrature weight: depth per unit pressure, m/Pa
+    half_x: Array  # half-extents of a box around the contact region, m
+    half_y: Array
+
+
+def _plan(
+    part: Part,
+    trajectory: Trajectory,
+    strategy: Strategy,
+    sander: Sander,
+    kp: float,
+    model: SpeedModel,
+    act: Actuation,
+) -> _Plan:
+    R = sander.pad_radius
+    samples = trajectory.samples()
+    check_on_part(part, samples, R)
+    curv = part.curvature(samples.x, samples.y)
+    try:
+        # The law's own normalisation (a curvature below 1e-9 1/m is zero), so that the
+        # contact, the pressure and the strategies all see the curvatures the law sees.
+        c1, c2 = curvature_pair(curv.k1, curv.k2)
+    except InvalidParameterError as err:  # a Part subclass broke its contract
+        raise ScenarioError("part", f"{err.name} = {err.value!r}", err.allowed) from None
+    k1 = np.ascontiguousarray(np.broadcast_to(c1, samples.t.shape), dtype=np.float64)
+    k2 = np.ascontiguousarray(np.broadcast_to(c2, samples.t.shape), dtype=np.float64)
+    k2_dir = np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
+    heading = _headings(samples, k2_dir)
+
+    state = ToolState(samples.speed, k1, k2, heading)
+    command = np.asarray(
+        strategy.forces(state, sander=sander, preston=Preston(kp), speed_model=model),
+        dtype=np.float64,
+    )
+    force = act.apply(samples.t, command)
+    bad = ~np.isfinite(force) | (force < 0.0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise ScenarioError(
+            "strategy",
+            f"force {force[k]!r} N at t = {samples.t[k]:.6g} s",
+            "a strategy whose forces are finite and >= 0 N",
+        )
+    offset, case = _accumulate.contacts_for_forces(force, k1, k2, R, sander.stiffness)
+
+    if isinstance(model, PadRotationSpeed):
+        abrasive = np.ones(force.shape)  # applied point by point, by radius
+    else:
+        abrasive = np.broadcast_to(np.asarray(model.mean_speed(sander, samples.speed)), force.shape)
+    coef = np.ascontiguousarray(kp * abrasive * samples.weights())
+    half_x, half_y = _contact_bounds(offset, k1, k2, k2_dir, R)
+    return _Plan(
+        samples, k1, k2, k2_dir, heading, command, force, offset, case, coef, half_x, half_y
+    )
+
+
+def _accumulate_fast(
+    depth: Array,
+    x: Array,
+    y: Array,
+    spacing: float,
+    plan: _Plan,
+    sander: Sander,
+    progress: ProgressCallback | None,
+) -> None:
+    """The compiled engine, in chunks of samples so that progress can be reported."""
+    s = plan.samples
+    e2x = np.ascontiguousarray(plan.k2_dir[:, 0])
+    e2y = np.ascontiguousarray(plan.k2_dir[:, 1])
+    active = plan.force > 0.0  # no force, no pressure anywhere: nothing to add
+    R2 = sander.pad_radius**2  # as pressure_field writes it, so the rim test is the same
+    n = s.t.size
+    for start in range(0, n, _CHUNK):
+        stop = min(start + _CHUNK, n)
+        _accumulate.accumulate(
+            depth, x, y, spacing, s.x, s.y, e2x, e2y, plan.k1, plan.k2, plan.offset,
+            plan.coef, plan.half_x, plan.half_y, active, R2, sander.stiffness, start, stop,
+        )  # fmt: skip
+        if progress is not None:
+            progress(stop, n)
+
+
+def _accumulate_numpy(
+    depth: Array,
+    x: Array,
+    y: Array,
+    plan: _Plan,
+    sander: Sander,
+    radial: PadRotationSpeed | None,
+    windowed: bool,
+    progress: ProgressCallback | None,
+) -> None:
+    """The straightforward engine: ``pressure_field`` over the grid (or the pad's box) at
+    every sample, added in time order; kept as the yardstick of the fast one."""
+    s = plan.samples
+    n = s.t.size
+    every = (slice(None), slice(None))
+    for k in range(n):
+        if plan.force[k] > 0.0:
+            rows, cols = every
+            if windowed:
+                rows = _span(y, s.y[k], plan.half_y[k])
+                cols = _span(x, s.x[k], plan.half_x[k])
+            dx = x[cols][None, :] - s.x[k]
+            dy = y[rows][:, None] - s.y[k]
+            ax, ay = plan.k2_dir[k]
+            u = ax * dx + ay * dy  # along the k2 principal direction
+            w = -ay * dx + ax * dy  # along the k1 principal direction
+            p = pressure_field(u, w, plan.k1[k], plan.k2[k], plan.offset[k], sander=sander)
+            if radial is not None:
+                p = p * radial.speed_at_radius(sander, np.sqrt(u * u + w * w))
+            depth[rows, cols] += plan.coef[k] * p
+        if progress is not None and ((k + 1) % _CHUNK == 0 or k + 1 == n):
+            progress(k + 1, n)
+
+
+def _span(axis: Array, centre: float, half: float) -> slice:
+    """Index slice of a uniform ``axis`` covering ``centre +- half``, one spare each side."""
+    if axis.size == 1:
+        return slice(0, 1)
+    spacing = float(axis[1] - axis[0])
+    i0 = math.floor((centre - half - axis[0]) / spacing) - 1
+    i1 = math.ceil((centre + half - axis[0]) / spacing) + 1
+    return slice(max(i0, 0), min(i1, axis.size - 1) + 1)

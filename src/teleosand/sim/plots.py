@@ -1,0 +1,124 @@
+"""Figures of simulation results, after thesis Figs 4.1-4.3, 4.10, 4.17 and 4.24.
+
+Each function draws one PNG file with matplotlib's object interface (no pyplot, no global
+backend), so it is safe in servers and tests. Axes are in mm, depths in um, forces in N.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..removal import ContactCase
+from .engine import SimulationResult
+from .metrics import Region
+
+__all__ = ["plot_centrelines", "plot_depth_maps", "plot_forces", "plot_mean_depths"]
+
+Labelled = Sequence[tuple[str, SimulationResult]]
+
+_CASE_COLOURS = {
+    ContactCase.FLAT: "tab:gray",
+    ContactCase.UNCONSTRAINED: "tab:blue",
+    ContactCase.PARTIALLY_CONSTRAINED: "tab:orange",
+    ContactCase.FULLY_CONSTRAINED: "tab:red",
+}
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    fig.savefig(p, dpi=120)
+    return p
+
+
+def _case_name(case: ContactCase) -> str:
+    return case.name.lower().replace("_", " ")
+
+
+def plot_depth_maps(results: Labelled, path: str | Path, title: str = "") -> Path:
+    """Heatmaps of the depth removed over the part, one panel per result (Figs 4.1, 4.2)."""
+    fig = Figure(figsize=(7.0, 2.2 * len(results) + 0.6), layout="constrained")
+    axes = fig.subplots(len(results), 1, squeeze=False)[:, 0]
+    for ax, (label, r) in zip(axes, results, strict=True):
+        extent = (r.x[0] * 1e3, r.x[-1] * 1e3, r.y[0] * 1e3, r.y[-1] * 1e3)
+        image = ax.imshow(
+            r.depth * 1e6, origin="lower", extent=extent, aspect="equal", cmap="viridis"
+        )
+        ax.set_title(label, fontsize=9)
+        ax.set_ylabel("y (mm)")
+        fig.colorbar(image, ax=ax, label="depth (um)", shrink=0.9)
+    axes[-1].set_xlabel("x (mm)")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def plot_centrelines(results: Labelled, where: Region, path: str | Path, title: str = "") -> Path:
+    """Centreline depth normalised to its maximum in the region, region shaded (Fig. 4.3)."""
+    fig = Figure(figsize=(7.0, 3.4), layout="constrained")
+    ax = fig.subplots()
+    ax.axvspan(where.x_min * 1e3, where.x_max * 1e3, color="0.9", label=f"region: {where.name}")
+    for label, r in results:
+        inside = (r.x >= where.x_min - 1e-9) & (r.x <= where.x_max + 1e-9)
+        top = float(r.centreline[inside].max()) or 1.0
+        ax.plot(r.x * 1e3, r.centreline / top, label=label)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("depth / max depth in region")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8, loc="lower center")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def plot_mean_depths(
+    results: Labelled, path: str | Path, title: str = "", target: float | None = None
+) -> Path:
+    """Mean depth across the part at each x (Figs 4.10, 4.18, 4.25); ``target`` in m."""
+    fig = Figure(figsize=(7.0, 3.4), layout="constrained")
+    ax = fig.subplots()
+    for label, r in results:
+        ax.plot(r.x * 1e3, r.mean_depth_profile() * 1e6, label=label)
+    if target is not None:
+        ax.axhline(target * 1e6, color="k", linestyle=":", label="depth promised")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("mean depth across the part (um)")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8, loc="lower center")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def plot_forces(results: Labelled, path: str | Path, title: str = "") -> Path:
+    """Force over time, coloured by contact case (Figs 4.17, 4.24)."""
+    fig = Figure(figsize=(7.0, 3.4), layout="constrained")
+    ax = fig.subplots()
+    seen: set[ContactCase] = set()
+    for label, r in results:
+        ax.plot(r.t, r.force, color="0.6", linewidth=0.8, zorder=1)
+        for case in r.cases_visited:
+            mask = r.case == int(case)
+            ax.scatter(
+                r.t[mask],
+                r.force[mask],
+                s=2,
+                color=_CASE_COLOURS[case],
+                label=_case_name(case) if case not in seen else None,
+                zorder=2,
+            )
+            seen.add(case)
+        ax.annotate(label, (r.t[np.argmax(r.force)], float(r.force.max())), fontsize=7)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("contact force (N)")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8, markerscale=4, loc="lower right")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)

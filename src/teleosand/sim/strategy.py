@@ -1,0 +1,210 @@
+"""Strategies that choose the contact force at every sample of a trajectory.
+
+A strategy sees what a controller on the robot would see at each sample - travel speed, the
+principal curvatures under the pad and the heading of travel against them - and returns the
+force command (N). None of them looks at the removal so far, so the simulator evaluates a
+whole trajectory at once.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import brentq
+
+from ..removal import (
+    Preston,
+    Sander,
+    SpeedModel,
+    WidthModel,
+    contact_for_offset,
+    force_for_depth,
+)
+from ._checks import non_negative, positive
+from .errors import ScenarioError
+
+__all__ = ["ConstantForce", "ConstantRemovalRate", "DepthControl", "Strategy", "ToolState"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class ToolState:
+    """What the controller knows at each sample.
+
+    Attributes
+    ----------
+    speed : ndarray
+        Travel speed of the pad over the part, m/s.
+    k1, k2 : ndarray
+        Principal curvatures under the pad centre, 1/m.
+    heading : ndarray
+        Angle between the direction of travel and the ``k2`` principal direction, rad, in
+        [0, pi/2] (the removal is the same travelling either way along a line).
+    """
+
+    speed: Array
+    k1: Array
+    k2: Array
+    heading: Array
+
+
+class Strategy(ABC):
+    """Chooses the force command (N) at every sample."""
+
+    @abstractmethod
+    def forces(
+        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+    ) -> Array:
+        """Force commands, N, one per sample of ``state``."""
+
+    @property
+    @abstractmethod
+    def label(self) -> str:
+        """A short description for tables and figure titles."""
+
+
+@dataclass(frozen=True, slots=True)
+class ConstantForce(Strategy):
+    """The same force throughout, N (the thesis's "force control").
+
+    Examples
+    --------
+    >>> ConstantForce(18.5).label
+    'constant force 18.5 N'
+    """
+
+    force: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "force", non_negative("strategy.force", self.force, "N"))
+
+    @property
+    def label(self) -> str:
+        return f"constant force {self.force:g} N"
+
+    def forces(
+        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+    ) -> Array:
+        return np.full(state.speed.shape, self.force)
+
+
+@dataclass(frozen=True, slots=True)
+class DepthControl(Strategy):
+    """The force that removes ``depth`` on average in one pass: the law at every sample.
+
+    Parameters
+    ----------
+    depth : float
+        Target average depth h-bar, m.
+    width : {"exact", "thesis"}
+        Removal-width model of :func:`~teleosand.removal.force_for_depth`.
+
+    Notes
+    -----
+    The law's speed model is the simulator's, so the depth promised and the depth
+    simulated use the same abrasive speed. At zero travel speed the law asks for zero force
+    (the turning points of a sinusoid).
+    """
+
+    depth: float
+    width: WidthModel = "exact"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "depth", non_negative("strategy.depth", self.depth, "m"))
+        if self.width not in ("exact", "thesis"):
+            raise ScenarioError("strategy.width", self.width, "'exact' or 'thesis'")
+
+    @property
+    def label(self) -> str:
+        suffix = ", thesis width" if self.width == "thesis" else ""
+        return f"depth control {self.depth * 1e6:g} um{suffix}"
+
+    def forces(
+        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+    ) -> Array:
+        r = force_for_depth(
+            self.depth,
+            state.speed,
+            state.k1,
+            state.k2,
+            state.heading,
+            sander=sander,
+            preston=preston,
+            speed_model=speed_model,
+            width=self.width,
+        )
+        return np.asarray(r.force, dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class ConstantRemovalRate(Strategy):
+    """Constant volumetric removal rate per unit contact area (thesis sec. 8.2.7).
+
+    The force is chosen so that ``k_p * v * force / area = rate``: the mean contact pressure
+    is held at ``rate / (k_p v)``, whatever the curvature does to the contact area. On a
+    flat part (or any part of constant curvature) this is a constant force; unlike depth
+    control it ignores the travel speed.
+
+    Parameters
+    ----------
+    rate : float
+        Removal rate per unit area, m/s (depth per second under the contact, on average).
+
+    Examples
+    --------
+    >>> from teleosand.removal import OrbitSpeed, Preston, Sander
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> s = ToolState(*(np.array([v]) for v in (0.1, 2.0, 1.33, 1.5708)))
+    >>> f = ConstantRemovalRate(30e-6).forces(
+    ...     s, sander=pad, preston=Preston(1.362e-9), speed_model=OrbitSpeed())
+    >>> round(float(f[0]), 3)  # unconstrained: mean pressure s d / 2
+    18.501
+    """
+
+    rate: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rate", positive("strategy.rate", self.rate, "m/s"))
+
+    @property
+    def label(self) -> str:
+        return f"removal rate {self.rate * 1e6:g} um/s per area"
+
+    def forces(
+        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+    ) -> Array:
+        v = np.broadcast_to(
+            np.asarray(speed_model.mean_speed(sander, state.speed), dtype=np.float64),
+            state.speed.shape,
+        )
+        pressure = self.rate / (preston.coefficient * v)
+        out = np.empty(state.speed.shape)
+        cache: dict[tuple[float, float, float], float] = {}
+        for i in np.ndindex(out.shape):
+            key = (float(pressure[i]), float(state.k1[i]), float(state.k2[i]))
+            if key not in cache:
+                cache[key] = _force_for_mean_pressure(*key, sander=sander)
+            out[i] = cache[key]
+        return out
+
+
+def _force_for_mean_pressure(pressure: float, k1: float, k2: float, *, sander: Sander) -> float:
+    """Force (N) whose contact has mean pressure ``pressure`` (Pa): force / area."""
+
+    def excess(d: float) -> float:
+        c = contact_for_offset(d, k1, k2, sander=sander)
+        return c.force / c.area - pressure if c.area > 0.0 else -pressure
+
+    R, s = sander.pad_radius, sander.stiffness
+    lo = min(0.0, k2) * R * R / 2.0  # contact begins; the mean pressure grows from 0
+    step = max(2.0 * pressure / s, 1e-9)  # the unconstrained case: mean pressure s d / 2
+    hi = lo + step
+    while excess(hi) < 0.0:
+        hi += step
+        step *= 2.0
+    d = brentq(excess, lo, hi, xtol=1e-15, rtol=1e-13)
+    return contact_for_offset(d, k1, k2, sander=sander).force

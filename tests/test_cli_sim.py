@@ -1,0 +1,152 @@
+"""`teleosand validate` and `teleosand simulate`, run as a person would run them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teleosand.cli import main
+from teleosand.sim import SimulationResult
+
+SCENARIO = """\
+name = "mine"
+preset = "thesis-curved"
+grid = "0.5mm"
+
+[part]
+kind = "constant"
+length = "250mm"
+width = "60mm"
+kx = "1.328/m"
+ky = "0.855/m"
+
+[trajectory]
+kind = "sinusoid"
+amplitude = "85mm"
+period = "4s"
+periods = 1
+sample_rate = "500Hz"
+
+[strategy]
+kind = "depth"
+depth = "12um"
+"""
+
+
+def test_validate_reproduces_table_4_1(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out_dir, json_file = tmp_path / "figs", tmp_path / "v.json"
+    code = main(["validate", "--out", str(out_dir), "--json", str(json_file)])
+    captured = capsys.readouterr()
+    assert code == 0, captured.out
+    assert "8 of 8 cells within 3 % of the thesis." in captured.out
+    assert "Contact cases under depth control as sec. 4.2-4.4 describe them." in captured.out
+    assert "Table 4.1" in captured.err  # the progress bar
+    records = json.loads(json_file.read_text())
+    assert len(records) == 8
+    for rec in records:
+        for key in ("part", "strategy", "rms", "rms_eq41", "minmax", "cases_visited"):
+            assert key in rec
+        assert abs(rec["diff_percent"]) <= 3.0
+    full = next(r for r in records if (r["part"], r["strategy"]) == ("full", "depth"))
+    assert full["cases_visited"] == [
+        "unconstrained",
+        "partially_constrained",
+        "fully_constrained",
+    ]
+    pngs = sorted(p.name for p in out_dir.glob("*.png"))
+    assert len(pngs) == 16
+    assert "partial-force.png" in pngs
+    assert "flat-centreline.png" in pngs
+
+
+def test_simulate_a_file_saves_result_figures_and_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text(SCENARIO)
+    npz, figs, js = tmp_path / "r.npz", tmp_path / "figs", tmp_path / "r.json"
+    code = main(
+        [
+            "simulate",
+            str(scenario),
+            "--out",
+            str(npz),
+            "--figures",
+            str(figs),
+            "--json",
+            str(js),
+            "--no-progress",
+        ]
+    )
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "span-less-radius" in out
+    assert "partially_constrained" in out
+    r = SimulationResult.load(npz)
+    assert r.depth.shape == (121, 501)
+    assert r.info["scenario"] == "mine"
+    assert len(list(figs.glob("mine-*.png"))) == 4
+    rec = json.loads(js.read_text())
+    assert rec["regions"]["span"]["centreline"]["rms"] == pytest.approx(rec["rms"])
+    assert rec["depth_promised_m"] == pytest.approx(24e-6)
+
+
+def test_simulate_a_builtin_with_overrides(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(
+        [
+            "simulate",
+            "table41-unconstrained-force",
+            "--grid",
+            "1mm",
+            "--set",
+            "strategy.force=20N",
+            "--no-progress",
+        ]
+    )
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "constant force 20 N" in out
+    assert "thesis Table 4.1" in out
+
+
+def test_engines_agree_through_the_cli(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    paths = []
+    for engine in ("fast", "reference"):
+        p = tmp_path / f"{engine}.npz"
+        assert (
+            main(
+                [
+                    "simulate",
+                    "table41-full-depth",
+                    "--grid",
+                    "2mm",
+                    "--set",
+                    "trajectory.sample_rate=50Hz",
+                    "--engine",
+                    engine,
+                    "--out",
+                    str(p),
+                    "--no-progress",
+                ]
+            )
+            == 0
+        )
+        paths.append(p)
+    capsys.readouterr()
+    a, b = (SimulationResult.load(p) for p in paths)
+    np.testing.assert_array_equal(a.depth, b.depth)
+
+
+def test_a_bad_scenario_exits_2_naming_the_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = tmp_path / "bad.toml"
+    scenario.write_text(SCENARIO.replace('amplitude = "85mm"', 'amplitude = "85"'))
+    assert main(["simulate", str(scenario)]) == 2
+    err = capsys.readouterr().err
+    assert "trajectory.amplitude" in err
+    assert "bad.toml" in err
+    assert "unit is missing" in err
