@@ -11,6 +11,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from . import cli_teleop
 from .presets import DEFAULT_PRESET, load_preset, preset_names
 from .removal import ContactCase, InvalidParameterError, depth_for_force, force_for_depth
 from .units import parse_quantity
@@ -388,6 +389,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figures", metavar="DIR", help="write PNG figures into DIR")
     _add_run_arguments(p)
     p.set_defaults(run=_cmd_simulate)
+    cli_teleop.add_parsers(sub)
     return parser
 
 

@@ -1,0 +1,37 @@
+"""The real-time teleoperation controller: inputs in, one force command per tick.
+
+Imports :mod:`teleosand.removal`, numpy and scikit-learn (for fitting only); nothing of the
+hardware, the CLI or files from people. SI units throughout (m, s, N, rad).
+"""
+
+from .config import TRIGGER_SCALES, ControllerConfig, TriggerScale
+from .controller import TeleopController, heading_between
+from .detector import (
+    StationaryDetector,
+    StationaryFilter,
+    fit_stationary_detector,
+    load_default_detector,
+)
+from .operator import PROFILES, MotionCommand, OperatorProfile, StickMapping
+from .signals import SAFE_REASONS, CommandReason, ControlInputs, ForceCommand, Mode
+
+__all__ = [
+    "PROFILES",
+    "SAFE_REASONS",
+    "TRIGGER_SCALES",
+    "CommandReason",
+    "ControlInputs",
+    "ControllerConfig",
+    "ForceCommand",
+    "Mode",
+    "MotionCommand",
+    "OperatorProfile",
+    "StationaryDetector",
+    "StationaryFilter",
+    "StickMapping",
+    "TeleopController",
+    "TriggerScale",
+    "fit_stationary_detector",
+    "heading_between",
+    "load_default_detector",
+]

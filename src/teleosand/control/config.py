@@ -1,0 +1,157 @@
+"""Configuration of the teleoperation controller: frozen, validated, SI units."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..removal import InvalidParameterError, ParameterOutOfRangeError, Preston, Sander
+from ..removal.law import WidthModel
+from .detector import StationaryDetector, load_default_detector
+
+__all__ = ["TRIGGER_SCALES", "ControllerConfig", "TriggerScale"]
+
+
+@dataclass(frozen=True, slots=True)
+class TriggerScale:
+    """What a fully pulled trigger asks for; the trigger scales it linearly.
+
+    Parameters
+    ----------
+    max_depth : float
+        Average depth at full trigger in depth mode, m.
+    max_force : float
+        Force at full trigger in constant-force mode, N; also the constant force applied in
+        depth mode while the sander is stationary (thesis sec. 5.2, footnote 1).
+    """
+
+    max_depth: float
+    max_force: float
+
+    def __post_init__(self) -> None:
+        for name, unit in (("max_depth", "m"), ("max_force", "N")):
+            x = float(getattr(self, name))
+            if not (math.isfinite(x) and x > 0.0):
+                raise ParameterOutOfRangeError(f"targets.{name}", x, f"finite and > 0 {unit}")
+            object.__setattr__(self, name, x)
+
+
+#: The thesis's trigger maxima (sec. 6.1): the constant-curvature part and the
+#: variable-curvature part of the physical experiment.
+TRIGGER_SCALES: dict[str, TriggerScale] = {
+    "ch6-constant": TriggerScale(10e-6, 18.5),
+    "ch6-variable": TriggerScale(1.2e-6, 20.0),
+}
+
+
+def _check(name: str, value: float, unit: str, *, low: float = 0.0, strict: bool = True) -> float:
+    x = float(value)
+    ok = math.isfinite(x) and (x > low if strict else x >= low)
+    if not ok:
+        rel = ">" if strict else ">="
+        raise ParameterOutOfRangeError(name, x, f"finite and {rel} {low:g} {unit}")
+    return x
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerConfig:
+    """Everything the controller needs besides its inputs.
+
+    Parameters
+    ----------
+    sander : Sander
+    preston : Preston
+    targets : TriggerScale
+        Full-trigger depth and force; ch. 6's constant-curvature part (10 um, 18.5 N).
+    min_force, max_force : float
+        The force unit's range in contact, N. Contact commands are clamped into it; only the
+        safe state commands 0. The default 60 N covers the 43 N that depth control asks on
+        the fully constrained part of Table 4.1 at 0.134 m/s (the thesis does not state the
+        ACF's range).
+    slew_rate : float
+        Bound on the change of a contact command, N/s. Touch-down starts at ``min_force``
+        and lift-off to 0 is immediate (see :class:`TeleopController`).
+    trigger_release : float
+        Trigger values up to this (0..1) count as released: hover.
+    max_input_age : float
+        The watchdog's age, s: older inputs are stale.
+    max_future : float
+        How far (s) an input's stamp may lie ahead of the tick's time (clock jitter)
+        before it is invalid.
+    max_speed : float
+        Measured speeds above this (m/s) are invalid: the sander cannot move that fast.
+    max_curvature : float
+        Curvatures larger in magnitude (1/m) are invalid (a 10 mm radius by default).
+    max_orbital_speed : float
+        Measured orbital speeds above this (rad/s) are invalid (12 000 rpm is 1257 rad/s).
+    stationary_tau : float
+        Time constant of the stationary-probability filter, s (thesis sec. 5.2).
+    stationary_threshold : float
+        The sander is stationary while the filtered probability exceeds this.
+    detector : StationaryDetector or None
+        The mixture; the package's default; None disables stationary detection.
+    width : {"exact", "thesis"}
+        Removal-width model of the law.
+
+    Examples
+    --------
+    >>> cfg = ControllerConfig(Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Preston(1.362e-9))
+    >>> cfg.targets.max_depth, cfg.slew_rate, cfg.max_input_age
+    (1e-05, 500.0, 0.1)
+    """
+
+    sander: Sander
+    preston: Preston
+    targets: TriggerScale = TRIGGER_SCALES["ch6-constant"]
+    min_force: float = 0.0
+    max_force: float = 60.0
+    slew_rate: float = 500.0
+    trigger_release: float = 0.05
+    max_input_age: float = 0.1
+    max_future: float = 0.005
+    max_speed: float = 1.0
+    max_curvature: float = 100.0
+    max_orbital_speed: float = 2000.0
+    stationary_tau: float = 0.05
+    stationary_threshold: float = 0.5
+    detector: StationaryDetector | None = field(default_factory=load_default_detector)
+    width: WidthModel = "exact"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.sander, Sander):
+            raise InvalidParameterError("sander", self.sander, "a Sander")
+        if not isinstance(self.preston, Preston):
+            raise InvalidParameterError("preston", self.preston, "a Preston")
+        if not isinstance(self.targets, TriggerScale):
+            raise InvalidParameterError("targets", self.targets, "a TriggerScale")
+        object.__setattr__(
+            self, "min_force", _check("min_force", self.min_force, "N", strict=False)
+        )
+        object.__setattr__(
+            self, "max_force", _check("max_force", self.max_force, "N", low=self.min_force)
+        )
+        if self.targets.max_force > self.max_force:
+            raise ParameterOutOfRangeError(
+                "targets.max_force", self.targets.max_force, f"<= max_force = {self.max_force} N"
+            )
+        for name, unit in (
+            ("slew_rate", "N/s"),
+            ("max_input_age", "s"),
+            ("max_speed", "m/s"),
+            ("max_curvature", "1/m"),
+            ("max_orbital_speed", "rad/s"),
+            ("stationary_tau", "s"),
+        ):
+            object.__setattr__(self, name, _check(name, getattr(self, name), unit))
+        object.__setattr__(
+            self, "max_future", _check("max_future", self.max_future, "s", strict=False)
+        )
+        for name in ("trigger_release", "stationary_threshold"):
+            x = float(getattr(self, name))
+            if not 0.0 <= x < 1.0:
+                raise ParameterOutOfRangeError(name, x, "in [0, 1)")
+            object.__setattr__(self, name, x)
+        if self.detector is not None and not isinstance(self.detector, StationaryDetector):
+            raise InvalidParameterError("detector", self.detector, "a StationaryDetector or None")
+        if self.width not in ("exact", "thesis"):
+            raise InvalidParameterError("width", self.width, "'exact' or 'thesis'")

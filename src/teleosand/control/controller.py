@@ -1,0 +1,250 @@
+"""The real-time teleoperation controller: one tick from inputs to a force command.
+
+Each :meth:`TeleopController.step` runs, in order:
+
+1. **Watchdog.** A tick time that is not finite or runs backwards, inputs older than
+   ``max_input_age`` (stale), stamped in the future, or holding a NaN, an infinity or a value
+   out of range (invalid) give the safe state at once: zero force, with the reason.
+2. **Hover.** A released trigger gives zero force: the force unit lifts the pad.
+3. **Strategy.** Constant-force mode asks for the trigger's share of ``targets.max_force``.
+   Depth mode feeds the stationary detector (thesis sec. 5.2): while the filtered
+   probability of "stationary" exceeds 0.5 it asks for that same constant force, otherwise
+   for the removal law's force for the trigger's share of ``targets.max_depth`` at the
+   measured speed, curvatures and heading (eqs. 3.46-3.49).
+4. **Limits.** Contact commands are clamped to ``[min_force, max_force]`` and their change
+   to ``slew_rate``.
+
+Safe-state policy: the command drops to zero in the tick that detects the fault, not slewed.
+Zero force retracts the pad, which is always safe; slewing down would keep pressing on the
+part for ``force / slew_rate`` (up to 0.12 s at the defaults) on inputs known to be bad, and
+the force unit's own ~6 Hz response smooths the step anyway. Touch-down after a safe state
+starts at ``min_force`` and rises at ``slew_rate``. The controller recovers on the first tick
+whose inputs are valid again.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..removal import ContactCase, TeleosandError, force_for_depth
+from .config import ControllerConfig
+from .detector import StationaryFilter
+from .signals import CommandReason, ControlInputs, ForceCommand, Mode
+
+__all__ = ["TeleopController", "heading_between"]
+
+_HALF_PI = 0.5 * math.pi
+_UNIT_TOLERANCE = 1e-3  # a direction vector this far from unit length is a broken source
+
+
+def heading_between(vx: float, vy: float, ex: float, ey: float) -> float:
+    """Angle (rad, 0..pi/2) between travel ``(vx, vy)`` and the k2 direction ``(ex, ey)``.
+
+    The removal is the same travelling either way along a line, so the angle is folded into
+    [0, pi/2]; at rest the heading is pi/2 (the law gives zero force there anyway).
+
+    Examples
+    --------
+    >>> round(heading_between(0.1, 0.0, 0.0, 1.0), 6)  # travel along x, k2 along y
+    1.570796
+    >>> heading_between(-0.1, 0.0, 1.0, 0.0)
+    0.0
+    """
+    along = abs(vx * ex + vy * ey)
+    across = abs(-vx * ey + vy * ex)
+    if along == 0.0 and across == 0.0:
+        return _HALF_PI
+    return math.atan2(across, along)
+
+
+class TeleopController:
+    """The per-tick controller of the robot PC.
+
+    Parameters
+    ----------
+    config : ControllerConfig
+
+    Examples
+    --------
+    >>> from teleosand.removal import Preston, Sander
+    >>> from teleosand.control import ControllerConfig, ControlInputs, Mode
+    >>> cfg = ControllerConfig(Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Preston(1.362e-9),
+    ...                        slew_rate=1e6)
+    >>> ctl = TeleopController(cfg)
+    >>> u = ControlInputs((0.1, 0.0), 2.0, 1.33, (0.0, 1.0), 1.0, Mode.DEPTH, stamp=0.0)
+    >>> ctl.step(0.0, u).force  # the first tick has no time step: touch-down at min_force
+    0.0
+    >>> cmd = ctl.step(0.001, u)
+    >>> round(cmd.force, 3), cmd.reason.name, cmd.case.name
+    (21.532, 'DEPTH_CONTROL', 'UNCONSTRAINED')
+    """
+
+    def __init__(self, config: ControllerConfig) -> None:
+        self.config = config
+        self._filter = StationaryFilter(config.stationary_tau, config.stationary_threshold)
+        self._force = 0.0  # last command, N
+        self._t: float | None = None
+        c = config
+        self._omega0 = c.sander.orbital_speed
+        self._targets = c.targets
+        self._detector = c.detector
+
+    @property
+    def force(self) -> float:
+        """The last force commanded, N."""
+        return self._force
+
+    def reset(self) -> None:
+        """Back to the state before the first tick: zero force, detector history cleared."""
+        self._force = 0.0
+        self._t = None
+        self._filter.reset()
+
+    def _safe(self, t: float, reason: CommandReason, detail: str = "") -> ForceCommand:
+        self._force = 0.0
+        if reason is not CommandReason.HOVER:
+            self._filter.reset()  # stale history must not decide "stationary" on recovery
+        return ForceCommand(t, 0.0, reason, stationary=self._filter.value, detail=detail)
+
+    def _invalid(self, inputs: ControlInputs) -> str:
+        """What is wrong with the inputs, or "" if nothing is."""
+        c = self.config
+        try:
+            vx, vy = inputs.velocity
+            vx, vy = float(vx), float(vy)
+        except (TypeError, ValueError):
+            return "velocity: not a pair of numbers"
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            return f"velocity: not finite ({vx!r}, {vy!r}) m/s"
+        if math.hypot(vx, vy) > c.max_speed:
+            return f"velocity: speed {math.hypot(vx, vy):.6g} m/s above {c.max_speed:g} m/s"
+        k1, k2 = inputs.k1, inputs.k2
+        if not (isinstance(k1, float | int) and isinstance(k2, float | int)):
+            return "curvature: not numbers"
+        if not (math.isfinite(k1) and math.isfinite(k2)):
+            return f"curvature: not finite (k1 = {k1!r}, k2 = {k2!r}) 1/m"
+        if k1 < k2:
+            return f"curvature: k1 = {k1!r} < k2 = {k2!r} 1/m"
+        if max(abs(k1), abs(k2)) > c.max_curvature:
+            return f"curvature: |k| above {c.max_curvature:g} 1/m"
+        d = inputs.k2_direction
+        if isinstance(d, float | int):
+            if not math.isfinite(d):
+                return f"k2_direction: angle {d!r} rad not finite"
+        else:
+            try:
+                ex, ey = float(d[0]), float(d[1])
+            except (TypeError, ValueError, IndexError):
+                return "k2_direction: not a unit vector or an angle"
+            norm = math.hypot(ex, ey)
+            if not (math.isfinite(norm) and abs(norm - 1.0) <= _UNIT_TOLERANCE):
+                return f"k2_direction: ({ex!r}, {ey!r}) is not a unit vector"
+        g = inputs.trigger
+        if not (isinstance(g, float | int) and 0.0 <= g <= 1.0):
+            return f"trigger: {g!r} outside [0, 1]"
+        if not isinstance(inputs.mode, Mode):
+            return f"mode: {inputs.mode!r} is not a Mode"
+        w = inputs.orbital_speed
+        if w is not None and not (isinstance(w, float | int) and 0.0 < w <= c.max_orbital_speed):
+            return f"orbital_speed: {w!r} outside (0, {c.max_orbital_speed:g}] rad/s"
+        return ""
+
+    def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
+        """One tick at time ``t`` (s): the force command for ``inputs``.
+
+        Parameters
+        ----------
+        t : float
+            The tick's time on the controller's clock, s; non-decreasing.
+        inputs : ControlInputs or None
+            The latest inputs; None before any has arrived.
+
+        Returns
+        -------
+        ForceCommand
+            Never raises on bad inputs: they give the safe state with a reason.
+        """
+        c = self.config
+        if not (isinstance(t, float | int) and math.isfinite(t)):
+            return self._safe(
+                self._t if self._t is not None else 0.0,
+                CommandReason.INVALID_INPUT,
+                f"t: {t!r} not finite",
+            )
+        t = float(t)
+        if self._t is not None and t < self._t:
+            return self._safe(t, CommandReason.INVALID_INPUT, f"t: {t!r} s before {self._t!r} s")
+        dt = 0.0 if self._t is None else t - self._t
+        self._t = t
+        if inputs is None:
+            return self._safe(t, CommandReason.NO_INPUT)
+        stamp = inputs.stamp
+        if not (isinstance(stamp, float | int) and math.isfinite(stamp)):
+            return self._safe(t, CommandReason.INVALID_INPUT, f"stamp: {stamp!r} not finite")
+        age = t - stamp
+        if age > c.max_input_age:
+            return self._safe(
+                t, CommandReason.STALE_INPUT, f"inputs {age:.6g} s old (max {c.max_input_age:g})"
+            )
+        if age < -c.max_future:
+            return self._safe(t, CommandReason.INVALID_INPUT, f"stamp {-age:.6g} s in the future")
+        problem = self._invalid(inputs)
+        if problem:
+            return self._safe(t, CommandReason.INVALID_INPUT, problem)
+
+        vx, vy = float(inputs.velocity[0]), float(inputs.velocity[1])
+        speed = math.hypot(vx, vy)
+        stationary = 0.0
+        if self._detector is not None:
+            stationary = self._filter.update(t, self._detector.probability(speed))
+        trigger = float(inputs.trigger)
+        if trigger <= c.trigger_release:
+            return self._safe(t, CommandReason.HOVER)
+
+        case: ContactCase | None = None
+        if inputs.mode is Mode.FORCE:
+            requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
+        elif self._detector is not None and stationary > c.stationary_threshold:
+            requested, reason = trigger * self._targets.max_force, CommandReason.STATIONARY
+        else:
+            d = inputs.k2_direction
+            if isinstance(d, float | int):
+                ex, ey = math.cos(d), math.sin(d)
+            else:
+                ex, ey = float(d[0]), float(d[1])
+            depth = trigger * self._targets.max_depth
+            w = inputs.orbital_speed
+            if w is not None:
+                # The law's abrasive speed E * omega_m scales with omega_m, so a measured
+                # orbital speed is the preset's sander with the depth scaled inversely.
+                depth *= self._omega0 / float(w)
+            try:
+                r = force_for_depth(
+                    depth,
+                    speed,
+                    float(inputs.k1),
+                    float(inputs.k2),
+                    heading_between(vx, vy, ex, ey),
+                    sander=c.sander,
+                    preston=c.preston,
+                    width=c.width,
+                )
+            except TeleosandError as err:
+                return self._safe(t, CommandReason.INVALID_INPUT, f"law: {err}")
+            requested = float(r.force)
+            if not math.isfinite(requested):
+                return self._safe(t, CommandReason.INVALID_INPUT, "law: force not finite")
+            reason = CommandReason.DEPTH_CONTROL
+            case = ContactCase(int(r.case))
+
+        f = min(max(requested, c.min_force), c.max_force)
+        saturated = f != requested
+        prev = self._force
+        step = c.slew_rate * dt
+        hi = prev + step if prev > 0.0 else max(c.min_force, step)  # touch-down at min_force
+        lo = prev - step
+        limited = min(max(f, lo), hi)
+        self._force = limited
+        return ForceCommand(
+            t, limited, reason, requested, stationary, case, saturated, limited != f
+        )

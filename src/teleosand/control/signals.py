@@ -1,0 +1,129 @@
+"""What goes into one tick of the controller and what comes out."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+from ..removal import ContactCase
+
+__all__ = ["SAFE_REASONS", "CommandReason", "ControlInputs", "ForceCommand", "Mode"]
+
+
+class Mode(enum.Enum):
+    """What the trigger sets: the average depth (depth control) or the force."""
+
+    DEPTH = "depth"
+    FORCE = "force"
+
+
+class CommandReason(enum.Enum):
+    """Why the force command is what it is."""
+
+    #: The removal law: the force that removes the trigger's share of the maximum depth.
+    DEPTH_CONTROL = "depth-control"
+    #: Constant-force mode: the trigger's share of the maximum force.
+    CONSTANT_FORCE = "constant-force"
+    #: Depth mode with the sander held still: the constant force of constant-force mode
+    #: (thesis sec. 5.2, footnote 1).
+    STATIONARY = "stationary"
+    #: The trigger is released: zero force, the force unit lifts the pad.
+    HOVER = "hover"
+    #: No input has arrived yet.
+    NO_INPUT = "no-input"
+    #: The inputs are older than the watchdog's age.
+    STALE_INPUT = "stale-input"
+    #: An input is NaN, infinite, out of range, or the law rejected it.
+    INVALID_INPUT = "invalid-input"
+
+
+#: Reasons whose command is the safe state, zero force.
+SAFE_REASONS = frozenset(
+    {
+        CommandReason.HOVER,
+        CommandReason.NO_INPUT,
+        CommandReason.STALE_INPUT,
+        CommandReason.INVALID_INPUT,
+    }
+)
+
+
+@dataclass(frozen=True, slots=True)
+class ControlInputs:
+    """Everything one tick of the controller reads, in SI units.
+
+    The fields are not checked here: whatever arrives from the robot, the part model and
+    the gamepad is handed to :meth:`TeleopController.step`, whose watchdog judges it.
+
+    Attributes
+    ----------
+    velocity : tuple of float
+        Measured tool velocity over the part ``(vx, vy)`` in the part frame, m/s.
+    k1, k2 : float
+        Principal curvatures at the tool, 1/m, ``k1 >= k2``, positive where convex.
+    k2_direction : tuple of float or float
+        The principal direction of ``k2`` in the part frame: a unit vector ``(ex, ey)``, or
+        its angle from the x axis, rad.
+    trigger : float
+        The operator's trigger, 0 (released) to 1 (pulled fully).
+    mode : Mode
+    stamp : float
+        When the oldest of these values was measured, s, on the controller's clock.
+    orbital_speed : float or None
+        Measured orbital speed of the sander, rad/s; None uses the sander preset's.
+    """
+
+    velocity: tuple[float, float]
+    k1: float
+    k2: float
+    k2_direction: tuple[float, float] | float
+    trigger: float
+    mode: Mode
+    stamp: float
+    orbital_speed: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ForceCommand:
+    """The force command of one tick and why.
+
+    Attributes
+    ----------
+    t : float
+        Tick time, s.
+    force : float
+        Force to command, N: 0 (pad lifted) or within the force unit's range.
+    reason : CommandReason
+    requested : float
+        The strategy's force before the range and slew limits, N (0 in a safe state).
+    stationary : float
+        Filtered probability that the sander is stationary, 0..1.
+    case : ContactCase or None
+        Contact case of the law's solution (depth control only).
+    saturated : bool
+        Whether the range limits changed the force.
+    slew_limited : bool
+        Whether the slew-rate limit changed the force.
+    detail : str
+        For a fault, which input was wrong and how.
+    """
+
+    t: float
+    force: float
+    reason: CommandReason
+    requested: float = 0.0
+    stationary: float = 0.0
+    case: ContactCase | None = None
+    saturated: bool = False
+    slew_limited: bool = False
+    detail: str = ""
+
+    @property
+    def safe(self) -> bool:
+        """Whether this is the safe state (zero force, pad lifted)."""
+        return self.reason in SAFE_REASONS
+
+    @property
+    def fault(self) -> bool:
+        """Whether the watchdog forced the safe state (anything but a released trigger)."""
+        return self.safe and self.reason is not CommandReason.HOVER

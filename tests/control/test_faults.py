@@ -1,0 +1,160 @@
+"""Fault injection: bad, stale and random inputs never give an unsafe command."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from teleosand.control import CommandReason, ControlInputs, ForceCommand, Mode, TeleopController
+
+from .helpers import config, inputs
+
+SLEW, FMIN, FMAX, AGE, DT = 200.0, 1.0, 40.0, 0.05, 1e-3
+BAD = [math.nan, math.inf, -math.inf]
+
+
+def controller() -> TeleopController:
+    return TeleopController(
+        config(slew_rate=SLEW, min_force=FMIN, max_force=FMAX, max_input_age=AGE)
+    )
+
+
+def check(prev: float, cmd: ForceCommand, dt: float) -> None:
+    """The invariants of every command: finite, in range, within the slew limit."""
+    f = cmd.force
+    assert math.isfinite(f)
+    assert f == 0.0 or FMIN <= f <= FMAX
+    if cmd.safe:
+        assert f == 0.0
+    elif prev == 0.0:
+        assert f <= max(FMIN, SLEW * dt) + 1e-12  # touch-down
+    else:
+        assert abs(f - prev) <= SLEW * dt + 1e-9
+
+
+def run_until_steady(ctl: TeleopController, n: int = 300) -> float:
+    f = 0.0
+    for k in range(n):
+        cmd = ctl.step(k * DT, inputs(k * DT))
+        check(f, cmd, DT)
+        f = cmd.force
+    assert f > 10.0
+    return (n - 1) * DT
+
+
+BAD_INPUTS = [
+    ("velocity", (v, 0.0)) for v in BAD
+] + [
+    ("velocity", (5.0, 0.0)),  # huge
+    ("k1", math.nan), ("k2", -math.inf), ("k1", 1e6), ("k2", 3.0),  # k2 > k1
+    ("k2_direction", (0.0, 2.0)), ("k2_direction", (math.nan, 1.0)), ("k2_direction", math.inf),
+    ("trigger", math.nan), ("trigger", -0.5), ("trigger", 1.5), ("trigger", math.inf),
+    ("orbital_speed", -350.0), ("orbital_speed", 0.0), ("orbital_speed", math.nan),
+    ("orbital_speed", 1e9), ("mode", "depth"), ("stamp", math.nan),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("field", "value"), BAD_INPUTS)
+def test_invalid_input_gives_zero_force_at_once_and_recovers(field: str, value: object) -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    cmd = ctl.step(t, inputs(t, **{field: value}))
+    assert cmd.reason is CommandReason.INVALID_INPUT
+    assert cmd.force == 0.0
+    assert cmd.fault
+    assert cmd.detail  # says what was wrong
+    f = 0.0
+    for k in range(1, 400):  # recovery: touch-down, then slewed back up
+        cmd = ctl.step(t + k * DT, inputs(t + k * DT))
+        check(f, cmd, DT)
+        f = cmd.force
+    assert cmd.reason is CommandReason.DEPTH_CONTROL
+    assert f > 10.0
+
+
+def test_stale_input_reaches_safe_state_within_one_tick_of_the_age() -> None:
+    ctl = controller()
+    t0 = run_until_steady(ctl)
+    frozen = inputs(t0)
+    f, k = 0.0, 1
+    while True:
+        t = t0 + k * DT
+        cmd = ctl.step(t, frozen)
+        if t - t0 <= AGE:
+            assert cmd.reason is CommandReason.DEPTH_CONTROL
+        else:
+            assert cmd.reason is CommandReason.STALE_INPUT
+            assert cmd.force == 0.0
+            assert t - t0 <= AGE + DT  # the first tick past the age
+            break
+        f = cmd.force
+        k += 1
+    assert f > 0.0
+    t = t0 + (k + 1) * DT
+    assert ctl.step(t, inputs(t)).reason is CommandReason.DEPTH_CONTROL  # recovers
+
+
+def test_future_stamp_and_backwards_clock_are_invalid() -> None:
+    ctl = controller()
+    t = run_until_steady(ctl)
+    assert ctl.step(t + DT, inputs(t + 1.0)).reason is CommandReason.INVALID_INPUT
+    assert ctl.step(t, inputs(t)).reason is CommandReason.INVALID_INPUT  # t went back
+    assert ctl.step(math.nan, inputs(t)).reason is CommandReason.INVALID_INPUT
+    assert ctl.step(t + 2 * DT, None).reason is CommandReason.NO_INPUT
+
+
+def test_negative_speed_components_are_fine_but_negative_trigger_is_not() -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    assert ctl.step(t, inputs(t, velocity=(-0.1, -0.02))).reason is CommandReason.DEPTH_CONTROL
+
+
+finite = st.floats(allow_nan=True, allow_infinity=True, width=64)
+small = st.one_of(st.floats(-0.3, 0.3), finite)
+curv = st.one_of(st.floats(-5.0, 5.0), finite)
+
+
+@st.composite
+def tick(draw: st.DrawFn) -> tuple[float, ControlInputs | None]:
+    dt = draw(st.sampled_from([1e-3, 1e-3, 1e-3, 2e-3, 0.0, 0.02, 0.08]))
+    if draw(st.integers(0, 30)) == 0:
+        return dt, None
+    k1 = draw(curv)
+    k2 = draw(st.one_of(curv, st.just(k1 * 0.66 if math.isfinite(k1) else 0.0)))
+    lag = draw(st.sampled_from([0.0, 0.0, 0.0, 0.01, 0.04, 0.06, 1.0, -0.01, math.nan]))
+    direction = draw(st.one_of(st.just((0.0, 1.0)), st.tuples(small, small), finite))
+    u = ControlInputs(
+        (draw(small), draw(small)),
+        k1,
+        k2,
+        direction,
+        draw(st.one_of(st.floats(0.0, 1.0), finite)),
+        draw(st.sampled_from([Mode.DEPTH, Mode.FORCE])),
+        -lag,  # stamp relative to the tick; shifted below
+        draw(st.one_of(st.none(), st.floats(100.0, 400.0), finite)),
+    )
+    return dt, u
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(tick(), min_size=1, max_size=120))
+def test_random_input_streams_keep_every_invariant(
+    stream: list[tuple[float, ControlInputs | None]],
+) -> None:
+    ctl = controller()
+    t, f = 0.0, 0.0
+    for dt, u in stream:
+        t += dt
+        if u is not None:
+            u = ControlInputs(u.velocity, u.k1, u.k2, u.k2_direction, u.trigger, u.mode,
+                              t + u.stamp, u.orbital_speed)  # fmt: skip
+        cmd = ctl.step(t, u)
+        check(f, cmd, dt)
+        if u is None:
+            assert cmd.reason is CommandReason.NO_INPUT
+        elif not t - u.stamp <= AGE:
+            assert cmd.safe
+        f = cmd.force
