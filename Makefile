@@ -31,6 +31,8 @@ lint: setup
 bench: setup
 	$(BIN)/python benchmarks/bench_law.py
 	$(BIN)/python benchmarks/bench_sim.py
+	$(BIN)/python benchmarks/bench_tick.py
+	$(BIN)/python benchmarks/bench_geometry.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,37 @@
+"""Part geometry from scans: principal curvatures and directions from point clouds and meshes.
+
+Imports :mod:`teleosand.sim` (for the part interface) and the physics core only; numpy,
+scipy, numba, and trimesh/pypcd4 for files. SI units throughout (m, 1/m, rad).
+"""
+
+from .curvature import (
+    DEFAULT_RADIUS,
+    CurvatureEstimate,
+    CurvatureEstimates,
+    MeshCurvature,
+    PointCloudCurvature,
+    curvature_at,
+    mesh_curvature_at,
+)
+from .errors import ScanError, ScanFormatError
+from .io import Mesh, read_mesh, read_points
+from .scanned import DEFAULT_SPACING, CurvatureGrid, ScannedPart, curvature_grid
+
+__all__ = [
+    "DEFAULT_RADIUS",
+    "DEFAULT_SPACING",
+    "CurvatureEstimate",
+    "CurvatureEstimates",
+    "CurvatureGrid",
+    "Mesh",
+    "MeshCurvature",
+    "PointCloudCurvature",
+    "ScanError",
+    "ScanFormatError",
+    "ScannedPart",
+    "curvature_at",
+    "curvature_grid",
+    "mesh_curvature_at",
+    "read_mesh",
+    "read_points",
+]

@@ -1,0 +1,144 @@
+"""``teleosand curvature``, through the parser that ``add_parsers`` builds."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from pypcd4 import PointCloud
+
+from teleosand import cli_geometry
+from teleosand.geometry.synthetic import DepthCamera, Quadric
+
+
+def run(*argv: str) -> int:
+    parser = argparse.ArgumentParser(prog="teleosand")
+    sub = parser.add_subparsers(dest="command", required=True)
+    cli_geometry.add_parsers(sub)
+    args = parser.parse_args(list(argv))
+    return int(args.run(args))
+
+
+@pytest.fixture(scope="module")
+def scan_mm(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A noisy scan of the thesis's unconstrained part, written in mm by trimesh."""
+    pts = DepthCamera(sigma=0.5e-3).scan(
+        Quadric(2.0, 1.33), 0.15, 0.1, rng=np.random.default_rng(0)
+    )
+    path = tmp_path_factory.mktemp("scans") / "part_mm.ply"
+    trimesh.PointCloud(pts * 1e3).export(path)
+    return path
+
+
+def test_prints_curvatures_directions_and_quality(
+    scan_mm: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert run("curvature", str(scan_mm), "--at", "0mm,0mm", "--file-unit", "mm") == 0
+    out = capsys.readouterr().out
+    assert "k1 " in out
+    assert "1/m" in out
+    assert "normal" in out
+    assert "neighbours within 60 mm" in out
+    k1 = float(out.split("k1 ")[1].split()[0])
+    assert k1 == pytest.approx(2.0, abs=0.05)
+
+
+def test_json_output(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = run("curvature", str(scan_mm), "--at", "1cm,0,0", "--file-unit", "mm",
+               "--radius", "50mm", "--json")  # fmt: skip
+    rec = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert rec["ok"] is True
+    assert rec["query_m"] == [0.01, 0.0, 0.0]
+    assert rec["radius_m"] == 0.05
+    assert rec["k1_per_m"] == pytest.approx(2.0, abs=0.08)
+    assert rec["k2_per_m"] == pytest.approx(1.33, abs=0.08)
+    assert abs(rec["k1_direction"][0]) > 0.99  # k1 along x
+    assert rec["quality"]["neighbours"] > 7000
+    assert rec["quality"]["residual_m"] == pytest.approx(5e-4, rel=0.2)
+
+
+def test_figure(scan_mm: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "maps" / "k.png"
+    code = run("curvature", str(scan_mm), "--at", "0mm,0mm", "--file-unit", "mm",
+               "--figure", str(out), "--spacing", "10mm")  # fmt: skip
+    assert code == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "figure" in capsys.readouterr().out
+
+
+def test_mesh_is_oriented_by_its_normals(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(subdivisions=5, radius=500.0).export(path)
+    assert run("curvature", str(path), "--at", "0,0,-0.5", "--file-unit", "mm", "--json") == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["kind"] == "mesh"
+    assert rec["k1_per_m"] == pytest.approx(2.0, rel=0.01)  # convex from outside, underneath
+    assert rec["normal"] == pytest.approx([0.0, 0.0, -1.0], abs=1e-6)
+
+
+def test_rejected_estimate_exits_1(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert run("curvature", str(scan_mm), "--at", "400mm,0mm", "--file-unit", "mm") == 1
+    assert "REJECTED" in capsys.readouterr().out
+    assert run("curvature", str(scan_mm), "--at", "400mm,0mm", "--file-unit", "mm",
+               "--json") == 1  # fmt: skip
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["ok"] is False
+    assert rec["k1_per_m"] is None
+    assert "neighbours" in rec["reason"]
+
+
+def test_unreadable_files_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    empty = tmp_path / "empty.pcd"
+    empty.write_bytes(b"")
+    assert run("curvature", str(empty), "--at", "0,0") == 2
+    assert "empty" in capsys.readouterr().err
+    assert run("curvature", str(tmp_path / "missing.ply"), "--at", "0,0") == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_nan_returns_need_drop_invalid(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pts = (
+        DepthCamera(sigma=0.0, spacing=2e-3)
+        .scan(Quadric(2.0, 1.33), 0.1, 0.1, rng=np.random.default_rng(0))
+        .astype(np.float32)
+    )
+    pts[::50] = np.nan
+    path = tmp_path / "organised.pcd"
+    PointCloud.from_xyz_points(pts).save(path)
+    assert run("curvature", str(path), "--at", "0,0") == 2
+    assert "drop_invalid" in capsys.readouterr().err
+    assert run("curvature", str(path), "--at", "0,0", "--drop-invalid", "--json") == 0
+    assert json.loads(capsys.readouterr().out)["k1_per_m"] == pytest.approx(2.0, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--at", "10mm"],
+        ["--at", "1kg,0"],
+        ["--at", "0,0", "--radius", "3N"],
+        ["--at", "nan,0"],
+        ["--at", "0,0", "--viewpoint", "0,0"],
+    ],
+)
+def test_bad_arguments_are_usage_errors(
+    argv: list[str], scan_mm: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        run("curvature", str(scan_mm), *argv)
+    assert exit_info.value.code == 2
+    assert "teleosand curvature: error" in capsys.readouterr().err
+
+
+def test_a_bare_radius_is_metres(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # "--radius 60" is 60 m: the whole 300 mm scan is a speck in that ball, and the fit says so.
+    assert run("curvature", str(scan_mm), "--at", "0,0", "--radius", "60", "--file-unit", "mm",
+               "--json") == 1  # fmt: skip
+    assert json.loads(capsys.readouterr().out)["reason"] == "the quadric fit is ill-conditioned"
