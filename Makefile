@@ -3,9 +3,27 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: setup test test-slow test-all lint bench clean
+.PHONY: setup test test-slow test-all test-ros test-browser lint bench clean
 
-setup: $(BIN)/teleosand
+# Debian's ROS 1 is no pip package: when it is installed, a .pth file puts its dist-packages on
+# the venv's path. Lines of a .pth are appended after site-packages, so the venv's own packages
+# (numpy, yaml, ...) still win.
+ROS_DIST := /usr/lib/python3/dist-packages
+
+setup: $(BIN)/teleosand node_modules/.package-lock.json
+	@if [ -d $(ROS_DIST)/rospy ]; then \
+	  sp=$$($(BIN)/python -c 'import sysconfig; print(sysconfig.get_path("purelib"))'); \
+	  printf '%s\n' '# Debian ROS 1 (rospy) for teleosand.ros, after the venv: written by make setup' \
+	    '$(ROS_DIST)' > "$$sp/debian-ros.pth"; \
+	fi
+
+# three.js for the virtual environment's page, from the npm registry (package-lock.json); it is
+# served from node_modules/ and never copied into the repository. The ignore file inside keeps
+# node_modules/ out of git even where the top-level .gitignore does not list it.
+node_modules/.package-lock.json: package.json package-lock.json
+	@if command -v npm >/dev/null; then \
+	  npm ci --no-audit --no-fund && printf '*\n' > node_modules/.gitignore; \
+	else echo "npm not found: teleosand virtual needs three.js from npm (npm ci)"; fi
 
 $(BIN)/teleosand: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +40,12 @@ test-slow: setup       ## the long randomised sweeps only
 test-all: setup        ## everything, including the long randomised sweeps
 	$(BIN)/pytest
 
+test-ros: setup        ## the ROS 1 tests: real roscore, controller and plant nodes on loopback
+	$(BIN)/pytest -m ros
+
+test-browser: setup    ## the page in Debian's Chromium via Playwright (needs apt's chromium)
+	$(BIN)/pytest -m browser
+
 lint: setup
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/ruff format --check src tests benchmarks
@@ -33,6 +57,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_sim.py
 	$(BIN)/python benchmarks/bench_tick.py
 	$(BIN)/python benchmarks/bench_geometry.py
+	$(BIN)/python benchmarks/bench_virtual.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,202 @@
+"""Scripted participants: operators with noise, run through the same session code as people.
+
+A :class:`ScriptedOperator` works a part the way the thesis describes its participants: it
+strokes the sander from end to end with the stick (or moves the pointer there), reverses a
+little short of the ends, pauses now and then with the trigger held (the case the stationary
+detector exists for, sec. 5.2), holds the trigger at a personal level with slow noise, and
+stops when the visible window looks done - the mean depth there past its own judgement of the
+goal depth - or when time runs out. Its questionnaire answers follow its own results (a
+lower RMS variation in test A makes it agree that A was better) plus noise.
+
+These participants are for testing the toolkit end to end and for trying analyses before
+an experiment; their numbers are not data about people.
+
+Examples
+--------
+>>> import dataclasses, tempfile, pathlib
+>>> from teleosand.experiments.protocol import load_builtin_protocol
+>>> from teleosand.experiments.storage import Storage
+>>> protocol = dataclasses.replace(load_builtin_protocol(), practice=None, trial_duration=0.5)
+>>> db = Storage(pathlib.Path(tempfile.mkdtemp()) / "x.sqlite")
+>>> tokens = run_simulated_participants(db, protocol, 1, seed=3)
+>>> len(db.trials()), len(db.responses())  # four trials; 2 parts x 4 statements
+(4, 8)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .protocol import Protocol
+from .session import ParticipantSession, QuestionnaireStep, SlideStep, TrialStep
+from .station import SandingStation
+from .storage import Storage
+
+__all__ = [
+    "ScriptedOperator",
+    "centre_rms",
+    "run_simulated_participant",
+    "run_simulated_participants",
+]
+
+
+def centre_rms(station: SandingStation) -> float:
+    """RMS variation about the mean of the centreline depth in the visible window, m."""
+    h = station.centreline[station.window.cols]
+    return float(np.sqrt(np.mean((h - h.mean()) ** 2))) if h.size else math.nan
+
+
+@dataclass
+class ScriptedOperator:
+    """A noisy scripted operator; draw one with :meth:`random`.
+
+    Attributes
+    ----------
+    device : {"gamepad", "mouse"}
+        Stick deflection, or a pointer the sander follows.
+    speed : float
+        Stick deflection of a stroke, 0..1.
+    trigger : float
+        Mean trigger, 0..1.
+    trigger_noise : float
+        Standard deviation of the trigger's slow noise.
+    reverse_margin : float
+        How far short of the end of travel a stroke reverses, m.
+    pause_chance : float
+        Chance that a stroke ends in a pause with the trigger held.
+    pause : tuple of float
+        Range of a pause's length, s.
+    judgement : float
+        Stops when the window's mean depth reaches this multiple of the goal depth.
+    seed : int
+    """
+
+    device: str = "gamepad"
+    speed: float = 0.9
+    trigger: float = 0.9
+    trigger_noise: float = 0.05
+    reverse_margin: float = 0.005
+    pause_chance: float = 0.25
+    pause: tuple[float, float] = (0.3, 1.0)
+    judgement: float = 1.0
+    seed: int = 0
+    _rng: np.random.Generator = field(init=False, repr=False)
+    _direction: float = field(init=False, default=1.0)
+    _pause_until: float = field(init=False, default=-1.0)
+    _noise: float = field(init=False, default=0.0)
+
+    def __post_init__(self) -> None:
+        self._rng = np.random.default_rng(self.seed)
+
+    @classmethod
+    def random(cls, rng: np.random.Generator, device: str | None = None) -> ScriptedOperator:
+        """An operator with personal habits drawn from ``rng``."""
+        return cls(
+            device=device or str(rng.choice(["gamepad", "mouse"])),
+            speed=float(rng.uniform(0.55, 1.0)),
+            trigger=float(rng.uniform(0.6, 1.0)),
+            trigger_noise=float(rng.uniform(0.02, 0.08)),
+            reverse_margin=float(rng.uniform(0.0, 0.02)),
+            pause_chance=float(rng.uniform(0.1, 0.4)),
+            judgement=float(rng.uniform(0.85, 1.15)),
+            seed=int(rng.integers(2**31)),
+        )
+
+    def reset(self) -> None:
+        """Back to the start of a trial: first stroke to the right."""
+        self._direction = 1.0
+        self._pause_until = -1.0
+        self._noise = 0.0
+
+    def done(self, station: SandingStation, goal_depth: float) -> bool:
+        """Whether the visible window looks finished to this operator."""
+        return float(station.window_depth().mean()) >= self.judgement * goal_depth
+
+    def act(self, station: SandingStation) -> tuple[float | None, float | None, float]:
+        """The device's ``(stick, target_x, trigger)`` for the next frame."""
+        t, x = station.t, station.position
+        lo, hi = station.travel
+        dt = station.dt
+        # Slow trigger noise: an Ornstein-Uhlenbeck process with a 0.3 s time constant.
+        a = math.exp(-dt / 0.3)
+        self._noise = a * self._noise + math.sqrt(1.0 - a * a) * float(self._rng.normal())
+        trigger = min(1.0, max(0.0, self.trigger + self.trigger_noise * self._noise))
+        end = hi - self.reverse_margin if self._direction > 0 else lo + self.reverse_margin
+        if t < self._pause_until:
+            return (0.0, None, trigger) if self.device == "gamepad" else (None, x, trigger)
+        if (x - end) * self._direction >= -1e-3:  # within 1 mm of this stroke's end
+            self._direction = -self._direction
+            if self._rng.random() < self.pause_chance:
+                self._pause_until = t + float(self._rng.uniform(*self.pause))
+        if self.device == "gamepad":
+            return (self._direction * self.speed, None, trigger)
+        return (None, end, trigger)
+
+    def answer(self, rms_a: float, rms_b: float, statement: str, a_is_depth: bool) -> int:
+        """A 1..7 answer to "in test A ... than in test B", from this operator's results."""
+        better = (rms_b - rms_a) / max(0.5 * (rms_a + rms_b), 1e-12)  # > 0: A was better
+        bias = 0.0
+        if statement in ("more-intuitive", "preferred"):
+            # The thesis's operators found constant force the more intuitive (sec. 6.3).
+            bias = -0.5 if a_is_depth else 0.5
+        score = 3.0 * math.tanh(2.0 * better) + bias + float(self._rng.normal(0.0, 1.0))
+        return int(min(7, max(1, round(4.0 + score))))
+
+
+def run_simulated_participant(
+    storage: Storage,
+    protocol: Protocol,
+    operator: ScriptedOperator,
+    *,
+    clock: Callable[[], float] | None = None,
+) -> str:
+    """Run one scripted participant through every step; their resume token."""
+    kwargs = {} if clock is None else {"clock": clock}
+    session = ParticipantSession.start(storage, protocol, simulated=True, **kwargs)
+    rms: dict[int, float] = {}
+    while True:
+        step = session.step
+        if isinstance(step, SlideStep):
+            if step.slide.kind == "consent":
+                session.consent(True)
+            else:
+                session.advance()
+        elif isinstance(step, TrialStep):
+            session.advance()
+            station = session.station
+            assert station is not None
+            operator.reset()
+            goal = protocol.parts[step.condition.part].goal_depth
+            while not session.trial_over:
+                session.set_input(*operator.act(station))
+                session.tick()
+                if operator.done(station, goal) and protocol.allow_early_finish:
+                    session.finish()
+            if step.kind == "trial":
+                rms[step.position] = centre_rms(station)
+            session.commit_trial()
+        elif isinstance(step, QuestionnaireStep):
+            answers = {}
+            order = session.record.order
+            for comp, (a, b) in session.comparisons().items():
+                a_is_depth = protocol.conditions[order[a]].method == "depth"
+                for s in protocol.questionnaire.statements:
+                    answers[(comp, s.id)] = operator.answer(rms[a], rms[b], s.id, a_is_depth)
+            session.submit_questionnaire(answers, "scripted participant")
+        else:
+            return session.token
+
+
+def run_simulated_participants(
+    storage: Storage, protocol: Protocol, count: int, *, seed: int = 0
+) -> list[str]:
+    """Run ``count`` scripted participants, each with habits of their own; their tokens."""
+    rng = np.random.default_rng(seed)
+    return [
+        run_simulated_participant(storage, protocol, ScriptedOperator.random(rng))
+        for _ in range(count)
+    ]

@@ -1,0 +1,649 @@
+"""Experiment data in SQLite (the standard library's), in WAL mode.
+
+Tables: ``protocols`` (each protocol used, as JSON, by fingerprint), ``participants``
+(resume token, number, order of trials, consent and completion times), ``trials``
+(condition, order, settings, end, the final depth map as a compressed blob), ``samples`` (the
+time series of every trial, one row per frame: position, velocity, force, trigger, contact
+case, stationary flag), ``responses`` (the Likert answers) and ``comments``.
+
+Durability. A trial is written - its row, its samples and its depth map - in one transaction
+when it ends, committed with ``synchronous = FULL``; a trial in progress lives only in
+memory. A crash, a killed server or a closed tab therefore loses at most the trial in
+progress, and never leaves half a trial: everything committed before stays, and the
+session resumes at the first step not recorded (:mod:`teleosand.experiments.session`). WAL
+lets analysis read while a server writes.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> with Storage(pathlib.Path(tempfile.mkdtemp()) / "x.sqlite") as db:
+...     db.journal_mode
+'wal'
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import secrets
+import sqlite3
+import threading
+import time
+import zlib
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..removal import InvalidParameterError
+from .protocol import Protocol
+from .station import FRAME_FIELDS
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "DepthMap",
+    "ParticipantRecord",
+    "Response",
+    "Storage",
+    "StorageError",
+    "StoredTrial",
+    "TrialRecord",
+]
+
+SCHEMA_VERSION = 1
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS protocols (
+    id INTEGER PRIMARY KEY,
+    fingerprint TEXT NOT NULL UNIQUE,
+    name TEXT NOT NULL,
+    settings TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS participants (
+    id INTEGER PRIMARY KEY,
+    token TEXT NOT NULL UNIQUE,
+    number INTEGER NOT NULL UNIQUE,
+    protocol_id INTEGER NOT NULL REFERENCES protocols(id),
+    trial_order TEXT NOT NULL,
+    simulated INTEGER NOT NULL DEFAULT 0,
+    created_at REAL NOT NULL,
+    consented_at REAL,
+    declined_at REAL,
+    completed_at REAL
+);
+CREATE TABLE IF NOT EXISTS trials (
+    id INTEGER PRIMARY KEY,
+    participant_id INTEGER NOT NULL REFERENCES participants(id),
+    kind TEXT NOT NULL CHECK (kind IN ('practice', 'trial')),
+    position INTEGER NOT NULL,
+    condition_index INTEGER,
+    part TEXT NOT NULL,
+    method TEXT NOT NULL CHECK (method IN ('force', 'depth')),
+    show_oversanded INTEGER NOT NULL,
+    comparison TEXT NOT NULL,
+    settings TEXT NOT NULL,
+    started_at REAL NOT NULL,
+    ended_at REAL NOT NULL,
+    duration REAL NOT NULL,
+    end_reason TEXT NOT NULL,
+    frames INTEGER NOT NULL,
+    grid_x0 REAL NOT NULL,
+    grid_y0 REAL NOT NULL,
+    grid_spacing REAL NOT NULL,
+    depth BLOB NOT NULL,
+    UNIQUE (participant_id, kind, position)
+);
+CREATE TABLE IF NOT EXISTS samples (
+    trial_id INTEGER NOT NULL REFERENCES trials(id),
+    k INTEGER NOT NULL,
+    t REAL NOT NULL,
+    x REAL NOT NULL,
+    y REAL NOT NULL,
+    vx REAL NOT NULL,
+    vy REAL NOT NULL,
+    force REAL NOT NULL,
+    force_requested REAL NOT NULL,
+    trigger REAL NOT NULL,
+    stick REAL,
+    target_x REAL,
+    contact_case TEXT NOT NULL,
+    stationary INTEGER NOT NULL,
+    stationary_p REAL NOT NULL,
+    reason TEXT NOT NULL,
+    PRIMARY KEY (trial_id, k)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS responses (
+    id INTEGER PRIMARY KEY,
+    participant_id INTEGER NOT NULL REFERENCES participants(id),
+    comparison TEXT NOT NULL,
+    statement_id TEXT NOT NULL,
+    statement TEXT NOT NULL,
+    value INTEGER NOT NULL,
+    scale_points INTEGER NOT NULL,
+    test_a_method TEXT NOT NULL,
+    test_a_position INTEGER NOT NULL,
+    test_b_position INTEGER NOT NULL,
+    answered_at REAL NOT NULL,
+    UNIQUE (participant_id, comparison, statement_id)
+);
+CREATE TABLE IF NOT EXISTS comments (
+    participant_id INTEGER PRIMARY KEY REFERENCES participants(id),
+    text TEXT NOT NULL,
+    answered_at REAL NOT NULL
+);
+"""
+
+
+class StorageError(InvalidParameterError):
+    """The database is not a teleosand experiment database, or a write was refused."""
+
+
+@dataclass(frozen=True, slots=True)
+class ParticipantRecord:
+    """A participant's row."""
+
+    id: int
+    token: str
+    number: int
+    protocol_id: int
+    protocol_fingerprint: str
+    order: tuple[int, ...]
+    simulated: bool
+    created_at: float
+    consented_at: float | None
+    declined_at: float | None
+    completed_at: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class DepthMap:
+    """A trial's final depth map: ``depth[i, j]`` (m) at ``(x0 + j h, y0 + i h)``."""
+
+    depth: NDArray[np.float64]
+    x0: float
+    y0: float
+    spacing: float
+
+    @property
+    def x(self) -> NDArray[np.float64]:
+        """Grid x coordinates, m."""
+        return self.x0 + self.spacing * np.arange(self.depth.shape[1], dtype=np.float64)
+
+    @property
+    def y(self) -> NDArray[np.float64]:
+        """Grid y coordinates, m."""
+        return self.y0 + self.spacing * np.arange(self.depth.shape[0], dtype=np.float64)
+
+    @property
+    def centreline(self) -> NDArray[np.float64]:
+        """Depth along y = 0 (the nearest row), m."""
+        return np.asarray(self.depth[int(np.argmin(np.abs(self.y)))])
+
+
+@dataclass(frozen=True, slots=True)
+class TrialRecord:
+    """A finished trial, as the session hands it to :meth:`Storage.save_trial`."""
+
+    kind: str
+    position: int
+    condition_index: int | None
+    part: str
+    method: str
+    show_oversanded: bool
+    comparison: str
+    settings: dict[str, Any]
+    started_at: float
+    ended_at: float
+    duration: float
+    end_reason: str
+    frames: Sequence[tuple[Any, ...]]
+    depth: DepthMap
+
+
+@dataclass(frozen=True, slots=True)
+class StoredTrial:
+    """A trial's row, without its samples and depth map (see :meth:`Storage.samples`)."""
+
+    id: int
+    participant_id: int
+    kind: str
+    position: int
+    condition_index: int | None
+    part: str
+    method: str
+    show_oversanded: bool
+    comparison: str
+    settings: dict[str, Any] = field(repr=False)
+    started_at: float
+    ended_at: float
+    duration: float
+    end_reason: str
+    frames: int
+
+
+@dataclass(frozen=True, slots=True)
+class Response:
+    """One Likert answer: ``value`` 1 (disagree) .. ``scale_points`` (agree) about test A."""
+
+    comparison: str
+    statement_id: str
+    statement: str
+    value: int
+    scale_points: int
+    test_a_method: str
+    test_a_position: int
+    test_b_position: int
+
+
+def _pack(depth: NDArray[np.float64]) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, np.ascontiguousarray(depth, dtype=np.float64), allow_pickle=False)
+    return zlib.compress(buf.getvalue(), 6)
+
+
+def _unpack(blob: bytes) -> NDArray[np.float64]:
+    return np.asarray(np.load(io.BytesIO(zlib.decompress(blob)), allow_pickle=False))
+
+
+class Storage:
+    """An experiment database; safe to share between threads (one lock per connection).
+
+    Parameters
+    ----------
+    path : str or Path
+        The SQLite file; created with the schema if missing.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._lock = threading.RLock()
+        try:
+            self._db = sqlite3.connect(
+                str(self.path), timeout=30.0, isolation_level=None, check_same_thread=False
+            )
+            self._db.execute("PRAGMA journal_mode = WAL")
+            self._db.execute("PRAGMA synchronous = FULL")
+            self._db.execute("PRAGMA foreign_keys = ON")
+            with self._transaction():
+                # Statement by statement: executescript() would commit the open transaction.
+                for statement in _SCHEMA.split(";"):
+                    if statement.strip():
+                        self._db.execute(statement)
+                row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+                if row is None:
+                    self._db.execute(
+                        "INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),)
+                    )
+                elif row[0] != str(SCHEMA_VERSION):
+                    raise StorageError("schema", row[0], f"version {SCHEMA_VERSION}")
+        except sqlite3.DatabaseError as err:
+            raise StorageError("database", str(self.path), f"an SQLite file ({err})") from None
+
+    def close(self) -> None:
+        """Close the connection (committed data is already on disk)."""
+        with self._lock:
+            self._db.close()
+
+    def __enter__(self) -> Storage:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def journal_mode(self) -> str:
+        """The journal mode, ``"wal"``."""
+        with self._lock:
+            return str(self._db.execute("PRAGMA journal_mode").fetchone()[0])
+
+    @contextmanager
+    def _transaction(self) -> Iterator[sqlite3.Connection]:
+        """One write transaction: everything in it is committed together, or nothing."""
+        with self._lock:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                yield self._db
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
+            self._db.execute("COMMIT")
+
+    def _query(self, sql: str, args: Sequence[Any] = ()) -> list[tuple[Any, ...]]:
+        with self._lock:
+            return list(self._db.execute(sql, tuple(args)).fetchall())
+
+    # -- protocols and participants ------------------------------------------------------
+
+    def register_protocol(self, protocol: Protocol) -> int:
+        """The id of ``protocol``'s row, inserted if new (by fingerprint)."""
+        fp = protocol.fingerprint
+        with self._transaction() as db:
+            row = db.execute("SELECT id FROM protocols WHERE fingerprint = ?", (fp,)).fetchone()
+            if row is not None:
+                return int(row[0])
+            cur = db.execute(
+                "INSERT INTO protocols (fingerprint, name, settings) VALUES (?, ?, ?)",
+                (fp, protocol.name, json.dumps(protocol.to_dict(), sort_keys=True)),
+            )
+            return int(cur.lastrowid or 0)
+
+    def protocol_settings(self, protocol_id: int) -> dict[str, Any]:
+        """The protocol as stored (:meth:`Protocol.to_dict`)."""
+        rows = self._query("SELECT settings FROM protocols WHERE id = ?", (protocol_id,))
+        if not rows:
+            raise StorageError("protocol_id", protocol_id, "a stored protocol")
+        return dict(json.loads(rows[0][0]))
+
+    def create_participant(
+        self, protocol: Protocol, *, simulated: bool = False, now: float | None = None
+    ) -> ParticipantRecord:
+        """A new participant with the next number, a fresh resume token and their order."""
+        pid = self.register_protocol(protocol)
+        token = secrets.token_urlsafe(12)
+        with self._transaction() as db:
+            number = int(
+                db.execute("SELECT COALESCE(MAX(number), 0) + 1 FROM participants").fetchone()[0]
+            )
+            order = protocol.order_for(number)
+            db.execute(
+                "INSERT INTO participants (token, number, protocol_id, trial_order, simulated,"
+                " created_at) VALUES (?, ?, ?, ?, ?, ?)",
+                (
+                    token,
+                    number,
+                    pid,
+                    json.dumps(list(order)),
+                    int(simulated),
+                    time.time() if now is None else now,
+                ),
+            )
+        record = self.participant(token)
+        assert record is not None
+        return record
+
+    _PARTICIPANT = (
+        "SELECT p.id, p.token, p.number, p.protocol_id, r.fingerprint, p.trial_order,"
+        " p.simulated, p.created_at, p.consented_at, p.declined_at, p.completed_at"
+        " FROM participants p JOIN protocols r ON r.id = p.protocol_id"
+    )
+
+    @staticmethod
+    def _participant(row: tuple[Any, ...]) -> ParticipantRecord:
+        return ParticipantRecord(
+            int(row[0]),
+            str(row[1]),
+            int(row[2]),
+            int(row[3]),
+            str(row[4]),
+            tuple(int(i) for i in json.loads(row[5])),
+            bool(row[6]),
+            float(row[7]),
+            row[8],
+            row[9],
+            row[10],
+        )
+
+    def participant(self, token: str) -> ParticipantRecord | None:
+        """The participant with resume ``token``, or None."""
+        rows = self._query(self._PARTICIPANT + " WHERE p.token = ?", (token,))
+        return self._participant(rows[0]) if rows else None
+
+    def participants(self) -> list[ParticipantRecord]:
+        """Every participant, by number."""
+        return [self._participant(r) for r in self._query(self._PARTICIPANT + " ORDER BY number")]
+
+    def record_consent(self, participant_id: int, agree: bool, now: float | None = None) -> None:
+        """Record consent given (or declined) now."""
+        column = "consented_at" if agree else "declined_at"
+        with self._transaction() as db:
+            db.execute(
+                f"UPDATE participants SET {column} = ? WHERE id = ?",
+                (time.time() if now is None else now, participant_id),
+            )
+
+    # -- trials --------------------------------------------------------------------------
+
+    def save_trial(self, participant_id: int, trial: TrialRecord) -> int:
+        """Write a finished trial - row, samples, depth map - in one transaction.
+
+        Raises
+        ------
+        StorageError
+            If that trial of the participant is already stored (nothing is overwritten).
+        """
+        frames = trial.frames
+        width = len(FRAME_FIELDS)
+        if any(len(f) != width for f in frames):
+            raise StorageError("frames", len(frames), f"rows of {width} values")
+        d = trial.depth
+        try:
+            with self._transaction() as db:
+                cur = db.execute(
+                    "INSERT INTO trials (participant_id, kind, position, condition_index, part,"
+                    " method, show_oversanded, comparison, settings, started_at, ended_at,"
+                    " duration, end_reason, frames, grid_x0, grid_y0, grid_spacing, depth)"
+                    " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    (
+                        participant_id,
+                        trial.kind,
+                        trial.position,
+                        trial.condition_index,
+                        trial.part,
+                        trial.method,
+                        int(trial.show_oversanded),
+                        trial.comparison,
+                        json.dumps(trial.settings, sort_keys=True),
+                        trial.started_at,
+                        trial.ended_at,
+                        trial.duration,
+                        trial.end_reason,
+                        len(frames),
+                        d.x0,
+                        d.y0,
+                        d.spacing,
+                        _pack(d.depth),
+                    ),
+                )
+                trial_id = int(cur.lastrowid or 0)
+                db.executemany(
+                    f"INSERT INTO samples (trial_id, k, {', '.join(FRAME_FIELDS)})"
+                    f" VALUES (?, ?, {', '.join('?' * width)})",
+                    ((trial_id, k, *_sql_row(f)) for k, f in enumerate(frames)),
+                )
+        except sqlite3.IntegrityError as err:
+            raise StorageError(
+                "trial", f"{trial.kind} {trial.position}", f"not yet stored ({err})"
+            ) from None
+        return trial_id
+
+    _TRIAL = (
+        "SELECT id, participant_id, kind, position, condition_index, part, method,"
+        " show_oversanded, comparison, settings, started_at, ended_at, duration, end_reason,"
+        " frames FROM trials"
+    )
+
+    @staticmethod
+    def _trial(r: tuple[Any, ...]) -> StoredTrial:
+        return StoredTrial(
+            int(r[0]),
+            int(r[1]),
+            str(r[2]),
+            int(r[3]),
+            r[4],
+            str(r[5]),
+            str(r[6]),
+            bool(r[7]),
+            str(r[8]),
+            json.loads(r[9]),
+            float(r[10]),
+            float(r[11]),
+            float(r[12]),
+            str(r[13]),
+            int(r[14]),
+        )
+
+    def trials(self, participant_id: int | None = None) -> list[StoredTrial]:
+        """The stored trials (of one participant), by participant, kind and position."""
+        where, args = (
+            ("", ()) if participant_id is None else (" WHERE participant_id = ?", (participant_id,))
+        )
+        rows = self._query(self._TRIAL + where + " ORDER BY participant_id, kind, position", args)
+        return [self._trial(r) for r in rows]
+
+    def depth_map(self, trial_id: int) -> DepthMap:
+        """A trial's final depth map."""
+        rows = self._query(
+            "SELECT grid_x0, grid_y0, grid_spacing, depth FROM trials WHERE id = ?", (trial_id,)
+        )
+        if not rows:
+            raise StorageError("trial_id", trial_id, "a stored trial")
+        x0, y0, h, blob = rows[0]
+        return DepthMap(_unpack(blob), float(x0), float(y0), float(h))
+
+    def samples(self, trial_id: int) -> dict[str, NDArray[Any]]:
+        """A trial's time series: one array per field of :data:`FRAME_FIELDS`."""
+        rows = self._query(
+            f"SELECT {', '.join(FRAME_FIELDS)} FROM samples WHERE trial_id = ? ORDER BY k",
+            (trial_id,),
+        )
+        cols = list(zip(*rows, strict=True)) if rows else [() for _ in FRAME_FIELDS]
+        out: dict[str, NDArray[Any]] = {}
+        for name, col in zip(FRAME_FIELDS, cols, strict=True):
+            if name in ("stick", "target_x"):
+                out[name] = np.array([np.nan if v is None else v for v in col], dtype=np.float64)
+            elif name == "stationary":
+                out[name] = np.array(col, dtype=bool)
+            elif name in ("contact_case", "reason"):
+                out[name] = np.array(col, dtype=str)
+            else:
+                out[name] = np.array(col, dtype=np.float64)
+        return out
+
+    # -- questionnaire -------------------------------------------------------------------
+
+    def save_questionnaire(
+        self,
+        participant_id: int,
+        responses: Sequence[Response],
+        comment: str,
+        now: float | None = None,
+    ) -> None:
+        """Write the answers and the comment, and mark the participant complete, at once."""
+        when = time.time() if now is None else now
+        try:
+            with self._transaction() as db:
+                db.executemany(
+                    "INSERT INTO responses (participant_id, comparison, statement_id, statement,"
+                    " value, scale_points, test_a_method, test_a_position, test_b_position,"
+                    " answered_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    [
+                        (
+                            participant_id,
+                            r.comparison,
+                            r.statement_id,
+                            r.statement,
+                            r.value,
+                            r.scale_points,
+                            r.test_a_method,
+                            r.test_a_position,
+                            r.test_b_position,
+                            when,
+                        )
+                        for r in responses
+                    ],
+                )
+                db.execute(
+                    "INSERT INTO comments (participant_id, text, answered_at) VALUES (?, ?, ?)",
+                    (participant_id, comment, when),
+                )
+                db.execute(
+                    "UPDATE participants SET completed_at = ? WHERE id = ?", (when, participant_id)
+                )
+        except sqlite3.IntegrityError as err:
+            raise StorageError("questionnaire", participant_id, f"answered once ({err})") from None
+
+    def responses(self, participant_id: int | None = None) -> list[tuple[int, Response]]:
+        """``(participant_id, response)`` pairs."""
+        where, args = (
+            ("", ()) if participant_id is None else (" WHERE participant_id = ?", (participant_id,))
+        )
+        rows = self._query(
+            "SELECT participant_id, comparison, statement_id, statement, value, scale_points,"
+            " test_a_method, test_a_position, test_b_position FROM responses"
+            + where
+            + " ORDER BY participant_id, id",
+            args,
+        )
+        return [(int(r[0]), Response(*r[1:])) for r in rows]
+
+    def comments(self) -> list[tuple[int, str]]:
+        """``(participant_id, comment)`` pairs, non-empty comments only."""
+        rows = self._query(
+            "SELECT participant_id, text FROM comments WHERE text != '' ORDER BY participant_id"
+        )
+        return [(int(a), str(b)) for a, b in rows]
+
+    # -- export --------------------------------------------------------------------------
+
+    def export_csv(self, folder: str | Path) -> list[Path]:
+        """Write every table as CSV into ``folder``, and each depth map as ``depth/trial-N.csv``.
+
+        Depth maps are in micrometres with x (mm) across the first row and y (mm) down the
+        first column; everything else is in the database's SI units.
+        """
+        out = Path(folder)
+        (out / "depth").mkdir(parents=True, exist_ok=True)
+        written = []
+        tables = {
+            "participants": "SELECT p.id, p.number, p.token, r.name AS protocol, p.trial_order,"
+            " p.simulated, p.created_at, p.consented_at, p.declined_at, p.completed_at"
+            " FROM participants p JOIN protocols r ON r.id = p.protocol_id ORDER BY p.number",
+            "trials": "SELECT id, participant_id, kind, position, condition_index, part, method,"
+            " show_oversanded, comparison, settings, started_at, ended_at, duration, end_reason,"
+            " frames, grid_x0, grid_y0, grid_spacing FROM trials"
+            " ORDER BY participant_id, kind, position",
+            "samples": f"SELECT trial_id, k, {', '.join(FRAME_FIELDS)} FROM samples"
+            " ORDER BY trial_id, k",
+            "responses": "SELECT * FROM responses ORDER BY participant_id, id",
+            "comments": "SELECT * FROM comments ORDER BY participant_id",
+        }
+        with self._lock:
+            for name, sql in tables.items():
+                cur = self._db.execute(sql)
+                path = out / f"{name}.csv"
+                with path.open("w", newline="", encoding="utf-8") as fh:
+                    w = csv.writer(fh)
+                    w.writerow([c[0] for c in cur.description])
+                    for row in cur:
+                        w.writerow(row)
+                written.append(path)
+        for trial in self.trials():
+            dm = self.depth_map(trial.id)
+            path = out / "depth" / f"trial-{trial.id}.csv"
+            with path.open("w", newline="", encoding="utf-8") as fh:
+                w = csv.writer(fh)
+                w.writerow(["y_mm \\ x_mm", *(f"{v * 1e3:.4f}" for v in dm.x)])
+                for yv, row in zip(dm.y, dm.depth, strict=True):
+                    w.writerow([f"{yv * 1e3:.4f}", *(f"{v * 1e6:.6g}" for v in row)])
+            written.append(path)
+        return written
+
+
+def _sql_row(frame: tuple[Any, ...]) -> tuple[Any, ...]:
+    """NaN stick/pointer values as NULL (SQLite has no NaN), the flag as 0/1."""
+    out = list(frame)
+    for i, name in enumerate(FRAME_FIELDS):
+        v = out[i]
+        if name in ("stick", "target_x") and v != v:  # NaN
+            out[i] = None
+        elif name == "stationary":
+            out[i] = int(bool(v))
+        elif isinstance(v, np.generic):
+            out[i] = v.item()
+    return tuple(out)

@@ -1,0 +1,7 @@
+"""The browser environment: a FastAPI server streaming the virtual sanding station to a page.
+
+The page (``static/``) draws the sander over the part with three.js - installed from the npm
+registry into ``node_modules/`` by the set-up command, never copied here - and sends the
+operator's mouse or gamepad; the server runs the session (:mod:`teleosand.experiments`):
+the controller and the simulator step on the server at 60 Hz and the depth map streams back.
+"""

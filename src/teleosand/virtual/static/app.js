@@ -1,0 +1,212 @@
+// The page's logic: one websocket to the server, which runs the session. The page shows the
+// step the server says (slides, trial introductions, the running trial, the questionnaire)
+// and sends the operator's input at every animation frame while a trial runs. The resume
+// token lives in localStorage, so a reloaded or reopened tab continues the session.
+// Server text is put in the page with textContent only, never as HTML.
+
+import { SandingScene } from "./scene.js";
+import { InputDevice } from "./input.js";
+
+const TOKEN_KEY = "teleosand-token";
+const $ = (id) => document.getElementById(id);
+const panels = ["landing", "slide", "intro", "trial", "questionnaire", "done"];
+
+// The page's state, readable by tests and by an experimenter in the console.
+const state = { token: null, participant: null, view: null, setup: null, lastFrame: null,
+  frames: 0, saved: [], errors: [], connected: false, sent: 0 };
+window.teleosand = state;
+
+let ws = null;
+let scene = null;
+let device = null;
+let seq = 0;
+
+function show(id) {
+  for (const p of panels) $(p).hidden = p !== id;
+}
+
+function send(msg) {
+  if (ws && ws.readyState === WebSocket.OPEN) { ws.send(JSON.stringify(msg)); state.sent++; }
+}
+
+function showError(text) {
+  const box = $("error");
+  box.textContent = text;
+  box.hidden = false;
+  clearTimeout(showError.timer);
+  showError.timer = setTimeout(() => { box.hidden = true; }, 6000);
+}
+
+function connect(token) {
+  const scheme = location.protocol === "https:" ? "wss" : "ws";
+  ws = new WebSocket(`${scheme}://${location.host}/ws`);
+  ws.onopen = () => { state.connected = true; $("status").textContent = "connected"; send({ type: "hello", token }); };
+  ws.onclose = () => { state.connected = false; $("status").textContent = "disconnected - reload the page to continue"; };
+  ws.onmessage = (e) => onMessage(JSON.parse(e.data));
+}
+
+function onMessage(msg) {
+  switch (msg.type) {
+    case "session":
+      state.token = msg.token;
+      state.participant = msg.participant;
+      localStorage.setItem(TOKEN_KEY, msg.token);
+      $("participant").textContent = `participant ${msg.participant}`;
+      break;
+    case "view":
+      state.view = msg;
+      render(msg);
+      break;
+    case "trial":
+      state.setup = msg;
+      startTrial(msg);
+      break;
+    case "frame":
+      state.lastFrame = msg;
+      state.frames++;
+      if (scene) scene.update(msg);
+      hud(msg);
+      break;
+    case "saved":
+      state.saved.push(msg.trial_id);
+      break;
+    case "error":
+      state.errors.push(msg);
+      if (msg.code === "unknown-session") {
+        localStorage.removeItem(TOKEN_KEY);
+        show("landing");
+      } else {
+        showError(`${msg.code}: ${msg.message}`);
+      }
+      break;
+  }
+}
+
+function paragraphs(container, texts) {
+  container.replaceChildren(...texts.map((t) => { const p = document.createElement("p"); p.textContent = t; return p; }));
+}
+
+function render(view) {
+  if (view.step !== "trial") state.setup = null;
+  switch (view.step) {
+    case "slide": {
+      show("slide");
+      $("slide-title").textContent = view.title;
+      paragraphs($("slide-text"), view.paragraphs);
+      const consent = view.kind === "consent";
+      $("slide-agree").hidden = !consent;
+      $("slide-decline").hidden = !consent;
+      $("slide-next").hidden = consent;
+      break;
+    }
+    case "trial-intro": {
+      show("intro");
+      const what = view.kind === "practice" ? "Practice" : `Test ${view.number} of ${view.count}`;
+      $("intro-title").textContent = what;
+      const method = view.method ? ` Control: ${view.method}.` : "";
+      $("intro-text").textContent = `Part: ${view.part}. Up to ${Math.round(view.duration)} s.${method} Press Start when you are ready.`;
+      $("intro-start").disabled = false;
+      break;
+    }
+    case "trial":
+      show("trial");
+      break;
+    case "questionnaire":
+      show("questionnaire");
+      buildQuestionnaire(view);
+      break;
+    case "done":
+      show("done");
+      $("done-text").textContent = view.declined
+        ? "You chose not to take part. Nothing but that choice has been recorded."
+        : "Your session is complete and saved.";
+      break;
+  }
+}
+
+function startTrial(setup) {
+  show("trial");
+  if (!scene) {
+    scene = new SandingScene($("view3d"));
+    device = new InputDevice($("view3d"), (x, y) => scene.pointerToPartX(x, y));
+  }
+  scene.setup(setup);
+  $("hud-finish").hidden = !setup.allow_finish;
+  requestAnimationFrame(inputLoop);
+}
+
+function inputLoop() {
+  if (!state.setup || state.view?.step === "questionnaire") return;
+  const r = device.read();
+  send({ type: "input", seq: seq++, stick: r.stick, target_x: r.target_x, trigger: r.trigger, source: r.source });
+  $("hud-device").textContent = r.source;
+  $("hud-trigger").style.width = `${Math.round(100 * r.trigger)}%`;
+  requestAnimationFrame(inputLoop);
+}
+
+function hud(frame) {
+  $("hud-time").textContent = `${frame.remaining.toFixed(1)} s left`;
+}
+
+function buildQuestionnaire(view) {
+  const form = $("q-form");
+  const inputs = [];
+  const sets = view.comparisons.map((c) => {
+    const fs = document.createElement("fieldset");
+    const legend = document.createElement("legend");
+    legend.textContent = `Part: ${c.title} - test A = test ${c.test_a}, test B = test ${c.test_b}`;
+    fs.append(legend);
+    for (const s of view.statements) {
+      const q = document.createElement("div");
+      q.className = "statement";
+      q.textContent = s.text;
+      const scale = document.createElement("div");
+      scale.className = "scale";
+      view.scale.forEach((label, k) => {
+        const l = document.createElement("label");
+        const r = document.createElement("input");
+        r.type = "radio";
+        r.name = `${c.id}\u0000${s.id}`;
+        r.value = String(k + 1);
+        r.dataset.comparison = c.id;
+        r.dataset.statement = s.id;
+        r.addEventListener("change", check);
+        inputs.push(r);
+        const t = document.createElement("span");
+        t.textContent = label;
+        l.append(r, t);
+        scale.append(l);
+      });
+      fs.append(q, scale);
+    }
+    return fs;
+  });
+  form.replaceChildren(...sets);
+  $("q-comment").hidden = !view.comments;
+  $("q-comment-label").hidden = !view.comments;
+  const needed = view.comparisons.length * view.statements.length;
+  function check() {
+    $("q-submit").disabled = inputs.filter((r) => r.checked).length < needed;
+  }
+  check();
+  $("q-submit").onclick = () => {
+    const answers = inputs.filter((r) => r.checked).map((r) => ({
+      comparison: r.dataset.comparison, statement: r.dataset.statement, value: Number(r.value) }));
+    $("q-submit").disabled = true;
+    send({ type: "answers", answers, comment: $("q-comment").value });
+  };
+}
+
+$("landing-start").onclick = () => { localStorage.removeItem(TOKEN_KEY); $("landing").hidden = true; connect(null); };
+$("slide-agree").onclick = () => send({ type: "consent", agree: true });
+$("slide-decline").onclick = () => send({ type: "consent", agree: false });
+$("slide-next").onclick = () => send({ type: "next" });
+$("intro-start").onclick = () => { $("intro-start").disabled = true; send({ type: "next" }); };
+$("hud-finish").onclick = () => send({ type: "finish" });
+$("done-new").onclick = () => { localStorage.removeItem(TOKEN_KEY); location.href = location.pathname; };
+
+// A token in the URL (?resume=...) or in localStorage continues that session.
+const fromUrl = new URL(location.href).searchParams.get("resume");
+const stored = fromUrl || localStorage.getItem(TOKEN_KEY);
+if (stored) connect(stored);
+else { show("landing"); $("status").textContent = "ready"; }

@@ -1,0 +1,148 @@
+"""Protocol files: the shipped protocols, the thesis's statements, and errors that name fields."""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from typing import Any
+
+import pytest
+
+from teleosand.control import PROFILES
+from teleosand.experiments.protocol import (
+    ProtocolError,
+    builtin_protocol_names,
+    load_builtin_protocol,
+    load_protocol,
+    parse_protocol,
+)
+
+THESIS_STATEMENTS = [  # thesis sec. 5.3, 6.2, 7.1
+    "In test A I was able to produce a better end result than in test B",
+    "In test A I was able to more precisely remove material than in test B",
+    "I found sanding in test A was more intuitive than in test B",
+    "I preferred the operation of the sander in test A over test B",
+]
+
+
+def _data(name: str = "ch7-virtual") -> dict[str, Any]:
+    text = (
+        resources.files("teleosand.experiments")
+        .joinpath("protocols", f"{name}.toml")
+        .read_text("utf-8")
+    )
+    return tomllib.loads(text)
+
+
+def test_builtin_protocols_load() -> None:
+    assert builtin_protocol_names() == ["ch5-virtual", "ch7-virtual"]
+    for name in builtin_protocol_names():
+        p = load_builtin_protocol(name)
+        assert [s.text for s in p.questionnaire.statements] == THESIS_STATEMENTS
+        assert p.questionnaire.points == 7
+        assert p.slides[0].kind == "consent"
+        assert p.practice is not None
+
+
+def test_ch7_is_the_revised_experiment() -> None:
+    p = load_builtin_protocol("ch7-virtual")
+    assert p.operator == PROFILES["ch7"]  # 0.18 m/s, 0.12 m/s^2, bounded end deceleration
+    assert {(c.part, c.method) for c in p.conditions} == {
+        ("flat", "force"),
+        ("flat", "depth"),
+        ("variable", "force"),
+        ("variable", "depth"),
+    }
+    assert p.parts["variable"].kind == "variable-curvature"
+    assert p.parts["flat"].max_force == 18.5  # sec. 6.1
+    assert p.parts["variable"].max_force == 20.0
+    assert p.comparisons() == {"flat": (0, 1), "variable": (2, 3)}
+    assert p.frame_rate == 60.0
+    assert p.grid == 0.5e-3
+
+
+def test_ch5_compares_oversanding_shown_and_hidden() -> None:
+    p = load_builtin_protocol("ch5-virtual")
+    assert p.operator == PROFILES["ch5"]
+    assert set(p.comparisons()) == {"flat", "flat / over-sanding hidden"}
+
+
+def test_order_is_random_per_participant_and_reproducible() -> None:
+    p = load_builtin_protocol()
+    orders = [p.order_for(n) for n in range(1, 41)]
+    assert all(sorted(o) == [0, 1, 2, 3] for o in orders)
+    assert orders == [p.order_for(n) for n in range(1, 41)]
+    assert len(set(orders)) > 10  # 24 permutations exist; 40 draws meet many of them
+    first = [o[0] for o in orders]
+    assert all(first.count(i) >= 4 for i in range(4))  # each condition comes first sometimes
+
+
+def test_fingerprint_follows_content() -> None:
+    a, b = load_builtin_protocol(), load_builtin_protocol()
+    assert a.fingerprint == b.fingerprint
+    data = _data()
+    data["trial_duration"] = "91s"
+    assert parse_protocol(data).fingerprint != a.fingerprint
+
+
+def test_units_are_parsed() -> None:
+    data = _data()
+    data["parts"]["flat"]["goal_depth"] = "0.03mm"
+    data["trial_duration"] = "1.5min"
+    p = parse_protocol(data)
+    assert p.parts["flat"].goal_depth == pytest.approx(30e-6)
+    assert p.trial_duration == 90.0
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (lambda d: d.update(trial_duraton="90s"), "trial_duraton"),
+        (lambda d: d["parts"]["flat"].update(length="250"), None),
+        (lambda d: d["parts"]["flat"].update(length="250kg"), "parts.flat.length"),
+        (lambda d: d["parts"]["flat"].update(goal_depth="-1um"), "parts.flat.goal_depth"),
+        (lambda d: d["parts"]["flat"].update(oversanded_depth="20um"), "oversanded_depth"),
+        (lambda d: d["parts"]["flat"].update(width="40mm"), "parts.flat.width"),
+        (lambda d: d["parts"]["flat"].update(kind="saddle"), "parts.flat.kind"),
+        (lambda d: d["conditions"].pop(), "conditions"),
+        (lambda d: d["conditions"][0].update(method="hybrid"), "conditions[0].method"),
+        (lambda d: d["conditions"][0].update(part="round"), "conditions[0].part"),
+        (lambda d: d["slides"].reverse(), "slides[0].kind"),
+        (lambda d: d["colours"].update(goal="yellow"), "colours.goal"),
+        (lambda d: d.update(operator="ch9"), "operator"),
+        (lambda d: d.update(preset="nope"), "preset"),
+        (lambda d: d["questionnaire"]["statements"][1].update(id="better-result"), "statements"),
+        (lambda d: d.update(time_scale=-1.0), "time_scale"),
+        (lambda d: d.update(seed=1.5), "seed"),
+    ],
+)
+def test_errors_name_the_field_and_file(change: Any, field: str | None) -> None:
+    data = _data()
+    change(data)
+    if field is None:  # a bare number is taken as already in SI units, and 250 m is allowed
+        parse_protocol(data, "p.toml")
+        return
+    with pytest.raises(ProtocolError) as err:
+        parse_protocol(data, "p.toml")
+    assert field in str(err.value)
+    assert str(err.value).startswith("p.toml: ")
+
+
+def test_custom_operator_table(tmp_path: Any) -> None:
+    data = _data()
+    data["operator"] = {"max_speed": "0.126m/s", "max_acceleration": "0.252m/s^2", "binary": True}
+    p = parse_protocol(data)
+    assert (p.operator.max_speed, p.operator.max_acceleration, p.operator.binary) == (
+        0.126,
+        0.252,
+        True,
+    )
+
+
+def test_load_protocol_file_errors(tmp_path: Any) -> None:
+    with pytest.raises(ProtocolError, match="readable file"):
+        load_protocol(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = \n", encoding="utf-8")
+    with pytest.raises(ProtocolError, match="valid TOML"):
+        load_protocol(bad)

@@ -1,0 +1,319 @@
+"""The page in Debian's Chromium, driven by Playwright against the real server.
+
+Chromium runs headless with SwiftShader's WebGL; it has no gamepads, so the tests replace
+``navigator.getGamepads`` with a pad whose stick and trigger they set, and drive the
+mouse through Playwright. Marked ``browser``: ``make test-browser`` runs them (CI does).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from teleosand.experiments.protocol import Protocol
+from teleosand.experiments.storage import Storage
+from teleosand.virtual.server import find_three
+
+from ..experiments.helpers import quick_protocol
+from .live import live_server
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = [
+    "--no-sandbox",
+    "--disable-background-networking",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-component-update",
+    "--disable-sync",
+]
+# A gamepad for headless Chromium: the tests set its stick (axes[0]) and trigger (buttons[7]).
+FAKE_PAD = """
+window.__pad = {axes: [0, 0, 0, 0], connected: false, id: "test pad", index: 0,
+  mapping: "standard", timestamp: 0,
+  buttons: Array.from({length: 17}, () => ({pressed: false, touched: false, value: 0}))};
+navigator.getGamepads = () => [window.__pad];
+"""
+START, GOAL, OVER = (0x34, 0x65, 0xA4), (0xF0, 0xC4, 0x19), (0xCC, 0x22, 0x22)
+
+
+def _protocol(
+    trial: float = 1.5, practice: float = 1.5, goal: float = 30e-6, over: float = 45e-6
+) -> Protocol:
+    p = quick_protocol(trial=trial, practice=practice)
+    parts = {
+        k: dataclasses.replace(v, goal_depth=goal, oversanded_depth=over)
+        for k, v in p.parts.items()
+    }
+    return dataclasses.replace(p, parts=parts)
+
+
+@pytest.fixture(scope="module")
+def playwright() -> Iterator[Any]:
+    sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package")
+    if not CHROMIUM.exists():
+        pytest.skip("Debian's chromium is not installed (apt-get install chromium)")
+    if find_three() is None:
+        pytest.skip("three.js is not installed (npm ci)")
+    with sync_api.sync_playwright() as p:
+        yield p
+
+
+@pytest.fixture
+def context(playwright: Any, tmp_path: Path) -> Iterator[Any]:
+    ctx = playwright.chromium.launch_persistent_context(
+        str(tmp_path / "profile"),  # a fresh user-data-dir
+        executable_path=str(CHROMIUM),
+        args=ARGS,
+        headless=True,
+        viewport={"width": 1000, "height": 650},
+    )
+    ctx.add_init_script(FAKE_PAD)
+    ctx.set_default_timeout(20_000)
+    try:
+        yield ctx
+    finally:
+        ctx.close()
+
+
+class Page:
+    """The page with the steps a participant takes."""
+
+    def __init__(self, page: Any) -> None:
+        self.page = page
+        self.errors: list[str] = []
+        page.on("pageerror", lambda e: self.errors.append(str(e)))
+
+    def js(self, code: str) -> Any:
+        return self.page.evaluate(code)
+
+    def wait(self, condition: str) -> None:
+        self.page.wait_for_function(condition)
+
+    def step(self) -> dict[str, Any]:
+        return dict(self.js("window.teleosand.view"))
+
+    def pad(self, stick: float | None = None, trigger: float | None = None) -> None:
+        code = "window.__pad.connected = true;"
+        if stick is not None:
+            code += f"window.__pad.axes[0] = {stick};"
+        if trigger is not None:
+            code += f"window.__pad.buttons[7].value = {trigger};"
+        self.js(code)
+
+    def begin(self, url: str) -> None:
+        self.page.goto(url)
+        self.page.click("#landing-start")
+        self.wait("window.teleosand.view && window.teleosand.view.kind === 'consent'")
+        self.page.click("#slide-agree")
+        self.wait("window.teleosand.view.kind === 'instructions'")
+        self.page.click("#slide-next")
+        self.wait("window.teleosand.view.step === 'trial-intro'")
+
+    def start_trial(self) -> None:
+        self.page.click("#intro-start")
+        self.wait("window.teleosand.view.step === 'trial' && window.teleosand.frames > 0")
+
+    def until_saved(self, count: int) -> None:
+        self.wait(
+            f"window.teleosand.saved.length >= {count} && window.teleosand.view.step !== 'trial'"
+        )
+
+
+def _near(img: np.ndarray, rgb: tuple[int, int, int], tol: int = 14) -> float:
+    d = np.abs(img[..., :3].astype(int) - np.array(rgb)).max(axis=-1)
+    return float(np.mean(d <= tol))
+
+
+def test_the_scene_renders_the_part_the_sander_and_the_layers(context: Any, tmp_path: Path) -> None:
+    from PIL import Image
+
+    with live_server(tmp_path / "x.sqlite", _protocol(practice=5.0, goal=3e-6, over=20e-6)) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        p.pad(0.0, 1.0)  # the trigger pulled, the stick centred: sanding on the spot
+        p.start_trial()
+        time.sleep(1.6)
+        p.pad(1.0, 1.0)  # then along the part, accelerating
+        time.sleep(1.2)
+        shot = tmp_path / "scene.png"
+        p.page.screenshot(path=str(shot))
+        renderer = p.js(
+            "(() => { const g = document.querySelector('#view3d canvas').getContext('webgl2');"
+            " const i = g.getExtension('WEBGL_debug_renderer_info');"
+            " return i ? g.getParameter(i.UNMASKED_RENDERER_WEBGL)"
+            " : g.getParameter(g.RENDERER); })()"
+        )
+        p.until_saved(1)
+        assert not p.errors
+    img = np.asarray(Image.open(shot).convert("RGB"))
+    r, g, b = (img[..., k].astype(int) for k in range(3))
+    fractions = {
+        "start": _near(img, START),
+        "goal": _near(img, GOAL),
+        "oversanded": _near(img, OVER),
+        "sander": float(np.mean((g > 1.3 * r) & (g > 1.3 * b) & (g > 60))),
+    }
+    print(f"renderer {renderer!r}; pixel fractions {fractions}")
+    assert fractions["start"] > 0.005  # the unsanded top layer in the window
+    assert fractions["goal"] > 0.001  # sanded to the goal depth
+    assert fractions["oversanded"] > 0.0005  # sanded through, where it stood still
+    assert fractions["sander"] > 0.01  # the sander's green body
+
+
+def test_synthetic_input_moves_the_sander_within_the_limits(context: Any, tmp_path: Path) -> None:
+    protocol = _protocol(practice=6.0)
+    with live_server(tmp_path / "x.sqlite", protocol) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        p.pad(1.0, 0.7)
+        p.start_trial()
+        for stick in (1.0, -1.0, 0.4, -0.6, 1.0):
+            p.pad(stick, 0.7)
+            time.sleep(1.0)
+        p.until_saved(1)
+        page_x = float(p.js("window.teleosand.lastFrame.x"))
+        assert not p.errors
+    with Storage(tmp_path / "x.sqlite") as db:
+        (trial,) = db.trials()
+        s = db.samples(trial.id)
+    prof = protocol.operator
+    v = s["vx"]
+    accel = np.diff(np.concatenate([[0.0], v])) * protocol.frame_rate
+    lo, hi = trial.settings["travel"]
+    assert np.abs(s["x"]).max() > 0.03  # it moved, both ways
+    assert s["x"].min() < s["x"].max() - 0.03
+    assert np.abs(v).max() <= prof.max_speed + 1e-12  # 0.18 m/s
+    assert np.abs(accel).max() <= prof.max_acceleration + 1e-9  # 0.12 m/s^2, the ends too
+    assert lo <= s["x"].min()
+    assert s["x"].max() <= hi
+    assert set(np.unique(s["stick"][~np.isnan(s["stick"])])) <= {1.0, -1.0, 0.4, -0.6}
+    assert (s["trigger"][s["reason"] != "no-input"] == 0.7).mean() > 0.9
+    assert page_x == pytest.approx(s["x"][-1], abs=1e-6)  # what the page drew is what ran
+
+
+def _answer_all(p: Page, value: int) -> None:
+    radios = p.page.locator(f"#q-form input[type=radio][value='{value}']")
+    for k in range(radios.count()):
+        radios.nth(k).check()
+    p.page.fill("#q-comment", "the depth control felt odd at first")
+    p.page.click("#q-submit")
+    p.wait("window.teleosand.view.step === 'done'")
+
+
+def test_a_full_participant_run_is_stored_with_its_conditions(context: Any, tmp_path: Path) -> None:
+    protocol = _protocol()
+    with live_server(tmp_path / "x.sqlite", protocol) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        assert p.step()["kind"] == "practice"
+        # The practice with the mouse: the sander follows the pointer, the button presses.
+        p.start_trial()
+        box = p.page.locator("#view3d canvas").bounding_box()
+        p.page.mouse.move(box["x"] + 0.7 * box["width"], box["y"] + 0.5 * box["height"])
+        p.page.mouse.down()
+        p.until_saved(1)
+        p.page.mouse.up()
+        for k in range(4):  # the four trials with the gamepad
+            v = p.step()
+            assert (v["step"], v["kind"], v["number"], v["method"]) == (
+                "trial-intro",
+                "trial",
+                k + 1,
+                None,
+            )
+            p.pad(1.0 if k % 2 == 0 else -1.0, 0.8)
+            p.start_trial()
+            p.until_saved(k + 2)
+        assert p.step()["step"] == "questionnaire"
+        _answer_all(p, 5)
+        token = p.js("window.teleosand.token")
+        assert not p.errors
+    with Storage(tmp_path / "x.sqlite") as db:
+        (who,) = db.participants()
+        assert who.token == token
+        assert who.consented_at
+        assert who.completed_at
+        assert who.order == protocol.order_for(who.number)
+        trials = db.trials()
+        practice, tests = trials[0], trials[1:]
+        assert (practice.kind, practice.part, practice.method) == ("practice", "flat", "force")
+        mouse = db.samples(practice.id)
+        assert np.nanmax(mouse["target_x"]) > 0.0
+        assert mouse["x"].max() > 0.01
+        assert [t.position for t in tests] == [0, 1, 2, 3]
+        for t in tests:
+            c = protocol.conditions[who.order[t.position]]
+            assert (t.condition_index, t.part, t.method) == (
+                who.order[t.position],
+                c.part,
+                c.method,
+            )
+            assert t.frames == round(protocol.trial_duration * protocol.frame_rate)
+            assert len(db.samples(t.id)["t"]) == t.frames
+            assert db.depth_map(t.id).depth.max() > 0.0
+        assert {(t.part, t.method) for t in tests} == {
+            (c.part, c.method) for c in protocol.conditions
+        }
+        responses = db.responses()
+        assert len(responses) == 2 * 4
+        assert all(r.value == 5 for _, r in responses)
+        assert db.comments() == [(who.id, "the depth control felt odd at first")]
+
+
+def _digest(db: Storage, trial_id: int) -> str:
+    s = db.samples(trial_id)
+    h = hashlib.sha256(db.depth_map(trial_id).depth.tobytes())
+    for k in ("t", "x", "vx", "force", "trigger"):
+        h.update(s[k].tobytes())
+    return h.hexdigest()
+
+
+def test_a_page_closed_mid_trial_keeps_earlier_trials_and_resumes(
+    context: Any, tmp_path: Path
+) -> None:
+    protocol = _protocol(trial=3.0)
+    path = tmp_path / "x.sqlite"
+    with live_server(path, protocol) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        p.pad(1.0, 1.0)
+        p.start_trial()
+        p.until_saved(1)  # practice
+        p.start_trial()
+        p.until_saved(2)  # trial 1
+        p.start_trial()  # trial 2 ...
+        p.wait("window.teleosand.frames > 100")
+        with Storage(path) as db:
+            before = {t.id: _digest(db, t.id) for t in db.trials()}
+        p.page.close()  # ... and the tab is closed in the middle of it
+        time.sleep(0.5)
+        with Storage(path) as db:
+            assert [(t.kind, t.position) for t in db.trials()] == [("practice", 0), ("trial", 0)]
+            assert {t.id: _digest(db, t.id) for t in db.trials()} == before  # intact
+        again = Page(context.new_page())  # the same browser: its localStorage has the token
+        again.page.goto(url)
+        again.wait("window.teleosand.view && window.teleosand.view.step === 'trial-intro'")
+        assert (again.step()["kind"], again.step()["number"]) == ("trial", 2)
+        again.pad(-1.0, 1.0)
+        again.start_trial()
+        again.until_saved(1)
+        assert again.step()["number"] == 3
+    with Storage(path) as db:
+        trials = db.trials()
+        assert [(t.kind, t.position) for t in trials] == [
+            ("practice", 0),
+            ("trial", 0),
+            ("trial", 1),
+        ]
+        assert {t.id: _digest(db, t.id) for t in trials[:2]} == before
+        assert trials[2].frames == round(3.0 * protocol.frame_rate)
