@@ -58,6 +58,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_tick.py
 	$(BIN)/python benchmarks/bench_geometry.py
 	$(BIN)/python benchmarks/bench_virtual.py
+	@if [ -d /usr/lib/python3/dist-packages/rospy ]; then $(BIN)/python benchmarks/bench_ros.py; fi
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -11,7 +11,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from . import cli_geometry, cli_teleop, cli_virtual
+from . import cli_geometry, cli_ros, cli_teleop, cli_virtual
 from .presets import DEFAULT_PRESET, load_preset, preset_names
 from .removal import ContactCase, InvalidParameterError, depth_for_force, force_for_depth
 from .units import parse_quantity
@@ -390,6 +390,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_arguments(p)
     p.set_defaults(run=_cmd_simulate)
     cli_teleop.add_parsers(sub)
+    cli_ros.add_parsers(sub)
     cli_geometry.add_parsers(sub)
     cli_virtual.add_parsers(sub)
     return parser

@@ -1,0 +1,63 @@
+"""The one import of rospy and the message classes, guarded.
+
+Debian's ROS 1 is not a pip package: the venv sees it through a ``.pth`` file that
+``make setup`` writes when ``/usr/lib/python3/dist-packages/rospy`` exists. Without it this
+module still imports, so that the package's documentation and doctests work everywhere;
+:func:`require_ros` then says what is missing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = [
+    "ROS_IMPORT_ERROR",
+    "Float32",
+    "Float64",
+    "Joy",
+    "PoseStamped",
+    "RosUnavailableError",
+    "String",
+    "TwistStamped",
+    "WrenchStamped",
+    "require_ros",
+    "rosgraph",
+    "rospy",
+    "stamp_seconds",
+]
+
+ROS_IMPORT_ERROR: ImportError | None = None
+
+try:
+    import rosgraph
+    import rospy
+    from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+    from sensor_msgs.msg import Joy
+    from std_msgs.msg import Float32, Float64, String
+except ImportError as err:  # pragma: no cover - exercised only on machines without ROS
+    ROS_IMPORT_ERROR = err
+    rosgraph = rospy = PoseStamped = TwistStamped = WrenchStamped = Joy = None
+    Float32 = Float64 = String = None
+
+
+class RosUnavailableError(RuntimeError):
+    """rospy or the message packages cannot be imported."""
+
+
+def require_ros() -> None:
+    """Raise :class:`RosUnavailableError` with the fix if ROS 1 cannot be imported."""
+    if ROS_IMPORT_ERROR is not None:
+        raise RosUnavailableError(
+            f"ROS 1 is not importable ({ROS_IMPORT_ERROR}): install the Debian packages "
+            "(apt-get install ros-core python3-rospy python3-rostopic python3-geometry-msgs "
+            "python3-sensor-msgs python3-std-msgs) and re-run `make setup`, which links "
+            "/usr/lib/python3/dist-packages into the venv"
+        )
+
+
+def stamp_seconds(header: Any, received: float) -> float:
+    """A header's stamp in s, or ``received`` (s) if the publisher left it zero (unstamped)."""
+    stamp = header.stamp
+    if stamp.secs == 0 and stamp.nsecs == 0:
+        return received
+    return float(stamp.to_sec())

@@ -1,0 +1,362 @@
+"""The controller node: :class:`~teleosand.hardware.TeleopLoop` on ROS devices.
+
+The loop runs on its own thread at ``~rate``, paced by :class:`~teleosand.ros.pacing.Pacer`;
+the main thread spins rospy. Each tick takes the ROS time once and runs the shared loop:
+operator (Joy), robot state (twist, pose), the part's curvature under the tool, the
+controller, the force setpoint (wrench and scalar) and the twist command. A status message
+(:mod:`teleosand.ros.status`) goes out at every change of reason, contact case, stationary
+flag or mode, and ``~status_rate`` times a second besides.
+
+On shutdown (SIGINT, SIGTERM, ``rosnode kill``) the node commands zero force and zero
+velocity before rospy closes its topics, under the lock the ticks hold, so that no tick
+publishes after the zero.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import threading
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+from ..control import (
+    PROFILES,
+    ControlInputs,
+    ControllerConfig,
+    ForceCommand,
+    Mode,
+    StickMapping,
+)
+from ..control import TeleopController as _Controller
+from ..hardware import GamepadOperator, OperatorInput, StickMotion, TeleopLoop
+from ..hardware.simulation import part_curvature
+from ..removal import InvalidParameterError
+from ..sim import Part
+from ._ros1 import String, require_ros, rospy
+from .adapters import OrbitalSpeedInput, RosForceUnit, RosJoyGamepad, RosRobot
+from .master import MasterWatch
+from .pacing import Pacer
+from .settings import ControllerNodeSettings, controller_config_from_params, load_part
+from .status import status_payload
+
+__all__ = [
+    "ControllerNode",
+    "RosTeleopController",
+    "init_node",
+    "private_params",
+    "run_controller_node",
+    "warm_up",
+]
+
+StepHook = Callable[[float, ControlInputs | None, ForceCommand], None]
+
+
+class RosTeleopController(_Controller):
+    """The controller, with the measured orbital speed added to the loop's inputs.
+
+    :class:`~teleosand.hardware.TeleopLoop` builds the inputs from operator, robot and part;
+    the orbital speed comes from a topic of its own. Once such a source is given, it is a
+    required input like the others: none yet means no input, and its arrival time counts
+    towards the inputs' stamp, so that a silent topic goes stale.
+
+    Parameters
+    ----------
+    config : ControllerConfig
+    orbital_speed : callable, optional
+        ``() -> (rad/s, stamp in s)`` or None before the first measurement.
+    on_step : callable, optional
+        ``on_step(t, inputs, command)`` after every step, with the inputs the step saw.
+    """
+
+    def __init__(
+        self,
+        config: ControllerConfig,
+        orbital_speed: Callable[[], tuple[float, float] | None] | None = None,
+        on_step: StepHook | None = None,
+    ) -> None:
+        super().__init__(config)
+        self._orbital = orbital_speed
+        self._on_step = on_step
+
+    def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
+        if inputs is not None and self._orbital is not None:
+            w = self._orbital()
+            if w is None:
+                inputs = None
+            else:
+                inputs = ControlInputs(
+                    inputs.velocity,
+                    inputs.k1,
+                    inputs.k2,
+                    inputs.k2_direction,
+                    inputs.trigger,
+                    inputs.mode,
+                    min(inputs.stamp, w[1]),
+                    w[0],
+                )
+        cmd = super().step(t, inputs)
+        if self._on_step is not None:
+            self._on_step(t, inputs, cmd)
+        return cmd
+
+
+def warm_up(config: ControllerConfig, part: Part) -> float:
+    """Run the controller on throwaway inputs once per contact case; return the time it took, s.
+
+    The removal law's first calls load or compile its numba kernels (about 0.3 s here); done
+    in the loop, that would be one tick 0.3 s late, the first time the trigger is pulled.
+    """
+    t0 = time.perf_counter()
+    ctl = _Controller(config)
+    points = [(0.0, 0.0), (-0.4 * part.length, 0.0), (0.4 * part.length, 0.0)]
+    curvatures = [part_curvature(part)(x, y) for x, y in points]
+    cases = [(0.0, 0.0, (0.0, 1.0))] + [(c.k1, c.k2, c.k2_direction) for c in curvatures]
+    t = 0.0
+    for k1, k2, direction in cases:
+        for velocity in ((0.1, 0.0), (0.07, 0.07), (0.0, 0.1)):
+            for mode in (Mode.DEPTH, Mode.FORCE):
+                t += 1e-3
+                ctl.step(t, ControlInputs(velocity, k1, k2, direction, 1.0, mode, t))
+    return time.perf_counter() - t0
+
+
+def _inputs_record(u: ControlInputs | None) -> dict[str, Any] | None:
+    if u is None:
+        return None
+    d = u.k2_direction
+    return {
+        "velocity": [u.velocity[0], u.velocity[1]],
+        "k1": u.k1,
+        "k2": u.k2,
+        "k2_direction": d if isinstance(d, float | int) else [d[0], d[1]],
+        "trigger": u.trigger,
+        "mode": u.mode.value,
+        "stamp": u.stamp,
+        "orbital_speed": u.orbital_speed,
+    }
+
+
+class ControllerNode:
+    """The controller node's devices, loop and publishers; call :meth:`spin`.
+
+    Parameters
+    ----------
+    settings : ControllerNodeSettings
+    config : ControllerConfig
+    part : Part
+        The part model, for the curvature under the tool.
+
+    Notes
+    -----
+    ``rospy.init_node`` must have been called (see :func:`init_node`).
+    """
+
+    def __init__(
+        self, settings: ControllerNodeSettings, config: ControllerConfig, part: Part
+    ) -> None:
+        require_ros()
+        s = settings
+        self.settings = s
+        self.config = config
+        topics = s.topics
+        self.gamepad = RosJoyGamepad(topics.joy, s.joy)
+        self.robot = RosRobot(topics.twist, topics.pose, topics.twist_command, s.frame_id)
+        self.force_unit = RosForceUnit(
+            topics.force_setpoint, topics.force_setpoint_scalar, topics.force_measured, s.tool_frame
+        )
+        self.orbital = OrbitalSpeedInput(topics.orbital_speed) if topics.orbital_speed else None
+        self.controller = RosTeleopController(config, self.orbital, self._on_step)
+        travel = s.travel
+        if travel is None:
+            # As `teleosand teleop`: the whole pad on the part, with room for the robot to
+            # brake from an instant stop of the commanded path.
+            travel = 0.5 * part.length - config.sander.pad_radius - 10e-3
+        if not travel > 0.0:
+            raise InvalidParameterError(
+                "~operator/travel", travel, "> 0 m (the part is too short for the pad)"
+            )
+        mapping = StickMapping(PROFILES[s.profile], (-travel, travel), 0.0)
+        self.operator = GamepadOperator(self.gamepad, s.mode)
+        self._stick_motion = StickMotion(mapping, s.axis)
+        self._step: tuple[float, ControlInputs | None, ForceCommand] | None = None
+        self._commanded: tuple[float | None, tuple[float, float]] | None = None
+        self.loop = TeleopLoop(
+            self.controller,
+            self.robot,
+            self.force_unit,
+            self.operator,
+            self._motion,
+            part_curvature(part),
+            velocity_feed=s.velocity_feed,
+        )
+        self.status_publisher = rospy.Publisher(topics.status, String, queue_size=10)
+        self.warm_up_time = warm_up(config, part)
+        self._record: IO[str] | None = None
+        if s.record:
+            Path(s.record).parent.mkdir(parents=True, exist_ok=True)
+            # Open for the node's lifetime; the shutdown hook closes it after the last tick.
+            self._record = Path(s.record).open("w", encoding="utf-8")  # noqa: SIM115
+        self.pacer = Pacer(s.rate)
+        self.master_watch = MasterWatch(s.master_check_period)
+        self._lock = threading.Lock()
+        self._stopping = False
+        self._last_key: tuple[Any, ...] | None = None
+        self._next_status = -math.inf
+        self._faults_reported = 0
+        self._thread = threading.Thread(target=self._run, name="teleop-loop", daemon=True)
+        self.last_command: ForceCommand | None = None
+
+    # ------------------------------------------------------------------ loop
+
+    def _on_step(self, t: float, inputs: ControlInputs | None, cmd: ForceCommand) -> None:
+        self._step = (t, inputs, cmd)
+
+    def _motion(self, t: float, operator: OperatorInput | None) -> tuple[float, float]:
+        v = self._stick_motion(t, operator)
+        self._commanded = (None if operator is None else operator.stick, v)
+        return v
+
+    def _write_record(self, record: IO[str]) -> None:
+        """One JSON line: what the controller and the stick mapping saw, and what they said."""
+        if self._step is None:
+            return
+        t, inputs, cmd = self._step
+        robot = self.robot.used_stamps
+        stick, v = self._commanded if self._commanded is not None else (None, (0.0, 0.0))
+        row = {
+            "t": t,
+            "inputs": _inputs_record(inputs),
+            "used": {
+                "joy": self.gamepad.used_stamp,
+                "twist": None if robot is None else robot[0],
+                "pose": None if robot is None else robot[1],
+            },
+            "force": cmd.force,
+            "reason": cmd.reason.value,
+            "stick": stick,
+            "velocity_command": [v[0], v[1]],
+        }
+        record.write(json.dumps(row) + "\n")
+
+    def _run(self) -> None:
+        try:
+            while not rospy.is_shutdown():
+                self.pacer.wait()
+                with self._lock:
+                    if self._stopping:
+                        return
+                    now = rospy.Time.now()
+                    cmd = self.loop.tick(now.to_sec())
+                    if self._record is not None:
+                        self._write_record(self._record)
+                    # The loop's log is for offline runs; keep only the row close() reads.
+                    del self.loop.log.rows[:-1]
+                    self.last_command = cmd
+                    self._status(cmd)
+        except Exception as err:  # a bug, not a device: stop safely, loudly
+            rospy.logfatal("teleop loop failed: %r", err)
+            rospy.signal_shutdown(f"teleop loop failed: {err!r}")
+            raise
+
+    def _status(self, cmd: ForceCommand) -> None:
+        mode = self.operator.mode if self.gamepad.used_stamp is not None else None
+        flag = cmd.stationary > self.config.stationary_threshold
+        key = (cmd.reason, cmd.case, flag, mode)
+        now = time.monotonic()
+        if key == self._last_key and now < self._next_status:
+            return
+        self._last_key = key
+        self._next_status = now + 1.0 / self.settings.status_rate
+        payload = status_payload(
+            cmd,
+            threshold=self.config.stationary_threshold,
+            mode=mode,
+            faults=self.loop.faults,
+            recent_faults=self.loop.faults - self._faults_reported,
+            last_error=self.loop.last_error,
+            ticks=self.pacer.ticks,
+            skipped=self.pacer.skipped,
+        )
+        self._faults_reported = self.loop.faults
+        self.status_publisher.publish(String(json.dumps(payload)))
+
+    def _shutdown(self) -> None:
+        with self._lock:
+            self._stopping = True
+            self.loop.close()  # zero force, zero velocity
+        # The publishers' threads send the zero; give them a moment before rospy closes them.
+        time.sleep(0.1)
+        self.master_watch.stop()
+        if self._record is not None:
+            self._record.close()
+
+    def spin(self) -> None:
+        """Run until shutdown: the loop on its thread, rospy on this one."""
+        rospy.on_shutdown(self._shutdown)
+        self.master_watch.start()
+        self._thread.start()
+        rospy.loginfo(
+            "teleosand controller at %g Hz: %s -> %s (warm-up %.0f ms)",
+            self.settings.rate,
+            self.settings.topics.joy,
+            self.settings.topics.force_setpoint,
+            self.warm_up_time * 1e3,
+        )
+        rospy.spin()
+        self._thread.join(timeout=1.0)
+
+
+def init_node(name: str, ros_args: Sequence[str]) -> None:
+    """``rospy.init_node`` with the command line's remappings and ``_param:=value`` items.
+
+    Unless ``ROS_IP`` or ``ROS_HOSTNAME`` says otherwise, the node advertises 127.0.0.1:
+    rospy would otherwise advertise the host's name, reachable from the network, and a sanding
+    cell's controller is not something to expose by default.
+    """
+    require_ros()
+    if not (os.environ.get("ROS_IP") or os.environ.get("ROS_HOSTNAME")):
+        os.environ["ROS_IP"] = "127.0.0.1"
+    rospy.init_node(name, argv=["teleosand", *ros_args], anonymous=False)
+
+
+def private_params(defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """The node's private parameters over ``defaults`` (a namespace merges key by key)."""
+    got = rospy.get_param("~", {})
+    merged = dict(defaults)
+    for key, value in dict(got).items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    return merged
+
+
+def run_controller_node(name: str, ros_args: Sequence[str], defaults: Mapping[str, Any]) -> int:
+    """Start the controller node and spin until shutdown; 0 on a clean exit.
+
+    Parameters
+    ----------
+    name : str
+        Node name (``__name:=`` in ``ros_args`` overrides it).
+    ros_args : sequence of str
+        Remappings and private parameters, ``topic:=other`` and ``_rate:=500``.
+    defaults : mapping
+        Private parameters used where the parameter server has none (the CLI's options).
+    """
+    init_node(name, ros_args)
+    try:
+        params = private_params(defaults)
+        settings = ControllerNodeSettings.from_params(params)
+        config = controller_config_from_params(params, settings.config or None)
+        part = load_part(settings.part)
+        node = ControllerNode(settings, config, part)
+    except InvalidParameterError as err:
+        rospy.logfatal("%s", err)
+        rospy.signal_shutdown(str(err))
+        raise
+    node.spin()
+    return 0

@@ -1,0 +1,186 @@
+"""The simulated plant node: :class:`~teleosand.hardware.SimRobot` and
+:class:`~teleosand.hardware.SimForceUnit` behind topics, for a full loop without hardware.
+
+The simulated devices run on a :class:`~teleosand.hardware.SimClock` set from ROS time
+(seconds since the node started) at every tick of ``~rate``. Commands arrive on rospy's
+threads and are queued with their arrival time; the tick applies them in order, so the
+robot's delay counts from when the command reached it, as for a real driver. Each tick
+then publishes the measured twist, pose and force, all stamped with the tick's ROS time.
+
+Like a real driver, the plant does not trust a silent client: a velocity or force command
+older than ``~command_timeout`` gives way to zero velocity or zero force. A command it
+cannot take (NaN, a negative force) is refused the same way.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import deque
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from ..hardware import DeviceError, SimClock, SimForceUnit, SimRobot
+from ..removal import InvalidParameterError
+from ._ros1 import Float32, PoseStamped, TwistStamped, WrenchStamped, require_ros, rospy
+from .master import MasterWatch
+from .node import init_node, private_params
+from .pacing import Pacer
+from .settings import PlantNodeSettings
+
+__all__ = ["PlantNode", "run_plant_node"]
+
+
+class PlantNode:
+    """The simulated robot and force unit as a ROS node; call :meth:`spin`.
+
+    Parameters
+    ----------
+    settings : PlantNodeSettings
+
+    Notes
+    -----
+    ``rospy.init_node`` must have been called.
+    """
+
+    def __init__(self, settings: PlantNodeSettings) -> None:
+        require_ros()
+        s = settings
+        self.settings = s
+        plant = s.plant
+        self.clock = SimClock()
+        self._t0 = float(rospy.get_time())
+        self.robot = SimRobot(
+            self.clock,
+            delay=plant.delay,
+            max_speed=s.max_speed,
+            max_acceleration=s.max_acceleration,
+            start=s.start,
+            velocity_noise=plant.velocity_noise,
+            seed=plant.seed,
+        )
+        self.force_unit = SimForceUnit(
+            self.clock,
+            bandwidth=plant.force_bandwidth,
+            min_force=plant.min_force,
+            noise=plant.force_noise,
+            seed=plant.seed + 1,
+        )
+        # Appended by rospy's threads, drained by the tick; deque appends are atomic.
+        self._velocity_commands: deque[tuple[float, float, float]] = deque()
+        self._force_commands: deque[tuple[float, float]] = deque()
+        self._last_velocity_command = -1.0
+        self._last_force_command = -1.0
+        self._velocity_live = False
+        self._force_live = False
+        t = s.topics
+        self._subscribers = [
+            rospy.Subscriber(t.twist_command, TwistStamped, self._on_twist, queue_size=10),
+            rospy.Subscriber(t.force_setpoint_scalar, Float32, self._on_force, queue_size=10),
+        ]
+        self.twist_publisher = rospy.Publisher(t.twist, TwistStamped, queue_size=10)
+        self.pose_publisher = rospy.Publisher(t.pose, PoseStamped, queue_size=10)
+        self.force_publisher = rospy.Publisher(t.force_measured, WrenchStamped, queue_size=10)
+        self.pacer = Pacer(s.rate)
+        self.master_watch = MasterWatch(s.master_check_period)
+        self.refused = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="plant", daemon=True)
+
+    def _now(self) -> float:
+        return float(rospy.get_time()) - self._t0
+
+    def _on_twist(self, msg: Any) -> None:
+        v = msg.twist.linear
+        self._velocity_commands.append((float(v.x), float(v.y), self._now()))
+
+    def _on_force(self, msg: Any) -> None:
+        self._force_commands.append((float(msg.data), self._now()))
+
+    def _apply_commands(self, t: float) -> None:
+        while self._velocity_commands:
+            vx, vy, at = self._velocity_commands.popleft()
+            self._last_velocity_command = at
+            self._velocity_live = True
+            try:
+                self.robot.command_velocity((vx, vy), at)
+            except DeviceError as err:
+                self.refused += 1
+                rospy.logwarn_throttle(1.0, "velocity command refused: %s", err)
+                self.robot.command_velocity((0.0, 0.0), at)
+        while self._force_commands:
+            f, at = self._force_commands.popleft()
+            self._last_force_command = at
+            self._force_live = True
+            try:
+                self.force_unit.command(f, at)
+            except DeviceError as err:
+                self.refused += 1
+                rospy.logwarn_throttle(1.0, "force command refused: %s", err)
+                self.force_unit.command(0.0, at)
+        timeout = self.settings.command_timeout
+        if self._velocity_live and t - self._last_velocity_command > timeout:
+            self._velocity_live = False
+            rospy.logwarn("no velocity command for %g s: stopping the robot", timeout)
+            self.robot.command_velocity((0.0, 0.0), t)
+        if self._force_live and t - self._last_force_command > timeout:
+            self._force_live = False
+            rospy.logwarn("no force command for %g s: lifting the pad", timeout)
+            self.force_unit.command(0.0, t)
+
+    def tick(self) -> None:
+        """Advance the simulation to now, apply the commands, publish the measurements."""
+        stamp = rospy.Time.now()
+        t = float(stamp.to_sec()) - self._t0
+        self.clock.set(t)
+        self._apply_commands(t)
+        state = self.robot.state()
+        s = self.settings
+        twist = TwistStamped()
+        twist.header.stamp = stamp
+        twist.header.frame_id = s.frame_id
+        twist.twist.linear.x, twist.twist.linear.y = state.velocity
+        pose = PoseStamped()
+        pose.header.stamp = stamp
+        pose.header.frame_id = s.frame_id
+        pose.pose.position.x, pose.pose.position.y = state.position
+        pose.pose.orientation.w = 1.0
+        force = WrenchStamped()
+        force.header.stamp = stamp
+        force.header.frame_id = s.tool_frame
+        force.wrench.force.z = self.force_unit.measured().force
+        self.twist_publisher.publish(twist)
+        self.pose_publisher.publish(pose)
+        self.force_publisher.publish(force)
+
+    def _run(self) -> None:
+        while not self._stop.is_set() and not rospy.is_shutdown():
+            self.pacer.wait()
+            self.tick()
+
+    def _shutdown(self) -> None:
+        self._stop.set()
+        self.master_watch.stop()
+
+    def spin(self) -> None:
+        """Run until shutdown: the simulation on its thread, rospy on this one."""
+        rospy.on_shutdown(self._shutdown)
+        self.master_watch.start()
+        self._thread.start()
+        p = self.settings.plant
+        rospy.loginfo("teleosand plant at %g Hz: %s", self.settings.rate, p.name or "custom")
+        rospy.spin()
+        self._thread.join(timeout=1.0)
+
+
+def run_plant_node(name: str, ros_args: Sequence[str], defaults: Mapping[str, Any]) -> int:
+    """Start the plant node and spin until shutdown; 0 on a clean exit (see
+    :func:`teleosand.ros.node.run_controller_node` for the arguments)."""
+    init_node(name, ros_args)
+    try:
+        node = PlantNode(PlantNodeSettings.from_params(private_params(defaults)))
+    except InvalidParameterError as err:
+        rospy.logfatal("%s", err)
+        rospy.signal_shutdown(str(err))
+        raise
+    node.spin()
+    return 0
