@@ -22,7 +22,6 @@ Run::
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import platform
 import sys
@@ -33,6 +32,7 @@ import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
+from _report import add_json_option, write_json
 from teleosand.geometry import DEFAULT_RADIUS, DEFAULT_SPACING, ScannedPart
 from teleosand.geometry.synthetic import DepthCamera, Quadric
 
@@ -129,7 +129,7 @@ def query_times(part: ScannedPart, n: int, rng: np.random.Generator) -> dict[str
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    parser.add_argument("--json", metavar="FILE", help="write the results as JSON to FILE")
+    add_json_option(parser)
     parser.add_argument("--quick", action="store_true", help="fewer baseline nodes and queries")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
@@ -189,9 +189,7 @@ def main() -> int:
     ok = q["scalar_query_us"] <= TARGET_QUERY_US
     out["query_within_target"] = ok
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(out, f, indent=2)
-            f.write("\n")
+        write_json(out, args.json)
     return 0 if ok else 1
 
 

@@ -11,7 +11,6 @@ Run: ``.venv/bin/python benchmarks/bench_law.py [--json]``.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import platform
 import time
@@ -20,6 +19,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from _report import add_json_option, write_json
 from teleosand.removal import ContactCase, Sander, force_for_depth
 
 PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
@@ -111,7 +111,7 @@ def mixed_batch(n: int, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+    add_json_option(parser)
     parser.add_argument("--batch", type=int, default=1_000_000, help="batch size")
     args = parser.parse_args()
 
@@ -162,8 +162,9 @@ def main() -> None:
         },
     }
     if args.json:
-        print(json.dumps(figures, indent=2))
-        return
+        write_json(figures, args.json)
+        if args.json == "-":
+            return
     print(f"{'case':24s} {'teleosand':>12s} {'thesis method':>14s} {'speed-up':>9s}")
     for name, row in scalar.items():
         print(

@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from _report import add_json_option, write_json
+
 BASELINE = r"""
 import json, sys, time
 rate, seconds = float(sys.argv[1]), float(sys.argv[2])
@@ -127,7 +129,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rates", type=float, nargs="+", default=[100.0, 500.0])
     parser.add_argument("--seconds", type=float, default=10.0, help="per rate (default 10)")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(parser)
     args = parser.parse_args()
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_ros_"))
@@ -228,8 +230,9 @@ def main() -> None:
         world.stop_all()
 
     if args.json:
-        print(json.dumps(results))
-        return
+        write_json(results, args.json)
+        if args.json == "-":
+            return
     print(f"{results['machine']}, {results['cpus']} CPUs, Python {results['python']}")
     head = "rate   source            ticks   rate Hz  mean ms  std ms  p99|err| ms  late"
     print(head)

@@ -15,7 +15,6 @@ Run::
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -24,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from _report import add_json_option, write_json
 from teleosand.scenario import Scenario, load_builtin
 from teleosand.sim import SimulationResult
 
@@ -109,7 +109,7 @@ def scaling(name: str, grids: list[str], periods: list[int], repeat: int) -> dic
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--json", metavar="FILE", help="write the results as JSON ('-' = stdout)")
+    add_json_option(parser)
     parser.add_argument("--quick", action="store_true", help="fewer repeats and sizes")
     args = parser.parse_args(argv)
     rep_fast = 2 if args.quick else 5
@@ -153,12 +153,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"{d['fast_s']:.3f} s, {d['fast_us_per_step']:.1f} us/step"
             )
     if args.json:
-        text = json.dumps(results, indent=2)
-        if args.json == "-":
-            print(text)
-        else:
-            with open(args.json, "w", encoding="utf-8") as f:
-                f.write(text + "\n")
+        write_json(results, args.json)
     ok = all(c["equal_within_tolerance"] for c in results["comparisons"])
     ok = ok and results["comparisons"][0]["speedup"] >= TARGET_RATIO
     return 0 if ok else 1

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import argparse
 import gc
-import json
 import math
 import platform
 import time
 
 import numpy as np
 
+from _report import add_json_option, write_json
 from teleosand.control import ControlInputs, ControllerConfig, Mode, TeleopController, TriggerScale
 from teleosand.presets import load_preset
 from teleosand.removal import force_for_depth
@@ -39,7 +39,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=100_000)
     parser.add_argument("--part", choices=sorted(PARTS), default="unconstrained")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(parser)
     args = parser.parse_args()
 
     k1, k2, depth = PARTS[args.part]
@@ -96,8 +96,9 @@ def main() -> None:
         "machine": platform.machine(),
     }
     if args.json:
-        print(json.dumps(out, indent=2))
-        return
+        write_json(out, args.json)
+        if args.json == "-":
+            return
     print(f"{n} ticks at 1 kHz (simulated), {args.part} part; reasons {reasons}")
     print(f"{'':14}{'mean':>9}{'p50':>9}{'p99':>9}{'max':>9}  (us)")
     for name, s in (("controller", tick), ("bare law", law)):

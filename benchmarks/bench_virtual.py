@@ -21,7 +21,6 @@ Run::
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -29,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from _report import add_json_option, write_json
 from teleosand.experiments.participants import ScriptedOperator
 from teleosand.experiments.protocol import Protocol, load_builtin_protocol
 from teleosand.experiments.session import DISPLAY_SPACING
@@ -90,7 +90,7 @@ def stats(times: np.ndarray) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    add_json_option(parser)
     parser.add_argument("--quick", action="store_true", help="fewer frames (a smoke run)")
     args = parser.parse_args(argv)
     protocol = load_builtin_protocol()
@@ -148,9 +148,7 @@ def main(argv: list[str] | None = None) -> int:
             "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
             "results": rows,
         }
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(payload, fh, indent=2)
-            fh.write("\n")
+        write_json(payload, args.json)
     return 0 if ok else 1
 
 

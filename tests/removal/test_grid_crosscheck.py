@@ -136,7 +136,8 @@ def check(point: Point) -> tuple[dict[str, float], list[str]]:
     return errors, bad
 
 
-def run_sweep(points: list[Point]) -> None:
+def run_sweep(points: list[Point]) -> list[str]:
+    """Check every point, print the worst errors per shape, return the disagreements."""
     worst: dict[str, dict[str, float]] = {s: {} for s in SHAPES}
     failures: list[str] = []
     for point in points:
@@ -149,19 +150,24 @@ def run_sweep(points: list[Point]) -> None:
         for shape in SHAPES
     )
     print(f"grid cross-check, {len(points)} points, max relative errors: {summary}")
-    shown = "\n".join(failures[:20])
-    assert not failures, f"{len(failures)} disagreements above {RTOL:g}:\n{shown}"
+    return failures
+
+
+def _report(failures: list[str]) -> str:
+    return f"{len(failures)} disagreements above {RTOL:g}:\n" + "\n".join(failures[:20])
 
 
 def test_sweep_fast() -> None:
     # A quick pass over every shape class, pad and heading; fixed seed so failures reproduce.
-    run_sweep(sweep(60, seed=20220))
+    failures = run_sweep(sweep(60, seed=20220))
+    assert not failures, _report(failures)
 
 
 @pytest.mark.slow
 def test_sweep_full() -> None:
     # The thesis's operating range: 1-20 um, 0.01-0.3 m/s, |k| up to 20 1/m, all headings.
-    run_sweep(sweep(1000, seed=31415))
+    failures = run_sweep(sweep(1000, seed=31415))
+    assert not failures, _report(failures)
 
 
 @pytest.mark.parametrize("pad", list(PADS))
