@@ -66,6 +66,7 @@ __all__ = [
     "builtin_names",
     "load_builtin",
     "load_scenario",
+    "parse_part",
     "parse_scenario",
 ]
 
@@ -245,6 +246,20 @@ def _bare_number(text: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+def parse_part(data: Any, *, source: str | None = None) -> Part:
+    """The part of a scenario-style ``[part]`` table (already read from TOML).
+
+    ``source`` names the file in error messages. The table is read as a scenario's part is,
+    units and all, so that a part reads the same wherever it is written.
+
+    Examples
+    --------
+    >>> parse_part({"kind": "flat", "length": "300mm", "width": "90mm"}).label
+    'flat 300 x 90 mm'
+    """
+    return _part(_Table(data, "part", source))
 
 
 def _part(t: _Table) -> Part:

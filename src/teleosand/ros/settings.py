@@ -34,7 +34,7 @@ from typing import Any
 from ..control import PROFILES, ControllerConfig, Mode
 from ..hardware.simulation import PLANTS, Plant
 from ..removal import InvalidParameterError
-from ..scenario import _part, _Table, builtin_names, load_builtin, load_scenario
+from ..scenario import builtin_names, load_builtin, load_scenario, parse_part
 from ..sim import Part, ScenarioError
 from ..teleop_config import parse_controller_config
 from ..units import parse_quantity
@@ -527,8 +527,7 @@ def load_part(spec: str) -> Part:
             "~part", spec, "a scenario file or a file with only a [part] table"
         )
     try:
-        # The scenario reader's [part] parser, so that a part reads the same in both files.
-        return _part(_Table(data["part"], "part", str(path)))
+        return parse_part(data["part"], source=str(path))
     except ScenarioError:
         raise
     except InvalidParameterError as err:
