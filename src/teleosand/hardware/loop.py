@@ -127,9 +127,13 @@ CurvatureSource = Callable[[float, float], LocalCurvature]
 
 @dataclass
 class TeleopLog:
-    """The loop's time series, one entry per tick (SI units); see :meth:`arrays`."""
+    """The loop's time series, one entry per tick (SI units); see :meth:`arrays`.
 
-    rows: list[tuple[float, ...]] = field(default_factory=list)
+    ``limit`` keeps only the newest rows, for loops that run for hours (a ROS node).
+    """
+
+    limit: int | None = None
+    rows: deque[tuple[float, ...]] = field(init=False)
     COLUMNS: tuple[str, ...] = (
         "t",
         "stick",
@@ -150,6 +154,11 @@ class TeleopLog:
         "force_measured",
         "faults",
     )
+
+    def __post_init__(self) -> None:
+        if self.limit is not None and self.limit < 1:
+            raise ValueError(f"limit = {self.limit!r}: None or at least 1 row")
+        self.rows = deque(maxlen=self.limit)
 
     def arrays(self) -> dict[str, NDArray[np.float64]]:
         """Each column as an array; ``reason`` holds indices into :class:`CommandReason`."""
@@ -180,6 +189,8 @@ class TeleopLoop:
         command issued that many seconds earlier (``robot delay`` reproduces the robot's
         velocity, ``robot delay - force lag`` previews it; 0 is the operator's newest
         command, which the robot has not executed yet).
+    log_limit : int, optional
+        Keep only this many newest rows of :attr:`log` (default: all).
 
     Attributes
     ----------
@@ -197,6 +208,7 @@ class TeleopLoop:
         curvature: CurvatureSource,
         *,
         velocity_feed: str | float = "measured",
+        log_limit: int | None = None,
     ) -> None:
         self.controller = controller
         self.robot = robot
@@ -209,7 +221,7 @@ class TeleopLoop:
         ):
             raise ValueError(f"velocity_feed = {velocity_feed!r}: 'measured' or an age >= 0 s")
         self.velocity_feed = velocity_feed
-        self.log = TeleopLog()
+        self.log = TeleopLog(log_limit)
         self.faults = 0
         self.last_error: BaseException | None = None
         self._op: OperatorInput | None = None

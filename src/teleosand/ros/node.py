@@ -192,6 +192,7 @@ class ControllerNode:
             self._motion,
             part_curvature(part),
             velocity_feed=s.velocity_feed,
+            log_limit=1,  # the loop's log is for offline runs; close() reads the last row
         )
         self.status_publisher = rospy.Publisher(topics.status, String, queue_size=10)
         self.warm_up_time = warm_up(config, part)
@@ -253,8 +254,6 @@ class ControllerNode:
                     cmd = self.loop.tick(now.to_sec())
                     if self._record is not None:
                         self._write_record(self._record)
-                    # The loop's log is for offline runs; keep only the row close() reads.
-                    del self.loop.log.rows[:-1]
                     self.last_command = cmd
                     self._status(cmd)
         except Exception as err:  # a bug, not a device: stop safely, loudly
