@@ -14,44 +14,33 @@ from typing import Any
 from . import cli_geometry, cli_ros, cli_teleop, cli_virtual
 from .presets import DEFAULT_PRESET, load_preset, preset_names
 from .removal import ContactCase, InvalidParameterError, depth_for_force, force_for_depth
-from .units import parse_quantity
+from .units import quantity_type
 
 __all__ = ["main"]
-
-
-def _quantity(unit: str, name: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            return parse_quantity(text, unit, name=name)
-        except InvalidParameterError as err:
-            raise argparse.ArgumentTypeError(str(err)) from None
-
-    parse.__name__ = f"quantity in {unit}"
-    return parse
 
 
 def _add_law_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--speed",
-        type=_quantity("m/s", "--speed"),
+        type=quantity_type("m/s", "--speed"),
         required=True,
         help="travel speed of the sander, e.g. 0.1m/s or 100mm/s",
     )
     p.add_argument(
         "--k1",
-        type=_quantity("1/m", "--k1"),
+        type=quantity_type("1/m", "--k1"),
         default=0.0,
         help="larger principal curvature, 1/m (default 0, flat)",
     )
     p.add_argument(
         "--k2",
-        type=_quantity("1/m", "--k2"),
+        type=quantity_type("1/m", "--k2"),
         default=0.0,
         help="smaller principal curvature, 1/m (default 0)",
     )
     p.add_argument(
         "--heading",
-        type=_quantity("rad", "--heading"),
+        type=quantity_type("rad", "--heading"),
         default="90deg",
         help="angle between travel and the k2 direction, e.g. 90deg (default)",
     )
@@ -315,7 +304,7 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--grid",
-        type=_quantity("m", "--grid"),
+        type=quantity_type("m", "--grid"),
         default=None,
         help="grid spacing, e.g. 0.125mm (default: the scenario's)",
     )
@@ -343,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--depth",
-        type=_quantity("m", "--depth"),
+        type=quantity_type("m", "--depth"),
         required=True,
         help="target average depth, e.g. 10um",
     )
@@ -356,7 +345,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Average depth one pass removes with contact --force.",
     )
     p.add_argument(
-        "--force", type=_quantity("N", "--force"), required=True, help="contact force, e.g. 18.5N"
+        "--force",
+        type=quantity_type("N", "--force"),
+        required=True,
+        help="contact force, e.g. 18.5N",
     )
     _add_law_arguments(p)
     p.set_defaults(run=_cmd_depth)

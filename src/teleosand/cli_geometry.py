@@ -17,20 +17,9 @@ from typing import Any
 import numpy as np
 
 from .removal import InvalidParameterError, TeleosandError
-from .units import parse_quantity
+from .units import parse_quantity, quantity_type
 
 __all__ = ["add_parsers"]
-
-
-def _length(name: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            return parse_quantity(text, "m", name=name)
-        except InvalidParameterError as err:
-            raise argparse.ArgumentTypeError(str(err)) from None
-
-    parse.__name__ = "length"
-    return parse
 
 
 def _point(name: str, sizes: tuple[int, ...]) -> Callable[[str], tuple[float, ...]]:
@@ -74,7 +63,7 @@ def add_parsers(subparsers: Any) -> None:
     )
     p.add_argument(
         "--radius",
-        type=_length("--radius"),
+        type=quantity_type("m", "--radius"),
         default=None,
         help="neighbourhood radius of the fit (default 60mm)",
     )
@@ -101,7 +90,7 @@ def add_parsers(subparsers: Any) -> None:
     )
     p.add_argument(
         "--spacing",
-        type=_length("--spacing"),
+        type=quantity_type("m", "--spacing"),
         default=None,
         help="grid spacing of --figure (default 5mm)",
     )

@@ -13,24 +13,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 from typing import Any
 
 from .removal import InvalidParameterError
-from .units import parse_quantity
+from .units import quantity_type
 
 __all__ = ["add_parsers"]
-
-
-def _quantity(unit: str, name: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            return parse_quantity(text, unit, name=name)
-        except InvalidParameterError as err:
-            raise argparse.ArgumentTypeError(str(err)) from None
-
-    parse.__name__ = f"quantity in {unit}"
-    return parse
 
 
 def _ros_args(p: argparse.ArgumentParser) -> None:
@@ -62,7 +50,9 @@ def add_parsers(sub: Any) -> None:
         help="built-in scenario name or TOML with a [part] table (~part; default "
         "table41-unconstrained-depth)",
     )
-    p.add_argument("--rate", type=_quantity("Hz", "--rate"), help="loop rate, e.g. 500Hz (~rate)")
+    p.add_argument(
+        "--rate", type=quantity_type("Hz", "--rate"), help="loop rate, e.g. 500Hz (~rate)"
+    )
     p.add_argument("--record", metavar="FILE.jsonl", help="log every tick's inputs (~record)")
     p.add_argument("--name", default="teleosand_controller", help="node name")
     _ros_args(p)
@@ -81,7 +71,7 @@ def add_parsers(sub: Any) -> None:
         help="non-idealities (~plant; default lag+delay)",
     )
     p.add_argument(
-        "--rate", type=_quantity("Hz", "--rate"), help="measurement rate, e.g. 200Hz (~rate)"
+        "--rate", type=quantity_type("Hz", "--rate"), help="measurement rate, e.g. 200Hz (~rate)"
     )
     p.add_argument("--name", default="teleosand_plant", help="node name")
     _ros_args(p)

@@ -28,24 +28,13 @@ from .control import (
     fit_stationary_detector,
 )
 from .removal import InvalidParameterError
-from .units import parse_quantity
+from .units import parse_quantity, quantity_type
 
 __all__ = ["add_parsers"]
 
 _PARTS = ("flat", "unconstrained", "partial", "full", "variable")
 # Table 4.1's curved parts (sec. 4.2-4.4) and ch. 6's variable-curvature part.
 _CURVATURES = {"unconstrained": (2.0, 1.33), "partial": (1.328, 0.855), "full": (0.885, 0.59)}
-
-
-def _quantity(unit: str, name: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            return parse_quantity(text, unit, name=name)
-        except InvalidParameterError as err:
-            raise argparse.ArgumentTypeError(str(err)) from None
-
-    parse.__name__ = f"quantity in {unit}"
-    return parse
 
 
 def add_parsers(sub: Any) -> None:
@@ -111,19 +100,19 @@ def add_parsers(sub: Any) -> None:
     )
     p.add_argument(
         "--duration",
-        type=_quantity("s", "--duration"),
+        type=quantity_type("s", "--duration"),
         default=None,
         help="run time, e.g. 8s (default: delay + 2 periods, 20 s with a gamepad)",
     )
     p.add_argument(
         "--rate",
-        type=_quantity("Hz", "--rate"),
+        type=quantity_type("Hz", "--rate"),
         default=1000.0,
         help="tick rate, e.g. 1kHz (default)",
     )
     p.add_argument(
         "--grid",
-        type=_quantity("m", "--grid"),
+        type=quantity_type("m", "--grid"),
         default=0.5e-3,
         help="grid spacing of the removal map, e.g. 0.5mm (default)",
     )

@@ -5,13 +5,15 @@ Inside teleosand everything is SI; ``parse_quantity("10um", "m")`` returns ``1e-
 
 from __future__ import annotations
 
+import argparse
 import math
 import re
+from collections.abc import Callable
 from decimal import Decimal
 
 from .removal import InvalidParameterError
 
-__all__ = ["parse_quantity"]
+__all__ = ["parse_quantity", "quantity_type"]
 
 # Decimal scale factors (as text) so that "10um" gives exactly the float nearest 1e-5.
 _SCALE: dict[str, dict[str, str]] = {
@@ -75,3 +77,22 @@ def _scaled(number: str, scale: str) -> float:
     if scale.startswith("/"):
         return float(Decimal(number) / Decimal(scale[1:]))
     return float(Decimal(number) * Decimal(scale))
+
+
+def quantity_type(unit: str, name: str) -> Callable[[str], float]:
+    """An argparse ``type=`` that parses a quantity into ``unit``, naming the option on error.
+
+    Examples
+    --------
+    >>> quantity_type("m/s", "--speed")("100mm/s")
+    0.1
+    """
+
+    def parse(text: str) -> float:
+        try:
+            return parse_quantity(text, unit, name=name)
+        except InvalidParameterError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    parse.__name__ = f"quantity in {unit}"
+    return parse
