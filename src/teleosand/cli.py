@@ -13,7 +13,13 @@ from typing import Any
 
 from . import cli_geometry, cli_ros, cli_teleop, cli_virtual
 from .presets import DEFAULT_PRESET, load_preset, preset_names
-from .removal import ContactCase, InvalidParameterError, depth_for_force, force_for_depth
+from .removal import (
+    ContactCase,
+    InvalidParameterError,
+    LawResult,
+    depth_for_force,
+    force_for_depth,
+)
 from .units import quantity_type
 
 __all__ = ["main"]
@@ -90,10 +96,11 @@ def _print_law(
     print(f"width        {width * 1e3:10.4f} mm")
 
 
-def _cmd_force(args: argparse.Namespace) -> int:
+def _run_law(args: argparse.Namespace, law: Callable[..., LawResult], value: float) -> int:
+    """``force_for_depth`` or ``depth_for_force`` on the preset, printed."""
     preset = load_preset(args.preset)
-    r = force_for_depth(
-        args.depth,
+    r = law(
+        value,
         args.speed,
         args.k1,
         args.k2,
@@ -112,30 +119,14 @@ def _cmd_force(args: argparse.Namespace) -> int:
         args.json,
     )
     return 0
+
+
+def _cmd_force(args: argparse.Namespace) -> int:
+    return _run_law(args, force_for_depth, args.depth)
 
 
 def _cmd_depth(args: argparse.Namespace) -> int:
-    preset = load_preset(args.preset)
-    r = depth_for_force(
-        args.force,
-        args.speed,
-        args.k1,
-        args.k2,
-        args.heading,
-        sander=preset.sander,
-        preston=preset.preston,
-        width=args.width,
-    )
-    _print_law(
-        float(r.force),
-        float(r.depth),
-        float(r.compression),
-        float(r.width),
-        ContactCase(int(r.case)),
-        preset.name,
-        args.json,
-    )
-    return 0
+    return _run_law(args, depth_for_force, args.force)
 
 
 @contextmanager

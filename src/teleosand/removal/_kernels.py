@@ -419,44 +419,29 @@ def law_from_ratio(
 
 
 @numba.njit(cache=True, nogil=True)
-def law_from_ratio_many(
-    g: np.ndarray,
+def law_many(
+    value: np.ndarray,
     k1: np.ndarray,
     k2: np.ndarray,
     heading: np.ndarray,
     R: float,
     s: float,
     mode: int,
+    from_force: bool,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    n = g.size
-    force = np.empty(n)
+    """:func:`law_from_force` (``from_force``) or :func:`law_from_ratio` over 1-D arrays."""
+    n = value.size
+    first = np.empty(n)
     w = np.empty(n)
     comp = np.empty(n)
     case = np.empty(n, dtype=np.int8)
     for i in range(n):
-        force[i], w[i], comp[i], case[i] = law_from_ratio(
-            g[i], k1[i], k2[i], R, s, heading[i], mode
-        )
-    return force, w, comp, case
-
-
-@numba.njit(cache=True, nogil=True)
-def law_from_force_many(
-    f: np.ndarray,
-    k1: np.ndarray,
-    k2: np.ndarray,
-    heading: np.ndarray,
-    R: float,
-    s: float,
-    mode: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    n = f.size
-    ratio = np.empty(n)
-    w = np.empty(n)
-    comp = np.empty(n)
-    case = np.empty(n, dtype=np.int8)
-    for i in range(n):
-        ratio[i], w[i], comp[i], case[i] = law_from_force(
-            f[i], k1[i], k2[i], R, s, heading[i], mode
-        )
-    return ratio, w, comp, case
+        if from_force:
+            first[i], w[i], comp[i], case[i] = law_from_force(
+                value[i], k1[i], k2[i], R, s, heading[i], mode
+            )
+        else:
+            first[i], w[i], comp[i], case[i] = law_from_ratio(
+                value[i], k1[i], k2[i], R, s, heading[i], mode
+            )
+    return first, w, comp, case

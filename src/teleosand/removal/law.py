@@ -169,19 +169,8 @@ def _force_for_depth_array(
         return _solve_weighted(h, v_l, c1, c2, psi, sander, kp, speed_model, mode, "depth")
     v = np.asarray(speed_model.mean_speed(sander, v_l))
     g = h * v_l / (kp * v)
-    f, w, comp, case = _kernels.law_from_ratio_many(
-        g.ravel(),
-        c1.ravel(),
-        c2.ravel(),
-        psi.ravel(),
-        sander.pad_radius,
-        sander.stiffness,
-        mode,
-    )
-    shape = h.shape
-    return LawResult(
-        f.reshape(shape), h, comp.reshape(shape), w.reshape(shape), case.reshape(shape)
-    )
+    f, w, comp, case = _law_many(g, c1, c2, psi, sander, mode, from_force=False)
+    return LawResult(f, h, comp, w, case)
 
 
 def depth_for_force(
@@ -236,21 +225,37 @@ def _depth_for_force_array(
     f, v_l, c1, c2, psi = _broadcast_inputs(force, speed, k1, k2, heading, name="force", unit="N")
     if speed_model.varies_over_pad:
         return _solve_weighted(f, v_l, c1, c2, psi, sander, kp, speed_model, mode, "force")
-    ratio, w, comp, case = _kernels.law_from_force_many(
-        f.ravel(),
-        c1.ravel(),
-        c2.ravel(),
-        psi.ravel(),
+    ratio, w, comp, case = _law_many(f, c1, c2, psi, sander, mode, from_force=True)
+    v = np.asarray(speed_model.mean_speed(sander, v_l))
+    removal = kp * v * ratio
+    with np.errstate(divide="ignore", invalid="ignore"):
+        depth = np.where(removal > 0.0, removal / v_l, 0.0)
+    return LawResult(f, depth, comp, w, case)
+
+
+def _law_many(
+    value: NDArray[np.float64],
+    k1: NDArray[np.float64],
+    k2: NDArray[np.float64],
+    heading: NDArray[np.float64],
+    sander: Sander,
+    mode: int,
+    *,
+    from_force: bool,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]]:
+    """The compiled law over broadcast arrays, results in their shape."""
+    out = _kernels.law_many(
+        value.ravel(),
+        k1.ravel(),
+        k2.ravel(),
+        heading.ravel(),
         sander.pad_radius,
         sander.stiffness,
         mode,
+        from_force,
     )
-    v = np.asarray(speed_model.mean_speed(sander, v_l))
-    shape = f.shape
-    removal = kp * v * ratio.reshape(shape)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        depth = np.where(removal > 0.0, removal / v_l, 0.0)
-    return LawResult(f, depth, comp.reshape(shape), w.reshape(shape), case.reshape(shape))
+    first, w, comp, case = (a.reshape(value.shape) for a in out)
+    return first, w, comp, case
 
 
 def _depth(removal_per_time: float, v_l: float) -> float:
