@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from _report import add_json_option, write_json
-from teleosand.scenario import Scenario, load_builtin
+from teleosand.files.scenario import Scenario, load_builtin
 from teleosand.sim import SimulationResult
 
 TARGET_RATIO = 30.0

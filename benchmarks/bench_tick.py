@@ -22,7 +22,7 @@ import numpy as np
 
 from _report import add_json_option, write_json
 from teleosand.control import ControlInputs, ControllerConfig, Mode, TeleopController, TriggerScale
-from teleosand.presets import load_preset
+from teleosand.files.presets import load_preset
 from teleosand.removal import force_for_depth
 
 PARTS = {"unconstrained": (2.0, 1.33, 10e-6), "partial": (1.328, 0.855, 12e-6),

@@ -1,7 +1,7 @@
 """Benchmark of the virtual environment's server step: controller + simulation per frame.
 
 One frame of ``teleosand virtual`` (60 per second) is one
-:meth:`~teleosand.experiments.station.SandingStation.step` - the stick mapping's limits, the
+:meth:`~teleosand.teleop.station.SandingStation.step` - the stick mapping's limits, the
 runtime controller (stationary detection, the removal law in depth mode) and the removal
 over the frame with the simulator's engine - plus encoding the visible window's depth for
 the page. Measured here on the default part of the default protocol (``ch7-virtual``: flat
@@ -32,8 +32,8 @@ from _report import add_json_option, write_json
 from teleosand.experiments.participants import ScriptedOperator
 from teleosand.experiments.protocol import Protocol, load_builtin_protocol
 from teleosand.experiments.session import DISPLAY_SPACING
-from teleosand.experiments.station import OperatorInput, SandingStation
 from teleosand.sim.engine import Engine
+from teleosand.teleop.station import OperatorInput, SandingStation
 from teleosand.virtual.server import encode_depth
 
 TARGET_MEAN = 5e-3  # s per frame

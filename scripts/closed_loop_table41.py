@@ -20,17 +20,12 @@ import json
 import math
 
 from teleosand.control import ControllerConfig, Mode, TriggerScale
-from teleosand.hardware.loop import ScriptedOperator
-from teleosand.hardware.simulation import (
-    PLANTS,
-    constant_trigger,
-    removal_map,
-    run_teleop_sim,
-    sinusoid_motion,
-)
-from teleosand.presets import load_preset
-from teleosand.sim import ConstantCurvaturePart
+from teleosand.files.presets import load_preset
+from teleosand.parts import ConstantCurvaturePart
 from teleosand.sim.metrics import centreline_variation, region
+from teleosand.teleop.operators import ScriptedOperator, constant_trigger, sinusoid_motion
+from teleosand.teleop.plants import PLANTS
+from teleosand.teleop.run import removal_map, run_teleop_sim
 
 PARTS = {
     "unconstrained": (2.0, 1.33, 10e-6, 18.5),

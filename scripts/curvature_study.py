@@ -49,7 +49,7 @@ from teleosand.geometry.synthetic import (
     Surface,
     surface_of,
 )
-from teleosand.sim import VariableCurvaturePart
+from teleosand.parts import VariableCurvaturePart
 
 RADII = (0.020, 0.030, 0.040, 0.050, 0.060, 0.080)
 NOISES = (0.0, 0.5e-3, 1.0e-3, 2.0e-3)

@@ -35,11 +35,12 @@ from typing import Any
 
 import numpy as np
 
+from teleosand.files.scenario import Scenario, load_builtin
 from teleosand.geometry import ScannedPart
 from teleosand.geometry.synthetic import DepthCamera, surface_of
+from teleosand.parts import Part
 from teleosand.removal import Preston, Sander, SpeedModel
-from teleosand.scenario import Scenario, load_builtin
-from teleosand.sim import DepthControl, Part, Strategy, ToolState
+from teleosand.sim import DepthControl, Strategy, ToolState
 from teleosand.sim import metrics as m
 
 SCENARIOS = (

@@ -7,7 +7,8 @@ import math
 import pytest
 
 from teleosand.compat import OrbitalDepthControl
-from teleosand.removal import InvalidParameterError, Sander, force_for_depth
+from teleosand.errors import InvalidParameterError
+from teleosand.removal import Sander, force_for_depth
 
 STIFFNESS = 672e3 / 0.009
 

@@ -5,11 +5,11 @@ The removal law (thesis Devine 2022, ch. 3) is re-exported here::
     from teleosand import Sander, force_for_depth
 """
 
-from .presets import Preset, load_preset, preset_names
+from .errors import InvalidParameterError
+from .files.presets import Preset, load_preset, preset_names
 from .removal import (
     ContactCase,
     EllipticSpeed,
-    InvalidParameterError,
     LawResult,
     OrbitSpeed,
     PadRotationSpeed,

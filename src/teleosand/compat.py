@@ -17,15 +17,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .removal import (
-    ContactCase,
-    InvalidParameterError,
-    ParameterOutOfRangeError,
-    Preston,
-    Sander,
-    WidthModel,
-    force_for_depth,
-)
+from .errors import InvalidParameterError, ParameterOutOfRangeError
+from .removal import ContactCase, Preston, Sander, WidthModel, force_for_depth
 
 __all__ = ["OrbitalDepthControl"]
 

@@ -13,9 +13,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from .errors import FieldError
+from .files.scenario import TABLE_4_1, Scenario, load_builtin
 from .removal import ContactCase
-from .scenario import TABLE_4_1, Scenario, load_builtin
-from .sim import DepthControl, ScenarioError, SimulationResult, plots
+from .sim import DepthControl, SimulationResult, plots
 from .sim import metrics as m
 from .sim.engine import Engine
 
@@ -126,7 +127,7 @@ def record(scenario: Scenario, result: SimulationResult) -> dict[str, Any]:
     for name in m.REGION_NAMES:
         try:
             r = m.region(result, name, band=scenario.band)
-        except ScenarioError:
+        except FieldError:
             continue  # a path too short for the region
         entry = {
             "x_min_m": r.x_min,

@@ -15,7 +15,8 @@ from teleosand.control import (
     TeleopController,
     TriggerScale,
 )
-from teleosand.removal import ContactCase, InvalidParameterError, force_for_depth
+from teleosand.errors import InvalidParameterError
+from teleosand.removal import ContactCase, force_for_depth
 
 from .helpers import KP, PAD, config, inputs
 

@@ -15,7 +15,7 @@ from teleosand.control import (
     load_default_detector,
 )
 from teleosand.control.recording import OperatorRecording, synthetic_operator_recording
-from teleosand.removal import InvalidParameterError
+from teleosand.errors import InvalidParameterError
 
 
 def filtered(detector: StationaryDetector, rec: OperatorRecording) -> np.ndarray:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from teleosand.control import PROFILES, OperatorProfile, StickMapping
-from teleosand.removal import InvalidParameterError
+from teleosand.errors import InvalidParameterError
 
 
 def drive(mapping: StickMapping, stick: float, seconds: float, dt: float = 1e-3) -> np.ndarray:

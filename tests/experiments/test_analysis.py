@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleosand.cli_virtual import main
+from teleosand.cli import main
 from teleosand.experiments.analysis import (
     depth_metrics,
     likert_summaries,

@@ -10,7 +10,7 @@ import pytest
 
 from teleosand.control import PROFILES
 from teleosand.experiments.protocol import (
-    ProtocolError,
+    FieldError,
     builtin_protocol_names,
     load_builtin_protocol,
     load_protocol,
@@ -122,7 +122,7 @@ def test_errors_name_the_field_and_file(change: Any, field: str | None) -> None:
     if field is None:  # a bare number is taken as already in SI units, and 250 m is allowed
         parse_protocol(data, "p.toml")
         return
-    with pytest.raises(ProtocolError) as err:
+    with pytest.raises(FieldError) as err:
         parse_protocol(data, "p.toml")
     assert field in str(err.value)
     assert str(err.value).startswith("p.toml: ")
@@ -140,9 +140,9 @@ def test_custom_operator_table(tmp_path: Any) -> None:
 
 
 def test_load_protocol_file_errors(tmp_path: Any) -> None:
-    with pytest.raises(ProtocolError, match="readable file"):
+    with pytest.raises(FieldError, match="readable file"):
         load_protocol(tmp_path / "missing.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("name = \n", encoding="utf-8")
-    with pytest.raises(ProtocolError, match="valid TOML"):
+    with pytest.raises(FieldError, match="valid TOML"):
         load_protocol(bad)

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleosand.experiments.station import FRAME_FIELDS
 from teleosand.experiments.storage import DepthMap, Response, Storage, StorageError, TrialRecord
+from teleosand.teleop.station import FRAME_FIELDS
 
 from .helpers import consented, quick_protocol, run_trial
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -11,16 +10,12 @@ import pytest
 import trimesh
 from pypcd4 import PointCloud
 
-from teleosand import cli_geometry
+from teleosand.cli import main
 from teleosand.geometry.synthetic import DepthCamera, Quadric
 
 
 def run(*argv: str) -> int:
-    parser = argparse.ArgumentParser(prog="teleosand")
-    sub = parser.add_subparsers(dest="command", required=True)
-    cli_geometry.add_parsers(sub)
-    args = parser.parse_args(list(argv))
-    return int(args.run(args))
+    return main(list(argv))
 
 
 @pytest.fixture(scope="module")

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from teleosand.errors import InvalidParameterError
 from teleosand.geometry import (
     CurvatureEstimate,
     Mesh,
@@ -18,7 +19,6 @@ from teleosand.geometry import (
     mesh_curvature_at,
 )
 from teleosand.geometry.synthetic import Quadric
-from teleosand.removal import InvalidParameterError
 
 from .conftest import grid_cloud
 

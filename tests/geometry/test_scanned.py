@@ -10,7 +10,7 @@ import pytest
 from teleosand.geometry import ScanError, ScannedPart
 from teleosand.geometry.scanned import ROUGH
 from teleosand.geometry.synthetic import DepthCamera, Quadric, Sphere, surface_of
-from teleosand.sim import ConstantCurvaturePart, Part, VariableCurvaturePart
+from teleosand.parts import ConstantCurvaturePart, Part, VariableCurvaturePart
 
 from .conftest import grid_cloud
 

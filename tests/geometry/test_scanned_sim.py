@@ -13,11 +13,12 @@ import math
 import numpy as np
 import pytest
 
+from teleosand.files.scenario import Scenario, load_builtin
 from teleosand.geometry import ScannedPart
 from teleosand.geometry.synthetic import DepthCamera, surface_of
+from teleosand.parts import Part
 from teleosand.removal import Preston, Sander, SpeedModel
-from teleosand.scenario import Scenario, load_builtin
-from teleosand.sim import DepthControl, Part, Strategy, ToolState
+from teleosand.sim import DepthControl, Strategy, ToolState
 from teleosand.sim import metrics as m
 
 CURVED = ("table41-unconstrained-depth", "table41-partial-depth", "table41-full-depth")

@@ -20,7 +20,7 @@ from teleosand.geometry.synthetic import (
     Surface,
     surface_of,
 )
-from teleosand.sim import VariableCurvaturePart
+from teleosand.parts import VariableCurvaturePart
 
 CASES = [
     ("sphere", Sphere(0.5), 0.15, 0.15, False),

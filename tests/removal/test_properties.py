@@ -8,8 +8,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from teleosand.checks import curvature_pair
 from teleosand.removal import ContactCase, Sander, _kernels, depth_for_force, force_for_depth
-from teleosand.removal._validate import curvature_pair
 
 PADS = [Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Sander(0.044, 0.0047, 350.0, 672e3, 0.009)]
 KP = 1.362e-9

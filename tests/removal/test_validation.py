@@ -7,17 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from teleosand.removal import (
-    ContactCase,
+from teleosand.errors import (
     CurvatureOrderError,
     InvalidParameterError,
     NonFiniteParameterError,
     ParameterOutOfRangeError,
-    Preston,
-    Sander,
-    depth_for_force,
-    force_for_depth,
 )
+from teleosand.removal import ContactCase, Preston, Sander, depth_for_force, force_for_depth
 
 KP = 1.362e-9
 GOOD = {"depth": 10e-6, "speed": 0.1, "k1": 2.0, "k2": 1.33, "heading": 0.5}

@@ -156,11 +156,11 @@ class Ros:
         return proc
 
     def controller(self, *args: str, name: str = "controller") -> Proc:
-        cmd = [sys.executable, "-m", "teleosand.cli_ros", "ros-node", *args]
+        cmd = [sys.executable, "-m", "teleosand", "ros-node", *args]
         return self.start(name, cmd)
 
     def plant(self, *args: str, name: str = "plant") -> Proc:
-        return self.start(name, [sys.executable, "-m", "teleosand.cli_ros", "ros-plant", *args])
+        return self.start(name, [sys.executable, "-m", "teleosand", "ros-plant", *args])
 
     def probe(self, config: dict[str, Any], name: str = "probe") -> tuple[Proc, Path]:
         out = self.tmp / f"{name}.json"

@@ -6,7 +6,8 @@ import argparse
 
 import pytest
 
-from teleosand import cli_ros
+from teleosand.cli import main
+from teleosand.cli import ros as cli_ros
 from teleosand.ros import _ros1
 
 
@@ -43,7 +44,7 @@ def test_without_ros_the_command_says_what_to_install(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     monkeypatch.setattr(_ros1, "ROS_IMPORT_ERROR", ImportError("No module named 'rospy'"))
-    assert cli_ros.main(["ros-node"]) == 2
+    assert main(["ros-node"]) == 3  # an environment problem, not bad input
     err = capsys.readouterr().err
     assert "apt-get install ros-core python3-rospy" in err
     assert "make setup" in err

@@ -18,7 +18,10 @@ from teleosand.control import (
     Mode,
     TeleopController,
 )
-from teleosand.removal import ContactCase, InvalidParameterError, Preston, Sander
+from teleosand.errors import FieldError, InvalidParameterError
+from teleosand.files.controller import parse_controller_config
+from teleosand.parts import ConstantCurvaturePart, VariableCurvaturePart
+from teleosand.removal import ContactCase, Preston, Sander
 from teleosand.ros import (
     ControllerNodeSettings,
     JoyMapping,
@@ -31,8 +34,6 @@ from teleosand.ros import (
     status_payload,
 )
 from teleosand.ros.node import RosTeleopController
-from teleosand.sim import ConstantCurvaturePart, ScenarioError, VariableCurvaturePart
-from teleosand.teleop_config import parse_controller_config
 
 # ------------------------------------------------------------------ parameters
 
@@ -156,7 +157,7 @@ def test_the_part_comes_from_a_scenario_or_a_part_table(tmp_path: Path) -> None:
     )
     assert load_part(str(part_file)) == ConstantCurvaturePart(0.2, 0.05, 2.0, 1.0)
     part_file.write_text('[part]\nkind = "constant"\nlength = "200"\n', encoding="utf-8")
-    with pytest.raises(ScenarioError, match=r"part\.length"):
+    with pytest.raises(FieldError, match=r"part\.length"):
         load_part(str(part_file))
     with pytest.raises(InvalidParameterError, match="~part"):
         load_part(str(tmp_path / "nothing.toml"))

@@ -11,6 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from teleosand.errors import FieldError
+from teleosand.parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
 from teleosand.removal import (
     ContactCase,
     PadRotationSpeed,
@@ -21,16 +23,11 @@ from teleosand.removal import (
 )
 from teleosand.sim import (
     Actuation,
-    ConstantCurvaturePart,
     ConstantForce,
     DepthControl,
-    FlatPart,
-    Part,
     Recorded,
-    ScenarioError,
     SimulationResult,
     Sinusoid,
-    VariableCurvaturePart,
     simulate,
 )
 from teleosand.sim._accumulate import contacts_for_forces
@@ -260,7 +257,7 @@ def test_result_records_the_run_and_round_trips(tmp_path: Path, curved_pad: Sand
 
 def test_a_trajectory_off_the_part_names_the_trajectory(curved_pad: Sander) -> None:
     part = ConstantCurvaturePart(0.25, 0.06, 2.0, 1.33)
-    with pytest.raises(ScenarioError) as info:
+    with pytest.raises(FieldError) as info:
         simulate(
             part, Sinusoid(0.1, 4.0, 1, 100.0), ConstantForce(10.0), sander=curved_pad, preston=KP
         )
@@ -271,7 +268,7 @@ def test_a_trajectory_off_the_part_names_the_trajectory(curved_pad: Sander) -> N
 def test_unknown_engine_and_bad_grid_are_rejected(curved_pad: Sander) -> None:
     part = FlatPart(0.2, 0.07)
     traj = Recorded([0.0, 1.0], [0.0, 0.01], [0.0, 0.0])
-    with pytest.raises(ScenarioError, match="engine"):
+    with pytest.raises(FieldError, match="engine"):
         simulate(part, traj, ConstantForce(1.0), sander=curved_pad, preston=KP, engine="gpu")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="grid"):
         simulate(part, traj, ConstantForce(1.0), sander=curved_pad, preston=KP, grid=0.0)

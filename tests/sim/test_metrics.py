@@ -7,15 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from teleosand.errors import FieldError
+from teleosand.parts import ConstantCurvaturePart
 from teleosand.removal import Sander
-from teleosand.sim import (
-    ConstantCurvaturePart,
-    DepthControl,
-    ScenarioError,
-    SimulationResult,
-    Sinusoid,
-    simulate,
-)
+from teleosand.sim import DepthControl, SimulationResult, Sinusoid, simulate
 from teleosand.sim import metrics as m
 from tests.sim.simhelpers import KP
 
@@ -63,7 +58,7 @@ def test_named_regions_shrink_the_span_by_the_pad(result: SimulationResult) -> N
     d = m.region(result, "span-less-diameter")
     assert d.x_max == pytest.approx(0.085 - 0.057)
     assert span.y_max == pytest.approx(0.0285 / 2)  # half a pad radius either side
-    with pytest.raises(ScenarioError, match=r"metrics\.region"):
+    with pytest.raises(FieldError, match=r"metrics\.region"):
         m.region(result, "middle")
 
 

@@ -12,8 +12,8 @@ import dataclasses
 
 import pytest
 
+from teleosand.files.scenario import TABLE_4_1, load_builtin
 from teleosand.removal import ContactCase
-from teleosand.scenario import TABLE_4_1, load_builtin
 from teleosand.sim import metrics as m
 from teleosand.validation import EXPECTED_CASES, run_table_4_1
 

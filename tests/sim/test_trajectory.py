@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleosand.removal import InvalidParameterError
-from teleosand.sim import Recorded, ScenarioError, Sinusoid, TrapezoidalMotion
+from teleosand.errors import FieldError, InvalidParameterError
+from teleosand.sim import Recorded, Sinusoid, TrapezoidalMotion
 
 
 def test_sinusoid_is_whole_periods_at_the_sample_rate() -> None:
@@ -82,7 +82,7 @@ def test_recorded_from_csv_with_units(tmp_path: Path) -> None:
 def test_bad_csv_names_file_line_and_column(tmp_path: Path, text: str, fragment: str) -> None:
     f = tmp_path / "bad.csv"
     f.write_text(text)
-    with pytest.raises(ScenarioError) as info:
+    with pytest.raises(FieldError) as info:
         Recorded.from_csv(f)
     assert info.value.name == "trajectory.file"
     assert fragment in str(info.value)
@@ -92,13 +92,13 @@ def test_nan_samples_and_time_going_back_are_rejected() -> None:
     with pytest.raises(InvalidParameterError) as info:
         Recorded([0.0, 1.0, 2.0], [0.0, math.nan, 0.0], [0.0, 0.0, 0.0])
     assert info.value.name == "trajectory.x[1]"
-    with pytest.raises(ScenarioError) as info2:
+    with pytest.raises(FieldError) as info2:
         Recorded([0.0, 1.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]).samples()
     assert info2.value.name == "trajectory.t[2]"
 
 
 def test_bad_sinusoid_parameters_name_the_field() -> None:
-    with pytest.raises(ScenarioError, match=r"trajectory\.periods"):
+    with pytest.raises(FieldError, match=r"trajectory\.periods"):
         Sinusoid(0.1, 4.0, 0, 1000.0)
     with pytest.raises(InvalidParameterError, match=r"trajectory\.sample_rate"):
         Sinusoid(0.1, 4.0, 1, -1.0)

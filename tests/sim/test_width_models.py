@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from teleosand.scenario import load_builtin
+from teleosand.files.scenario import load_builtin
 from teleosand.sim import SimulationResult
 from teleosand.sim import metrics as m
 from teleosand.validation import promised_depth

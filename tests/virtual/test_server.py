@@ -272,7 +272,7 @@ def _cli_server(tmp_path: Path, three: Path, *extra: str) -> Iterator[int]:
     cmd = [
         sys.executable,
         "-m",
-        "teleosand.cli_virtual",
+        "teleosand",
         "virtual",
         "--db",
         str(tmp_path / "s.sqlite"),

@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..removal import InvalidParameterError, ParameterOutOfRangeError, Preston, Sander
+from ..checks import at_least
+from ..errors import InvalidParameterError, ParameterOutOfRangeError
+from ..removal import Preston, Sander
 from ..removal.law import WidthModel
 from .detector import StationaryDetector, load_default_detector
 
@@ -42,15 +44,6 @@ TRIGGER_SCALES: dict[str, TriggerScale] = {
     "ch6-constant": TriggerScale(10e-6, 18.5),
     "ch6-variable": TriggerScale(1.2e-6, 20.0),
 }
-
-
-def _check(name: str, value: float, unit: str, *, low: float = 0.0, strict: bool = True) -> float:
-    x = float(value)
-    ok = math.isfinite(x) and (x > low if strict else x >= low)
-    if not ok:
-        rel = ">" if strict else ">="
-        raise ParameterOutOfRangeError(name, x, f"finite and {rel} {low:g} {unit}")
-    return x
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,11 +117,11 @@ class ControllerConfig:
             raise InvalidParameterError("preston", self.preston, "a Preston")
         if not isinstance(self.targets, TriggerScale):
             raise InvalidParameterError("targets", self.targets, "a TriggerScale")
+        object.__setattr__(self, "min_force", at_least("min_force", self.min_force, "N"))
         object.__setattr__(
-            self, "min_force", _check("min_force", self.min_force, "N", strict=False)
-        )
-        object.__setattr__(
-            self, "max_force", _check("max_force", self.max_force, "N", low=self.min_force)
+            self,
+            "max_force",
+            at_least("max_force", self.max_force, "N", self.min_force, strict=True),
         )
         if self.targets.max_force > self.max_force:
             raise ParameterOutOfRangeError(
@@ -142,10 +135,8 @@ class ControllerConfig:
             ("max_orbital_speed", "rad/s"),
             ("stationary_tau", "s"),
         ):
-            object.__setattr__(self, name, _check(name, getattr(self, name), unit))
-        object.__setattr__(
-            self, "max_future", _check("max_future", self.max_future, "s", strict=False)
-        )
+            object.__setattr__(self, name, at_least(name, getattr(self, name), unit, strict=True))
+        object.__setattr__(self, "max_future", at_least("max_future", self.max_future, "s"))
         for name in ("trigger_release", "stationary_threshold"):
             x = float(getattr(self, name))
             if not 0.0 <= x < 1.0:

@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import math
 
-from ..removal import ContactCase, TeleosandError, force_for_depth
+from ..errors import TeleosandError
+from ..removal import ContactCase, force_for_depth
 from .config import ControllerConfig
 from .detector import StationaryFilter
 from .signals import CommandReason, ControlInputs, ForceCommand, Mode

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..removal import InvalidParameterError, NonFiniteParameterError, ParameterOutOfRangeError
+from ..errors import InvalidParameterError, NonFiniteParameterError, ParameterOutOfRangeError
 
 __all__ = [
     "DETECTOR_FORMAT",

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..removal import InvalidParameterError, ParameterOutOfRangeError
+from ..errors import InvalidParameterError, ParameterOutOfRangeError
 
 __all__ = ["PROFILES", "MotionCommand", "OperatorProfile", "StickMapping"]
 

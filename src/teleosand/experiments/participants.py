@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..teleop.station import SandingStation
 from .protocol import Protocol
 from .session import ParticipantSession, QuestionnaireStep, SlideStep, TrialStep
-from .station import SandingStation
 from .storage import Storage
 
 __all__ = [

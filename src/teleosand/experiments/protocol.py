@@ -5,7 +5,7 @@ the trials - each a control method on a part, in a random order per participant 
 7-point Likert questionnaire comparing, for each part, the two tests on it ("test A" is the
 one the participant did first). Dimensional values are strings with their unit (``"250mm"``,
 ``"18.5N"``, ``"10um"``, ``"90s"``, ``"60Hz"``), parsed here, at the edge; everything the
-protocol hands on is SI. Unknown keys and bad values raise :class:`ProtocolError` naming the
+protocol hands on is SI. Unknown keys and bad values raise :class:`FieldError` naming the
 field and the file.
 
 Two protocols ship in ``teleosand/experiments/protocols/``: ``ch7-virtual`` (the default:
@@ -38,19 +38,20 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
-from ..presets import load_preset, preset_names
-from ..removal import InvalidParameterError, Preston, Sander
-from ..sim import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
-from ..units import parse_quantity
+from ..errors import FieldError, InvalidParameterError
+from ..files.presets import load_preset, preset_names
+from ..files.units import parse_quantity
+from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
+from ..removal import Preston, Sander
 
 __all__ = [
     "METHOD_LABELS",
     "Colours",
     "Condition",
+    "FieldError",
     "Method",
     "PartSpec",
     "Protocol",
-    "ProtocolError",
     "Questionnaire",
     "Slide",
     "Statement",
@@ -66,25 +67,6 @@ METHOD_LABELS: dict[str, str] = {"force": "constant force", "depth": "depth cont
 _MODES: dict[str, Mode] = {"force": Mode.FORCE, "depth": Mode.DEPTH}
 _HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
 _ID = re.compile(r"^[a-z0-9][a-z0-9_-]{0,39}$")
-
-
-class ProtocolError(InvalidParameterError):
-    """A protocol file is malformed or inconsistent; ``name`` is the field's dotted path.
-
-    Examples
-    --------
-    >>> print(ProtocolError("parts.flat.length", "250", "a length with a unit", source="p.toml"))
-    p.toml: parts.flat.length = '250' is not allowed: parts.flat.length must be a length \
-with a unit
-    """
-
-    def __init__(
-        self, name: str, value: object, allowed: str, *, source: str | None = None
-    ) -> None:
-        super().__init__(name, value, allowed)
-        self.source = source
-        if source is not None:
-            self.args = (f"{source}: {self.args[0]}",)
 
 
 @dataclass(frozen=True, slots=True)
@@ -332,8 +314,8 @@ class _Reader:
     def _name(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
 
-    def error(self, key: str, value: object, allowed: str) -> ProtocolError:
-        return ProtocolError(self._name(key), value, allowed, source=self.source)
+    def error(self, key: str, value: object, allowed: str) -> FieldError:
+        return FieldError(self._name(key), value, allowed, source=self.source)
 
     def raw(self, key: str, default: Any = ...) -> Any:
         self.used.add(key)
@@ -594,9 +576,9 @@ def load_protocol(path: str | Path) -> Protocol:
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except OSError as err:
-        raise ProtocolError("protocol", str(p), f"a readable file ({err.strerror})") from None
+        raise FieldError("protocol", str(p), f"a readable file ({err.strerror})") from None
     except tomllib.TOMLDecodeError as err:
-        raise ProtocolError("protocol", str(p), f"valid TOML ({err})") from None
+        raise FieldError("protocol", str(p), f"valid TOML ({err})") from None
     return parse_protocol(data, str(p))
 
 
@@ -611,6 +593,6 @@ def builtin_protocol_names() -> list[str]:
 def load_builtin_protocol(name: str = "ch7-virtual") -> Protocol:
     """The shipped protocol called ``name``."""
     if name not in builtin_protocol_names():
-        raise ProtocolError("protocol", name, f"one of {', '.join(builtin_protocol_names())}")
+        raise FieldError("protocol", name, f"one of {', '.join(builtin_protocol_names())}")
     text = resources.files(__package__).joinpath("protocols", f"{name}.toml").read_text("utf-8")
     return parse_protocol(tomllib.loads(text), f"{name}.toml")

@@ -43,9 +43,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..removal import InvalidParameterError
+from ..errors import SessionError
+from ..teleop.station import Frame, OperatorInput, SandingStation, surface_heights
 from .protocol import METHOD_LABELS, Condition, PartSpec, Protocol, Slide
-from .station import Frame, OperatorInput, SandingStation, surface_heights
 from .storage import DepthMap, ParticipantRecord, Response, Storage, TrialRecord
 
 __all__ = [
@@ -62,10 +62,6 @@ __all__ = [
 #: Spacing of the depth map the page draws, m (the removal grid is finer).
 DISPLAY_SPACING = 1e-3
 _MAX_COMMENT = 10_000  # characters
-
-
-class SessionError(InvalidParameterError):
-    """A request that the session's current step does not allow, or a bad answer."""
 
 
 @dataclass(frozen=True, slots=True)

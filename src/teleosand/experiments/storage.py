@@ -40,9 +40,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..removal import InvalidParameterError
+from ..errors import StorageError
+from ..teleop.station import FRAME_FIELDS
 from .protocol import Protocol
-from .station import FRAME_FIELDS
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -138,10 +138,6 @@ CREATE TABLE IF NOT EXISTS comments (
     answered_at REAL NOT NULL
 );
 """
-
-
-class StorageError(InvalidParameterError):
-    """The database is not a teleosand experiment database, or a write was refused."""
 
 
 @dataclass(frozen=True, slots=True)

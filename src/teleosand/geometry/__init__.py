@@ -4,6 +4,7 @@ Imports :mod:`teleosand.sim` (for the part interface) and the physics core only;
 scipy, numba, and trimesh/pypcd4 for files. SI units throughout (m, 1/m, rad).
 """
 
+from ..errors import ScanError, ScanFormatError
 from .curvature import (
     DEFAULT_RADIUS,
     CurvatureEstimate,
@@ -13,7 +14,6 @@ from .curvature import (
     curvature_at,
     mesh_curvature_at,
 )
-from .errors import ScanError, ScanFormatError
 from .io import Mesh, read_mesh, read_points
 from .scanned import DEFAULT_SPACING, CurvatureGrid, ScannedPart, curvature_grid
 

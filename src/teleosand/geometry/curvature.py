@@ -47,8 +47,9 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from ..checks import at_least
+from ..errors import ScanError
 from . import _kernels as kn
-from .errors import ScanError
 
 __all__ = [
     "DEFAULT_RADIUS",
@@ -245,17 +246,6 @@ def _check_points(points: Any, name: str = "points") -> Array:
     return np.ascontiguousarray(pts)
 
 
-def _positive(name: str, value: Any, unit: str, *, infinite: bool = False) -> float:
-    allowed = f"a {'' if infinite else 'finite '}number > 0 {unit}"
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ScanError(name, value, allowed) from None
-    if not (x > 0.0 and (infinite or math.isfinite(x))):
-        raise ScanError(name, value, allowed)
-    return x
-
-
 def _vector3(name: str, value: Any) -> Array:
     try:
         v = np.asarray(value, dtype=np.float64)
@@ -332,15 +322,26 @@ class PointCloudCurvature:
         weights: Any = None,
     ) -> None:
         pts = _check_points(points)
-        self.radius = _positive("radius", radius, "m")
+        self.radius = at_least("radius", radius, "m", strict=True, error=ScanError)
         self.viewpoint = _vector3("viewpoint", viewpoint)
         self.min_neighbours = max(int(min_neighbours), 6)
-        self.max_residual = _positive("max_residual", max_residual, "m")
-        self.max_curvature_std = _positive(
-            "max_curvature_std", max_curvature_std, "1/m", infinite=True
+        self.max_residual = at_least(
+            "max_residual", max_residual, "m", strict=True, error=ScanError
         )
-        self.max_offset = _positive("max_offset", max_offset, "(fraction of the radius)")
-        self.min_spread = _positive("min_spread", min_spread, "(a variance ratio)")
+        self.max_curvature_std = at_least(
+            "max_curvature_std",
+            max_curvature_std,
+            "1/m",
+            infinite=True,
+            strict=True,
+            error=ScanError,
+        )
+        self.max_offset = at_least(
+            "max_offset", max_offset, "(fraction of the radius)", strict=True, error=ScanError
+        )
+        self.min_spread = at_least(
+            "min_spread", min_spread, "(a variance ratio)", strict=True, error=ScanError
+        )
         n = pts.shape[0]
         nrm = np.zeros((0, 3))
         if normals is not None:

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import ScanError, ScanFormatError
+from ..errors import ScanError, ScanFormatError
 
 __all__ = ["MESH_FORMATS", "POINT_FORMATS", "Mesh", "read_mesh", "read_points"]
 

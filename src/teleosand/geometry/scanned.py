@@ -32,16 +32,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..sim.parts import Curvature, Part
+from ..checks import at_least
+from ..errors import ScanError
+from ..parts import Curvature, Part
 from . import _kernels as kn
 from .curvature import (
     _REASONS,
     DEFAULT_RADIUS,
     CurvatureEstimate,
     PointCloudCurvature,
-    _positive,
 )
-from .errors import ScanError
 from .io import read_points
 
 __all__ = ["DEFAULT_SPACING", "CurvatureGrid", "ScannedPart", "curvature_grid"]
@@ -196,7 +196,7 @@ def _principal(kxx: Any, kxy: Any, kyy: Any) -> tuple[Array, Array, Array]:
 
 
 class ScannedPart(Part):
-    """A :class:`~teleosand.sim.parts.Part` whose curvature comes from scanned points.
+    """A :class:`~teleosand.parts.Part` whose curvature comes from scanned points.
 
     Usable wherever the simulator and the controller take a part model. ``curvature``
     raises :class:`~teleosand.geometry.ScanError` at positions off the part or where the
@@ -250,9 +250,9 @@ class ScannedPart(Part):
         progress: bool = False,
         **fit_options: Any,
     ) -> None:
-        self.length = _positive("length", length, "m")
-        self.width = _positive("width", width, "m")
-        self.spacing = _positive("spacing", spacing, "m")
+        self.length = at_least("length", length, "m", strict=True, error=ScanError)
+        self.width = at_least("width", width, "m", strict=True, error=ScanError)
+        self.spacing = at_least("spacing", spacing, "m", strict=True, error=ScanError)
         self.estimator = PointCloudCurvature(points, radius, **fit_options)
         nx = max(2, math.ceil(self.length / self.spacing - 1e-9) + 1)
         ny = max(2, math.ceil(self.width / self.spacing - 1e-9) + 1)

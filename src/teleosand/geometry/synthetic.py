@@ -6,7 +6,7 @@ any point follow exactly from the fundamental forms of the graph; those are the 
 values the estimators of :mod:`.curvature` are checked against (``tests/geometry``,
 ``scripts/curvature_study.py``).
 
-:class:`PartSurface` gives the parts of the simulator (:mod:`teleosand.sim.parts`) a shape:
+:class:`PartSurface` gives the parts of the simulator (:mod:`teleosand.parts`) a shape:
 along the centreline ``y = 0`` its principal curvatures are exactly the part's ``kx(x)`` and
 ``ky(x)``, with the principal directions along x and y, as the simulator assumes.
 
@@ -28,8 +28,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import CubicHermiteSpline
 
-from ..sim.parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
-from .errors import ScanError
+from ..errors import ScanError
+from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
 
 __all__ = [
     "Cylinder",
@@ -304,12 +304,12 @@ def surface_of(part: Part, extent: float | None = None) -> PartSurface:
     """The :class:`PartSurface` of a simulator part (flat, constant or variable curvature).
 
     ``extent`` (m) defaults to the part's half-length plus 100 mm, room for a scan of the
-    fixture around it. A :class:`~teleosand.sim.parts.ConstantCurvaturePart` must have its
+    fixture around it. A :class:`~teleosand.parts.ConstantCurvaturePart` must have its
     principal axes along x and y (``axis_angle = 0``).
 
     Examples
     --------
-    >>> from teleosand.sim import ConstantCurvaturePart
+    >>> from teleosand.parts import ConstantCurvaturePart
     >>> s = surface_of(ConstantCurvaturePart(0.25, 0.06, kx=2.0, ky=1.33))
     >>> p = s.principal([-0.1, 0.0, 0.1], 0.0)
     >>> p.k1.round(12).tolist(), p.k2.round(12).tolist()

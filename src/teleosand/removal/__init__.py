@@ -4,8 +4,7 @@ Pure numpy/scipy (with numba-compiled kernels); imports nothing else of teleosan
 quantities are SI floats or arrays: m, s, N, Pa, rad.
 """
 
-from .contact import Contact, ContactCase, contact_for_force, contact_for_offset, pressure_field
-from .errors import (
+from ..errors import (
     CurvatureOrderError,
     InvalidParameterError,
     NonFiniteParameterError,
@@ -13,6 +12,7 @@ from .errors import (
     SolverError,
     TeleosandError,
 )
+from .contact import Contact, ContactCase, contact_for_force, contact_for_offset, pressure_field
 from .law import LawResult, WidthModel, depth_for_force, force_for_depth
 from .sander import Preston, Sander
 from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel, mean_circle_speed

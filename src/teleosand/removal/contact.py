@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..checks import curvature_pair, finite, non_negative
 from . import _kernels
-from ._validate import curvature_pair, finite, non_negative
 from .sander import Sander
 
 __all__ = [

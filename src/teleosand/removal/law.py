@@ -21,10 +21,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from ..checks import FloatOrArray, curvature_pair, finite, non_negative
+from ..errors import InvalidParameterError
 from . import _kernels
-from ._validate import FloatOrArray, curvature_pair, finite, non_negative
 from .contact import ContactCase
-from .errors import InvalidParameterError
 from .sander import Preston, Sander
 from .speed import OrbitSpeed, SpeedModel
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ._validate import positive
+from ..checks import positive
 
 __all__ = ["Preston", "Sander"]
 

@@ -18,8 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import ellipe
 
+from ..checks import FloatOrArray, non_negative
 from . import polar
-from ._validate import FloatOrArray, non_negative
 from .sander import Sander
 
 __all__ = [

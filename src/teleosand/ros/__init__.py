@@ -1,12 +1,12 @@
 """ROS 1 adapters: the teleoperation loop as a rospy node, and a simulated plant node.
 
-The node is :class:`~teleosand.hardware.TeleopLoop` with ROS devices behind the project's
-hardware interfaces (:mod:`.adapters`): a :class:`~teleosand.hardware.Gamepad` reading
-``sensor_msgs/Joy``, a :class:`~teleosand.hardware.Robot` reading the measured
+The node is :class:`~teleosand.devices.TeleopLoop` with ROS devices behind the project's
+hardware interfaces (:mod:`.adapters`): a :class:`~teleosand.devices.Gamepad` reading
+``sensor_msgs/Joy``, a :class:`~teleosand.devices.Robot` reading the measured
 ``geometry_msgs/TwistStamped`` and publishing the commanded one, a
-:class:`~teleosand.hardware.ForceUnit` publishing the setpoint as
+:class:`~teleosand.devices.ForceUnit` publishing the setpoint as
 ``geometry_msgs/WrenchStamped`` and ``std_msgs/Float32``. The plant node (:mod:`.plant`)
-puts :class:`~teleosand.hardware.SimRobot` and :class:`~teleosand.hardware.SimForceUnit`
+puts :class:`~teleosand.devices.SimRobot` and :class:`~teleosand.devices.SimForceUnit`
 behind topics, for a full loop without hardware.
 
 Only :mod:`.adapters`, :mod:`.master`, :mod:`.node` and :mod:`.plant` import rospy, and they

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..errors import RosUnavailableError
+
 __all__ = [
     "ROS_IMPORT_ERROR",
     "Float32",
@@ -38,10 +40,6 @@ except ImportError as err:  # pragma: no cover - exercised only on machines with
     ROS_IMPORT_ERROR = err
     rosgraph = rospy = PoseStamped = TwistStamped = WrenchStamped = Joy = None
     Float32 = Float64 = String = None
-
-
-class RosUnavailableError(RuntimeError):
-    """rospy or the message packages cannot be imported."""
 
 
 def require_ros() -> None:

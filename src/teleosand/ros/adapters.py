@@ -5,7 +5,7 @@ own thread, and the loop reads it on the next tick. Nothing here waits for a mes
 topic that falls silent leaves the last message to age, and the controller's watchdog puts
 the force in the safe state once it is older than ``max_input_age``. A message that cannot be
 read (too few axes, a wrong frame) raises :class:`~teleosand.ros.joy.MalformedMessageError`
-from ``read``/``state``; :class:`~teleosand.hardware.TeleopLoop` counts it and keeps the last
+from ``read``/``state``; :class:`~teleosand.devices.TeleopLoop` counts it and keeps the last
 good reading, which then ages the same way.
 
 Publishers use a queue, so that a slow or stalled subscriber delays its own connection's
@@ -17,15 +17,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..hardware import (
-    DeviceError,
-    ForceSample,
-    ForceUnit,
-    Gamepad,
-    GamepadState,
-    Robot,
-    RobotState,
-)
+from ..devices import DeviceError, ForceSample, ForceUnit, Gamepad, GamepadState, Robot, RobotState
 from ._ros1 import (
     Float32,
     Float64,
@@ -86,7 +78,7 @@ def _check_frame(msg: Any, frame: str, topic: str) -> None:
 
 
 class RosJoyGamepad(Gamepad):
-    """A :class:`~teleosand.hardware.Gamepad` reading ``sensor_msgs/Joy``.
+    """A :class:`~teleosand.devices.Gamepad` reading ``sensor_msgs/Joy``.
 
     Parameters
     ----------
@@ -119,7 +111,7 @@ class RosJoyGamepad(Gamepad):
 
 
 class RosRobot(Robot):
-    """A :class:`~teleosand.hardware.Robot`: measured twist (and pose) in, twist command out.
+    """A :class:`~teleosand.devices.Robot`: measured twist (and pose) in, twist command out.
 
     Parameters
     ----------
@@ -184,7 +176,7 @@ class RosRobot(Robot):
 
 
 class RosForceUnit(ForceUnit):
-    """A :class:`~teleosand.hardware.ForceUnit` that publishes its setpoint.
+    """A :class:`~teleosand.devices.ForceUnit` that publishes its setpoint.
 
     Parameters
     ----------

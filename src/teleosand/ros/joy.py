@@ -12,14 +12,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..hardware import DeviceError
-from ..removal import InvalidParameterError
+from ..errors import InvalidParameterError, MalformedMessageError
 
 __all__ = ["JoyMapping", "JoyReader", "MalformedMessageError"]
-
-
-class MalformedMessageError(DeviceError):
-    """A message arrived but cannot be read: too few axes, a wrong frame, and the like."""
 
 
 @dataclass(frozen=True, slots=True)

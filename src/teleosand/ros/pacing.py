@@ -12,7 +12,7 @@ import math
 import time
 from collections.abc import Callable
 
-from ..removal import ParameterOutOfRangeError
+from ..errors import ParameterOutOfRangeError
 
 __all__ = ["Pacer"]
 

@@ -1,7 +1,7 @@
-"""The simulated plant node: :class:`~teleosand.hardware.SimRobot` and
-:class:`~teleosand.hardware.SimForceUnit` behind topics, for a full loop without hardware.
+"""The simulated plant node: :class:`~teleosand.devices.SimRobot` and
+:class:`~teleosand.devices.SimForceUnit` behind topics, for a full loop without hardware.
 
-The simulated devices run on a :class:`~teleosand.hardware.SimClock` set from ROS time
+The simulated devices run on a :class:`~teleosand.devices.SimClock` set from ROS time
 (seconds since the node started) at every tick of ``~rate``. Commands arrive on rospy's
 threads and are queued with their arrival time; the tick applies them in order, so the
 robot's delay counts from when the command reached it, as for a real driver. Each tick
@@ -19,8 +19,8 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from ..hardware import DeviceError, SimClock, SimForceUnit, SimRobot
-from ..removal import InvalidParameterError
+from ..devices import DeviceError, SimClock, SimForceUnit, SimRobot
+from ..errors import InvalidParameterError
 from ._ros1 import Float32, PoseStamped, TwistStamped, WrenchStamped, require_ros, rospy
 from .master import MasterWatch
 from .node import init_node, private_params

@@ -7,7 +7,7 @@ as a bare number in SI units. Unknown keys raise
 ``~watchdog/max_imput_age`` does not silently leave the default in place.
 
 The controller node's parameters are the keys of the controller configuration file
-(:mod:`teleosand.teleop_config`) under the same names — ``~preset``, ``~targets``,
+(:mod:`teleosand.files.controller`) under the same names — ``~preset``, ``~targets``,
 ``~width``, ``~limits/...``, ``~watchdog/...``, ``~stationary/...`` — over an optional file
 ``~config``, plus the node's own (see :class:`ControllerNodeSettings`).
 
@@ -32,12 +32,12 @@ from pathlib import Path
 from typing import Any
 
 from ..control import PROFILES, ControllerConfig, Mode
-from ..hardware.simulation import PLANTS, Plant
-from ..removal import InvalidParameterError
-from ..scenario import builtin_names, load_builtin, load_scenario, parse_part
-from ..sim import Part, ScenarioError
-from ..teleop_config import parse_controller_config
-from ..units import parse_quantity
+from ..errors import FieldError, InvalidParameterError
+from ..files.controller import parse_controller_config
+from ..files.scenario import builtin_names, load_builtin, load_scenario, parse_part
+from ..files.units import parse_quantity
+from ..parts import Part
+from ..teleop.plants import PLANTS, Plant
 from .joy import JoyMapping
 
 __all__ = [
@@ -50,7 +50,7 @@ __all__ = [
     "load_part",
 ]
 
-#: Top-level keys of the controller configuration file, read by :mod:`teleosand.teleop_config`.
+#: Top-level keys of the controller configuration file, read by :mod:`teleosand.files.controller`.
 TELEOP_KEYS = ("preset", "targets", "width", "limits", "watchdog", "stationary")
 
 # The simulated plant of a ROS loop without hardware: the thesis's lag and delay (App. A).
@@ -196,7 +196,7 @@ class ControllerNodeSettings:
         Half the stroke along the axis, m (``~operator/travel``); by default the part's
         half-length less the pad radius and 10 mm.
     velocity_feed : "measured" or float
-        See :class:`~teleosand.hardware.TeleopLoop` (``~velocity_feed``).
+        See :class:`~teleosand.devices.TeleopLoop` (``~velocity_feed``).
     frame_id : str
         The part frame: stamped on the twist command, and required of the measured twist and
         pose unless they leave it empty (``~frame_id``, default ``part``).
@@ -322,7 +322,7 @@ class PlantNodeSettings:
         Publishing rate of the measurements, Hz (``~rate``, 200 Hz).
     plant : Plant
         The non-idealities: the preset ``~plant`` of
-        :data:`teleosand.hardware.simulation.PLANTS` (ideal, lag, delay, lag+delay, full;
+        :data:`teleosand.teleop.run.PLANTS` (ideal, lag, delay, lag+delay, full;
         default lag+delay) with ``~force_bandwidth`` (Hz, or ``"none"`` for an ideal unit),
         ``~delay`` (s), ``~min_force`` (N), ``~force_noise`` (N), ``~velocity_noise`` (m/s)
         and ``~seed`` replacing its values.
@@ -442,7 +442,7 @@ def controller_config_from_params(
         The node's private parameters; only the configuration file's keys
         (:data:`TELEOP_KEYS`) are read here.
     config_file : str or Path, optional
-        A controller configuration file (:mod:`teleosand.teleop_config`); a parameter
+        A controller configuration file (:mod:`teleosand.files.controller`); a parameter
         replaces the file's value of the same key, a namespace (``~limits``) merges key by key.
 
     Returns
@@ -451,7 +451,7 @@ def controller_config_from_params(
 
     Notes
     -----
-    The merged keys go through :func:`teleosand.teleop_config.parse_controller_config`, the
+    The merged keys go through :func:`teleosand.files.controller.parse_controller_config`, the
     one parser of these files, so a parameter means exactly what the same key means in a file
     (units, defaults, validation, relative detector paths resolved against the file).
     """
@@ -493,7 +493,7 @@ def load_part(spec: str) -> Part:
     ----------
     spec : str
         The name of a built-in scenario (``table41-partial-depth``, ...; see
-        :func:`teleosand.scenario.builtin_names`), or the path of a TOML file: a scenario
+        :func:`teleosand.files.scenario.builtin_names`), or the path of a TOML file: a scenario
         file, or a file holding just a scenario-style ``[part]`` table.
 
     Returns
@@ -528,7 +528,7 @@ def load_part(spec: str) -> Part:
         )
     try:
         return parse_part(data["part"], source=str(path))
-    except ScenarioError:
+    except FieldError:
         raise
     except InvalidParameterError as err:
-        raise ScenarioError(err.name, err.value, err.allowed, source=str(path)) from None
+        raise FieldError(err.name, err.value, err.allowed, source=str(path)) from None

@@ -5,31 +5,23 @@ Imports :mod:`teleosand.removal` only; SI units throughout (m, s, N, Pa, rad).
 
 from .actuation import Actuation
 from .engine import Engine, SimulationResult, grid_axis, simulate
-from .errors import ScenarioError
-from .parts import ConstantCurvaturePart, Curvature, FlatPart, Part, VariableCurvaturePart
 from .strategy import ConstantForce, ConstantRemovalRate, DepthControl, Strategy, ToolState
 from .trajectory import Recorded, Samples, Sinusoid, Trajectory, TrapezoidalMotion
 
 __all__ = [
     "Actuation",
-    "ConstantCurvaturePart",
     "ConstantForce",
     "ConstantRemovalRate",
-    "Curvature",
     "DepthControl",
     "Engine",
-    "FlatPart",
-    "Part",
     "Recorded",
     "Samples",
-    "ScenarioError",
     "SimulationResult",
     "Sinusoid",
     "Strategy",
     "ToolState",
     "Trajectory",
     "TrapezoidalMotion",
-    "VariableCurvaturePart",
     "grid_axis",
     "simulate",
 ]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import non_negative, positive
+from ..checks import at_least, positive
 
 __all__ = ["Actuation"]
 
@@ -57,11 +57,9 @@ class Actuation:
                 positive("actuation.force_bandwidth", self.force_bandwidth, "Hz"),
             )
         object.__setattr__(
-            self, "command_delay", non_negative("actuation.command_delay", self.command_delay, "s")
+            self, "command_delay", at_least("actuation.command_delay", self.command_delay, "s")
         )
-        object.__setattr__(
-            self, "min_force", non_negative("actuation.min_force", self.min_force, "N")
-        )
+        object.__setattr__(self, "min_force", at_least("actuation.min_force", self.min_force, "N"))
 
     @property
     def ideal(self) -> bool:

@@ -30,9 +30,11 @@ from typing import ClassVar, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ..checks import curvature_pair, positive
+from ..errors import FieldError, InvalidParameterError
+from ..parts import Part
 from ..removal import (
     ContactCase,
-    InvalidParameterError,
     OrbitSpeed,
     PadRotationSpeed,
     Preston,
@@ -40,12 +42,8 @@ from ..removal import (
     SpeedModel,
     pressure_field,
 )
-from ..removal._validate import curvature_pair
 from . import _accumulate
-from ._checks import positive
 from .actuation import Actuation
-from .errors import ScenarioError
-from .parts import Part
 from .strategy import Strategy, ToolState
 from .trajectory import Samples, Trajectory
 
@@ -192,11 +190,11 @@ def _headings(samples: Samples, k2_dir: Array) -> Array:
 
 
 def check_on_part(part: Part, samples: Samples, pad_radius: float) -> None:
-    """Raise :class:`ScenarioError` naming ``trajectory`` if the pad leaves the part."""
+    """Raise :class:`FieldError` naming ``trajectory`` if the pad leaves the part."""
     inside = part.contains(samples.x, samples.y, margin=pad_radius)
     if not inside.all():
         k = int(np.argmin(inside))
-        raise ScenarioError(
+        raise FieldError(
             "trajectory",
             f"pad centre at ({samples.x[k] * 1e3:.6g}, {samples.y[k] * 1e3:.6g}) mm "
             f"at t = {samples.t[k]:.6g} s",
@@ -279,7 +277,8 @@ def simulate(
 
     Examples
     --------
-    >>> from teleosand.sim import ConstantForce, FlatPart, Sinusoid
+    >>> from teleosand.parts import FlatPart
+    >>> from teleosand.sim import ConstantForce, Sinusoid
     >>> pad = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
     >>> r = simulate(FlatPart(0.3, 0.09), Sinusoid(0.104, 4.0, 1, 200.0), ConstantForce(40.0),
     ...              sander=pad, preston=1.362e-9, grid=1e-3)
@@ -288,7 +287,7 @@ def simulate(
     """
     spacing = positive("grid", grid, "m")
     if engine not in ("fast", "window", "reference"):
-        raise ScenarioError("engine", engine, "'fast', 'window' or 'reference'")
+        raise FieldError("engine", engine, "'fast', 'window' or 'reference'")
     kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
     model = OrbitSpeed() if speed_model is None else speed_model
     act = Actuation() if actuation is None else actuation
@@ -371,7 +370,7 @@ def _plan(
         # contact, the pressure and the strategies all see the curvatures the law sees.
         c1, c2 = curvature_pair(curv.k1, curv.k2)
     except InvalidParameterError as err:  # a Part subclass broke its contract
-        raise ScenarioError("part", f"{err.name} = {err.value!r}", err.allowed) from None
+        raise FieldError("part", f"{err.name} = {err.value!r}", err.allowed) from None
     k1 = np.ascontiguousarray(np.broadcast_to(c1, samples.t.shape), dtype=np.float64)
     k2 = np.ascontiguousarray(np.broadcast_to(c2, samples.t.shape), dtype=np.float64)
     k2_dir = np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
@@ -386,7 +385,7 @@ def _plan(
     bad = ~np.isfinite(force) | (force < 0.0)
     if bad.any():
         k = int(np.argmax(bad))
-        raise ScenarioError(
+        raise FieldError(
             "strategy",
             f"force {force[k]!r} N at t = {samples.t[k]:.6g} s",
             "a strategy whose forces are finite and >= 0 N",

@@ -20,8 +20,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import FieldError
 from .engine import SimulationResult
-from .errors import ScenarioError
 
 __all__ = [
     "REGION_NAMES",
@@ -148,12 +148,12 @@ def region(result: SimulationResult, name: str = "span", *, band: float | None =
         half a pad radius by default (the middle half of the pad's track).
     """
     if name not in _SHRINK:
-        raise ScenarioError("metrics.region", name, f"one of {', '.join(REGION_NAMES)}")
+        raise FieldError("metrics.region", name, f"one of {', '.join(REGION_NAMES)}")
     R = result.pad_radius
     cut = _SHRINK[name] * R
     x_min, x_max = float(result.pad_x.min()) + cut, float(result.pad_x.max()) - cut
     if x_max < x_min:
-        raise ScenarioError(
+        raise FieldError(
             "metrics.region",
             name,
             f"a region the trajectory spans: its x-span is "
@@ -168,7 +168,7 @@ def _columns(result: SimulationResult, where: Region) -> NDArray[np.bool_]:
     tol = 1e-9 + 1e-6 * result.spacing  # keep grid points that sit on the region's ends
     selected = (result.x >= where.x_min - tol) & (result.x <= where.x_max + tol)
     if not selected.any():
-        raise ScenarioError("metrics.region", where.name, "a region holding grid points")
+        raise FieldError("metrics.region", where.name, "a region holding grid points")
     return np.asarray(selected)
 
 
@@ -186,7 +186,7 @@ def area_variation(result: SimulationResult, where: Region) -> Variation:
     tol = 1e-9 + 1e-6 * result.spacing
     rows = (result.y >= where.y_min - tol) & (result.y <= where.y_max + tol)
     if not rows.any():
-        raise ScenarioError("metrics.region", where.name, "a region holding grid rows")
+        raise FieldError("metrics.region", where.name, "a region holding grid rows")
     cols = _columns(result, where)
     w = np.outer(trapezoid_weights(result.y[rows]), trapezoid_weights(result.x[cols]))
     return variation(result.depth[np.ix_(rows, cols)], w)

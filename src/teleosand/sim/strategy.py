@@ -15,6 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from ..checks import at_least, positive
+from ..errors import FieldError
 from ..removal import (
     Preston,
     Sander,
@@ -23,8 +25,6 @@ from ..removal import (
     contact_for_offset,
     force_for_depth,
 )
-from ._checks import non_negative, positive
-from .errors import ScenarioError
 
 __all__ = ["ConstantForce", "ConstantRemovalRate", "DepthControl", "Strategy", "ToolState"]
 
@@ -80,7 +80,7 @@ class ConstantForce(Strategy):
     force: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "force", non_negative("strategy.force", self.force, "N"))
+        object.__setattr__(self, "force", at_least("strategy.force", self.force, "N"))
 
     @property
     def label(self) -> str:
@@ -114,9 +114,9 @@ class DepthControl(Strategy):
     width: WidthModel = "exact"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "depth", non_negative("strategy.depth", self.depth, "m"))
+        object.__setattr__(self, "depth", at_least("strategy.depth", self.depth, "m"))
         if self.width not in ("exact", "thesis"):
-            raise ScenarioError("strategy.width", self.width, "'exact' or 'thesis'")
+            raise FieldError("strategy.width", self.width, "'exact' or 'thesis'")
 
     @property
     def label(self) -> str:

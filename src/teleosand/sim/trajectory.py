@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import finite, finite_array, non_negative, positive
-from .errors import ScenarioError
+from ..checks import at_least, finite_array, positive, scalar
+from ..errors import FieldError
 
 __all__ = ["Recorded", "Samples", "Sinusoid", "Trajectory", "TrapezoidalMotion"]
 
@@ -49,17 +49,17 @@ class Samples:
             unit = {"t": "s", "x": "m", "y": "m"}.get(name, "m/s")
             arr = finite_array(f"trajectory.{name}", getattr(self, name), unit)
             if arr.ndim != 1 or (n is not None and arr.size != n):
-                raise ScenarioError(
+                raise FieldError(
                     f"trajectory.{name}", arr.shape, f"a 1-D array of {n or 'N'} samples"
                 )
             n = arr.size
             object.__setattr__(self, name, arr)
         if n is None or n < 2:
-            raise ScenarioError("trajectory", n, "at least 2 samples")
+            raise FieldError("trajectory", n, "at least 2 samples")
         steps = np.diff(self.t)
         if np.any(steps <= 0.0):
             i = int(np.argmax(steps <= 0.0))
-            raise ScenarioError(
+            raise FieldError(
                 f"trajectory.t[{i + 1}]", float(self.t[i + 1]), f"> t[{i}] = {self.t[i]!r} s"
             )
 
@@ -140,18 +140,16 @@ class Sinusoid(Trajectory):
     direction: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "amplitude", non_negative("trajectory.amplitude", self.amplitude, "m")
-        )
+        object.__setattr__(self, "amplitude", at_least("trajectory.amplitude", self.amplitude, "m"))
         object.__setattr__(self, "period", positive("trajectory.period", self.period, "s"))
         if isinstance(self.periods, bool) or not isinstance(self.periods, int) or self.periods < 1:
-            raise ScenarioError("trajectory.periods", self.periods, "a whole number >= 1")
+            raise FieldError("trajectory.periods", self.periods, "a whole number >= 1")
         object.__setattr__(
             self, "sample_rate", positive("trajectory.sample_rate", self.sample_rate, "Hz")
         )
         for name in ("centre_x", "centre_y"):
-            object.__setattr__(self, name, finite(f"trajectory.{name}", getattr(self, name), "m"))
-        object.__setattr__(self, "direction", finite("trajectory.direction", self.direction, "rad"))
+            object.__setattr__(self, name, scalar(f"trajectory.{name}", getattr(self, name), "m"))
+        object.__setattr__(self, "direction", scalar("trajectory.direction", self.direction, "rad"))
 
     @property
     def label(self) -> str:
@@ -230,13 +228,13 @@ class TrapezoidalMotion(Trajectory):
         for name in ("start", "end"):
             pt = getattr(self, name)
             if not isinstance(pt, Sequence) or len(pt) != 2:
-                raise ScenarioError(f"trajectory.{name}", pt, "a point (x, y) in m")
+                raise FieldError(f"trajectory.{name}", pt, "a point (x, y) in m")
             object.__setattr__(
                 self,
                 name,
                 (
-                    finite(f"trajectory.{name}[0]", pt[0], "m"),
-                    finite(f"trajectory.{name}[1]", pt[1], "m"),
+                    scalar(f"trajectory.{name}[0]", pt[0], "m"),
+                    scalar(f"trajectory.{name}[1]", pt[1], "m"),
                 ),
             )
         v = positive("trajectory.max_speed", self.max_speed, "m/s")
@@ -248,14 +246,14 @@ class TrapezoidalMotion(Trajectory):
         else:
             b = positive("trajectory.max_deceleration", self.max_deceleration, "m/s^2")
         if isinstance(self.strokes, bool) or not isinstance(self.strokes, int) or self.strokes < 1:
-            raise ScenarioError("trajectory.strokes", self.strokes, "a whole number >= 1")
-        object.__setattr__(self, "dwell", non_negative("trajectory.dwell", self.dwell, "s"))
+            raise FieldError("trajectory.strokes", self.strokes, "a whole number >= 1")
+        object.__setattr__(self, "dwell", at_least("trajectory.dwell", self.dwell, "s"))
         object.__setattr__(
             self, "sample_rate", positive("trajectory.sample_rate", self.sample_rate, "Hz")
         )
         distance = math.dist(self.start, self.end)
         if distance <= 0.0:
-            raise ScenarioError("trajectory.end", self.end, "a point other than the start")
+            raise FieldError("trajectory.end", self.end, "a point other than the start")
         # Peak speed, then the durations of the ramp up, the cruise and the ramp down.
         brake = 0.0 if b == math.inf else 1.0 / (2.0 * b)
         reach = v * v * (1.0 / (2.0 * a) + brake)
@@ -358,11 +356,11 @@ class Recorded(Trajectory):
         for key, unit in (("t", "s"), ("x", "m"), ("y", "m")):
             arr = finite_array(f"trajectory.{key}", getattr(self, key), unit)
             if arr.ndim != 1 or arr.size < 2:
-                raise ScenarioError(f"trajectory.{key}", arr.shape, "a 1-D array of >= 2 samples")
+                raise FieldError(f"trajectory.{key}", arr.shape, "a 1-D array of >= 2 samples")
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
         if not self.t.size == self.x.size == self.y.size:
-            raise ScenarioError(
+            raise FieldError(
                 "trajectory", (self.t.size, self.x.size, self.y.size), "t, x, y of equal length"
             )
 
@@ -385,21 +383,21 @@ class Recorded(Trajectory):
 
         ``time_scale`` (s per file unit) and ``length_scale`` (m per file unit) convert the
         numbers to SI. A missing column, a number that does not parse, NaN or infinity
-        raises :class:`~teleosand.sim.ScenarioError` naming the file, line and column.
+        raises :class:`~teleosand.sim.FieldError` naming the file, line and column.
         """
         p = Path(path)
         where = "trajectory.file"
         try:
             text = p.read_text(encoding="utf-8")
         except OSError as err:
-            raise ScenarioError(where, str(p), f"a readable CSV file ({err.strerror})") from None
+            raise FieldError(where, str(p), f"a readable CSV file ({err.strerror})") from None
         rows = list(csv.reader(text.splitlines()))
         if not rows:
-            raise ScenarioError(where, str(p), "a CSV file with a header row t,x,y")
+            raise FieldError(where, str(p), "a CSV file with a header row t,x,y")
         header = [h.strip() for h in rows[0]]
         missing = [c for c in ("t", "x", "y") if c not in header]
         if missing:
-            raise ScenarioError(
+            raise FieldError(
                 where, f"{p}: header {header}", f"a header naming columns t, x, y (no {missing})"
             )
         cols = {c: header.index(c) for c in ("t", "x", "y")}
@@ -414,7 +412,7 @@ class Recorded(Trajectory):
                 except ValueError:
                     value = math.nan
                 if not math.isfinite(value):
-                    raise ScenarioError(
+                    raise FieldError(
                         where, f"{p}:{line} {c} = {cell!r}", "a finite number in every row"
                     )
                 data[c].append(value)

@@ -28,7 +28,7 @@ Examples
 >>> parse_client_message('{"type": "input", "seq": 1, "trigger": NaN}')
 Traceback (most recent call last):
 ...
-teleosand.virtual.messages.MessageError: input.trigger: Input should be a finite number
+teleosand.errors.MessageError: input.trigger: Input should be a finite number
 """
 
 from __future__ import annotations
@@ -37,6 +37,8 @@ import json
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+
+from ..errors import MessageError
 
 __all__ = [
     "MAX_MESSAGE_BYTES",
@@ -54,10 +56,6 @@ __all__ = [
 
 #: Longest message accepted from a page, bytes (a questionnaire with a long comment fits).
 MAX_MESSAGE_BYTES = 65_536
-
-
-class MessageError(ValueError):
-    """A message from the page that does not fit the schema; the text says why."""
 
 
 class _Message(BaseModel):

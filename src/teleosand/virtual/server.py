@@ -37,10 +37,10 @@ from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 from fastapi.staticfiles import StaticFiles
 from numpy.typing import NDArray
 
+from ..errors import InvalidParameterError
 from ..experiments.protocol import Protocol
 from ..experiments.session import DISPLAY_SPACING, ParticipantSession, SessionError
 from ..experiments.storage import Storage, StorageError
-from ..removal import InvalidParameterError
 from .messages import (
     MAX_MESSAGE_BYTES,
     Answers,

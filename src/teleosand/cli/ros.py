@@ -1,0 +1,99 @@
+"""``teleosand ros-node`` and ``teleosand ros-plant``: the ROS 1 nodes (needs rospy).
+
+Wire into :mod:`teleosand.cli` with ``cli_ros.add_parsers(sub)`` in ``build_parser``.
+
+The options here are conveniences for the most used private parameters; a parameter on the
+parameter server (from a launch file, ``rosparam`` or ``_name:=value`` on this command line)
+wins over them. Trailing ``NAME:=VALUE`` items are ROS's own: remappings
+(``joy:=/gamepad``), the node's name (``__name:=sander``) and private parameters
+(``_limits/max_force:=40N``). rospy is imported only when a node starts.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..files.units import quantity_type
+
+__all__ = ["add_parsers"]
+
+
+def _ros_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "ros_args",
+        nargs="*",
+        metavar="NAME:=VALUE",
+        help="ROS remappings (joy:=/gamepad), __name:=..., private parameters (_rate:=500Hz)",
+    )
+
+
+def add_parsers(sub: Any) -> None:
+    """Add ``ros-node`` and ``ros-plant`` to an ``argparse`` subparsers object."""
+    p = sub.add_parser(
+        "ros-node",
+        help="the teleoperation controller as a ROS 1 node",
+        description="Run the teleoperation loop as a rospy node: sensor_msgs/Joy and the "
+        "measured geometry_msgs/TwistStamped (+ PoseStamped, optional std_msgs/Float64 "
+        "orbital speed) in; the force setpoint as geometry_msgs/WrenchStamped and "
+        "std_msgs/Float32, the commanded TwistStamped and a JSON status (std_msgs/String) "
+        "out. Private parameters carry the controller configuration file's keys "
+        "(~limits/max_force, ~watchdog/max_input_age, ...) and the node's (~rate, ~part, "
+        "~topics/..., ~joy/...); see the README's 'ROS integration'.",
+    )
+    p.add_argument("--config", metavar="TOML", help="controller configuration file (~config)")
+    p.add_argument(
+        "--part",
+        metavar="PART",
+        help="built-in scenario name or TOML with a [part] table (~part; default "
+        "table41-unconstrained-depth)",
+    )
+    p.add_argument(
+        "--rate", type=quantity_type("Hz", "--rate"), help="loop rate, e.g. 500Hz (~rate)"
+    )
+    p.add_argument("--record", metavar="FILE.jsonl", help="log every tick's inputs (~record)")
+    p.add_argument("--name", default="teleosand_controller", help="node name")
+    _ros_args(p)
+    p.set_defaults(run=_cmd_ros_node)
+
+    p = sub.add_parser(
+        "ros-plant",
+        help="simulated robot and force unit as a ROS 1 node",
+        description="Run the simulated robot and force unit (SimRobot, SimForceUnit) as a "
+        "rospy node: the commanded TwistStamped and Float32 force in; the measured "
+        "TwistStamped, PoseStamped and WrenchStamped force out.",
+    )
+    p.add_argument(
+        "--plant",
+        choices=("ideal", "lag", "delay", "lag+delay", "full"),
+        help="non-idealities (~plant; default lag+delay)",
+    )
+    p.add_argument(
+        "--rate", type=quantity_type("Hz", "--rate"), help="measurement rate, e.g. 200Hz (~rate)"
+    )
+    p.add_argument("--name", default="teleosand_plant", help="node name")
+    _ros_args(p)
+    p.set_defaults(run=_cmd_ros_plant)
+
+
+def _defaults(args: argparse.Namespace, keys: tuple[str, ...]) -> dict[str, Any]:
+    return {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+
+
+def _run_ros(args: argparse.Namespace, which: str, keys: tuple[str, ...]) -> int:
+    from ..ros._ros1 import require_ros
+
+    require_ros()
+    if which == "node":
+        from ..ros.node import run_controller_node as run
+    else:
+        from ..ros.plant import run_plant_node as run
+    return run(args.name, args.ros_args, _defaults(args, keys))
+
+
+def _cmd_ros_node(args: argparse.Namespace) -> int:
+    return _run_ros(args, "node", ("config", "part", "rate", "record"))
+
+
+def _cmd_ros_plant(args: argparse.Namespace) -> int:
+    return _run_ros(args, "plant", ("plant", "rate"))

@@ -1,0 +1,379 @@
+"""``teleosand teleop`` and ``teleosand fit-stationary``: units and paths parsed here only.
+
+Wire into :mod:`teleosand.cli` with ``cli_teleop.add_parsers(sub)`` in ``build_parser``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..control import (
+    PROFILES,
+    TRIGGER_SCALES,
+    CommandReason,
+    ControllerConfig,
+    Mode,
+    StickMapping,
+    TriggerScale,
+    fit_stationary_detector,
+)
+from ..errors import InvalidParameterError
+from ..files.units import parse_quantity, quantity_type
+
+__all__ = ["add_parsers"]
+
+_PARTS = ("flat", "unconstrained", "partial", "full", "variable")
+# Table 4.1's curved parts (sec. 4.2-4.4) and ch. 6's variable-curvature part.
+_CURVATURES = {"unconstrained": (2.0, 1.33), "partial": (1.328, 0.855), "full": (0.885, 0.59)}
+
+
+def add_parsers(sub: Any) -> None:
+    """Add ``teleop`` and ``fit-stationary`` to an ``argparse`` subparsers object."""
+    p = sub.add_parser(
+        "teleop",
+        help="run the teleoperation loop (in simulation)",
+        description="Run the robot PC's loop - controller, force unit, robot - in simulated "
+        "time with a scripted operator, or in real time driven by a gamepad (--gamepad), and "
+        "write the removal map (removal.npz), the time series (series.npz, series.csv) and a "
+        "figure (teleop.png) into --out.",
+    )
+    p.add_argument(
+        "--sim",
+        action="store_true",
+        required=True,
+        help="simulated force unit and robot (the only hardware so far)",
+    )
+    p.add_argument(
+        "--part",
+        choices=_PARTS,
+        default="unconstrained",
+        help="Table 4.1 part, or ch. 6's variable curvature (default unconstrained)",
+    )
+    p.add_argument(
+        "--mode",
+        choices=("depth", "force"),
+        default="depth",
+        help="what the trigger sets (default depth)",
+    )
+    p.add_argument(
+        "--operator",
+        choices=("sinusoid", "strokes"),
+        default="sinusoid",
+        help="scripted operator: the thesis's sinusoidal pass (A = 85 mm, 4 s) or "
+        "end-to-end strokes with one pause (default sinusoid)",
+    )
+    p.add_argument(
+        "--recording",
+        metavar="CSV",
+        help="recorded operator: columns t (s), stick (-1..1), optional trigger",
+    )
+    p.add_argument("--gamepad", action="store_true", help="drive it with a gamepad, in real time")
+    p.add_argument("--gamepad-index", type=int, default=0, help="SDL joystick index (default 0)")
+    p.add_argument(
+        "--profile",
+        choices=sorted(PROFILES),
+        default="ch5",
+        help="stick profile for strokes, recordings and the gamepad (default ch5)",
+    )
+    p.add_argument("--trigger", type=float, default=1.0, help="scripted trigger 0..1 (default 1)")
+    p.add_argument(
+        "--targets",
+        choices=sorted(TRIGGER_SCALES),
+        default=None,
+        help="full-trigger depth and force (default: the part's Table 4.1 values)",
+    )
+    p.add_argument(
+        "--plant",
+        choices=("ideal", "lag", "delay", "lag+delay", "full"),
+        default="full",
+        help="simulated hardware non-idealities (default full)",
+    )
+    p.add_argument(
+        "--duration",
+        type=quantity_type("s", "--duration"),
+        default=None,
+        help="run time, e.g. 8s (default: delay + 2 periods, 20 s with a gamepad)",
+    )
+    p.add_argument(
+        "--rate",
+        type=quantity_type("Hz", "--rate"),
+        default=1000.0,
+        help="tick rate, e.g. 1kHz (default)",
+    )
+    p.add_argument(
+        "--grid",
+        type=quantity_type("m", "--grid"),
+        default=0.5e-3,
+        help="grid spacing of the removal map, e.g. 0.5mm (default)",
+    )
+    p.add_argument("--config", metavar="TOML", help="controller configuration file")
+    p.add_argument("--out", default="out/teleop", metavar="DIR", help="output folder")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(run=_cmd_teleop)
+
+    p = sub.add_parser(
+        "fit-stationary",
+        help="fit the stationary-sander detector to recorded speeds",
+        description="Fit the two-component Gaussian mixture of thesis sec. 5.2 to the speeds "
+        "in SPEEDS.csv (a column 'speed', 'v' or 'vx' [+ 'vy'], or a single column without a "
+        "header) and write it as JSON.",
+    )
+    p.add_argument("speeds", metavar="SPEEDS.csv")
+    p.add_argument("--out", required=True, metavar="FILE.json", help="where to write it")
+    p.add_argument("--unit", default="m/s", help="unit of the speeds in the file (default m/s)")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(run=_cmd_fit_stationary)
+
+
+# ---------------------------------------------------------------- fit-stationary
+
+
+def _read_speeds(path: Path, scale: float) -> np.ndarray[Any, np.dtype[np.float64]]:
+    try:
+        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+    except OSError as err:
+        raise InvalidParameterError(
+            "SPEEDS.csv", str(path), f"a readable file ({err.strerror})"
+        ) from None
+    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    if not rows:
+        raise InvalidParameterError("SPEEDS.csv", str(path), "a CSV file with speeds")
+    header = [h.strip().lower() for h in rows[0]]
+    try:
+        float(header[0])
+        cols, body = [0], rows  # no header: the first column
+    except ValueError:
+        body = rows[1:]
+        if "speed" in header:
+            cols = [header.index("speed")]
+        elif "v" in header:
+            cols = [header.index("v")]
+        elif "vx" in header:
+            cols = [header.index("vx")] + ([header.index("vy")] if "vy" in header else [])
+        else:
+            raise InvalidParameterError(
+                "SPEEDS.csv", f"{path}: header {header}", "a column speed, v or vx"
+            ) from None
+    values = np.empty((len(body), len(cols)))
+    for i, row in enumerate(body):
+        for j, c in enumerate(cols):
+            try:
+                values[i, j] = float(row[c])
+            except (ValueError, IndexError):
+                values[i, j] = math.nan
+            if not math.isfinite(values[i, j]):
+                line = i + 1 + (len(rows) - len(body))
+                raise InvalidParameterError(
+                    "SPEEDS.csv", f"{path}:{line}", "a finite number in every row"
+                )
+    return np.asarray(np.hypot.reduce(values, axis=1) * scale)
+
+
+def _cmd_fit_stationary(args: argparse.Namespace) -> int:
+    scale = parse_quantity(f"1{args.unit}", "m/s", name="--unit")
+    path = Path(args.speeds)
+    speeds = _read_speeds(path, scale)
+    detector = fit_stationary_detector(speeds, seed=args.seed, source=f"fitted to {path.name}")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(detector.to_json() + "\n", encoding="utf-8")
+    s = detector.stationary_component
+    print(f"{speeds.size} speeds from {path}")
+    print(
+        f"stationary component: weight {detector.weights[s]:.3f}, "
+        f"std {detector.stds[s] * 1e3:.4g} mm/s; moving: weight {detector.weights[1 - s]:.3f}, "
+        f"std {detector.stds[1 - s] * 1e3:.4g} mm/s"
+    )
+    print(f"posterior 0.5 at {detector.crossover_speed() * 1e3:.4g} mm/s; written to {out}")
+    return 0
+
+
+# ---------------------------------------------------------------- teleop
+
+
+def _recorded_script(
+    path: Path, trigger: float, mode: Mode
+) -> Callable[[float], tuple[float, float, Mode]]:
+    try:
+        rows = list(csv.DictReader(path.read_text(encoding="utf-8").splitlines()))
+    except OSError as err:
+        raise InvalidParameterError(
+            "--recording", str(path), f"a readable file ({err.strerror})"
+        ) from None
+    if not rows or "t" not in rows[0] or "stick" not in rows[0]:
+        raise InvalidParameterError("--recording", str(path), "a CSV with columns t, stick")
+    try:
+        t = np.array([float(r["t"]) for r in rows])
+        stick = np.array([float(r["stick"]) for r in rows])
+        pull = np.array([float(r.get("trigger") or trigger) for r in rows])
+    except ValueError:
+        raise InvalidParameterError("--recording", str(path), "numbers in t, stick") from None
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0.0)):
+        raise InvalidParameterError("--recording", str(path), "finite, increasing times t")
+
+    def script(now: float) -> tuple[float, float, Mode]:
+        k = int(np.searchsorted(t, now, side="right")) - 1
+        if k < 0:
+            return (0.0, 0.0, mode)
+        return (float(stick[k]), float(pull[k]), mode)
+
+    return script
+
+
+def _cmd_teleop(args: argparse.Namespace) -> int:
+    from ..files.controller import load_controller_config
+    from ..files.presets import load_preset
+    from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
+    from ..sim.metrics import centreline_variation, region
+    from ..teleop.operators import (
+        GamepadOperator,
+        OperatorSource,
+        ScriptedOperator,
+        StickMotion,
+        sinusoid_motion,
+        stroke_script,
+    )
+    from ..teleop.plants import PLANTS
+    from ..teleop.plots import plot_teleop
+    from ..teleop.run import run_teleop_sim
+
+    mode = Mode(args.mode)
+    part: Part
+    if args.part == "flat":
+        part, targets, preset = FlatPart(0.3, 0.09), TriggerScale(10e-6, 40.0), "thesis-flat"
+    elif args.part == "variable":
+        part, targets, preset = (
+            VariableCurvaturePart(0.25, 0.06),
+            TRIGGER_SCALES["ch6-variable"],
+            "thesis-curved",
+        )
+    else:
+        kx, ky = _CURVATURES[args.part]
+        depth, force = {
+            "unconstrained": (10e-6, 18.5),
+            "partial": (12e-6, 22.5),
+            "full": (13e-6, 26.0),
+        }[args.part]
+        part, targets, preset = (
+            ConstantCurvaturePart(0.25, 0.06, kx, ky),
+            TriggerScale(depth, force),
+            "thesis-curved",
+        )
+    if args.targets is not None:
+        targets = TRIGGER_SCALES[args.targets]
+    if args.config:
+        base = load_controller_config(args.config)
+        config = ControllerConfig(**{**_fields(base), "targets": targets}) if args.targets else base
+    else:
+        p = load_preset(preset)
+        config = ControllerConfig(p.sander, p.preston, targets=targets, max_force=80.0)
+
+    plant = PLANTS[args.plant]
+    R = config.sander.pad_radius
+    # Keep the whole pad on the part, with room for the robot to brake from an instant stop
+    # of the commanded path (0.18 m/s at 2 m/s^2 overshoots by 8 mm).
+    travel = 0.5 * part.length - R - 10e-3
+    amplitude, period = (0.104 if args.part == "flat" else 0.085), 4.0
+    mapping = StickMapping(PROFILES[args.profile], (-travel, travel), 0.0)
+    press_at = plant.delay  # the operator pulls the trigger once the robot moves
+    operator: OperatorSource
+    motion: Callable[[float, Any], tuple[float, float]]
+    gamepad = None
+    if args.gamepad:
+        from ..devices.gamepad import PygameGamepad
+
+        t_start = time.monotonic()
+        gamepad = PygameGamepad(args.gamepad_index, clock=lambda: time.monotonic() - t_start)
+        operator, motion = GamepadOperator(gamepad, mode), StickMotion(mapping)
+        duration = 20.0 if args.duration is None else args.duration
+    elif args.recording:
+        operator = ScriptedOperator(_recorded_script(Path(args.recording), args.trigger, mode))
+        motion = StickMotion(mapping)
+        duration = 20.0 if args.duration is None else args.duration
+    elif args.operator == "strokes":
+        script = stroke_script(mapping, trigger=args.trigger, mode=mode, press_at=press_at)
+        operator, motion = ScriptedOperator(script), StickMotion(mapping)
+        duration = 20.0 if args.duration is None else args.duration
+    else:
+        operator = ScriptedOperator(lambda t: (0.0, args.trigger if t >= press_at else 0.0, mode))
+        motion = sinusoid_motion(amplitude, period)
+        duration = plant.delay + 2 * period if args.duration is None else args.duration
+
+    pace = None
+    if gamepad is not None:
+        t0 = time.monotonic()
+
+        def pace(_: object, t: float) -> None:
+            lag = t - (time.monotonic() - t0)
+            if lag > 0.0:
+                time.sleep(lag)
+
+    try:
+        run = run_teleop_sim(
+            part,
+            config,
+            operator,
+            motion,
+            plant=plant,
+            duration=duration,
+            rate=args.rate,
+            grid=args.grid,
+            tick=pace,
+        )
+    finally:
+        if gamepad is not None:
+            gamepad.close()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    assert run.removal is not None
+    run.removal.save(out / "removal.npz")
+    run.save_series(out / "series.npz", out / "series.csv")
+    title = f"{part.label}; {mode.value} mode; {plant.name}"
+    plot_teleop(run, out / "teleop.png", title)
+
+    reasons = run.reasons()
+    counts = {r.value: reasons.count(r) for r in CommandReason if reasons.count(r)}
+    summary: dict[str, Any] = {
+        "part": part.label,
+        "mode": mode.value,
+        "plant": plant.name,
+        "ticks": len(reasons),
+        "duration_s": duration,
+        "reasons": counts,
+        "force_mean_N": float(np.mean(run.series["force_on_part"])),
+        "force_max_N": float(np.max(run.series["force_on_part"])),
+        "depth_max_m": float(run.removal.depth.max()),
+        "faults": run.faults,
+        "files": [str(out / n) for n in ("removal.npz", "series.npz", "series.csv", "teleop.png")],
+    }
+    try:
+        v = centreline_variation(run.removal, region(run.removal, "span"))
+        summary["centreline_rms"] = v.rms
+    except InvalidParameterError:
+        summary["centreline_rms"] = None
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{title}: {len(reasons)} ticks over {duration:g} s")
+        print("reasons      " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+        print(
+            f"force        mean {summary['force_mean_N']:.3f} N, max {summary['force_max_N']:.3f} N"
+        )
+        print(f"max depth    {summary['depth_max_m'] * 1e6:.4g} um")
+        if summary["centreline_rms"] is not None:
+            print(f"centreline   RMS of h/h_max - 1 over the span: {summary['centreline_rms']:.4f}")
+        print(f"written to   {out}/")
+    return 0
+
+
+def _fields(config: ControllerConfig) -> dict[str, Any]:
+    return {name: getattr(config, name) for name in config.__dataclass_fields__}

@@ -1,0 +1,169 @@
+"""The ``virtual``, ``export`` and ``analyze`` commands: operator experiments in the browser.
+
+``cli.py`` adds them with :func:`add_parsers`; each sets ``run`` to a function of the parsed
+arguments returning the exit status, as the other commands do.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import EnvironmentProblemError, InvalidParameterError
+
+__all__ = ["add_parsers"]
+
+
+def _protocol(name: str | None) -> object:
+    from ..experiments.protocol import builtin_protocol_names, load_builtin_protocol, load_protocol
+
+    if name is None:
+        return load_builtin_protocol()
+    if not Path(name).exists() and name in builtin_protocol_names():
+        return load_builtin_protocol(name)
+    return load_protocol(name)
+
+
+def _existing_database(path: str) -> None:
+    if not Path(path).is_file():
+        raise InvalidParameterError("DB", path, "an existing experiment database (SQLite file)")
+
+
+def _cmd_virtual(args: argparse.Namespace) -> int:
+    from ..experiments.protocol import Protocol
+
+    protocol = _protocol(args.protocol)
+    assert isinstance(protocol, Protocol)
+    if args.simulate:
+        from ..experiments.participants import run_simulated_participants
+        from ..experiments.storage import Storage
+
+        with Storage(args.db) as db:
+            tokens = run_simulated_participants(db, protocol, args.simulate, seed=args.seed)
+        print(f"{len(tokens)} simulated participants ({protocol.name}) written to {args.db}")
+        return 0
+    from ..virtual.server import find_three, serve
+
+    if find_three(args.three_dir) is None:
+        raise EnvironmentProblemError(
+            "three.js not found - run `npm ci` in the teleosand checkout "
+            "or pass --three-dir node_modules/three"
+        )
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(
+            f"teleosand virtual: serving on {args.host}: the page and its data are reachable "
+            "from the network",
+            file=sys.stderr,
+        )
+    print(f"teleosand virtual: {protocol.name}, data in {args.db}")
+    print(f"open http://{args.host}:{args.port}/ in a browser (Ctrl-C stops the server)")
+    sys.stdout.flush()
+    serve(
+        args.db,
+        protocol,
+        host=args.host,
+        port=args.port,
+        three_dir=args.three_dir,
+        log_level=args.log_level,
+    )
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from ..experiments.storage import Storage
+
+    _existing_database(args.db)
+    with Storage(args.db) as db:
+        written = db.export_csv(args.out)
+    print(f"{len(written)} CSV files in {args.out}/")
+    return 0
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from ..experiments.report import write_report
+    from ..experiments.storage import Storage
+
+    _existing_database(args.db)
+    with Storage(args.db) as db:
+        report = write_report(db, args.out, include_simulated=not args.people_only)
+    print(f"{len(report.metrics)} trials analysed")
+    print(
+        f"{'comparison':<24}{'metric':<15}{'n':>3}{'force um':>10}{'depth um':>10}"
+        f"{'change':>9}{'p':>8}"
+    )
+    for t in report.tests:
+        change = f"{t.change_percent:+.1f}%" if t.change_percent == t.change_percent else "n/a"
+        p = f"{t.p_value:.4f}" if t.p_value == t.p_value else "n/a"
+        print(
+            f"{t.comparison:<24}{t.metric:<15}{t.n:>3}{t.mean_force * 1e6:>10.3f}"
+            f"{t.mean_depth * 1e6:>10.3f}{change:>9}{p:>8}"
+        )
+    print(f"\n{len(report.figures)} figures, {report.html}")
+    return 0
+
+
+def add_parsers(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``virtual``, ``export`` and ``analyze`` to the ``teleosand`` command line."""
+    p = subparsers.add_parser(
+        "virtual",
+        help="serve the virtual sanding environment and its experiment protocol",
+        description="Serve the virtual sanding environment (thesis ch. 5-7) on a web page: "
+        "the sander over the part in 3-D, mouse or gamepad, the protocol's slides, trials "
+        "and questionnaire; every finished trial is written to DB at once.",
+    )
+    p.add_argument(
+        "--db",
+        default="experiment.sqlite",
+        help="SQLite file for the data (default experiment.sqlite)",
+    )
+    p.add_argument(
+        "--protocol",
+        default=None,
+        metavar="FILE|NAME",
+        help="protocol TOML file or built-in name (default ch7-virtual; also ch5-virtual)",
+    )
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to bind (default 127.0.0.1, this computer only; 0.0.0.0 for the network)",
+    )
+    p.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+    p.add_argument(
+        "--three-dir", default=None, metavar="DIR", help="three.js from npm (default: found)"
+    )
+    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    p.add_argument(
+        "--simulate",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead of serving, run N scripted participants into DB (for trying analyses)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the scripted participants")
+    p.set_defaults(run=_cmd_virtual)
+
+    p = subparsers.add_parser(
+        "export",
+        help="write an experiment database as CSV files",
+        description="Write every table of DB as CSV, and each trial's depth map as "
+        "depth/trial-N.csv (um, x and y in mm).",
+    )
+    p.add_argument("db", metavar="DB", help="experiment database (SQLite)")
+    p.add_argument("--out", default="out/export", metavar="DIR", help="folder (default out/export)")
+    p.set_defaults(run=_cmd_export)
+
+    p = subparsers.add_parser(
+        "analyze",
+        help="the thesis's results of an experiment: figures, paired tests, HTML report",
+        description="RMS variation of the centre section and the whole part, min-max "
+        "variation, diverging Likert charts, Wilcoxon signed-rank tests between the control "
+        "methods (thesis Figs 5.3-5.5, 6.4-6.7, 7.3-7.7) as PNGs, results.json and "
+        "report.html.",
+    )
+    p.add_argument("db", metavar="DB", help="experiment database (SQLite)")
+    p.add_argument(
+        "--out", default="out/analyze", metavar="DIR", help="folder (default out/analyze)"
+    )
+    p.add_argument("--people-only", action="store_true", help="leave out simulated participants")
+    p.set_defaults(run=_cmd_analyze)

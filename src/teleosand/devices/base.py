@@ -1,0 +1,128 @@
+"""The three devices of the robot PC, each a small abstract base class.
+
+A gamepad is read, a force unit is commanded and measured, a robot is commanded a velocity
+and read back. Each is a context manager whose ``close()`` releases the device; a ROS
+adapter implements the same few methods. The simulated devices in
+:mod:`teleosand.devices.simulated` implement them too, so the loop cannot tell them apart.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from types import TracebackType
+from typing import Self
+
+from ..errors import DeviceError, GamepadDisconnectedError
+
+__all__ = [
+    "Device",
+    "DeviceError",
+    "ForceSample",
+    "ForceUnit",
+    "Gamepad",
+    "GamepadDisconnectedError",
+    "GamepadState",
+    "Robot",
+    "RobotState",
+]
+
+
+class Device(ABC):
+    """A context manager around a device: ``with Robot(...) as robot: ...``."""
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    @abstractmethod
+    def close(self) -> None:
+        """Release the device; safe to call more than once."""
+
+
+@dataclass(frozen=True, slots=True)
+class GamepadState:
+    """One reading of the gamepad.
+
+    Attributes
+    ----------
+    stick : float
+        Deflection of the motion stick, -1..1 (positive moves along +axis).
+    trigger : float
+        The force/depth trigger, 0 (released) .. 1 (pulled).
+    mode_pressed : bool
+        Whether the mode button is held.
+    stamp : float
+        When it was read, s.
+    """
+
+    stick: float
+    trigger: float
+    mode_pressed: bool
+    stamp: float
+
+
+class Gamepad(Device):
+    """The operator's gamepad."""
+
+    @abstractmethod
+    def read(self) -> GamepadState:
+        """The latest state; raises :class:`GamepadDisconnectedError` once it is gone."""
+
+
+@dataclass(frozen=True, slots=True)
+class ForceSample:
+    """A force measurement: ``force`` in N at ``stamp`` in s."""
+
+    force: float
+    stamp: float
+
+
+class ForceUnit(Device):
+    """The active contact flange that presses the sander on the part."""
+
+    @abstractmethod
+    def command(self, force: float, t: float) -> None:
+        """Command ``force`` (N, >= 0; 0 lifts the pad) at time ``t`` (s)."""
+
+    @abstractmethod
+    def measured(self) -> ForceSample:
+        """The latest measured contact force."""
+
+
+@dataclass(frozen=True, slots=True)
+class RobotState:
+    """The tool's measured pose and velocity over the part.
+
+    Attributes
+    ----------
+    position : tuple of float
+        Tool (pad-centre) position ``(x, y)`` in the part frame, m.
+    velocity : tuple of float
+        Tool velocity ``(vx, vy)`` in the part frame, m/s.
+    stamp : float
+        When it was measured, s.
+    """
+
+    position: tuple[float, float]
+    velocity: tuple[float, float]
+    stamp: float
+
+
+class Robot(Device):
+    """The arm that carries the force unit and the sander over the part."""
+
+    @abstractmethod
+    def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
+        """Command the tool velocity ``(vx, vy)`` (m/s, part frame) at time ``t`` (s)."""
+
+    @abstractmethod
+    def state(self) -> RobotState:
+        """The latest measured state."""

@@ -1,0 +1,216 @@
+"""Every exception teleosand raises on purpose, as one tree organised by cause.
+
+The tree reads as a table of what can go wrong::
+
+    TeleosandError
+    ├── InvalidInputError (ValueError)        the caller's input is wrong: fix the input
+    │   ├── InvalidParameterError             a value the model cannot accept (name, value, allowed)
+    │   │   ├── NonFiniteParameterError       NaN or infinite
+    │   │   ├── ParameterOutOfRangeError      finite, outside the physical range
+    │   │   ├── CurvatureOrderError           k1 < k2
+    │   │   ├── FieldError                    a bad field of a file or parameter set (names both)
+    │   │   ├── ScanError                     a scan's points cannot give a curvature
+    │   │   └── SessionError                  a request the experiment's current step refuses
+    │   ├── FileFormatError                   not a file of a supported format
+    │   │   └── ScanFormatError               not a point cloud or mesh
+    │   └── MessageError                      a message that breaks its schema
+    ├── EnvironmentProblemError (RuntimeError)  the machine, not the input: fix the set-up
+    │   ├── MissingExtraError (ImportError)   an optional dependency is not installed
+    │   ├── RosUnavailableError               ROS 1 cannot be imported
+    │   ├── DeviceError                       a device is gone, closed, or answers nonsense
+    │   │   ├── GamepadDisconnectedError
+    │   │   └── MalformedMessageError         a device's message cannot be read
+    │   ├── StorageError                      a database cannot be opened, read or written
+    │   └── AddressInUseError                 a server's port is taken
+    └── SolverError (RuntimeError)            a numerical solver failed: a bug, please report
+
+Boundaries (the CLI, the page's server, the ROS nodes) catch :class:`TeleosandError` once and
+map the cause to one reply: exit code 2 for :class:`InvalidInputError`, 3 for
+:class:`EnvironmentProblemError`, 4 for anything else (a bug). Errors keep the standard bases
+(``except ValueError`` still catches bad input).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AddressInUseError",
+    "CurvatureOrderError",
+    "DeviceError",
+    "EnvironmentProblemError",
+    "FieldError",
+    "FileFormatError",
+    "GamepadDisconnectedError",
+    "InvalidInputError",
+    "InvalidParameterError",
+    "MalformedMessageError",
+    "MessageError",
+    "MissingExtraError",
+    "NonFiniteParameterError",
+    "ParameterOutOfRangeError",
+    "RosUnavailableError",
+    "ScanError",
+    "ScanFormatError",
+    "SessionError",
+    "SolverError",
+    "StorageError",
+    "TeleosandError",
+]
+
+
+def _describe(name: str, value: object, allowed: str) -> str:
+    return f"{name} = {value!r} is not allowed: {name} must be {allowed}"
+
+
+class TeleosandError(Exception):
+    """Base class of every exception teleosand raises on purpose."""
+
+
+# ---------------------------------------------------------------- the input is wrong
+
+
+class InvalidInputError(TeleosandError, ValueError):
+    """The caller's input is wrong; the message says what was wrong and what is allowed."""
+
+
+class InvalidParameterError(InvalidInputError):
+    """A parameter has a value the model cannot accept.
+
+    Attributes
+    ----------
+    name : str
+        The parameter's name as the caller wrote it (``"speed"``, ``"sander.pad_radius"``).
+    value : object
+        The offending value (for arrays, the first offending element).
+    allowed : str
+        What would have been accepted, in words (``"finite and >= 0 m/s"``).
+    """
+
+    def __init__(self, name: str, value: object, allowed: str) -> None:
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(_describe(name, value, allowed))
+
+
+class NonFiniteParameterError(InvalidParameterError):
+    """A parameter is NaN or infinite."""
+
+
+class ParameterOutOfRangeError(InvalidParameterError):
+    """A parameter is finite but outside its physical range (a negative speed, say)."""
+
+
+class CurvatureOrderError(InvalidParameterError):
+    """The principal curvatures were given in the wrong order (``k1 < k2``)."""
+
+
+class FieldError(InvalidParameterError):
+    """A field of a file or parameter set is missing, unknown, malformed or inconsistent.
+
+    ``name`` is the field as its author wrote it (``"part.length"`` in a TOML file,
+    ``"~limits/max_force"`` for a ROS parameter); ``source``, when known, is the file or
+    namespace it came from and prefixes the message.
+
+    Examples
+    --------
+    >>> print(FieldError("part.length", "104", "a length with its unit, e.g. '250mm'",
+    ...                  source="my.toml"))
+    my.toml: part.length = '104' is not allowed: part.length must be a length with its unit, \
+e.g. '250mm'
+    """
+
+    def __init__(
+        self, name: str, value: object, allowed: str, *, source: str | None = None
+    ) -> None:
+        super().__init__(name, value, allowed)
+        self.source = source
+        if source is not None:
+            self.args = (f"{source}: {self.args[0]}",)
+
+
+class ScanError(InvalidParameterError):
+    """A scan's points are unusable: empty, non-finite, or too few for the neighbourhood."""
+
+
+class SessionError(InvalidParameterError):
+    """A request that an experiment session's current step does not allow, or a bad answer."""
+
+
+class FileFormatError(InvalidInputError):
+    """A file is not in a format teleosand reads."""
+
+
+class ScanFormatError(FileFormatError):
+    """A file is not a point cloud or mesh in a supported format."""
+
+
+class MessageError(InvalidInputError):
+    """A message (from the page, say) that does not fit its schema; the text says why."""
+
+
+# ---------------------------------------------------------------- the environment is wrong
+
+
+class EnvironmentProblemError(TeleosandError, RuntimeError):
+    """Something the machine must provide is missing or failing; the input may be fine."""
+
+
+class MissingExtraError(EnvironmentProblemError, ImportError):
+    """A feature needs an optional dependency that is not installed.
+
+    Examples
+    --------
+    >>> print(MissingExtraError("virtual", "fastapi"))
+    this feature needs the optional dependency 'fastapi': pip install 'teleosand[virtual]'
+    """
+
+    def __init__(self, extra: str, module: str) -> None:
+        self.extra = extra
+        self.module = module
+        super().__init__(
+            f"this feature needs the optional dependency {module!r}: "
+            f"pip install 'teleosand[{extra}]'"
+        )
+
+
+class RosUnavailableError(EnvironmentProblemError):
+    """rospy or the ROS message packages cannot be imported."""
+
+
+class DeviceError(EnvironmentProblemError):
+    """A device failed: it is gone, closed, or answered nonsense."""
+
+
+class GamepadDisconnectedError(DeviceError):
+    """The gamepad was unplugged (or never found)."""
+
+
+class MalformedMessageError(DeviceError):
+    """A device's message arrived but cannot be read: too few axes, a wrong frame, ..."""
+
+
+class StorageError(EnvironmentProblemError):
+    """A database cannot be opened, read or written, or is not a teleosand database.
+
+    Attributes
+    ----------
+    name, value, allowed
+        As for :class:`InvalidParameterError`: what was found and what is needed.
+    """
+
+    def __init__(self, name: str, value: object, allowed: str) -> None:
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(_describe(name, value, allowed))
+
+
+class AddressInUseError(EnvironmentProblemError):
+    """A server cannot listen: its address and port are taken."""
+
+
+# ---------------------------------------------------------------- a bug
+
+
+class SolverError(TeleosandError, RuntimeError):
+    """A numerical solver failed to converge; this is a bug, please report the inputs."""

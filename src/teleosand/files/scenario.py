@@ -1,0 +1,484 @@
+"""Scenario files: a simulation described in TOML, with units written out.
+
+A scenario names a preset (sander and Preston coefficient), a part, a trajectory, a
+strategy and, optionally, the actuation's non-idealities, the metric region and a reference
+result. Every dimensional value is a string with its unit (``"104mm"``, ``"4s"``,
+``"18.5N"``, ``"10um"``, ``"2/m"``), parsed here, at the edge, with
+:func:`teleosand.files.units.parse_quantity`; the simulator sees SI floats only. Unknown keys,
+missing or wrong units, non-finite values and a trajectory that takes the pad off the part
+raise :class:`~teleosand.sim.FieldError` naming the field (``part.length``) and the file.
+
+The scenarios of thesis Table 4.1 ship in ``teleosand/scenarios/``; see
+:func:`builtin_names`.
+
+Examples
+--------
+>>> s = load_builtin("table41-partial-depth")
+>>> s.part.label, s.strategy.label
+('curved 250 x 60 mm, k = (1.328, 0.855) 1/m', 'depth control 12 um')
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import FieldError, InvalidParameterError
+from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
+from ..removal import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel
+from ..sim import (
+    Actuation,
+    ConstantForce,
+    ConstantRemovalRate,
+    DepthControl,
+    Recorded,
+    SimulationResult,
+    Sinusoid,
+    Strategy,
+    Trajectory,
+    TrapezoidalMotion,
+    simulate,
+)
+from ..sim.engine import Engine, check_on_part
+from ..sim.metrics import REGION_NAMES
+from .presets import Preset, load_preset
+from .units import parse_quantity
+
+__all__ = [
+    "TABLE_4_1",
+    "Reference",
+    "Scenario",
+    "builtin_names",
+    "load_builtin",
+    "load_scenario",
+    "parse_part",
+    "parse_scenario",
+]
+
+# (part, strategy, built-in scenario) of the eight simulation cells of thesis Table 4.1.
+TABLE_4_1: tuple[tuple[str, str, str], ...] = tuple(
+    (part, strategy, f"table41-{part}-{strategy}")
+    for part in ("flat", "unconstrained", "partial", "full")
+    for strategy in ("force", "depth")
+)
+
+_UNIT_EXAMPLES = {
+    "m": "'250mm'",
+    "s": "'4s'",
+    "N": "'18.5N'",
+    "Hz": "'1kHz'",
+    "1/m": "'2/m'",
+    "rad": "'45deg'",
+    "m/s": "'0.126m/s'",
+    "m/s^2": "'0.252m/s^2'",
+    "rad/s": "'350rad/s'",
+}
+_UNIT_NAMES = {
+    "m": "a length",
+    "s": "a time",
+    "N": "a force",
+    "Hz": "a frequency",
+    "1/m": "a curvature",
+    "rad": "an angle",
+    "m/s": "a speed",
+    "m/s^2": "an acceleration",
+    "rad/s": "an angular speed",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Reference:
+    """A published result the scenario should reproduce: the RMS variation of the
+    centreline over the span (no units) and where it was published."""
+
+    rms: float
+    source: str
+
+
+@dataclass(frozen=True, slots=True)
+class Scenario:
+    """A simulation, fully described (SI units inside)."""
+
+    name: str
+    description: str
+    preset: Preset
+    part: Part
+    trajectory: Trajectory
+    strategy: Strategy
+    speed_model: SpeedModel
+    grid: float
+    actuation: Actuation | None
+    region: str
+    band: float | None
+    reference: Reference | None
+    source: str | None
+
+    def run(
+        self,
+        *,
+        engine: Engine = "fast",
+        centreline_only: bool = False,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> SimulationResult:
+        """Simulate the scenario (see :func:`teleosand.sim.simulate`)."""
+        return simulate(
+            self.part,
+            self.trajectory,
+            self.strategy,
+            sander=self.preset.sander,
+            preston=self.preset.preston,
+            speed_model=self.speed_model,
+            grid=self.grid,
+            actuation=self.actuation,
+            engine=engine,
+            centreline_only=centreline_only,
+            progress=progress,
+            info={"scenario": self.name, "preset": self.preset.name},
+        )
+
+
+class _Table:
+    """One TOML table being read: tracks the keys used so that leftovers are errors."""
+
+    def __init__(self, data: Any, path: str, source: str | None) -> None:
+        if not isinstance(data, Mapping):
+            raise FieldError(path, data, "a table", source=source)
+        self.data: Mapping[str, Any] = data
+        self.path = path
+        self.source = source
+        self.used: set[str] = set()
+
+    def field(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def error(self, key: str, value: object, allowed: str) -> FieldError:
+        return FieldError(self.field(key), value, allowed, source=self.source)
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = None, *, required: bool = False) -> Any:
+        self.used.add(key)
+        if key not in self.data:
+            if required:
+                near = difflib.get_close_matches(key, [str(k) for k in self.data], n=1)
+                hint = f"; is {near[0]!r} a misspelling?" if near else ""
+                raise self.error(key, None, f"given (the field is missing{hint})")
+            return default
+        return self.data[key]
+
+    def text(self, key: str, default: str | None = None, *, choices: Sequence[str] = ()) -> str:
+        value = self.raw(key, default, required=default is None)
+        if not isinstance(value, str) or (choices and value not in choices):
+            allowed = f"one of {', '.join(map(repr, choices))}" if choices else "a string"
+            raise self.error(key, value, allowed)
+        return value
+
+    def integer(self, key: str, default: int | None = None) -> int:
+        value = self.raw(key, default, required=default is None)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise self.error(key, value, "a whole number >= 1 (no unit)")
+        return value
+
+    def number(self, key: str) -> float:
+        value = self.raw(key, required=True)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+        ):
+            raise self.error(key, value, "a finite number (no unit)")
+        return float(value)
+
+    def quantity(self, key: str, unit: str, default: str | None = None) -> float:
+        value = self.raw(key, default, required=default is None)
+        allowed = f"{_UNIT_NAMES[unit]} with its unit, e.g. {_UNIT_EXAMPLES[unit]}"
+        if not isinstance(value, str):
+            raise self.error(key, value, allowed + " (a quoted string; the unit is missing)")
+        if _bare_number(value):
+            raise self.error(key, value, allowed + " (the unit is missing)")
+        try:
+            x = parse_quantity(value, unit, name=self.field(key))
+        except InvalidParameterError as err:
+            raise self.error(key, value, f"{allowed}; {err.allowed}") from None
+        if not math.isfinite(x):
+            raise self.error(key, value, f"finite: {allowed}")
+        return x
+
+    def table(self, key: str) -> _Table:
+        return _Table(self.raw(key, required=True), self.field(key), self.source)
+
+    def optional_table(self, key: str) -> _Table | None:
+        if not self.has(key):
+            self.used.add(key)
+            return None
+        return self.table(key)
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            where = f"[{self.path}]" if self.path else "the top level"
+            raise self.error(
+                unknown[0],
+                self.data[unknown[0]],
+                f"absent: unknown key in {where}; known keys are {', '.join(sorted(self.used))}",
+            )
+
+
+def _bare_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def parse_part(data: Any, *, source: str | None = None) -> Part:
+    """The part of a scenario-style ``[part]`` table (already read from TOML).
+
+    ``source`` names the file in error messages. The table is read as a scenario's part is,
+    units and all, so that a part reads the same wherever it is written.
+
+    Examples
+    --------
+    >>> parse_part({"kind": "flat", "length": "300mm", "width": "90mm"}).label
+    'flat 300 x 90 mm'
+    """
+    return _part(_Table(data, "part", source))
+
+
+def _part(t: _Table) -> Part:
+    kind = t.text("kind", choices=("flat", "constant", "variable"))
+    length, width = t.quantity("length", "m"), t.quantity("width", "m")
+    part: Part
+    if kind == "flat":
+        part = FlatPart(length, width)
+    elif kind == "constant":
+        part = ConstantCurvaturePart(
+            length,
+            width,
+            t.quantity("kx", "1/m"),
+            t.quantity("ky", "1/m"),
+            t.quantity("axis_angle", "rad", "0deg"),
+        )
+    else:
+        defaults = VariableCurvaturePart(length, width)
+        part = VariableCurvaturePart(
+            length,
+            width,
+            *(
+                t.quantity(key, "1/m", f"{getattr(defaults, key)!r}/m")
+                for key in ("kx_left", "ky_left", "kx_right", "ky_right")
+            ),
+        )
+    t.finish()
+    return part
+
+
+def _point(t: _Table, key: str) -> tuple[float, float]:
+    value = t.raw(key, required=True)
+    if not isinstance(value, list) or len(value) != 2:
+        raise t.error(key, value, "a point [x, y] of two lengths, e.g. ['-85mm', '0mm']")
+    sub = _Table({"x": value[0], "y": value[1]}, t.field(key), t.source)
+    return sub.quantity("x", "m"), sub.quantity("y", "m")
+
+
+def _trajectory(t: _Table, base: Path | None) -> Trajectory:
+    kind = t.text("kind", choices=("sinusoid", "trapezoidal", "recorded"))
+    traj: Trajectory
+    if kind == "sinusoid":
+        traj = Sinusoid(
+            amplitude=t.quantity("amplitude", "m"),
+            period=t.quantity("period", "s"),
+            periods=t.integer("periods", 1),
+            sample_rate=t.quantity("sample_rate", "Hz"),
+            centre_x=t.quantity("centre_x", "m", "0mm"),
+            centre_y=t.quantity("centre_y", "m", "0mm"),
+            direction=t.quantity("direction", "rad", "0deg"),
+        )
+    elif kind == "trapezoidal":
+        decel: float | None
+        raw = t.raw("max_deceleration", "same")
+        if raw == "unlimited":
+            decel = math.inf
+        elif raw == "same":
+            decel = None
+        else:
+            decel = t.quantity("max_deceleration", "m/s^2")
+        traj = TrapezoidalMotion(
+            start=_point(t, "start"),
+            end=_point(t, "end"),
+            max_speed=t.quantity("max_speed", "m/s"),
+            max_acceleration=t.quantity("max_acceleration", "m/s^2"),
+            max_deceleration=decel,
+            strokes=t.integer("strokes", 1),
+            dwell=t.quantity("dwell", "s", "0s"),
+            sample_rate=t.quantity("sample_rate", "Hz"),
+        )
+    else:
+        name = t.text("file")
+        path = Path(name) if base is None or Path(name).is_absolute() else base / name
+        time_scale = parse_quantity("1" + t.text("time_unit", "s", choices=("s", "ms")), "s")
+        length_scale = parse_quantity(
+            "1" + t.text("length_unit", "m", choices=("m", "mm", "um", "in")), "m"
+        )
+        traj = Recorded.from_csv(path, time_scale=time_scale, length_scale=length_scale)
+    t.finish()
+    return traj
+
+
+def _strategy(t: _Table) -> Strategy:
+    kind = t.text("kind", choices=("constant-force", "depth", "removal-rate"))
+    strategy: Strategy
+    if kind == "constant-force":
+        strategy = ConstantForce(t.quantity("force", "N"))
+    elif kind == "depth":
+        width = t.text("width", "exact", choices=("exact", "thesis"))
+        strategy = DepthControl(
+            t.quantity("depth", "m"), "thesis" if width == "thesis" else "exact"
+        )
+    else:
+        strategy = ConstantRemovalRate(t.quantity("rate", "m/s"))
+    t.finish()
+    return strategy
+
+
+def _actuation(t: _Table | None) -> Actuation | None:
+    if t is None:
+        return None
+    bandwidth = t.quantity("force_bandwidth", "Hz") if t.has("force_bandwidth") else None
+    act = Actuation(
+        force_bandwidth=bandwidth,
+        command_delay=t.quantity("command_delay", "s", "0s"),
+        min_force=t.quantity("min_force", "N", "0N"),
+    )
+    t.finish()
+    return act
+
+
+def _speed_model(t: _Table) -> SpeedModel:
+    kind = t.text("speed_model", "orbit", choices=("orbit", "elliptic", "pad-rotation"))
+    if kind == "pad-rotation":
+        return PadRotationSpeed(t.quantity("pad_speed", "rad/s"))
+    if t.has("pad_speed"):
+        raise t.error("pad_speed", t.raw("pad_speed"), "absent unless speed_model = 'pad-rotation'")
+    return EllipticSpeed() if kind == "elliptic" else OrbitSpeed()
+
+
+def parse_scenario(
+    data: Mapping[str, Any], *, source: str | None = None, base: Path | None = None
+) -> Scenario:
+    """A :class:`Scenario` from the parsed TOML ``data``.
+
+    ``source`` names the file in error messages; ``base`` is the folder that relative
+    paths (recorded trajectories) start from.
+    """
+    top = _Table(data, "", source)
+    try:
+        name = top.text("name")
+        description = top.text("description", "")
+        preset = load_preset(top.text("preset"))
+        grid = top.quantity("grid", "m", "0.25mm")
+        speed_model = _speed_model(top)
+        part = _part(top.table("part"))
+        trajectory = _trajectory(top.table("trajectory"), base)
+        strategy = _strategy(top.table("strategy"))
+        actuation = _actuation(top.optional_table("actuation"))
+        region, band = "span", None
+        metrics = top.optional_table("metrics")
+        if metrics is not None:
+            region = metrics.text("region", "span", choices=REGION_NAMES)
+            band = metrics.quantity("band", "m") if metrics.has("band") else None
+            metrics.finish()
+        reference = None
+        ref = top.optional_table("reference")
+        if ref is not None:
+            reference = Reference(ref.number("rms"), ref.text("source", ""))
+            ref.finish()
+        top.finish()
+        check_on_part(part, trajectory.samples(), preset.sander.pad_radius)
+    except FieldError as err:
+        if err.source is None and source is not None:
+            raise FieldError(err.name, err.value, err.allowed, source=source) from None
+        raise
+    except InvalidParameterError as err:  # from the parameter objects: name the field
+        raise FieldError(err.name, err.value, err.allowed, source=source) from None
+    return Scenario(
+        name=name,
+        description=description,
+        preset=preset,
+        part=part,
+        trajectory=trajectory,
+        strategy=strategy,
+        speed_model=speed_model,
+        grid=grid,
+        actuation=actuation,
+        region=region,
+        band=band,
+        reference=reference,
+        source=source,
+    )
+
+
+def _apply_overrides(data: dict[str, Any], overrides: Sequence[str], source: str) -> None:
+    """Set ``KEY=VALUE`` overrides (dotted keys) in ``data``; values are TOML or text.
+
+    An empty value (``KEY=``) removes the key, so that a table can change kind.
+    """
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise FieldError("--set", item, "KEY=VALUE, e.g. strategy.width=thesis")
+        *parents, leaf = key.strip().split(".")
+        node = data
+        for i, parent in enumerate(parents):
+            child = node.setdefault(parent, {})
+            if not isinstance(child, dict):
+                raise FieldError(".".join(parents[: i + 1]), child, "a table", source=source)
+            node = child
+        if not text.strip():
+            node.pop(leaf, None)
+            continue
+        try:
+            node[leaf] = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            node[leaf] = text  # a bare word or quantity: take it as a string
+
+
+def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
+    """Read a scenario file; ``overrides`` are ``KEY=VALUE`` strings applied first."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as err:
+        raise FieldError("scenario", str(p), f"a readable file ({err.strerror})") from None
+    return _load_text(text, str(p), p.parent, overrides)
+
+
+def _load_text(text: str, source: str, base: Path | None, overrides: Sequence[str]) -> Scenario:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise FieldError("scenario", source, f"valid TOML ({err})", source=source) from None
+    _apply_overrides(data, overrides, source)
+    return parse_scenario(data, source=source, base=base)
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenarios shipped in ``teleosand/scenarios/``."""
+    folder = resources.files(__package__).joinpath("scenarios")
+    return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_builtin(name: str, overrides: Sequence[str] = ()) -> Scenario:
+    """A scenario shipped with teleosand, by name (see :func:`builtin_names`)."""
+    if name not in builtin_names():
+        raise FieldError("scenario", name, f"one of {', '.join(builtin_names())}")
+    text = resources.files(__package__).joinpath(f"scenarios/{name}.toml").read_text("utf-8")
+    return _load_text(text, f"{name}.toml", None, overrides)

@@ -1,0 +1,98 @@
+"""Parsing of quantities with units, for the edges where people type them (CLI, files).
+
+Inside teleosand everything is SI; ``parse_quantity("10um", "m")`` returns ``1e-05``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from collections.abc import Callable
+from decimal import Decimal
+
+from ..errors import InvalidParameterError
+
+__all__ = ["parse_quantity", "quantity_type"]
+
+# Decimal scale factors (as text) so that "10um" gives exactly the float nearest 1e-5.
+_SCALE: dict[str, dict[str, str]] = {
+    "m": {
+        "m": "1",
+        "mm": "1e-3",
+        "um": "1e-6",
+        "µm": "1e-6",
+        "cm": "1e-2",
+        "in": "0.0254",
+        "mil": "2.54e-5",
+    },
+    "m/s": {"m/s": "1", "mm/s": "1e-3", "cm/s": "1e-2", "m/min": "/60", "mm/min": "/60000"},
+    "m/s^2": {"m/s^2": "1", "mm/s^2": "1e-3", "m/s2": "1", "mm/s2": "1e-3"},
+    "1/m": {"1/m": "1", "1/mm": "1e3", "m^-1": "1", "/m": "1"},
+    "rad": {"rad": "1", "deg": "pi/180", "°": "pi/180"},
+    "N": {"N": "1", "kN": "1e3"},
+    "N/s": {"N/s": "1", "kN/s": "1e3"},
+    "Pa": {"Pa": "1", "kPa": "1e3", "MPa": "1e6"},
+    "rad/s": {"rad/s": "1", "rpm": "2pi/60", "Hz": "2pi"},
+    "s": {"s": "1", "ms": "1e-3", "min": "60"},
+    "Hz": {"Hz": "1", "kHz": "1e3"},
+}
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def parse_quantity(text: str | float, unit: str, *, name: str = "value") -> float:
+    """Value of ``text`` in the SI ``unit``; a bare number is taken as already in ``unit``.
+
+    Examples
+    --------
+    >>> parse_quantity("10um", "m")
+    1e-05
+    >>> round(parse_quantity("90deg", "rad"), 6)
+    1.570796
+    >>> parse_quantity("2", "1/m")
+    2.0
+    """
+    if unit not in _SCALE:
+        raise ValueError(f"unknown SI unit {unit!r}")
+    allowed = f"a number followed by one of {', '.join(_SCALE[unit])}"
+    if isinstance(text, int | float) and not isinstance(text, bool):
+        return float(text)
+    match = _NUMBER.match(str(text))
+    if match is None:
+        raise InvalidParameterError(name, text, allowed)
+    number, suffix = match.group(1), match.group(2)
+    if suffix == "":
+        return float(number)
+    scale = _SCALE[unit].get(suffix)
+    if scale is None:
+        raise InvalidParameterError(name, text, allowed)
+    return _scaled(number, scale)
+
+
+def _scaled(number: str, scale: str) -> float:
+    """``number * scale`` with decimal scales exact and the factors of pi applied once."""
+    if "pi" in scale:
+        factor = {"pi/180": math.pi / 180.0, "2pi/60": math.pi / 30.0, "2pi": 2.0 * math.pi}
+        return float(number) * factor[scale]
+    if scale.startswith("/"):
+        return float(Decimal(number) / Decimal(scale[1:]))
+    return float(Decimal(number) * Decimal(scale))
+
+
+def quantity_type(unit: str, name: str) -> Callable[[str], float]:
+    """An argparse ``type=`` that parses a quantity into ``unit``, naming the option on error.
+
+    Examples
+    --------
+    >>> quantity_type("m/s", "--speed")("100mm/s")
+    0.1
+    """
+
+    def parse(text: str) -> float:
+        try:
+            return parse_quantity(text, unit, name=name)
+        except InvalidParameterError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    parse.__name__ = f"quantity in {unit}"
+    return parse

@@ -1,0 +1,10 @@
+"""Parts: where the tool is on the part, and the surface's principal curvatures there.
+
+A :class:`Part` answers ``curvature(x, y)`` over its extent in the part frame (SI units). The
+analytic parts of the thesis live in :mod:`.analytic`; parts measured from scans are
+:class:`teleosand.geometry.ScannedPart`.
+"""
+
+from .analytic import ConstantCurvaturePart, Curvature, FlatPart, Part, VariableCurvaturePart
+
+__all__ = ["ConstantCurvaturePart", "Curvature", "FlatPart", "Part", "VariableCurvaturePart"]

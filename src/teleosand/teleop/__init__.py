@@ -1,0 +1,43 @@
+"""The closed loop of the robot PC, written once: operator, robot and part in; force out.
+
+:mod:`.loop` is one tick (read, decide, command) and its log; :mod:`.operators` the sources of
+the operator's stick, trigger and mode; :mod:`.plants` the simulated hardware; :mod:`.run` a
+run in simulated time and the material it removes; :mod:`.station` the virtual sanding station
+(the loop with an ideal plant, stepped one frame at a time); :mod:`.plots` its figures. The CLI,
+the ROS nodes and the virtual environment all run this loop.
+"""
+
+from .loop import CurvatureSource, LocalCurvature, TeleopLog, TeleopLoop
+from .operators import (
+    GamepadOperator,
+    Motion,
+    OperatorInput,
+    OperatorSource,
+    ScriptedOperator,
+    StickMotion,
+    sinusoid_motion,
+    stroke_script,
+)
+from .plants import PLANTS, Plant
+from .run import TeleopRun, part_curvature, removal_map, run_teleop_sim
+
+__all__ = [
+    "PLANTS",
+    "CurvatureSource",
+    "GamepadOperator",
+    "LocalCurvature",
+    "Motion",
+    "OperatorInput",
+    "OperatorSource",
+    "Plant",
+    "ScriptedOperator",
+    "StickMotion",
+    "TeleopLog",
+    "TeleopLoop",
+    "TeleopRun",
+    "part_curvature",
+    "removal_map",
+    "run_teleop_sim",
+    "sinusoid_motion",
+    "stroke_script",
+]

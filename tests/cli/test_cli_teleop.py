@@ -1,0 +1,77 @@
+"""``teleosand teleop --sim`` and ``teleosand fit-stationary`` (via cli_teleop.main)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teleosand.cli import main
+from teleosand.control import StationaryDetector
+from teleosand.control.recording import synthetic_operator_recording
+from teleosand.sim import SimulationResult
+
+
+def test_teleop_sim_writes_map_series_and_figure(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    code = main(["teleop", "--sim", "--duration", "1.5s", "--grid", "1mm", "--out", str(out),
+                 "--json"])  # fmt: skip
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["reasons"]["depth-control"] > 1000
+    for name in ("removal.npz", "series.npz", "series.csv", "teleop.png"):
+        assert (out / name).stat().st_size > 0
+    result = SimulationResult.load(out / "removal.npz")
+    assert result.depth.max() > 0.0
+    series = np.load(out / "series.npz")
+    assert series["t"].size == summary["ticks"] == 1501
+    header = (out / "series.csv").read_text().splitlines()[0].split(",")
+    assert "force_on_part" in header
+    assert "reason" in header
+
+
+def test_teleop_strokes_with_a_config_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    toml = tmp_path / "ctl.toml"
+    toml.write_text('[limits]\nslew_rate = "300N/s"\nmin_force = "1N"\n', encoding="utf-8")
+    code = main(["teleop", "--sim", "--operator", "strokes", "--part", "variable", "--profile",
+                 "ch7", "--duration", "4s", "--grid", "1mm", "--config", str(toml),
+                 "--targets", "ch6-variable", "--out", str(tmp_path / "o")])  # fmt: skip
+    assert code == 0
+    assert "stationary" in capsys.readouterr().out
+
+
+def test_teleop_recorded_operator(tmp_path: Path) -> None:
+    rec = tmp_path / "op.csv"
+    t = np.arange(0.0, 2.0, 0.01)
+    rows = ["t,stick,trigger"] + [f"{x:.3f},{np.sin(2 * x):.4f},0.8" for x in t]
+    rec.write_text("\n".join(rows), encoding="utf-8")
+    code = main(["teleop", "--sim", "--recording", str(rec), "--duration", "2s", "--grid", "1mm",
+                 "--out", str(tmp_path / "o")])  # fmt: skip
+    assert code == 0
+
+
+def test_fit_stationary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    r = synthetic_operator_recording(60.0, seed=2)
+    csv = tmp_path / "speeds.csv"
+    lines = ["vx,vy"] + [f"{a * 1e3:.5f},{b * 1e3:.5f}" for a, b in zip(r.vx[::10], r.vy[::10],
+                                                                         strict=True)]  # fmt: skip
+    csv.write_text("\n".join(lines), encoding="utf-8")
+    out = tmp_path / "det.json"
+    assert main(["fit-stationary", str(csv), "--unit", "mm/s", "--out", str(out)]) == 0
+    d = StationaryDetector.from_json(out.read_text())
+    assert d.probability(0.0) > 0.9
+    assert d.probability(0.05) < 0.01
+    assert "posterior 0.5 at" in capsys.readouterr().out
+
+
+def test_fit_stationary_bad_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("speed\n0.1\nnan\n", encoding="utf-8")
+    assert main(["fit-stationary", str(bad), "--out", str(tmp_path / "x.json")]) == 2
+    assert "bad.csv:3" in capsys.readouterr().err

@@ -1,0 +1,79 @@
+"""Controller configuration files (TOML with units)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from teleosand.control import load_default_detector
+from teleosand.errors import InvalidParameterError
+from teleosand.files.controller import load_controller_config, parse_controller_config
+
+
+def test_defaults_are_the_thesis_values() -> None:
+    c = parse_controller_config("")
+    assert c.targets.max_depth == 10e-6
+    assert c.targets.max_force == 18.5
+    assert c.stationary_tau == 0.05
+    assert c.stationary_threshold == 0.5
+    assert c.sander.pad_radius == 0.0285
+    assert c.detector == load_default_detector()
+
+
+def test_every_section_with_units(tmp_path: Path) -> None:
+    det = tmp_path / "d.json"
+    det.write_text(load_default_detector().to_json(), encoding="utf-8")
+    f = tmp_path / "c.toml"
+    f.write_text(
+        """
+preset = "thesis-curved"
+targets = "ch6-variable"
+width = "thesis"
+[limits]
+min_force = "2N"
+max_force = "0.05kN"
+slew_rate = "250N/s"
+trigger_release = 0.1
+[watchdog]
+max_input_age = "20ms"
+max_future = "1ms"
+max_speed = "500mm/s"
+max_curvature = "50/m"
+max_orbital_speed = "12000rpm"
+[stationary]
+tau = "80ms"
+threshold = 0.6
+detector = "d.json"
+""",
+        encoding="utf-8",
+    )
+    c = load_controller_config(f)
+    assert (c.min_force, c.max_force, c.slew_rate, c.trigger_release) == (2.0, 50.0, 250.0, 0.1)
+    assert (c.max_input_age, c.max_future, c.max_speed) == (0.02, 0.001, 0.5)
+    assert c.max_orbital_speed == pytest.approx(1256.637, rel=1e-6)
+    assert (c.stationary_tau, c.stationary_threshold, c.width) == (0.08, 0.6, "thesis")
+    assert c.targets.max_depth == 1.2e-6
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "[limits]\nslew = 3",  # unknown key
+        "nonsense = 1",
+        '[limits]\nmax_force = "60"\nmin_force = "70N"',
+        '[watchdog]\nmax_input_age = "fast"',
+        '[limits]\nslew_rate = "5m"',  # wrong unit
+        "[stationary]\nenabled = 3",
+        'targets = "ch9"',
+        "[limits",
+        '[targets]\nmax_depth = "-1um"',
+    ],
+)
+def test_bad_files_name_the_key(text: str) -> None:
+    with pytest.raises(InvalidParameterError):
+        parse_controller_config(text)
+
+
+def test_detection_can_be_disabled() -> None:
+    assert parse_controller_config("[stationary]\nenabled = false").detector is None

@@ -1,0 +1,175 @@
+"""The loop with failing sources: a part model that raises, a gamepad that goes away."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from teleosand.control import CommandReason, ControllerConfig, Mode, TriggerScale
+from teleosand.files.presets import load_preset
+from teleosand.parts import ConstantCurvaturePart
+from teleosand.sim.metrics import centreline_variation, region
+from teleosand.teleop.loop import REASONS, LocalCurvature, TeleopLoop
+from teleosand.teleop.operators import ScriptedOperator, constant_trigger, sinusoid_motion
+from teleosand.teleop.plants import PLANTS
+from teleosand.teleop.run import part_curvature, run_teleop_sim
+
+PRESET = load_preset("thesis-curved")
+PART = ConstantCurvaturePart(0.25, 0.06, 2.0, 1.33)
+AGE, DT, SLEW = 0.05, 1e-3, 500.0
+
+
+def cfg(**kw: object) -> ControllerConfig:
+    return ControllerConfig(PRESET.sander, PRESET.preston, max_input_age=AGE, max_force=80.0,
+                            **kw)  # type: ignore[arg-type]  # fmt: skip
+
+
+def reasons(run_series: dict[str, np.ndarray]) -> list[CommandReason]:
+    return [REASONS[int(i)] for i in run_series["reason"]]
+
+
+def check_invariants(series: dict[str, np.ndarray], fmax: float = 80.0) -> None:
+    f = series["force_command"]
+    assert np.all(np.isfinite(f))
+    assert f.min() >= 0.0
+    assert f.max() <= fmax
+    rise = np.diff(f)
+    assert rise.max() <= SLEW * DT + 1e-9  # rises are slewed (drops to 0 are not)
+
+
+def test_curvature_source_that_raises_goes_safe_after_the_age_and_recovers() -> None:
+    good = part_curvature(PART)
+    broken = {"from": 0.5, "to": 0.8}
+
+    def flaky(x: float, y: float) -> LocalCurvature:
+        if broken["from"] <= flaky.t < broken["to"]:  # type: ignore[attr-defined]
+            raise RuntimeError("part model lost the tool")
+        return good(x, y)
+
+    def before_tick(loop: TeleopLoop, t: float) -> None:
+        flaky.t = t  # type: ignore[attr-defined]
+        loop.curvature = flaky
+
+    run = run_teleop_sim(PART, cfg(), ScriptedOperator(constant_trigger(1.0, Mode.DEPTH)),
+                         sinusoid_motion(0.085, 4.0), plant=PLANTS["ideal"], duration=1.2,
+                         grid=None, tick=before_tick)  # fmt: skip
+    s = run.series
+    r = reasons(s)
+    t = s["t"]
+    check_invariants(s)
+    stale = [tk for tk, rk in zip(t, r, strict=True) if rk is CommandReason.STALE_INPUT]
+    assert stale, "the watchdog never fired"
+    # last good curvature at t = 0.499: stale from the first tick past 0.499 + AGE
+    assert stale[0] == pytest.approx(0.499 + AGE + DT, abs=1.5e-3)
+    assert stale[-1] == pytest.approx(0.799, abs=1.5e-3)
+    assert r[-1] is CommandReason.DEPTH_CONTROL
+    assert s["force_command"][-1] > 5.0
+    assert run.faults == 300
+
+
+class DisconnectingGamepad:
+    """A gamepad that works, then raises as an unplugged one does."""
+
+    def __init__(self, until: float) -> None:
+        self.until = until
+        self.t = 0.0
+
+    def read(self, t: float) -> object:
+        from teleosand.devices import GamepadDisconnectedError
+        from teleosand.teleop.operators import OperatorInput
+
+        if t >= self.until:
+            raise GamepadDisconnectedError("unplugged")
+        return OperatorInput(0.8, 1.0, Mode.DEPTH, t)
+
+
+def test_gamepad_disconnect_hovers_and_stops_the_robot() -> None:
+    from teleosand.control import PROFILES, StickMapping
+    from teleosand.teleop.operators import StickMotion
+
+    motion = StickMotion(StickMapping(PROFILES["ch5"], (-0.09, 0.09), 0.0))
+    run = run_teleop_sim(PART, cfg(), DisconnectingGamepad(0.6), motion,  # type: ignore[arg-type]
+                         plant=PLANTS["full"], duration=1.5, grid=None)  # fmt: skip
+    s = run.series
+    check_invariants(s)
+    r = reasons(s)
+    k = int(np.argmax(s["t"] >= 0.6 - 1e-9))
+    first_safe = next(i for i in range(k, len(r)) if r[i] is CommandReason.STALE_INPUT)
+    assert s["t"][first_safe] - 0.599 <= AGE + DT + 1e-9
+    assert all(x is CommandReason.STALE_INPUT for x in r[first_safe:])
+    assert s["command_vx"][-1] == 0.0  # the stick counted as released: the robot braked
+
+
+@pytest.mark.skipif(os.environ.get("SDL_VIDEODRIVER") not in (None, "dummy"), reason="display")
+def test_virtual_gamepad_unplugged_mid_run() -> None:
+    from tests.devices.test_gamepad import Virtual, _sdl
+
+    pygame = pytest.importorskip("pygame")
+    from teleosand.control import PROFILES, StickMapping
+    from teleosand.devices.gamepad import PygameGamepad
+    from teleosand.teleop.operators import GamepadOperator, StickMotion
+
+    v = Virtual(_sdl())
+    try:
+        clock = {"t": 0.0}
+        pad = PygameGamepad(v.index, clock=lambda: clock["t"])
+        v.axis(0, 0.7)
+        v.axis(5, 1.0)
+
+        def before_tick(loop: TeleopLoop, t: float) -> None:
+            clock["t"] = t
+            if abs(t - 0.4) < 1e-9:
+                v.detach()
+
+        motion = StickMotion(StickMapping(PROFILES["ch5"], (-0.09, 0.09), 0.0))
+        run = run_teleop_sim(PART, cfg(), GamepadOperator(pad), motion, plant=PLANTS["ideal"],
+                             duration=0.6, grid=None, tick=before_tick)  # fmt: skip
+        r = reasons(run.series)
+        t = run.series["t"]
+        assert r[300] is CommandReason.DEPTH_CONTROL  # driven by the virtual gamepad
+        first = next(i for i, x in enumerate(r) if x is CommandReason.STALE_INPUT)
+        assert 0.4 + AGE - 1e-9 <= t[first] <= 0.4 + AGE + DT + 1e-9
+        check_invariants(run.series)
+    finally:
+        pygame.event.pump()
+        pygame.quit()
+
+
+def run_pass(kx: float, ky: float, depth: float, force: float, plant: str, mode: Mode) -> float:
+    part = ConstantCurvaturePart(0.25, 0.06, kx, ky)
+    config = ControllerConfig(PRESET.sander, PRESET.preston, targets=TriggerScale(depth, force),
+                              max_force=80.0)  # fmt: skip
+    p = PLANTS[plant]
+    t0 = p.delay + 4.0
+    run = run_teleop_sim(part, config, ScriptedOperator(constant_trigger(1.0, mode)),
+                         sinusoid_motion(0.085, 4.0), plant=p, duration=t0 + 4.0,
+                         window=(t0, t0 + 4.0), centreline_only=True)  # fmt: skip
+    assert run.removal is not None
+    return centreline_variation(run.removal, region(run.removal, "span")).rms
+
+
+def test_closed_loop_depth_control_beats_constant_force_unconstrained() -> None:
+    """Thesis Table 4.1 through the loop, full non-ideal plant: 0.078 / 0.434 in the thesis."""
+    depth = run_pass(2.0, 1.33, 10e-6, 18.5, "full", Mode.DEPTH)
+    force = run_pass(2.0, 1.33, 10e-6, 18.5, "full", Mode.FORCE)
+    assert depth < 0.5 * force
+    assert force == pytest.approx(0.434, rel=0.03)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("kx", "ky", "depth", "force", "thesis_force_rms"),
+    [(1.328, 0.855, 12e-6, 22.5, 0.397), (0.885, 0.59, 13e-6, 26.0, 0.362)],
+)
+@pytest.mark.parametrize("plant", ["ideal", "lag+delay", "full"])
+def test_closed_loop_table41_curved(
+    kx: float, ky: float, depth: float, force: float, thesis_force_rms: float, plant: str
+) -> None:
+    d = run_pass(kx, ky, depth, force, plant, Mode.DEPTH)
+    f = run_pass(kx, ky, depth, force, plant, Mode.FORCE)
+    assert d < 0.5 * f
+    assert f == pytest.approx(thesis_force_rms, rel=0.03)
+    assert math.isfinite(d)

@@ -1,0 +1,193 @@
+"""The virtual sanding station: the thesis's motion limits, the controller, the removal."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from teleosand.control import PROFILES, Mode, TriggerScale
+from teleosand.parts import FlatPart, VariableCurvaturePart
+from teleosand.removal import Preston, Sander, depth_for_force
+from teleosand.sim import Samples, Trajectory, simulate
+from teleosand.sim.strategy import Strategy
+from teleosand.teleop.station import OperatorInput, SandingStation, surface_heights
+
+PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+KP = Preston(1.362e-9)
+DT = 1.0 / 60.0
+
+
+def _station(
+    mode: Mode = Mode.FORCE, profile: str = "ch7", part: object = None, **kw: object
+) -> SandingStation:
+    return SandingStation(
+        part or FlatPart(0.25, 0.06),  # type: ignore[arg-type]
+        sander=PAD,
+        preston=KP,
+        mode=mode,
+        targets=TriggerScale(7e-6, 18.5),
+        profile=PROFILES[profile],
+        **kw,  # type: ignore[arg-type]
+    )
+
+
+def _drive(st: SandingStation, script: list[tuple[float, float | None, float | None, float]]):
+    """Run (seconds, stick, target, trigger) segments with a fresh input every frame."""
+    for seconds, stick, target, trigger in script:
+        for _ in range(round(seconds / st.dt)):
+            st.step(OperatorInput(stick, target, trigger, st.t))
+    return st.series()
+
+
+@pytest.mark.parametrize("profile", ["ch5", "ch6", "ch7"])
+def test_gamepad_motion_keeps_the_thesis_limits(profile: str) -> None:
+    p = PROFILES[profile]
+    st = _station(profile=profile)
+    rng = np.random.default_rng(1)
+    script = [
+        (float(rng.uniform(0.2, 2.5)), float(rng.uniform(-1, 1)), None, 1.0) for _ in range(20)
+    ]
+    s = _drive(st, script)
+    v, x = s["vx"], s["x"]
+    assert np.abs(v).max() <= p.max_speed + 1e-12
+    assert np.abs(v).max() > 0.5 * p.max_speed
+    accel = np.diff(np.concatenate([[0.0], v])) / DT
+    lo, hi = st.travel
+    inner = (x > lo + 1e-9) & (x < hi - 1e-9)
+    if math.isinf(p.end_deceleration):  # ch. 5, 6: stopped at once at the end of travel only
+        assert np.abs(accel[inner]).max() <= p.max_acceleration + 1e-9
+    else:  # ch. 7: bounded everywhere, the ends included
+        assert np.abs(accel).max() <= p.max_acceleration + 1e-9
+    assert x.min() >= lo
+    assert x.max() <= hi
+
+
+def test_mouse_follow_keeps_the_limits_and_reaches_the_pointer() -> None:
+    st = _station()
+    s = _drive(st, [(3.0, None, 0.05, 0.0), (4.0, None, -0.08, 0.0), (2.0, None, 5.0, 0.0)])
+    v = s["vx"]
+    assert np.abs(v).max() <= 0.18 + 1e-12
+    assert np.abs(np.diff(np.concatenate([[0.0], v])) / DT).max() <= 0.12 + 1e-9
+    k1, k2 = round(3.0 / DT) - 1, round(7.0 / DT) - 1
+    assert s["x"][k1] == pytest.approx(0.05, abs=1e-3)
+    assert s["x"][k2] == pytest.approx(-0.08, abs=2e-3)
+    assert s["x"][-1] <= st.travel[1]  # a pointer past the end: the sander stops at the end
+
+
+def test_stale_input_lifts_the_pad_and_stops_the_sander() -> None:
+    st = _station(input_timeout=0.25)
+    _drive(st, [(1.0, 1.0, None, 1.0)])
+    assert st.frames[-1].force > 0.0
+    held = OperatorInput(1.0, None, 1.0, st.t)  # the page stops sending
+    for _ in range(60):
+        st.step(held)
+    f = st.frames
+    late = [fr for fr in f[-60:] if fr.t - held.stamp > 0.25]
+    assert late
+    assert all(fr.force == 0.0 and fr.reason == "stale-input" for fr in late)
+    assert abs(f[-1].vx) < abs(f[-61].vx)  # braking at the acceleration limit
+    none = _station()
+    assert none.step(None).reason == "no-input"
+
+
+def test_depth_mode_stationary_detection_applies_the_constant_force() -> None:
+    st = _station(Mode.DEPTH)
+    _drive(st, [(1.5, 1.0, None, 1.0), (1.5, 0.0, None, 0.8)])  # move, then hold still
+    moving = st.frames[round(1.4 / DT)]
+    still = st.frames[-1]
+    assert moving.reason == "depth-control"
+    assert not moving.stationary
+    assert still.vx == 0.0
+    assert still.stationary
+    assert still.reason == "stationary"
+    assert still.force == pytest.approx(0.8 * 18.5)
+    law = depth_for_force(moving.force, abs(moving.vx), 0.0, 0.0, sander=PAD, preston=KP)
+    assert float(law.depth) == pytest.approx(7e-6, rel=1e-9)  # the trigger was full
+
+
+class _Given(Trajectory):
+    def __init__(self, s: Samples) -> None:
+        self.s = s
+
+    def samples(self) -> Samples:
+        return self.s
+
+    @property
+    def label(self) -> str:
+        return "given"
+
+
+class _Forces(Strategy):
+    def __init__(self, f: np.ndarray) -> None:
+        self.f = f
+
+    def forces(self, state: object, **kw: object) -> np.ndarray:
+        return self.f
+
+    @property
+    def label(self) -> str:
+        return "given"
+
+
+@pytest.mark.parametrize("part", [FlatPart(0.25, 0.06), VariableCurvaturePart(0.25, 0.06)])
+def test_frame_by_frame_removal_is_the_simulators_over_the_whole_path(part: object) -> None:
+    """Frames of substeps add up to one simulation of the concatenated path."""
+    st = _station(Mode.DEPTH, part=part)
+    _drive(st, [(1.2, 1.0, None, 1.0), (0.5, -1.0, None, 0.6), (0.6, 0.3, None, 1.0)])
+    t, x, v, f = [0.0], [0.0], [0.0], [0.0]
+    for prev, fr in zip([None, *st.frames[:-1]], st.frames, strict=True):
+        x0 = 0.0 if prev is None else prev.x
+        n = max(2, math.ceil(abs(fr.x - x0) / st.grid) + 1)
+        s = np.linspace(0.0, 1.0, n)[1:]
+        t0, v0, f0 = (0.0, 0.0, 0.0) if prev is None else (prev.t, prev.vx, prev.force)
+        t += list(t0 + s * st.dt)
+        x += list(x0 + s * (fr.x - x0))
+        v += list(v0 + s * (fr.vx - v0))
+        f += list(f0 + s * (fr.force - f0))
+    n = len(t)
+    whole = simulate(
+        part,
+        _Given(Samples(np.array(t), np.array(x), np.zeros(n), np.array(v), np.zeros(n))),
+        _Forces(np.array(f)),
+        sander=PAD,
+        preston=KP,
+        grid=st.grid,
+    )
+    assert whole.depth.max() > 1e-6
+    np.testing.assert_allclose(st.depth, whole.depth, rtol=1e-9, atol=1e-9 * whole.depth.max())
+
+
+def test_one_pass_at_constant_speed_leaves_no_frame_ripple() -> None:
+    """Sub-stepping at the grid spacing: a 3 mm frame step does not print on the part."""
+    st = _station(Mode.FORCE, profile="ch5")
+    # To the left end with the pad lifted, then full stick right: 0.18 m/s from x = -6.5 mm.
+    _drive(st, [(4.0, None, -1.0, 0.0), (2.0, 1.0, None, 1.0)])
+    w = st.window
+    x = st.x[w.cols]
+    cruise = (x > 0.025) & (x < 0.06)  # the pad's whole diameter passed at 0.18 m/s here
+    h = st.centreline[w.cols][cruise]
+    # The law's depth is the average across the 2R removal width (eq. 3.5).
+    across = st.depth[:, w.cols][:, cruise].sum(axis=0) * st.grid / (2.0 * PAD.pad_radius)
+    expected = float(depth_for_force(18.5, 0.18, 0.0, 0.0, sander=PAD, preston=KP).depth)
+    assert np.mean(across) == pytest.approx(expected, rel=0.01)
+    assert (h.max() - h.min()) / h.mean() < 0.02  # ...evenly along the cruise
+
+
+def test_window_excludes_a_pad_diameter_at_each_end() -> None:
+    st = _station()
+    w = st.window
+    assert (w.x_min, w.x_max) == pytest.approx((-0.125 + 0.057, 0.125 - 0.057))
+    assert (w.y_min, w.y_max) == pytest.approx((-0.5 * 0.0285, 0.5 * 0.0285))  # R/2 band
+    assert st.window_depth().shape == (w.rows.stop - w.rows.start, w.cols.stop - w.cols.start)
+    assert st.travel == pytest.approx((-0.0965, 0.0965))
+
+
+def test_surface_heights_of_the_variable_part_bulge_more_on_the_right() -> None:
+    part = VariableCurvaturePart(0.25, 0.06)
+    x = np.linspace(-0.125, 0.125, 11)
+    z = surface_heights(part, x, np.array([0.0, 0.03]))
+    assert z[0, 5] == 0.0
+    assert z[0, 10] < z[0, 0] < 0.0  # more curvature to the right: a deeper fall
+    assert np.all(z[1] < z[0])  # convex across
