@@ -43,7 +43,7 @@ def test_validate_reproduces_table_4_1(tmp_path: Path, capsys: pytest.CaptureFix
     assert code == 0, captured.out
     assert "8 of 8 cells within 3 % of the thesis." in captured.out
     assert "Contact cases under depth control as sec. 4.2-4.4 describe them." in captured.out
-    assert "Table 4.1" in captured.err  # the progress bar
+    assert "Table 4.1" not in captured.err  # no progress bars where stderr is no terminal
     records = json.loads(json_file.read_text())
     assert len(records) == 8
     for rec in records:
@@ -150,3 +150,40 @@ def test_a_bad_scenario_exits_2_naming_the_field(
     assert "trajectory.amplitude" in err
     assert "bad.toml" in err
     assert "unit is missing" in err
+
+
+def test_progress_bars_draw_on_a_terminal(tmp_path: Path) -> None:
+    """A person at a terminal sees the bars; a log file or CI (no terminal) does not."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import subprocess
+    import sys
+    import termios
+
+    leader, follower = pty.openpty()
+    # an 80-column terminal: tqdm sizes its bar to the terminal, and a new pty has 0 columns
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+    chunks = []
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "teleosand", "simulate", "table41-flat-force", "--grid", "1mm"],
+            stdout=subprocess.DEVNULL,
+            stderr=follower,
+        )
+        os.close(follower)
+        while True:  # read while it runs: a closed terminal may drop what was not read
+            try:
+                data = os.read(leader, 65536)
+            except OSError:  # the other side is closed and everything has been read
+                break
+            if not data:
+                break
+            chunks.append(data)
+        assert proc.wait(timeout=120) == 0
+    finally:
+        os.close(leader)
+    drawn = b"".join(chunks).decode("utf-8", "replace")
+    assert "table41-flat-force" in drawn
+    assert "sample" in drawn

@@ -129,7 +129,9 @@ def test_bad_arguments_are_usage_errors(
     with pytest.raises(SystemExit) as exit_info:
         run("curvature", str(scan_mm), *argv)
     assert exit_info.value.code == 2
-    assert "teleosand curvature: error" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith("teleosand curvature: argument --")  # one line, no usage dump
+    assert err.count("\n") == 1
 
 
 def test_a_bare_radius_is_metres(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:

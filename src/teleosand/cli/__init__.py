@@ -9,9 +9,14 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
-from ..errors import EnvironmentProblemError, InvalidInputError, TeleosandError
+from ..errors import (
+    EnvironmentProblemError,
+    InvalidInputError,
+    InvalidParameterError,
+    TeleosandError,
+)
 from ..files.presets import DEFAULT_PRESET, load_preset, preset_names
 from ..files.units import quantity_type
 from ..removal import ContactCase, LawResult, depth_for_force, force_for_depth
@@ -137,7 +142,8 @@ def _progress_bars(enabled: bool) -> Iterator[Callable[[str], Callable[[int, int
     def make(name: str) -> Callable[[int, int], None] | None:
         if not enabled:
             return None
-        bar = tqdm(total=0, desc=name, unit="sample", leave=False, file=sys.stderr)
+        # disable=None: no bars where stderr is not a terminal (logs, CI, pipes)
+        bar = tqdm(total=0, desc=name, unit="sample", leave=False, file=sys.stderr, disable=None)
         bars.append(bar)
 
         def update(done: int, total: int) -> None:
@@ -171,7 +177,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             total=len(TABLE_4_1),
             desc="Table 4.1",
             unit="cell",
-            disable=args.no_progress,
+            disable=True if args.no_progress else None,
             file=sys.stderr,
         )
 
@@ -210,9 +216,13 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _load_any_scenario(name: str, overrides: Sequence[str]) -> Any:
     from ..files.scenario import builtin_names, load_builtin, load_scenario
 
-    if not Path(name).exists() and name in builtin_names():
+    if Path(name).exists():
+        return load_scenario(name, overrides)
+    if name in builtin_names():
         return load_builtin(name, overrides)
-    return load_scenario(name, overrides)
+    raise InvalidParameterError(
+        "SCENARIO", name, f"a scenario file or a built-in name ({', '.join(builtin_names())})"
+    )
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -307,8 +317,20 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
 
 
+#: Exit codes of every command: what went wrong, by cause (see :mod:`teleosand.errors`).
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_ENVIRONMENT, EXIT_BUG = 0, 1, 2, 3, 4
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, as every other error of the CLI."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    """The ``teleosand`` parser with every command (sub-parsers share its one-line errors)."""
+    parser = _Parser(
         prog="teleosand",
         description="Material-removal control for teleoperated robotic orbital sanding.",
     )
@@ -375,10 +397,6 @@ def build_parser() -> argparse.ArgumentParser:
     cli_geometry.add_parsers(sub)
     cli_virtual.add_parsers(sub)
     return parser
-
-
-#: Exit codes of every command: what went wrong, by cause (see :mod:`teleosand.errors`).
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_ENVIRONMENT, EXIT_BUG = 0, 1, 2, 3, 4
 
 
 def exit_code(err: BaseException) -> int:

@@ -15,6 +15,7 @@ import argparse
 from typing import Any
 
 from ..files.units import quantity_type
+from ..teleop.plants import PLANTS
 
 __all__ = ["add_parsers"]
 
@@ -65,7 +66,7 @@ def add_parsers(sub: Any) -> None:
     )
     p.add_argument(
         "--plant",
-        choices=("ideal", "lag", "delay", "lag+delay", "full"),
+        choices=tuple(PLANTS),
         help="non-idealities (~plant; default lag+delay)",
     )
     p.add_argument(

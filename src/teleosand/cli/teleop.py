@@ -27,13 +27,15 @@ from ..control import (
     fit_stationary_detector,
 )
 from ..errors import InvalidParameterError
+from ..files.presets import Preset
 from ..files.units import parse_quantity, quantity_type
+from ..parts import Part
+from ..teleop.plants import PLANTS
 
 __all__ = ["add_parsers"]
 
+#: Table 4.1's parts (sec. 4.1-4.4) and ch. 6's variable-curvature part, as built-in scenarios.
 _PARTS = ("flat", "unconstrained", "partial", "full", "variable")
-# Table 4.1's curved parts (sec. 4.2-4.4) and ch. 6's variable-curvature part.
-_CURVATURES = {"unconstrained": (2.0, 1.33), "partial": (1.328, 0.855), "full": (0.885, 0.59)}
 
 
 def add_parsers(sub: Any) -> None:
@@ -93,7 +95,7 @@ def add_parsers(sub: Any) -> None:
     )
     p.add_argument(
         "--plant",
-        choices=("ideal", "lag", "delay", "lag+delay", "full"),
+        choices=tuple(PLANTS),
         default="full",
         help="simulated hardware non-idealities (default full)",
     )
@@ -229,10 +231,30 @@ def _recorded_script(
     return script
 
 
+def _table41_part(name: str) -> tuple[Part, TriggerScale, Preset, tuple[float, float]]:
+    """The part, full-trigger targets, preset and sinusoid (amplitude m, period s) of ``name``.
+
+    They come from the built-in scenarios: a Table 4.1 part's depth-control and constant-force
+    cells give the depth and the force; the variable-curvature part takes ch. 6's targets.
+    """
+    from ..files.scenario import load_builtin
+    from ..sim import ConstantForce, DepthControl, Sinusoid
+
+    if name == "variable":
+        depth = load_builtin("variable-curvature-depth")
+        targets = TRIGGER_SCALES["ch6-variable"]
+    else:
+        depth, force = (load_builtin(f"table41-{name}-{kind}") for kind in ("depth", "force"))
+        assert isinstance(depth.strategy, DepthControl)
+        assert isinstance(force.strategy, ConstantForce)
+        targets = TriggerScale(depth.strategy.depth, force.strategy.force)
+    path = depth.trajectory
+    assert isinstance(path, Sinusoid)
+    return depth.part, targets, depth.preset, (path.amplitude, path.period)
+
+
 def _cmd_teleop(args: argparse.Namespace) -> int:
     from ..files.controller import load_controller_config
-    from ..files.presets import load_preset
-    from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
     from ..sim.metrics import centreline_variation, region
     from ..teleop.operators import (
         GamepadOperator,
@@ -242,47 +264,24 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         sinusoid_motion,
         stroke_script,
     )
-    from ..teleop.plants import PLANTS
     from ..teleop.plots import plot_teleop
     from ..teleop.run import run_teleop_sim
 
     mode = Mode(args.mode)
-    part: Part
-    if args.part == "flat":
-        part, targets, preset = FlatPart(0.3, 0.09), TriggerScale(10e-6, 40.0), "thesis-flat"
-    elif args.part == "variable":
-        part, targets, preset = (
-            VariableCurvaturePart(0.25, 0.06),
-            TRIGGER_SCALES["ch6-variable"],
-            "thesis-curved",
-        )
-    else:
-        kx, ky = _CURVATURES[args.part]
-        depth, force = {
-            "unconstrained": (10e-6, 18.5),
-            "partial": (12e-6, 22.5),
-            "full": (13e-6, 26.0),
-        }[args.part]
-        part, targets, preset = (
-            ConstantCurvaturePart(0.25, 0.06, kx, ky),
-            TriggerScale(depth, force),
-            "thesis-curved",
-        )
+    part, targets, preset, (amplitude, period) = _table41_part(args.part)
     if args.targets is not None:
         targets = TRIGGER_SCALES[args.targets]
     if args.config:
         base = load_controller_config(args.config)
         config = ControllerConfig(**{**_fields(base), "targets": targets}) if args.targets else base
     else:
-        p = load_preset(preset)
-        config = ControllerConfig(p.sander, p.preston, targets=targets, max_force=80.0)
+        config = ControllerConfig(preset.sander, preset.preston, targets=targets, max_force=80.0)
 
     plant = PLANTS[args.plant]
     R = config.sander.pad_radius
     # Keep the whole pad on the part, with room for the robot to brake from an instant stop
     # of the commanded path (0.18 m/s at 2 m/s^2 overshoots by 8 mm).
     travel = 0.5 * part.length - R - 10e-3
-    amplitude, period = (0.104 if args.part == "flat" else 0.085), 4.0
     mapping = StickMapping(PROFILES[args.profile], (-travel, travel), 0.0)
     press_at = plant.delay  # the operator pulls the trigger once the robot moves
     operator: OperatorSource

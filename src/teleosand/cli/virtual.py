@@ -7,22 +7,33 @@ arguments returning the exit status, as the other commands do.
 from __future__ import annotations
 
 import argparse
+import socket
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from ..errors import EnvironmentProblemError, InvalidParameterError
+from ..errors import AddressInUseError, EnvironmentProblemError, InvalidParameterError
+
+if TYPE_CHECKING:
+    from ..experiments.protocol import Protocol
 
 __all__ = ["add_parsers"]
 
 
-def _protocol(name: str | None) -> object:
+def _protocol(name: str | None) -> Protocol:
     from ..experiments.protocol import builtin_protocol_names, load_builtin_protocol, load_protocol
 
     if name is None:
         return load_builtin_protocol()
-    if not Path(name).exists() and name in builtin_protocol_names():
+    if Path(name).exists():
+        return load_protocol(name)
+    if name in builtin_protocol_names():
         return load_builtin_protocol(name)
-    return load_protocol(name)
+    raise InvalidParameterError(
+        "--protocol",
+        name,
+        f"a protocol file or a built-in name ({', '.join(builtin_protocol_names())})",
+    )
 
 
 def _existing_database(path: str) -> None:
@@ -30,11 +41,21 @@ def _existing_database(path: str) -> None:
         raise InvalidParameterError("DB", path, "an existing experiment database (SQLite file)")
 
 
-def _cmd_virtual(args: argparse.Namespace) -> int:
-    from ..experiments.protocol import Protocol
+def _check_free(host: str, port: int) -> None:
+    """Raise :class:`AddressInUseError` now, not from inside the server, if the port is taken."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind((host, port))
+        except OSError as err:
+            raise AddressInUseError(
+                f"cannot listen on {host}:{port}, the address is in use or not this "
+                f"computer's ({err.strerror}): pass another --port or --host"
+            ) from None
 
+
+def _cmd_virtual(args: argparse.Namespace) -> int:
     protocol = _protocol(args.protocol)
-    assert isinstance(protocol, Protocol)
     if args.simulate:
         from ..experiments.participants import run_simulated_participants
         from ..experiments.storage import Storage
@@ -56,6 +77,7 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
             "from the network",
             file=sys.stderr,
         )
+    _check_free(args.host, args.port)
     print(f"teleosand virtual: {protocol.name}, data in {args.db}")
     print(f"open http://{args.host}:{args.port}/ in a browser (Ctrl-C stops the server)")
     sys.stdout.flush()
@@ -103,7 +125,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parsers(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+def add_parsers(subparsers: Any) -> None:
     """Add ``virtual``, ``export`` and ``analyze`` to the ``teleosand`` command line."""
     p = subparsers.add_parser(
         "virtual",
