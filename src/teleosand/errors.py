@@ -57,12 +57,18 @@ __all__ = [
 ]
 
 
-def _describe(name: str, value: object, allowed: str) -> str:
-    return f"{name} = {value!r} is not allowed: {name} must be {allowed}"
-
-
 class TeleosandError(Exception):
     """Base class of every exception teleosand raises on purpose."""
+
+
+class _NamedValueError(TeleosandError):
+    """An error about one named value: what it was and what would have been accepted."""
+
+    def __init__(self, name: str, value: object, allowed: str) -> None:
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{name} = {value!r} is not allowed: {name} must be {allowed}")
 
 
 # ---------------------------------------------------------------- the input is wrong
@@ -72,7 +78,7 @@ class InvalidInputError(TeleosandError, ValueError):
     """The caller's input is wrong; the message says what was wrong and what is allowed."""
 
 
-class InvalidParameterError(InvalidInputError):
+class InvalidParameterError(_NamedValueError, InvalidInputError):
     """A parameter has a value the model cannot accept.
 
     Attributes
@@ -84,12 +90,6 @@ class InvalidParameterError(InvalidInputError):
     allowed : str
         What would have been accepted, in words (``"finite and >= 0 m/s"``).
     """
-
-    def __init__(self, name: str, value: object, allowed: str) -> None:
-        self.name = name
-        self.value = value
-        self.allowed = allowed
-        super().__init__(_describe(name, value, allowed))
 
 
 class NonFiniteParameterError(InvalidParameterError):
@@ -189,7 +189,7 @@ class MalformedMessageError(DeviceError):
     """A device's message arrived but cannot be read: too few axes, a wrong frame, ..."""
 
 
-class StorageError(EnvironmentProblemError):
+class StorageError(_NamedValueError, EnvironmentProblemError):
     """A database cannot be opened, read or written, or is not a teleosand database.
 
     Attributes
@@ -197,12 +197,6 @@ class StorageError(EnvironmentProblemError):
     name, value, allowed
         As for :class:`InvalidParameterError`: what was found and what is needed.
     """
-
-    def __init__(self, name: str, value: object, allowed: str) -> None:
-        self.name = name
-        self.value = value
-        self.allowed = allowed
-        super().__init__(_describe(name, value, allowed))
 
 
 class AddressInUseError(EnvironmentProblemError):

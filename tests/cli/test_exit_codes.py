@@ -120,7 +120,7 @@ def test_a_taken_port_is_exit_3(taken_port: int, tmp_path: Path) -> None:
 def test_a_solver_failure_is_a_bug_exit_4(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import teleosand.cli as cli
+    import teleosand.cli.law as cli
 
     def fail(*args: object, **kwargs: object) -> None:
         raise SolverError("brentq did not converge for these inputs")

@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidParameterError
-from ..files.units import parse_quantity, quantity_type
+from ..files.units import parse_quantity
+from ._options import command, quantity
 
 __all__ = ["add_parsers"]
 
@@ -43,15 +44,7 @@ def _point(name: str, sizes: tuple[int, ...]) -> Callable[[str], tuple[float, ..
 
 def add_parsers(subparsers: Any) -> None:
     """Add the ``curvature`` command to the ``teleosand`` sub-command parser."""
-    p = subparsers.add_parser(
-        "curvature",
-        help="principal curvatures of a scanned part at a point",
-        description="Estimate k1 >= k2 (1/m, positive where the part bulges towards the "
-        "tool), the principal directions and the normal of a scan (PLY/PCD point cloud, or a "
-        "PLY/STL/OBJ mesh) at --at, with the fit's quality. A point cloud is oriented towards "
-        "--viewpoint (default: up the z axis), a mesh by its vertex normals. Exits 1 if the "
-        "estimate is rejected, 2 on an unreadable file or bad input.",
-    )
+    p = command(subparsers, "curvature", _cmd_curvature)
     p.add_argument("scan", metavar="SCAN", help="PLY, PCD, STL or OBJ file")
     p.add_argument(
         "--at",
@@ -60,11 +53,8 @@ def add_parsers(subparsers: Any) -> None:
         metavar="X,Y[,Z]",
         help="where, e.g. 10mm,0mm (without Z the point is placed on the scan)",
     )
-    p.add_argument(
-        "--radius",
-        type=quantity_type("m", "--radius"),
-        default=None,
-        help="neighbourhood radius of the fit (default 60mm)",
+    quantity(
+        p, "--radius", "m", default=None, help="neighbourhood radius of the fit (default 60mm)"
     )
     p.add_argument(
         "--file-unit",
@@ -87,14 +77,8 @@ def add_parsers(subparsers: Any) -> None:
         metavar="FILE.png",
         help="also draw k1, k2 and the principal directions over the scan",
     )
-    p.add_argument(
-        "--spacing",
-        type=quantity_type("m", "--spacing"),
-        default=None,
-        help="grid spacing of --figure (default 5mm)",
-    )
+    quantity(p, "--spacing", "m", default=None, help="grid spacing of --figure (default 5mm)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(run=_cmd_curvature)
 
 
 def _vec(v: Any, scale: float = 1.0) -> list[float]:
@@ -106,6 +90,14 @@ def _fmt(v: Any, scale: float = 1.0, digits: int = 4) -> str:
 
 
 def _cmd_curvature(args: argparse.Namespace) -> int:
+    """Principal curvatures of a scanned part at a point.
+
+    Estimate k1 >= k2 (1/m, positive where the part bulges towards the tool), the principal
+    directions and the normal of a scan (PLY/PCD point cloud, or a PLY/STL/OBJ mesh) at --at,
+    with the fit's quality. A point cloud is oriented towards --viewpoint (default: up the z
+    axis), a mesh by its vertex normals. Exits 1 if the estimate is rejected, 2 on an
+    unreadable file or bad input.
+    """
     from ..geometry import (
         DEFAULT_RADIUS,
         DEFAULT_SPACING,

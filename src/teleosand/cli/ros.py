@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..files.units import quantity_type
 from ..teleop.plants import PLANTS
+from ._options import command, quantity
 
 __all__ = ["add_parsers"]
 
@@ -31,17 +31,7 @@ def _ros_args(p: argparse.ArgumentParser) -> None:
 
 def add_parsers(sub: Any) -> None:
     """Add ``ros-node`` and ``ros-plant`` to an ``argparse`` subparsers object."""
-    p = sub.add_parser(
-        "ros-node",
-        help="the teleoperation controller as a ROS 1 node",
-        description="Run the teleoperation loop as a rospy node: sensor_msgs/Joy and the "
-        "measured geometry_msgs/TwistStamped (+ PoseStamped, optional std_msgs/Float64 "
-        "orbital speed) in; the force setpoint as geometry_msgs/WrenchStamped and "
-        "std_msgs/Float32, the commanded TwistStamped and a JSON status (std_msgs/String) "
-        "out. Private parameters carry the controller configuration file's keys "
-        "(~limits/max_force, ~watchdog/max_input_age, ...) and the node's (~rate, ~part, "
-        "~topics/..., ~joy/...); see the README's 'ROS integration'.",
-    )
+    p = command(sub, "ros-node", _cmd_ros_node)
     p.add_argument("--config", metavar="TOML", help="controller configuration file (~config)")
     p.add_argument(
         "--part",
@@ -49,32 +39,20 @@ def add_parsers(sub: Any) -> None:
         help="built-in scenario name or TOML with a [part] table (~part; default "
         "table41-unconstrained-depth)",
     )
-    p.add_argument(
-        "--rate", type=quantity_type("Hz", "--rate"), help="loop rate, e.g. 500Hz (~rate)"
-    )
+    quantity(p, "--rate", "Hz", help="loop rate, e.g. 500Hz (~rate)")
     p.add_argument("--record", metavar="FILE.jsonl", help="log every tick's inputs (~record)")
     p.add_argument("--name", default="teleosand_controller", help="node name")
     _ros_args(p)
-    p.set_defaults(run=_cmd_ros_node)
 
-    p = sub.add_parser(
-        "ros-plant",
-        help="simulated robot and force unit as a ROS 1 node",
-        description="Run the simulated robot and force unit (SimRobot, SimForceUnit) as a "
-        "rospy node: the commanded TwistStamped and Float32 force in; the measured "
-        "TwistStamped, PoseStamped and WrenchStamped force out.",
-    )
+    p = command(sub, "ros-plant", _cmd_ros_plant)
     p.add_argument(
         "--plant",
         choices=tuple(PLANTS),
         help="non-idealities (~plant; default lag+delay)",
     )
-    p.add_argument(
-        "--rate", type=quantity_type("Hz", "--rate"), help="measurement rate, e.g. 200Hz (~rate)"
-    )
+    quantity(p, "--rate", "Hz", help="measurement rate, e.g. 200Hz (~rate)")
     p.add_argument("--name", default="teleosand_plant", help="node name")
     _ros_args(p)
-    p.set_defaults(run=_cmd_ros_plant)
 
 
 def _defaults(args: argparse.Namespace, keys: tuple[str, ...]) -> dict[str, Any]:
@@ -93,8 +71,23 @@ def _run_ros(args: argparse.Namespace, which: str, keys: tuple[str, ...]) -> int
 
 
 def _cmd_ros_node(args: argparse.Namespace) -> int:
+    """The teleoperation controller as a ROS 1 node.
+
+    Run the teleoperation loop as a rospy node: sensor_msgs/Joy and the measured
+    geometry_msgs/TwistStamped (+ PoseStamped, optional std_msgs/Float64 orbital speed) in; the
+    force setpoint as geometry_msgs/WrenchStamped and std_msgs/Float32, the commanded
+    TwistStamped and a JSON status (std_msgs/String) out. Private parameters carry the
+    controller configuration file's keys (~limits/max_force, ~watchdog/max_input_age, ...) and
+    the node's (~rate, ~part, ~topics/..., ~joy/...); see the README's 'ROS integration'.
+    """
     return _run_ros(args, "node", ("config", "part", "rate", "record"))
 
 
 def _cmd_ros_plant(args: argparse.Namespace) -> int:
+    """Simulated robot and force unit as a ROS 1 node.
+
+    Run the simulated robot and force unit (SimRobot, SimForceUnit) as a rospy node: the
+    commanded TwistStamped and Float32 force in; the measured TwistStamped, PoseStamped and
+    WrenchStamped force out.
+    """
     return _run_ros(args, "plant", ("plant", "rate"))

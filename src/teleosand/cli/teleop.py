@@ -28,9 +28,10 @@ from ..control import (
 )
 from ..errors import InvalidParameterError
 from ..files.presets import Preset
-from ..files.units import parse_quantity, quantity_type
+from ..files.units import parse_quantity
 from ..parts import Part
 from ..teleop.plants import PLANTS
+from ._options import command, quantity, read_text
 
 __all__ = ["add_parsers"]
 
@@ -40,14 +41,7 @@ _PARTS = ("flat", "unconstrained", "partial", "full", "variable")
 
 def add_parsers(sub: Any) -> None:
     """Add ``teleop`` and ``fit-stationary`` to an ``argparse`` subparsers object."""
-    p = sub.add_parser(
-        "teleop",
-        help="run the teleoperation loop (in simulation)",
-        description="Run the robot PC's loop - controller, force unit, robot - in simulated "
-        "time with a scripted operator, or in real time driven by a gamepad (--gamepad), and "
-        "write the removal map (removal.npz), the time series (series.npz, series.csv) and a "
-        "figure (teleop.png) into --out.",
-    )
+    p = command(sub, "teleop", _cmd_teleop)
     p.add_argument(
         "--sim",
         action="store_true",
@@ -99,53 +93,37 @@ def add_parsers(sub: Any) -> None:
         default="full",
         help="simulated hardware non-idealities (default full)",
     )
-    p.add_argument(
+    quantity(
+        p,
         "--duration",
-        type=quantity_type("s", "--duration"),
+        "s",
         default=None,
         help="run time, e.g. 8s (default: delay + 2 periods, 20 s with a gamepad)",
     )
-    p.add_argument(
-        "--rate",
-        type=quantity_type("Hz", "--rate"),
-        default=1000.0,
-        help="tick rate, e.g. 1kHz (default)",
-    )
-    p.add_argument(
+    quantity(p, "--rate", "Hz", default=1000.0, help="tick rate, e.g. 1kHz (default)")
+    quantity(
+        p,
         "--grid",
-        type=quantity_type("m", "--grid"),
+        "m",
         default=0.5e-3,
         help="grid spacing of the removal map, e.g. 0.5mm (default)",
     )
     p.add_argument("--config", metavar="TOML", help="controller configuration file")
     p.add_argument("--out", default="out/teleop", metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.set_defaults(run=_cmd_teleop)
 
-    p = sub.add_parser(
-        "fit-stationary",
-        help="fit the stationary-sander detector to recorded speeds",
-        description="Fit the two-component Gaussian mixture of thesis sec. 5.2 to the speeds "
-        "in SPEEDS.csv (a column 'speed', 'v' or 'vx' [+ 'vy'], or a single column without a "
-        "header) and write it as JSON.",
-    )
+    p = command(sub, "fit-stationary", _cmd_fit_stationary)
     p.add_argument("speeds", metavar="SPEEDS.csv")
     p.add_argument("--out", required=True, metavar="FILE.json", help="where to write it")
     p.add_argument("--unit", default="m/s", help="unit of the speeds in the file (default m/s)")
     p.add_argument("--seed", type=int, default=0)
-    p.set_defaults(run=_cmd_fit_stationary)
 
 
 # ---------------------------------------------------------------- fit-stationary
 
 
 def _read_speeds(path: Path, scale: float) -> np.ndarray[Any, np.dtype[np.float64]]:
-    try:
-        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
-    except OSError as err:
-        raise InvalidParameterError(
-            "SPEEDS.csv", str(path), f"a readable file ({err.strerror})"
-        ) from None
+    rows = list(csv.reader(read_text(path, "SPEEDS.csv").splitlines()))
     rows = [r for r in rows if r and any(c.strip() for c in r)]
     if not rows:
         raise InvalidParameterError("SPEEDS.csv", str(path), "a CSV file with speeds")
@@ -181,6 +159,12 @@ def _read_speeds(path: Path, scale: float) -> np.ndarray[Any, np.dtype[np.float6
 
 
 def _cmd_fit_stationary(args: argparse.Namespace) -> int:
+    """Fit the stationary-sander detector to recorded speeds.
+
+    Fit the two-component Gaussian mixture of thesis sec. 5.2 to the speeds in SPEEDS.csv (a
+    column 'speed', 'v' or 'vx' [+ 'vy'], or a single column without a header) and write it as
+    JSON.
+    """
     scale = parse_quantity(f"1{args.unit}", "m/s", name="--unit")
     path = Path(args.speeds)
     speeds = _read_speeds(path, scale)
@@ -205,12 +189,7 @@ def _cmd_fit_stationary(args: argparse.Namespace) -> int:
 def _recorded_script(
     path: Path, trigger: float, mode: Mode
 ) -> Callable[[float], tuple[float, float, Mode]]:
-    try:
-        rows = list(csv.DictReader(path.read_text(encoding="utf-8").splitlines()))
-    except OSError as err:
-        raise InvalidParameterError(
-            "--recording", str(path), f"a readable file ({err.strerror})"
-        ) from None
+    rows = list(csv.DictReader(read_text(path, "--recording").splitlines()))
     if not rows or "t" not in rows[0] or "stick" not in rows[0]:
         raise InvalidParameterError("--recording", str(path), "a CSV with columns t, stick")
     try:
@@ -254,6 +233,13 @@ def _table41_part(name: str) -> tuple[Part, TriggerScale, Preset, tuple[float, f
 
 
 def _cmd_teleop(args: argparse.Namespace) -> int:
+    """Run the teleoperation loop (in simulation).
+
+    Run the robot PC's loop - controller, force unit, robot - in simulated time with a scripted
+    operator, or in real time driven by a gamepad (--gamepad), and write the removal map
+    (removal.npz), the time series (series.npz, series.csv) and a figure (teleop.png) into
+    --out.
+    """
     from ..files.controller import load_controller_config
     from ..sim.metrics import centreline_variation, region
     from ..teleop.operators import (

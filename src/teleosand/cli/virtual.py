@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import AddressInUseError, EnvironmentProblemError, InvalidParameterError
+from ._options import command
 
 if TYPE_CHECKING:
     from ..experiments.protocol import Protocol
@@ -55,6 +56,12 @@ def _check_free(host: str, port: int) -> None:
 
 
 def _cmd_virtual(args: argparse.Namespace) -> int:
+    """Serve the virtual sanding environment and its experiment protocol.
+
+    Serve the virtual sanding environment (thesis ch. 5-7) on a web page: the sander over the
+    part in 3-D, mouse or gamepad, the protocol's slides, trials and questionnaire; every
+    finished trial is written to DB at once.
+    """
     protocol = _protocol(args.protocol)
     if args.simulate:
         from ..experiments.participants import run_simulated_participants
@@ -93,6 +100,11 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    """Write an experiment database as CSV files.
+
+    Write every table of DB as CSV, and each trial's depth map as depth/trial-N.csv (um, x and
+    y in mm).
+    """
     from ..experiments.storage import Storage
 
     _existing_database(args.db)
@@ -103,6 +115,12 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
+    """The thesis's results of an experiment: figures, paired tests, HTML report.
+
+    RMS variation of the centre section and the whole part, min-max variation, diverging Likert
+    charts, Wilcoxon signed-rank tests between the control methods (thesis Figs 5.3-5.5,
+    6.4-6.7, 7.3-7.7) as PNGs, results.json and report.html.
+    """
     from ..experiments.report import write_report
     from ..experiments.storage import Storage
 
@@ -127,13 +145,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
 def add_parsers(subparsers: Any) -> None:
     """Add ``virtual``, ``export`` and ``analyze`` to the ``teleosand`` command line."""
-    p = subparsers.add_parser(
-        "virtual",
-        help="serve the virtual sanding environment and its experiment protocol",
-        description="Serve the virtual sanding environment (thesis ch. 5-7) on a web page: "
-        "the sander over the part in 3-D, mouse or gamepad, the protocol's slides, trials "
-        "and questionnaire; every finished trial is written to DB at once.",
-    )
+    p = command(subparsers, "virtual", _cmd_virtual)
     p.add_argument(
         "--db",
         default="experiment.sqlite",
@@ -163,29 +175,14 @@ def add_parsers(subparsers: Any) -> None:
         help="instead of serving, run N scripted participants into DB (for trying analyses)",
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the scripted participants")
-    p.set_defaults(run=_cmd_virtual)
 
-    p = subparsers.add_parser(
-        "export",
-        help="write an experiment database as CSV files",
-        description="Write every table of DB as CSV, and each trial's depth map as "
-        "depth/trial-N.csv (um, x and y in mm).",
-    )
+    p = command(subparsers, "export", _cmd_export)
     p.add_argument("db", metavar="DB", help="experiment database (SQLite)")
     p.add_argument("--out", default="out/export", metavar="DIR", help="folder (default out/export)")
-    p.set_defaults(run=_cmd_export)
 
-    p = subparsers.add_parser(
-        "analyze",
-        help="the thesis's results of an experiment: figures, paired tests, HTML report",
-        description="RMS variation of the centre section and the whole part, min-max "
-        "variation, diverging Likert charts, Wilcoxon signed-rank tests between the control "
-        "methods (thesis Figs 5.3-5.5, 6.4-6.7, 7.3-7.7) as PNGs, results.json and "
-        "report.html.",
-    )
+    p = command(subparsers, "analyze", _cmd_analyze)
     p.add_argument("db", metavar="DB", help="experiment database (SQLite)")
     p.add_argument(
         "--out", default="out/analyze", metavar="DIR", help="folder (default out/analyze)"
     )
     p.add_argument("--people-only", action="store_true", help="leave out simulated participants")
-    p.set_defaults(run=_cmd_analyze)

@@ -1,0 +1,61 @@
+"""What every command's parser shares: one-line errors, commands and options with units."""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, NoReturn
+
+from ..errors import InvalidParameterError
+from ..files.units import quantity_type
+
+__all__ = ["EXIT_BAD_INPUT", "Parser", "command", "quantity", "read_text"]
+
+#: Exit code of a malformed command line or any other bad input.
+EXIT_BAD_INPUT = 2
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, as every other error of the CLI."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def command(
+    sub: Any, name: str, run: Callable[[argparse.Namespace], int]
+) -> argparse.ArgumentParser:
+    """Add the command ``name``, run by ``run(args) -> exit code``, to the sub-parsers.
+
+    ``run``'s docstring is the command's help: its first line is the summary in
+    ``teleosand --help`` (ending in a full stop, which is dropped there), the rest the
+    description in ``teleosand NAME --help``.
+    """
+    doc = inspect.getdoc(run) or ""
+    summary, _, rest = doc.partition("\n\n")
+    p: argparse.ArgumentParser = sub.add_parser(
+        name,
+        help=summary.rstrip(".").replace("%", "%%"),
+        description=" ".join(rest.split()) or summary,
+    )
+    p.set_defaults(run=run)
+    return p
+
+
+def quantity(p: argparse.ArgumentParser, flag: str, unit: str, **options: Any) -> None:
+    """Add an option that parses a quantity with its unit into the SI ``unit`` (``10um``).
+
+    A bare number is taken as already in ``unit``; the option's name is in every error.
+    """
+    p.add_argument(flag, type=quantity_type(unit, flag), **options)
+
+
+def read_text(path: Path, option: str) -> str:
+    """The text of the file an option names; a missing or unreadable file is bad input."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        why = err.strerror if isinstance(err, OSError) else "not UTF-8 text"
+        raise InvalidParameterError(option, str(path), f"a readable text file ({why})") from None

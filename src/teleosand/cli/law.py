@@ -1,0 +1,128 @@
+"""``teleosand force`` and ``teleosand depth``: the removal law at one point, printed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Callable
+from typing import Any
+
+from ..files.presets import DEFAULT_PRESET, load_preset, preset_names
+from ..removal import ContactCase, LawResult, depth_for_force, force_for_depth
+from ._options import command, quantity
+
+
+def _add_law_arguments(p: argparse.ArgumentParser) -> None:
+    quantity(
+        p,
+        "--speed",
+        "m/s",
+        required=True,
+        help="travel speed of the sander, e.g. 0.1m/s or 100mm/s",
+    )
+    quantity(
+        p, "--k1", "1/m", default=0.0, help="larger principal curvature, 1/m (default 0, flat)"
+    )
+    quantity(p, "--k2", "1/m", default=0.0, help="smaller principal curvature, 1/m (default 0)")
+    quantity(
+        p,
+        "--heading",
+        "rad",
+        default="90deg",
+        help="angle between travel and the k2 direction, e.g. 90deg (default)",
+    )
+    p.add_argument(
+        "--preset",
+        default=DEFAULT_PRESET,
+        choices=preset_names(),
+        help=f"sander and Preston coefficient (default {DEFAULT_PRESET})",
+    )
+    p.add_argument(
+        "--width",
+        default="exact",
+        choices=("exact", "thesis"),
+        help="removal-width model (default exact)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _print_law(
+    result_force: float,
+    depth: float,
+    compression: float,
+    width: float,
+    case: ContactCase,
+    preset: str,
+    as_json: bool,
+) -> None:
+    if as_json:
+        print(
+            json.dumps(
+                {
+                    "force_N": result_force,
+                    "depth_m": depth,
+                    "compression_m": compression,
+                    "width_m": width,
+                    "case": case.name.lower(),
+                    "thesis_case": case.thesis_code,
+                    "preset": preset,
+                }
+            )
+        )
+        return
+    print(f"force        {result_force:10.4f} N")
+    print(f"depth        {depth * 1e6:10.4f} um")
+    print(f"contact case {case.name.lower().replace('_', ' '):>10}")
+    print(f"compression  {compression * 1e3:10.4f} mm")
+    print(f"width        {width * 1e3:10.4f} mm")
+
+
+def _run_law(args: argparse.Namespace, law: Callable[..., LawResult], value: float) -> int:
+    """``force_for_depth`` or ``depth_for_force`` on the preset, printed."""
+    preset = load_preset(args.preset)
+    r = law(
+        value,
+        args.speed,
+        args.k1,
+        args.k2,
+        args.heading,
+        sander=preset.sander,
+        preston=preset.preston,
+        width=args.width,
+    )
+    _print_law(
+        float(r.force),
+        float(r.depth),
+        float(r.compression),
+        float(r.width),
+        ContactCase(int(r.case)),
+        preset.name,
+        args.json,
+    )
+    return 0
+
+
+def _cmd_force(args: argparse.Namespace) -> int:
+    """Contact force that removes a given average depth.
+
+    Contact force that removes --depth in one pass.
+    """
+    return _run_law(args, force_for_depth, args.depth)
+
+
+def _cmd_depth(args: argparse.Namespace) -> int:
+    """Average depth one pass removes at a given force.
+
+    Average depth one pass removes with contact --force.
+    """
+    return _run_law(args, depth_for_force, args.force)
+
+
+def add_parsers(sub: Any) -> None:
+    """Add ``force`` and ``depth`` to the ``teleosand`` sub-command parser."""
+    p = command(sub, "force", _cmd_force)
+    quantity(p, "--depth", "m", required=True, help="target average depth, e.g. 10um")
+    _add_law_arguments(p)
+    p = command(sub, "depth", _cmd_depth)
+    quantity(p, "--force", "N", required=True, help="contact force, e.g. 18.5N")
+    _add_law_arguments(p)
