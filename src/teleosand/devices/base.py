@@ -8,6 +8,7 @@ adapter implements the same few methods. The simulated devices in
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from types import TracebackType
@@ -29,7 +30,19 @@ __all__ = [
 
 
 class Device(ABC):
-    """A context manager around a device: ``with Robot(...) as robot: ...``."""
+    """A context manager around a device: ``with Robot(...) as robot: ...``.
+
+    Implementations set ``_closed`` in :meth:`close` and call :meth:`_require_open` before
+    using the device, so that a closed device raises the same error everywhere.
+    """
+
+    #: What the device is called in errors ("force unit", "robot", ...).
+    kind = "device"
+    _closed = False
+
+    def _require_open(self) -> None:
+        if self._closed:
+            raise DeviceError(f"{self.kind} is closed")
 
     def __enter__(self) -> Self:
         return self
@@ -72,6 +85,8 @@ class GamepadState:
 class Gamepad(Device):
     """The operator's gamepad."""
 
+    kind = "gamepad"
+
     @abstractmethod
     def read(self) -> GamepadState:
         """The latest state; raises :class:`GamepadDisconnectedError` once it is gone."""
@@ -87,6 +102,16 @@ class ForceSample:
 
 class ForceUnit(Device):
     """The active contact flange that presses the sander on the part."""
+
+    kind = "force unit"
+
+    def _checked_command(self, force: float) -> float:
+        """``force`` as a float, if the unit is open and it is a finite force >= 0 N."""
+        self._require_open()
+        f = float(force)
+        if not (math.isfinite(f) and f >= 0.0):
+            raise DeviceError(f"force command {f!r} N: a finite force >= 0 N")
+        return f
 
     @abstractmethod
     def command(self, force: float, t: float) -> None:
@@ -118,6 +143,8 @@ class RobotState:
 
 class Robot(Device):
     """The arm that carries the force unit and the sander over the part."""
+
+    kind = "robot"
 
     @abstractmethod
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:

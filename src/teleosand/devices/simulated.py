@@ -95,7 +95,6 @@ class SimForceUnit(ForceUnit):
         self._lagged = 0.0
         self._held = 0.0
         self._ripple = 0.0
-        self._closed = False
 
     def _advance(self, t: float) -> None:
         if t > self._t:
@@ -114,11 +113,7 @@ class SimForceUnit(ForceUnit):
         return max(self._lagged + self._ripple, 0.0)
 
     def command(self, force: float, t: float) -> None:
-        if self._closed:
-            raise DeviceError("force unit is closed")
-        f = float(force)
-        if not (math.isfinite(f) and f >= 0.0):
-            raise DeviceError(f"force command {f!r} N: a finite force >= 0 N")
+        f = self._checked_command(force)
         self._advance(max(float(t), self._clock()))
         self._held = 0.0 if f == 0.0 else max(f, self.min_force)
         if self.tau == 0.0:  # an ideal unit presses with the new command at once
@@ -127,8 +122,7 @@ class SimForceUnit(ForceUnit):
             self._ripple = self.noise * float(self._rng.standard_normal())
 
     def measured(self) -> ForceSample:
-        if self._closed:
-            raise DeviceError("force unit is closed")
+        self._require_open()
         return ForceSample(self.force_on_part, self._t)
 
     def close(self) -> None:
@@ -193,7 +187,6 @@ class SimRobot(Robot):
         self.velocity = (0.0, 0.0)
         self._target = (0.0, 0.0)
         self._queue: deque[tuple[float, tuple[float, float]]] = deque()
-        self._closed = False
 
     def _advance(self, t: float) -> None:
         while self._t < t:
@@ -217,8 +210,7 @@ class SimRobot(Robot):
             self._t = now
 
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
-        if self._closed:
-            raise DeviceError("robot is closed")
+        self._require_open()
         vx, vy = float(velocity[0]), float(velocity[1])
         if not (math.isfinite(vx) and math.isfinite(vy)):
             raise DeviceError(f"velocity command ({vx!r}, {vy!r}) m/s: finite numbers")
@@ -226,8 +218,7 @@ class SimRobot(Robot):
         self._queue.append((float(t) + self.delay, (vx, vy)))
 
     def state(self) -> RobotState:
-        if self._closed:
-            raise DeviceError("robot is closed")
+        self._require_open()
         self._advance(self._clock())
         vx, vy = self.velocity
         if self.velocity_noise:

@@ -95,11 +95,9 @@ class RosJoyGamepad(Gamepad):
         self._latest = Latest(topic, Joy)
         self._reader = JoyReader(mapping)
         self.used_stamp: float | None = None
-        self._closed = False
 
     def read(self) -> GamepadState:
-        if self._closed:
-            raise DeviceError("gamepad is closed")
+        self._require_open()
         msg, received = self._latest.get()
         stick, trigger, pressed = self._reader.read(msg.axes, msg.buttons)
         stamp = stamp_seconds(msg.header, received)
@@ -140,11 +138,9 @@ class RosRobot(Robot):
         self._pub = rospy.Publisher(command_topic, TwistStamped, queue_size=_QUEUE)
         self.frame_id = frame_id
         self.used_stamps: tuple[float, float | None] | None = None
-        self._closed = False
 
     def state(self) -> RobotState:
-        if self._closed:
-            raise DeviceError("robot is closed")
+        self._require_open()
         msg, received = self._twist.get()
         _check_frame(msg, self.frame_id, self._twist.topic)
         v = msg.twist.linear
@@ -162,8 +158,7 @@ class RosRobot(Robot):
         return RobotState(position, (float(v.x), float(v.y)), stamp)
 
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
-        if self._closed:
-            raise DeviceError("robot is closed")
+        self._require_open()
         msg = TwistStamped()
         msg.header.stamp = rospy.Time.from_sec(t)
         msg.header.frame_id = self.frame_id
@@ -200,14 +195,9 @@ class RosForceUnit(ForceUnit):
         self._scalar = rospy.Publisher(scalar_topic, Float32, queue_size=_QUEUE)
         self._measured = Latest(measured_topic, WrenchStamped) if measured_topic else None
         self.tool_frame = tool_frame
-        self._closed = False
 
     def command(self, force: float, t: float) -> None:
-        if self._closed:
-            raise DeviceError("force unit is closed")
-        f = float(force)
-        if not (math.isfinite(f) and f >= 0.0):
-            raise DeviceError(f"force command {f!r} N: a finite force >= 0 N")
+        f = self._checked_command(force)
         msg = WrenchStamped()
         msg.header.stamp = rospy.Time.from_sec(t)
         msg.header.frame_id = self.tool_frame
@@ -216,8 +206,7 @@ class RosForceUnit(ForceUnit):
         self._scalar.publish(Float32(f))
 
     def measured(self) -> ForceSample:
-        if self._closed:
-            raise DeviceError("force unit is closed")
+        self._require_open()
         got = None if self._measured is None else self._measured.value
         if got is None:
             return ForceSample(math.nan, math.nan)
