@@ -2,14 +2,14 @@
 <!-- The whole teleoperation loop without hardware: teleosand's controller node, the simulated
      plant (robot + force unit), and joy_node where the ROS joy package is installed.
 
-       ROS_PACKAGE_PATH=$PWD/launch roslaunch teleosand_ros sim.launch [rate:=500] [joy:=true]
+       ROS_PACKAGE_PATH=$PWD/launch roslaunch teleosand_ros sim.launch [rate:=500Hz] [joy:=true]
 
      Without joy_node, publish sensor_msgs/Joy on /joy yourself (README, "ROS integration").
      Every parameter of the controller configuration file can be set as a <param> of the
      controller node under the same name, e.g. <param name="limits/max_force" value="40N"/>. -->
 <launch>
-  <arg name="rate" default="100" doc="controller loop rate, Hz"/>
-  <arg name="plant_rate" default="200" doc="plant measurement rate, Hz"/>
+  <arg name="rate" default="100Hz" doc="controller loop rate, with its unit (500Hz)"/>
+  <arg name="plant_rate" default="200Hz" doc="plant measurement rate, with its unit (200Hz)"/>
   <arg name="part" default="table41-unconstrained-depth"
        doc="built-in scenario name, or a TOML file with a scenario-style [part] table"/>
   <arg name="config" default="" doc="controller configuration TOML (teleosand teleop --config)"/>

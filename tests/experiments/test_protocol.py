@@ -53,7 +53,8 @@ def test_ch7_is_the_revised_experiment() -> None:
         ("variable", "force"),
         ("variable", "depth"),
     }
-    assert p.parts["variable"].kind == "variable-curvature"
+    assert p.parts["variable"].kind == "variable"
+    assert p.to_dict()["parts"]["variable"]["kind"] == "variable"  # the record says what it was
     assert p.parts["flat"].max_force == 18.5  # sec. 6.1
     assert p.parts["variable"].max_force == 20.0
     assert p.comparisons() == {"flat": (0, 1), "variable": (2, 3)}
@@ -98,7 +99,7 @@ def test_units_are_parsed() -> None:
     ("change", "field"),
     [
         (lambda d: d.update(trial_duraton="90s"), "trial_duraton"),
-        (lambda d: d["parts"]["flat"].update(length="250"), None),
+        (lambda d: d["parts"]["flat"].update(length="250"), "parts.flat.length"),  # no unit
         (lambda d: d["parts"]["flat"].update(length="250kg"), "parts.flat.length"),
         (lambda d: d["parts"]["flat"].update(goal_depth="-1um"), "parts.flat.goal_depth"),
         (lambda d: d["parts"]["flat"].update(oversanded_depth="20um"), "oversanded_depth"),
@@ -116,12 +117,9 @@ def test_units_are_parsed() -> None:
         (lambda d: d.update(seed=1.5), "seed"),
     ],
 )
-def test_errors_name_the_field_and_file(change: Any, field: str | None) -> None:
+def test_errors_name_the_field_and_file(change: Any, field: str) -> None:
     data = _data()
     change(data)
-    if field is None:  # a bare number is taken as already in SI units, and 250 m is allowed
-        parse_protocol(data, "p.toml")
-        return
     with pytest.raises(FieldError) as err:
         parse_protocol(data, "p.toml")
     assert field in str(err.value)

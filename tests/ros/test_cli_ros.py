@@ -48,3 +48,28 @@ def test_without_ros_the_command_says_what_to_install(
     err = capsys.readouterr().err
     assert "apt-get install ros-core python3-rospy" in err
     assert "make setup" in err
+
+
+def test_the_rate_option_reaches_the_node_as_a_quantity_with_its_unit(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from teleosand.ros import ControllerNodeSettings, PlantNodeSettings, node, plant
+
+    got: dict[str, object] = {}
+
+    def controller(name: str, ros_args: list[str], defaults: dict[str, object]) -> int:
+        got["controller"] = ControllerNodeSettings.from_params(defaults).rate
+        return 0
+
+    def plant_node(name: str, ros_args: list[str], defaults: dict[str, object]) -> int:
+        got["plant"] = PlantNodeSettings.from_params(defaults).rate
+        return 0
+
+    monkeypatch.setattr(_ros1, "require_ros", lambda: None)
+    monkeypatch.setattr(node, "run_controller_node", controller)
+    monkeypatch.setattr(plant, "run_plant_node", plant_node)
+    args = parse(["ros-node", "--rate", "0.5kHz"])
+    assert args.run(args) == 0
+    args = parse(["ros-plant", "--rate", "250Hz"])
+    assert args.run(args) == 0
+    assert got == {"controller": 500.0, "plant": 250.0}

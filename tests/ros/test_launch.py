@@ -23,7 +23,7 @@ def test_the_launch_file_brings_up_the_whole_loop(ros: Ros) -> None:
             str(ros.port),  # no master runs yet: roslaunch starts one on this port
             "teleosand_ros",
             "sim.launch",
-            "rate:=100",
+            "rate:=100Hz",
             f"record:={record}",
         ],
     )

@@ -92,8 +92,8 @@ def aligned_fraction(a: np.ndarray, b: np.ndarray) -> float:
 def start_loop(ros: Ros, *controller_args: str) -> Path:
     record = ros.tmp / "record.jsonl"
     ros.roscore()
-    ros.plant("_rate:=200")
-    ros.controller(f"_rate:={RATE:g}", f"_part:={PART}", f"_record:={record}", *controller_args)
+    ros.plant("_rate:=200Hz")
+    ros.controller(f"_rate:={RATE:g}Hz", f"_part:={PART}", f"_record:={record}", *controller_args)
     return record
 
 
@@ -234,7 +234,7 @@ def test_a_silent_velocity_topic_lifts_the_pad_within_the_watchdog_age(ros: Ros)
     time.sleep(2.0)
     ros.stop(ros.procs[1], signal.SIGKILL)  # the plant dies: its twist topic falls silent
     time.sleep(1.0)
-    ros.plant("_rate:=200", name="plant-again")  # and comes back
+    ros.plant("_rate:=200Hz", name="plant-again")  # and comes back
     ros.wait_exit(probe, 30.0)
     ros.stop(ros.procs[2])
     data = json.loads(out.read_text(encoding="utf-8"))

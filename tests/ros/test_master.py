@@ -25,8 +25,8 @@ pytestmark = pytest.mark.ros
 def test_the_nodes_survive_a_master_restart(ros: Ros) -> None:
     record = ros.tmp / "record.jsonl"
     core = ros.roscore()
-    ros.plant("_rate:=200")
-    ros.controller("_rate:=200", "_mode:=force", f"_record:={record}")
+    ros.plant("_rate:=200Hz")
+    ros.controller("_rate:=200Hz", "_mode:=force", f"_record:={record}")
     before, out_before = ros.probe(
         {
             "duration": 9.0,

@@ -51,11 +51,11 @@ def test_controller_parameters_default_to_the_documented_values() -> None:
     assert s.velocity_feed == "measured"
 
 
-def test_controller_parameters_take_units_and_bare_si_numbers() -> None:
+def test_controller_parameters_take_units_and_plain_unitless_numbers() -> None:
     s = ControllerNodeSettings.from_params(
         {
             "rate": "0.5kHz",
-            "status_rate": 2,
+            "status_rate": "2Hz",
             "velocity_feed": "150ms",
             "operator": {"profile": "ch7", "axis": [0, 2], "travel": "50mm"},
             "joy": {"mode_button": -1, "trigger_axis": 2, "invert_stick": False},
@@ -99,17 +99,17 @@ def test_the_configuration_keys_are_the_config_files() -> None:
     params = {
         "preset": "thesis-flat",
         "targets": {"max_depth": "5um"},
-        "limits": {"max_force": "40N", "slew_rate": 200},
+        "limits": {"max_force": "40N", "slew_rate": "200N/s"},
         "watchdog": {"max_input_age": "50ms"},
         "stationary": {"enabled": False},
-        "rate": 500,  # the node's own: not the configuration's
+        "rate": "500Hz",  # the node's own: not the configuration's
     }
     cfg = controller_config_from_params(params)
     text = """preset = "thesis-flat"
 targets = {max_depth = "5um"}
 [limits]
 max_force = "40N"
-slew_rate = 200
+slew_rate = "200N/s"
 [watchdog]
 max_input_age = "50ms"
 [stationary]
@@ -136,7 +136,7 @@ def test_plant_parameters_start_from_a_preset() -> None:
     s = PlantNodeSettings.from_params({})
     assert (s.plant.force_bandwidth, s.plant.delay, s.rate) == (6.0, 0.25, 200.0)
     s = PlantNodeSettings.from_params(
-        {"plant": "full", "delay": "100ms", "force_bandwidth": "none", "start": ["10mm", 0]}
+        {"plant": "full", "delay": "100ms", "force_bandwidth": "none", "start": ["10mm", "0mm"]}
     )
     assert s.plant.force_bandwidth is None
     assert s.plant.delay == pytest.approx(0.1)

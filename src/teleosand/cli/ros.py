@@ -88,7 +88,10 @@ def _run_ros(args: argparse.Namespace, which: str, keys: tuple[str, ...]) -> int
         from ..ros.node import run_controller_node as run
     else:
         from ..ros.plant import run_plant_node as run
-    return run(args.name, args.ros_args, _defaults(args, keys))
+    defaults = _defaults(args, keys)
+    if "rate" in defaults:  # a parameter's quantity carries its unit
+        defaults["rate"] = f"{defaults['rate']!r}Hz"
+    return run(args.name, args.ros_args, defaults)
 
 
 def _cmd_ros_node(args: argparse.Namespace) -> int:

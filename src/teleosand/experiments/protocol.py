@@ -4,9 +4,14 @@ A protocol (thesis ch. 5-7) is a list of consent and instruction slides, a pract
 the trials - each a control method on a part, in a random order per participant - and a
 7-point Likert questionnaire comparing, for each part, the two tests on it ("test A" is the
 one the participant did first). Dimensional values are strings with their unit (``"250mm"``,
-``"18.5N"``, ``"10um"``, ``"90s"``, ``"60Hz"``), parsed here, at the edge; everything the
-protocol hands on is SI. Unknown keys and bad values raise :class:`FieldError` naming the
-field and the file.
+``"18.5N"``, ``"10um"``, ``"90s"``, ``"60Hz"``; a bare number is refused), unitless ones
+(``seed``, ``time_scale``) plain numbers, read at this edge by the one reader of
+:mod:`teleosand.files.reader`; everything the protocol hands on is SI. Each ``[parts.NAME]``
+table is a part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"`` or
+``"variable"``, as in a scenario) plus the trigger's scale and the colours' depths
+(``max_force``, ``max_depth``, ``goal_depth``, ``oversanded_depth``). Unknown keys and bad
+values raise :class:`FieldError` naming the field (``parts.flat.length``,
+``conditions[2].method``) and the file.
 
 Two protocols ship in ``teleosand/experiments/protocols/``: ``ch7-virtual`` (the default:
 flat and variable-curvature parts, ch. 7's limits) and ``ch5-virtual`` (one flat part,
@@ -38,10 +43,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
-from ..errors import FieldError, InvalidParameterError
+from ..errors import FieldError
+from ..files.part import part_kind, part_table, read_part
 from ..files.presets import load_preset, preset_names
-from ..files.units import parse_quantity
-from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
+from ..files.reader import Fields
+from ..parts import Part
 from ..removal import Preston, Sander
 
 __all__ = [
@@ -89,12 +95,9 @@ class PartSpec:
     ----------
     name : str
         The key in the protocol (``"flat"``), used in labels.
-    kind : {"flat", "variable-curvature", "constant-curvature"}
-    length, width : float
-        m.
-    curvature : tuple of float
-        ``()`` (flat), ``(kx, ky)`` (constant) or ``(kx_left, ky_left, kx_right, ky_right)``
-        (variable), 1/m; empty for a variable part means the simulator's defaults.
+    part : Part
+        The part, read from the table's part keys (:mod:`teleosand.files.part`: ``kind``
+        ``flat``, ``constant`` or ``variable``, ``length``, ``width``, the curvatures).
     max_force : float
         Force at full trigger in constant-force mode and while stationary, N.
     max_depth : float
@@ -106,28 +109,46 @@ class PartSpec:
     """
 
     name: str
-    kind: Literal["flat", "variable-curvature", "constant-curvature"]
-    length: float
-    width: float
-    curvature: tuple[float, ...]
+    part: Part
     max_force: float
     max_depth: float
     goal_depth: float
     oversanded_depth: float
 
+    @property
+    def kind(self) -> str:
+        """The part's kind: ``flat``, ``constant`` or ``variable``."""
+        return part_kind(self.part)
+
+    @property
+    def length(self) -> float:
+        """The part's length, m."""
+        return self.part.length
+
+    @property
+    def width(self) -> float:
+        """The part's width, m."""
+        return self.part.width
+
     def build(self) -> Part:
         """The simulator's part."""
-        if self.kind == "flat":
-            return FlatPart(self.length, self.width)
-        if self.kind == "constant-curvature":
-            kx, ky = self.curvature
-            return ConstantCurvaturePart(self.length, self.width, kx, ky)
-        return VariableCurvaturePart(self.length, self.width, *self.curvature)
+        return self.part
 
     @property
     def targets(self) -> TriggerScale:
         """What a fully pulled trigger asks for on this part."""
         return TriggerScale(self.max_depth, self.max_force)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The part table as written, with SI values (JSON-able), and the trigger's scale."""
+        return {
+            "name": self.name,
+            **part_table(self.part),
+            "max_force": self.max_force,
+            "max_depth": self.max_depth,
+            "goal_depth": self.goal_depth,
+            "oversanded_depth": self.oversanded_depth,
+        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -288,7 +309,7 @@ class Protocol:
         d = dataclasses.asdict(self)
         d.pop("source")
         d["operator"]["end_deceleration"] = _json_float(self.operator.end_deceleration)
-        d["parts"] = {k: dataclasses.asdict(v) for k, v in self.parts.items()}
+        d["parts"] = {k: v.to_dict() for k, v in self.parts.items()}
         return d
 
     @property
@@ -302,141 +323,46 @@ def _json_float(x: float) -> float | str:
     return x if math.isfinite(x) else "inf"
 
 
-class _Reader:
-    """Typed access to a TOML table, naming fields by dotted path in errors."""
-
-    def __init__(self, table: Mapping[str, Any], path: str, source: str | None) -> None:
-        self.table = table
-        self.path = path
-        self.source = source
-        self.used: set[str] = set()
-
-    def _name(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path else key
-
-    def error(self, key: str, value: object, allowed: str) -> FieldError:
-        return FieldError(self._name(key), value, allowed, source=self.source)
-
-    def raw(self, key: str, default: Any = ...) -> Any:
-        self.used.add(key)
-        if key not in self.table:
-            if default is ...:
-                raise self.error(key, None, "given (the field is missing)")
-            return default
-        return self.table[key]
-
-    def text(self, key: str, default: Any = ...) -> str:
-        v = self.raw(key, default)
-        if not isinstance(v, str):
-            raise self.error(key, v, "a string")
-        return v
-
-    def flag(self, key: str, default: bool) -> bool:
-        v = self.raw(key, default)
-        if not isinstance(v, bool):
-            raise self.error(key, v, "true or false")
-        return v
-
-    def quantity(self, key: str, unit: str, default: Any = ..., *, low: float = 0.0) -> float:
-        v = self.raw(key, default)
-        if isinstance(v, bool) or not isinstance(v, str | int | float):
-            raise self.error(key, v, f"a quantity in {unit}, e.g. '{_EXAMPLES[unit]}'")
-        try:
-            x = parse_quantity(v, unit, name=self._name(key))
-        except InvalidParameterError as err:
-            raise self.error(key, v, err.allowed) from None
-        if not (math.isfinite(x) and x > low):
-            raise self.error(key, v, f"finite and > {low:g} {unit}")
-        return x
-
-    def number(self, key: str, default: float) -> float:
-        v = self.raw(key, default)
-        ok = isinstance(v, int | float) and not isinstance(v, bool)
-        if not (ok and math.isfinite(v) and v > 0.0):
-            raise self.error(key, v, "a finite number > 0")
-        return float(v)
-
-    def sub(self, key: str, default: Any = ...) -> _Reader:
-        v = self.raw(key, default)
-        if not isinstance(v, Mapping):
-            raise self.error(key, v, "a table")
-        return _Reader(v, self._name(key), self.source)
-
-    def tables(self, key: str) -> list[_Reader]:
-        v = self.raw(key, [])
-        if not isinstance(v, list) or not all(isinstance(e, Mapping) for e in v):
-            raise self.error(key, v, "an array of tables ([[...]])")
-        return [_Reader(e, f"{self._name(key)}[{i}]", self.source) for i, e in enumerate(v)]
-
-    def done(self) -> None:
-        unknown = sorted(set(self.table) - self.used)
-        if unknown:
-            raise self.error(unknown[0], self.table[unknown[0]], "a known field (a typo?)")
+def _positive(r: Fields, key: str, unit: str, default: str | None = None) -> float:
+    return r.quantity(key, unit, default, low=0.0, strict=True)
 
 
-_EXAMPLES = {
-    "m": "250mm",
-    "N": "18.5N",
-    "s": "90s",
-    "Hz": "60Hz",
-    "1/m": "2/m",
-    "m/s": "0.18m/s",
-    "m/s^2": "0.12m/s^2",
-}
-
-
-def _part(name: str, r: _Reader) -> PartSpec:
-    kind = r.text("kind")
-    keys: tuple[str, ...]
-    if kind == "flat":
-        keys = ()
-    elif kind == "constant-curvature":
-        keys = ("kx", "ky")
-    elif kind == "variable-curvature":
-        keys = ("kx_left", "ky_left", "kx_right", "ky_right")
-    else:
-        raise r.error("kind", kind, "'flat', 'constant-curvature' or 'variable-curvature'")
-    curvature: list[float] = []
-    for k in keys:
-        if kind == "variable-curvature" and k not in r.table:
-            continue
-        curvature.append(r.quantity(k, "1/m", low=-math.inf))
-    if kind == "variable-curvature" and 0 < len(curvature) < 4:
-        raise r.error(keys[len(curvature)], None, "given with the other three curvatures")
+def _part(name: str, r: Fields, pad_radius: float) -> PartSpec:
+    part = read_part(r)
     spec = PartSpec(
         name=name,
-        kind=kind,  # type: ignore[arg-type]
-        length=r.quantity("length", "m"),
-        width=r.quantity("width", "m"),
-        curvature=tuple(curvature),
-        max_force=r.quantity("max_force", "N"),
-        max_depth=r.quantity("max_depth", "m"),
-        goal_depth=r.quantity("goal_depth", "m"),
-        oversanded_depth=r.quantity("oversanded_depth", "m"),
+        part=part,
+        max_force=_positive(r, "max_force", "N"),
+        max_depth=_positive(r, "max_depth", "m"),
+        goal_depth=_positive(r, "goal_depth", "m"),
+        oversanded_depth=_positive(r, "oversanded_depth", "m"),
     )
+    r.finish()
     if spec.oversanded_depth <= spec.goal_depth:
-        raise r.error("oversanded_depth", spec.oversanded_depth, "> goal_depth")
-    r.done()
-    try:
-        spec.build()
-    except InvalidParameterError as err:
-        raise r.error(err.name, err.value, err.allowed) from None
+        raise r.error("oversanded_depth", r.raw("oversanded_depth"), "> goal_depth")
+    if part.width < 2.0 * pad_radius:
+        raise r.error("width", r.raw("width"), f">= the pad's {2e3 * pad_radius:g} mm")
+    if part.length <= 4.0 * pad_radius:
+        raise r.error(
+            "length",
+            r.raw("length"),
+            f"> two pad diameters ({4e3 * pad_radius:g} mm): the visible window excludes one "
+            "at each end",
+        )
     return spec
 
 
-def _condition(r: _Reader, parts: Mapping[str, PartSpec]) -> Condition:
+def _condition(r: Fields, parts: Mapping[str, PartSpec]) -> Condition:
     part = r.text("part")
     if part not in parts:
         raise r.error("part", part, f"one of the parts: {', '.join(parts)}")
-    method = r.text("method")
-    if method not in _MODES:
-        raise r.error("method", method, "'force' or 'depth'")
+    method = r.text("method", choices=tuple(_MODES))
     c = Condition(part, method, r.flag("show_oversanded", True))  # type: ignore[arg-type]
-    r.done()
+    r.finish()
     return c
 
 
-def _operator(r: _Reader) -> OperatorProfile:
+def _operator(r: Fields) -> OperatorProfile:
     v = r.raw("operator", "ch7")
     if isinstance(v, str):
         if v not in PROFILES:
@@ -445,53 +371,46 @@ def _operator(r: _Reader) -> OperatorProfile:
     o = r.sub("operator")
     end = o.raw("end_deceleration", "inf")
     profile = OperatorProfile(
-        max_speed=o.quantity("max_speed", "m/s"),
-        max_acceleration=o.quantity("max_acceleration", "m/s^2"),
-        end_deceleration=math.inf if end == "inf" else o.quantity("end_deceleration", "m/s^2"),
+        max_speed=_positive(o, "max_speed", "m/s"),
+        max_acceleration=_positive(o, "max_acceleration", "m/s^2"),
+        end_deceleration=math.inf if end == "inf" else _positive(o, "end_deceleration", "m/s^2"),
         binary=o.flag("binary", False),
         name="custom",
     )
-    o.done()
+    o.finish()
     return profile
 
 
 def parse_protocol(data: Mapping[str, Any], source: str | None = None) -> Protocol:
     """Build a :class:`Protocol` from a parsed TOML table (``source`` names it in errors)."""
-    r = _Reader(data, "", source)
-    preset = r.text("preset", "thesis-curved")
-    if preset not in preset_names():
-        raise r.error("preset", preset, f"one of {', '.join(preset_names())}")
-    seed = r.raw("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise r.error("seed", seed, "a whole number")
+    r = Fields(data, source=source)
+    preset = r.text("preset", "thesis-curved", choices=preset_names())
+    seed = r.integer("seed", 0)
 
     c = r.sub("colours", {})
     keys = ("start", "goal", "oversanded", "outside")
     colours = Colours(**{k: c.text(k, getattr(Colours(), k)) for k in keys})
-    c.done()
+    c.finish()
     for k in keys:
         if not _HEX.match(getattr(colours, k)):
             raise c.error(k, getattr(colours, k), "a colour '#rrggbb'")
 
     slides = []
-    for s in r.tables("slides"):
-        kind = s.text("kind")
-        if kind not in ("consent", "instructions"):
-            raise s.error("kind", kind, "'consent' or 'instructions'")
+    slide_tables = r.tables("slides")
+    for s in slide_tables:
+        kind = s.text("kind", choices=("consent", "instructions"))
         slides.append(Slide(kind, s.text("title"), s.text("text").strip()))  # type: ignore[arg-type]
-        s.done()
+        s.finish()
     if slides and slides[0].kind != "consent":
-        raise r.error("slides[0].kind", slides[0].kind, "'consent': consent comes first")
+        raise slide_tables[0].error("kind", slides[0].kind, "'consent': consent comes first")
 
+    pad_radius = load_preset(preset).sander.pad_radius
     p = r.sub("parts")
-    parts = {name: _part(name, p.sub(name)) for name in p.table}
-    p.used.update(p.table)
+    parts = {name: _part(name, p.sub(name), pad_radius) for name in p.all_keys()}
     if not parts:
         raise r.error("parts", {}, "at least one part")
 
-    practice = None
-    if "practice" in data:
-        practice = _condition(r.sub("practice"), parts)
+    practice = _condition(r.sub("practice"), parts) if r.has("practice") else None
     conditions = tuple(_condition(t, parts) for t in r.tables("conditions"))
     if not conditions:
         raise r.error("conditions", [], "at least one condition ([[conditions]])")
@@ -506,28 +425,27 @@ def parse_protocol(data: Mapping[str, Any], source: str | None = None) -> Protoc
         if not _ID.match(sid):
             raise s.error("id", sid, "lower-case letters, digits, '-' or '_', at most 40")
         statements.append(Statement(sid, s.text("text")))
-        s.done()
+        s.finish()
     if not statements or len({s.id for s in statements}) != len(statements):
         raise q.error("statements", [s.id for s in statements], "one or more, ids unique")
     questionnaire = Questionnaire(tuple(statements), tuple(scale), q.flag("comments", True))
-    q.done()
+    q.finish()
 
-    band = r.raw("window_band", None)
     protocol = Protocol(
         name=r.text("name"),
         description=r.text("description", ""),
         seed=seed,
         preset=preset,
         operator=_operator(r),
-        frame_rate=r.quantity("frame_rate", "Hz", "60Hz"),
-        grid=r.quantity("grid", "m", "0.5mm"),
-        trial_duration=r.quantity("trial_duration", "s"),
-        practice_duration=r.quantity("practice_duration", "s", "60s"),
-        time_scale=r.number("time_scale", 1.0),
+        frame_rate=_positive(r, "frame_rate", "Hz", "60Hz"),
+        grid=_positive(r, "grid", "m", "0.5mm"),
+        trial_duration=_positive(r, "trial_duration", "s"),
+        practice_duration=_positive(r, "practice_duration", "s", "60s"),
+        time_scale=r.number("time_scale", 1.0, low=0.0, strict=True),
         allow_early_finish=r.flag("allow_early_finish", True),
         reveal_method=r.flag("reveal_method", False),
-        input_timeout=r.quantity("input_timeout", "s", "0.25s"),
-        window_band=None if band is None else r.quantity("window_band", "m"),
+        input_timeout=_positive(r, "input_timeout", "s", "0.25s"),
+        window_band=_positive(r, "window_band", "m") if r.has("window_band") else None,
         colours=colours,
         slides=tuple(slides),
         parts=parts,
@@ -536,13 +454,12 @@ def parse_protocol(data: Mapping[str, Any], source: str | None = None) -> Protoc
         questionnaire=questionnaire,
         source=source or "",
     )
-    r.done()
+    r.finish()
     _check_comparisons(protocol, r)
-    _check_geometry(protocol, r)
     return protocol
 
 
-def _check_comparisons(protocol: Protocol, r: _Reader) -> None:
+def _check_comparisons(protocol: Protocol, r: Fields) -> None:
     seen: dict[str, list[str]] = {}
     for c in protocol.conditions:
         seen.setdefault(c.comparison, []).append(c.method)
@@ -553,20 +470,6 @@ def _check_comparisons(protocol: Protocol, r: _Reader) -> None:
                 f"{name}: {', '.join(methods)}",
                 "pairs: each part (and display) once with 'force' and once with 'depth', "
                 "so that test A and test B compare the methods",
-            )
-
-
-def _check_geometry(protocol: Protocol, r: _Reader) -> None:
-    R = protocol.sander.pad_radius
-    for name, spec in protocol.parts.items():
-        if spec.width < 2.0 * R:
-            raise r.error(f"parts.{name}.width", spec.width, f">= the pad's {2e3 * R:g} mm")
-        if spec.length <= 4.0 * R:
-            raise r.error(
-                f"parts.{name}.length",
-                spec.length,
-                f"> two pad diameters ({4e3 * R:g} mm): the visible window excludes one "
-                "at each end",
             )
 
 

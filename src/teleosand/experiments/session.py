@@ -416,7 +416,7 @@ class ParticipantSession:
         return {
             "protocol": p.name,
             "protocol_fingerprint": p.fingerprint,
-            "part": dataclasses.asdict(p.parts[step.condition.part]),
+            "part": p.parts[step.condition.part].to_dict(),
             "condition": dataclasses.asdict(step.condition),
             "sander": dataclasses.asdict(st.sander),
             "preston": st.preston.coefficient,

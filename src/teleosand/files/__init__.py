@@ -1,6 +1,9 @@
 """Every file and parameter format people write, read at this edge into SI objects.
 
-:mod:`.units` parses quantities with units; :mod:`.presets` the built-in sanders; :mod:`.scenario`
-simulation scenarios (the Table 4.1 cells ship in ``scenarios/``); :mod:`.controller` the
-teleoperation controller's configuration.
+:mod:`.reader` is the one typed reader of them all (TOML tables and ROS parameter namespaces:
+quantities with their units, unknown keys refused, fields named in errors); :mod:`.units`
+parses quantities with units; :mod:`.part` the part tables that scenarios, protocols and the
+ROS ``~part`` file share; :mod:`.presets` the built-in sanders; :mod:`.scenario` simulation
+scenarios (the Table 4.1 cells ship in ``scenarios/``); :mod:`.controller` the teleoperation
+controller's configuration, from a file or from ROS parameters.
 """

@@ -1,11 +1,13 @@
-"""Controller configuration files: TOML with units written out, parsed at this edge.
+"""Controller configuration: TOML with units written out, or the same keys as ROS parameters.
 
 Every key is optional; what is left out keeps the default of
-:class:`~teleosand.control.ControllerConfig` (the thesis's values). Quantities are strings
-with units, parsed by :func:`teleosand.files.units.parse_quantity`::
+:class:`~teleosand.control.ControllerConfig` (the thesis's values). Dimensional values are
+strings with their unit, unitless ones (``trigger_release``, ``threshold``) plain numbers,
+read by the one reader of :mod:`teleosand.files.reader`::
 
     preset = "thesis-curved"          # sander and Preston coefficient
     targets = "ch6-constant"          # or a table: [targets] max_depth = "10um" ...
+    width = "exact"                   # or "thesis": the law's removal-width model
 
     [limits]
     min_force = "2N"
@@ -26,117 +28,178 @@ with units, parsed by :func:`teleosand.files.units.parse_quantity`::
     threshold = 0.5
     detector = "my-detector.json"     # relative to the file; the package's default if absent
 
-Unknown keys and malformed values raise :class:`~teleosand.removal.InvalidParameterError`
-naming the key.
+:func:`controller_config_from_mapping` reads these keys from any mapping: a parsed file
+(:func:`parse_controller_config`, :func:`load_controller_config`) or the controller node's
+ROS parameters over its ``~config`` file (:func:`teleosand.ros.controller_config_from_params`).
+Unknown keys, bare numbers for quantities, malformed and inconsistent values raise
+:class:`~teleosand.errors.FieldError` naming the key (``limits.max_force``, or
+``~limits/max_force`` for a parameter) and where it came from.
 
 Examples
 --------
 >>> cfg = parse_controller_config('[limits]\\nslew_rate = "0.2kN/s"')
 >>> cfg.slew_rate, cfg.targets.max_force
 (200.0, 18.5)
+>>> parse_controller_config('[limits]\\nslew_rate = 200', source="c.toml")
+Traceback (most recent call last):
+...
+teleosand.errors.FieldError: c.toml: limits.slew_rate = 200 is not allowed: limits.slew_rate \
+must be a force rate with its unit; the unit is missing: write 200 with one, e.g. '200N/s'
 """
 
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from ..control import TRIGGER_SCALES, ControllerConfig, StationaryDetector, TriggerScale
-from ..errors import InvalidParameterError
-from .presets import DEFAULT_PRESET, load_preset
-from .units import parse_quantity
+from ..errors import FieldError, InvalidParameterError
+from .presets import DEFAULT_PRESET, load_preset, preset_names
+from .reader import Fields, Style
 
-__all__ = ["load_controller_config", "parse_controller_config"]
+__all__ = [
+    "controller_config_from_mapping",
+    "load_controller_config",
+    "load_detector",
+    "parse_controller_config",
+]
 
-_SECTIONS: dict[str, dict[str, str | None]] = {
+# section -> key -> (SI unit, or None for a plain number; the ControllerConfig field)
+_SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
     "limits": {
-        "min_force": "N",
-        "max_force": "N",
-        "slew_rate": "N/s",
-        "trigger_release": None,
+        "min_force": ("N", "min_force"),
+        "max_force": ("N", "max_force"),
+        "slew_rate": ("N/s", "slew_rate"),
+        "trigger_release": (None, "trigger_release"),
     },
     "watchdog": {
-        "max_input_age": "s",
-        "max_future": "s",
-        "max_speed": "m/s",
-        "max_curvature": "1/m",
-        "max_orbital_speed": "rad/s",
+        "max_input_age": ("s", "max_input_age"),
+        "max_future": ("s", "max_future"),
+        "max_speed": ("m/s", "max_speed"),
+        "max_curvature": ("1/m", "max_curvature"),
+        "max_orbital_speed": ("rad/s", "max_orbital_speed"),
     },
-    "stationary": {"enabled": None, "tau": "s", "threshold": None, "detector": None},
+    "stationary": {
+        "tau": ("s", "stationary_tau"),
+        "threshold": (None, "stationary_threshold"),
+    },
 }
-_TOP = {"preset", "targets", "width", *_SECTIONS}
+# ControllerConfig's names in its own errors -> (section or "", key) in the file.
+_FIELDS: dict[str, tuple[str, str]] = {
+    **{f: (section, key) for section, keys in _SECTIONS.items() for key, (_, f) in keys.items()},
+    "targets.max_depth": ("targets", "max_depth"),
+    "targets.max_force": ("targets", "max_force"),
+    "width": ("", "width"),
+    "detector": ("stationary", "detector"),
+}
 
 
-def _unknown(where: str, keys: Any, allowed: Any) -> None:
-    extra = sorted(set(keys) - set(allowed))
-    if extra:
-        raise InvalidParameterError(
-            f"{where}{extra[0]}", "(unknown key)", f"one of {', '.join(sorted(allowed))}"
+def controller_config_from_mapping(
+    data: Mapping[str, Any],
+    *,
+    source: str | None = None,
+    base: Path | None = None,
+    style: Style = "toml",
+    under: Mapping[str, Any] | None = None,
+    under_source: str | None = None,
+) -> ControllerConfig:
+    """A :class:`ControllerConfig` from the configuration's keys in a mapping.
+
+    Parameters
+    ----------
+    data : mapping
+        The keys of the module's docstring: a parsed TOML file, or ROS parameters.
+    source : str, optional
+        Where ``data`` came from (a file name, ``"ROS parameters"``), named in errors.
+    base : Path, optional
+        The folder that a relative ``stationary.detector`` path starts from.
+    style : {"toml", "ros"}
+        How errors name a key: ``limits.max_force`` or ``~limits/max_force``.
+    under : mapping, optional
+        Keys that ``data`` overrides (a ROS node's ``~config`` file): a value of ``data``
+        replaces the same key's here, a table merges key by key.
+    under_source : str, optional
+        Where ``under`` came from, named in errors about its values.
+
+    Returns
+    -------
+    ControllerConfig
+
+    Examples
+    --------
+    >>> cfg = controller_config_from_mapping(
+    ...     {"limits": {"max_force": "40N"}}, under={"limits": {"min_force": "2N"}})
+    >>> cfg.min_force, cfg.max_force
+    (2.0, 40.0)
+    """
+    layers = [(data, source)] + ([] if under is None else [(under, under_source)])
+    return _read(Fields.layered(layers, style=style), base)
+
+
+def _read(top: Fields, base: Path | None) -> ControllerConfig:
+    preset = load_preset(top.text("preset", DEFAULT_PRESET, choices=preset_names()))
+    kwargs: dict[str, Any] = {}
+    tables: dict[str, Fields] = {"": top}
+    targets = top.raw("targets", None)
+    if isinstance(targets, str):
+        kwargs["targets"] = TRIGGER_SCALES[top.text("targets", choices=tuple(TRIGGER_SCALES))]
+    elif isinstance(targets, Mapping):
+        t = tables["targets"] = top.sub("targets")
+        default = TRIGGER_SCALES["ch6-constant"]
+        kwargs["targets"] = TriggerScale(
+            t.quantity("max_depth", "m", default.max_depth, low=0.0, strict=True),
+            t.quantity("max_force", "N", default.max_force, low=0.0, strict=True),
         )
+    elif targets is not None:
+        allowed = f"a name (one of {', '.join(map(repr, TRIGGER_SCALES))}) or a table"
+        raise top.error("targets", targets, allowed)
+    if top.has("width"):
+        kwargs["width"] = top.text("width", choices=("exact", "thesis"))
+    for section, keys in _SECTIONS.items():
+        t = tables[section] = top.sub(section, {})
+        for key, (unit, name) in keys.items():
+            if t.has(key):
+                kwargs[name] = t.number(key) if unit is None else t.quantity(key, unit)
+    stationary = tables["stationary"]
+    if not stationary.flag("enabled", True):
+        stationary.raw("detector", None)  # allowed, and unused
+        kwargs["detector"] = None
+    elif stationary.has("detector"):
+        path = Path(stationary.text("detector"))
+        if not path.is_absolute() and base is not None:
+            path = base / path
+        try:
+            kwargs["detector"] = load_detector(path)
+        except InvalidParameterError as err:
+            raise stationary.error("detector", str(path), err.allowed) from None
+    for t in tables.values():
+        t.finish()
+    try:
+        return ControllerConfig(preset.sander, preset.preston, **kwargs)
+    except InvalidParameterError as err:  # a value the configuration refuses: name its key
+        section, key = _FIELDS.get(err.name, ("", err.name))
+        t = tables.get(section, top)
+        if section == "targets" and "targets" not in tables:
+            t, key = top, "targets"  # a named trigger scale
+        raise t.error(key, t.raw(key, err.value), err.allowed) from None
 
 
-def _number(name: str, value: Any, unit: str | None) -> float:
-    if isinstance(value, bool):
-        raise InvalidParameterError(name, value, "a number")
-    if unit is None:
-        if not isinstance(value, int | float):
-            raise InvalidParameterError(name, value, "a plain number")
-        return float(value)
-    if not isinstance(value, str | int | float):
-        raise InvalidParameterError(name, value, f"a quantity in {unit}, e.g. '1{unit}'")
-    return parse_quantity(value, unit, name=name)
+def parse_controller_config(
+    text: str, *, base: Path | None = None, source: str | None = None
+) -> ControllerConfig:
+    """A :class:`ControllerConfig` from TOML ``text``.
 
-
-def parse_controller_config(text: str, *, base: Path | None = None) -> ControllerConfig:
-    """A :class:`ControllerConfig` from TOML ``text``; ``base`` resolves relative paths."""
+    ``base`` resolves a relative detector path; ``source`` names the file in errors.
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise InvalidParameterError("config", "(TOML)", f"valid TOML ({err})") from None
-    _unknown("", data, _TOP)
-    preset = load_preset(str(data.get("preset", DEFAULT_PRESET)))
-    kwargs: dict[str, Any] = {}
-
-    targets = data.get("targets")
-    if isinstance(targets, str):
-        if targets not in TRIGGER_SCALES:
-            raise InvalidParameterError("targets", targets, f"one of {', '.join(TRIGGER_SCALES)}")
-        kwargs["targets"] = TRIGGER_SCALES[targets]
-    elif isinstance(targets, dict):
-        _unknown("targets.", targets, ("max_depth", "max_force"))
-        default = TRIGGER_SCALES["ch6-constant"]
-        kwargs["targets"] = TriggerScale(
-            _number("targets.max_depth", targets.get("max_depth", default.max_depth), "m"),
-            _number("targets.max_force", targets.get("max_force", default.max_force), "N"),
-        )
-    elif targets is not None:
-        raise InvalidParameterError("targets", targets, "a preset name or a table")
-
-    if "width" in data:
-        kwargs["width"] = data["width"]
-    for section, keys in _SECTIONS.items():
-        table = data.get(section, {})
-        if not isinstance(table, dict):
-            raise InvalidParameterError(section, table, "a table")
-        _unknown(f"{section}.", table, keys)
-        for key, unit in keys.items():
-            if key not in table or (section == "stationary" and key in ("enabled", "detector")):
-                continue
-            field = {"tau": "stationary_tau", "threshold": "stationary_threshold"}.get(key, key)
-            kwargs[field] = _number(f"{section}.{key}", table[key], unit)
-    stationary = data.get("stationary", {})
-    enabled = stationary.get("enabled", True)
-    if not isinstance(enabled, bool):
-        raise InvalidParameterError("stationary.enabled", enabled, "true or false")
-    if not enabled:
-        kwargs["detector"] = None
-    elif "detector" in stationary:
-        path = Path(str(stationary["detector"]))
-        if not path.is_absolute() and base is not None:
-            path = base / path
-        kwargs["detector"] = load_detector(path)
-    return ControllerConfig(preset.sander, preset.preston, **kwargs)
+        raise FieldError(
+            "config", source or "(TOML)", f"valid TOML ({err})", source=source
+        ) from None
+    return controller_config_from_mapping(data, source=source, base=base)
 
 
 def load_controller_config(path: str | Path) -> ControllerConfig:
@@ -145,8 +208,8 @@ def load_controller_config(path: str | Path) -> ControllerConfig:
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as err:
-        raise InvalidParameterError("config", str(p), f"a readable file ({err.strerror})") from None
-    return parse_controller_config(text, base=p.parent)
+        raise FieldError("config", str(p), f"a readable file ({err.strerror})") from None
+    return parse_controller_config(text, base=p.parent, source=str(p))
 
 
 def load_detector(path: str | Path) -> StationaryDetector:
@@ -155,7 +218,5 @@ def load_detector(path: str | Path) -> StationaryDetector:
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as err:
-        raise InvalidParameterError(
-            "detector", str(p), f"a readable file ({err.strerror})"
-        ) from None
+        raise FieldError("detector", str(p), f"a readable file ({err.strerror})") from None
     return StationaryDetector.from_json(text)

@@ -3,12 +3,14 @@
 A scenario names a preset (sander and Preston coefficient), a part, a trajectory, a
 strategy and, optionally, the actuation's non-idealities, the metric region and a reference
 result. Every dimensional value is a string with its unit (``"104mm"``, ``"4s"``,
-``"18.5N"``, ``"10um"``, ``"2/m"``), parsed here, at the edge, with
-:func:`teleosand.files.units.parse_quantity`; the simulator sees SI floats only. Unknown keys,
-missing or wrong units, non-finite values and a trajectory that takes the pad off the part
-raise :class:`~teleosand.sim.FieldError` naming the field (``part.length``) and the file.
+``"18.5N"``, ``"10um"``, ``"2/m"``), parsed here, at the edge, by the one reader of
+:mod:`teleosand.files.reader`; the simulator sees SI floats only. The ``[part]`` table is a
+part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"`` or
+``"variable"``), read as protocols and the ROS ``~part`` file read theirs. Unknown keys, bare
+numbers and wrong units, non-finite values and a trajectory that takes the pad off the part
+raise :class:`~teleosand.errors.FieldError` naming the field (``part.length``) and the file.
 
-The scenarios of thesis Table 4.1 ship in ``teleosand/scenarios/``; see
+The scenarios of thesis Table 4.1 ship in ``teleosand/files/scenarios/``; see
 :func:`builtin_names`.
 
 Examples
@@ -20,7 +22,6 @@ Examples
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
@@ -30,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FieldError, InvalidParameterError
-from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
+from ..parts import Part
 from ..removal import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel
 from ..sim import (
     Actuation,
@@ -47,7 +48,9 @@ from ..sim import (
 )
 from ..sim.engine import Engine, check_on_part
 from ..sim.metrics import REGION_NAMES
-from .presets import Preset, load_preset
+from .part import parse_part, read_part
+from .presets import Preset, load_preset, preset_names
+from .reader import Fields
 from .units import parse_quantity
 
 __all__ = [
@@ -67,29 +70,6 @@ TABLE_4_1: tuple[tuple[str, str, str], ...] = tuple(
     for part in ("flat", "unconstrained", "partial", "full")
     for strategy in ("force", "depth")
 )
-
-_UNIT_EXAMPLES = {
-    "m": "'250mm'",
-    "s": "'4s'",
-    "N": "'18.5N'",
-    "Hz": "'1kHz'",
-    "1/m": "'2/m'",
-    "rad": "'45deg'",
-    "m/s": "'0.126m/s'",
-    "m/s^2": "'0.252m/s^2'",
-    "rad/s": "'350rad/s'",
-}
-_UNIT_NAMES = {
-    "m": "a length",
-    "s": "a time",
-    "N": "a force",
-    "Hz": "a frequency",
-    "1/m": "a curvature",
-    "rad": "an angle",
-    "m/s": "a speed",
-    "m/s^2": "an acceleration",
-    "rad/s": "an angular speed",
-}
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,160 +123,14 @@ class Scenario:
         )
 
 
-class _Table:
-    """One TOML table being read: tracks the keys used so that leftovers are errors."""
-
-    def __init__(self, data: Any, path: str, source: str | None) -> None:
-        if not isinstance(data, Mapping):
-            raise FieldError(path, data, "a table", source=source)
-        self.data: Mapping[str, Any] = data
-        self.path = path
-        self.source = source
-        self.used: set[str] = set()
-
-    def field(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path else key
-
-    def error(self, key: str, value: object, allowed: str) -> FieldError:
-        return FieldError(self.field(key), value, allowed, source=self.source)
-
-    def has(self, key: str) -> bool:
-        return key in self.data
-
-    def raw(self, key: str, default: Any = None, *, required: bool = False) -> Any:
-        self.used.add(key)
-        if key not in self.data:
-            if required:
-                near = difflib.get_close_matches(key, [str(k) for k in self.data], n=1)
-                hint = f"; is {near[0]!r} a misspelling?" if near else ""
-                raise self.error(key, None, f"given (the field is missing{hint})")
-            return default
-        return self.data[key]
-
-    def text(self, key: str, default: str | None = None, *, choices: Sequence[str] = ()) -> str:
-        value = self.raw(key, default, required=default is None)
-        if not isinstance(value, str) or (choices and value not in choices):
-            allowed = f"one of {', '.join(map(repr, choices))}" if choices else "a string"
-            raise self.error(key, value, allowed)
-        return value
-
-    def integer(self, key: str, default: int | None = None) -> int:
-        value = self.raw(key, default, required=default is None)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise self.error(key, value, "a whole number >= 1 (no unit)")
-        return value
-
-    def number(self, key: str) -> float:
-        value = self.raw(key, required=True)
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, int | float)
-            or not math.isfinite(value)
-        ):
-            raise self.error(key, value, "a finite number (no unit)")
-        return float(value)
-
-    def quantity(self, key: str, unit: str, default: str | None = None) -> float:
-        value = self.raw(key, default, required=default is None)
-        allowed = f"{_UNIT_NAMES[unit]} with its unit, e.g. {_UNIT_EXAMPLES[unit]}"
-        if not isinstance(value, str):
-            raise self.error(key, value, allowed + " (a quoted string; the unit is missing)")
-        if _bare_number(value):
-            raise self.error(key, value, allowed + " (the unit is missing)")
-        try:
-            x = parse_quantity(value, unit, name=self.field(key))
-        except InvalidParameterError as err:
-            raise self.error(key, value, f"{allowed}; {err.allowed}") from None
-        if not math.isfinite(x):
-            raise self.error(key, value, f"finite: {allowed}")
-        return x
-
-    def table(self, key: str) -> _Table:
-        return _Table(self.raw(key, required=True), self.field(key), self.source)
-
-    def optional_table(self, key: str) -> _Table | None:
-        if not self.has(key):
-            self.used.add(key)
-            return None
-        return self.table(key)
-
-    def finish(self) -> None:
-        unknown = sorted(set(self.data) - self.used)
-        if unknown:
-            where = f"[{self.path}]" if self.path else "the top level"
-            raise self.error(
-                unknown[0],
-                self.data[unknown[0]],
-                f"absent: unknown key in {where}; known keys are {', '.join(sorted(self.used))}",
-            )
-
-
-def _bare_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
-def parse_part(data: Any, *, source: str | None = None) -> Part:
-    """The part of a scenario-style ``[part]`` table (already read from TOML).
-
-    ``source`` names the file in error messages. The table is read as a scenario's part is,
-    units and all, so that a part reads the same wherever it is written.
-
-    Examples
-    --------
-    >>> parse_part({"kind": "flat", "length": "300mm", "width": "90mm"}).label
-    'flat 300 x 90 mm'
-    """
-    return _part(_Table(data, "part", source))
-
-
-def _part(t: _Table) -> Part:
-    kind = t.text("kind", choices=("flat", "constant", "variable"))
-    length, width = t.quantity("length", "m"), t.quantity("width", "m")
-    part: Part
-    if kind == "flat":
-        part = FlatPart(length, width)
-    elif kind == "constant":
-        part = ConstantCurvaturePart(
-            length,
-            width,
-            t.quantity("kx", "1/m"),
-            t.quantity("ky", "1/m"),
-            t.quantity("axis_angle", "rad", "0deg"),
-        )
-    else:
-        defaults = VariableCurvaturePart(length, width)
-        part = VariableCurvaturePart(
-            length,
-            width,
-            *(
-                t.quantity(key, "1/m", f"{getattr(defaults, key)!r}/m")
-                for key in ("kx_left", "ky_left", "kx_right", "ky_right")
-            ),
-        )
-    t.finish()
-    return part
-
-
-def _point(t: _Table, key: str) -> tuple[float, float]:
-    value = t.raw(key, required=True)
-    if not isinstance(value, list) or len(value) != 2:
-        raise t.error(key, value, "a point [x, y] of two lengths, e.g. ['-85mm', '0mm']")
-    sub = _Table({"x": value[0], "y": value[1]}, t.field(key), t.source)
-    return sub.quantity("x", "m"), sub.quantity("y", "m")
-
-
-def _trajectory(t: _Table, base: Path | None) -> Trajectory:
+def _trajectory(t: Fields, base: Path | None) -> Trajectory:
     kind = t.text("kind", choices=("sinusoid", "trapezoidal", "recorded"))
     traj: Trajectory
     if kind == "sinusoid":
         traj = Sinusoid(
             amplitude=t.quantity("amplitude", "m"),
             period=t.quantity("period", "s"),
-            periods=t.integer("periods", 1),
+            periods=t.integer("periods", 1, low=1),
             sample_rate=t.quantity("sample_rate", "Hz"),
             centre_x=t.quantity("centre_x", "m", "0mm"),
             centre_y=t.quantity("centre_y", "m", "0mm"),
@@ -312,12 +146,12 @@ def _trajectory(t: _Table, base: Path | None) -> Trajectory:
         else:
             decel = t.quantity("max_deceleration", "m/s^2")
         traj = TrapezoidalMotion(
-            start=_point(t, "start"),
-            end=_point(t, "end"),
+            start=t.point("start", "m"),
+            end=t.point("end", "m"),
             max_speed=t.quantity("max_speed", "m/s"),
             max_acceleration=t.quantity("max_acceleration", "m/s^2"),
             max_deceleration=decel,
-            strokes=t.integer("strokes", 1),
+            strokes=t.integer("strokes", 1, low=1),
             dwell=t.quantity("dwell", "s", "0s"),
             sample_rate=t.quantity("sample_rate", "Hz"),
         )
@@ -333,7 +167,7 @@ def _trajectory(t: _Table, base: Path | None) -> Trajectory:
     return traj
 
 
-def _strategy(t: _Table) -> Strategy:
+def _strategy(t: Fields) -> Strategy:
     kind = t.text("kind", choices=("constant-force", "depth", "removal-rate"))
     strategy: Strategy
     if kind == "constant-force":
@@ -349,9 +183,7 @@ def _strategy(t: _Table) -> Strategy:
     return strategy
 
 
-def _actuation(t: _Table | None) -> Actuation | None:
-    if t is None:
-        return None
+def _actuation(t: Fields) -> Actuation:
     bandwidth = t.quantity("force_bandwidth", "Hz") if t.has("force_bandwidth") else None
     act = Actuation(
         force_bandwidth=bandwidth,
@@ -362,7 +194,7 @@ def _actuation(t: _Table | None) -> Actuation | None:
     return act
 
 
-def _speed_model(t: _Table) -> SpeedModel:
+def _speed_model(t: Fields) -> SpeedModel:
     kind = t.text("speed_model", "orbit", choices=("orbit", "elliptic", "pad-rotation"))
     if kind == "pad-rotation":
         return PadRotationSpeed(t.quantity("pad_speed", "rad/s"))
@@ -379,26 +211,28 @@ def parse_scenario(
     ``source`` names the file in error messages; ``base`` is the folder that relative
     paths (recorded trajectories) start from.
     """
-    top = _Table(data, "", source)
+    top = Fields(data, source=source)
     try:
         name = top.text("name")
         description = top.text("description", "")
-        preset = load_preset(top.text("preset"))
+        preset = load_preset(top.text("preset", choices=preset_names()))
         grid = top.quantity("grid", "m", "0.25mm")
         speed_model = _speed_model(top)
-        part = _part(top.table("part"))
-        trajectory = _trajectory(top.table("trajectory"), base)
-        strategy = _strategy(top.table("strategy"))
-        actuation = _actuation(top.optional_table("actuation"))
+        part_table = top.sub("part")
+        part = read_part(part_table)
+        part_table.finish()
+        trajectory = _trajectory(top.sub("trajectory"), base)
+        strategy = _strategy(top.sub("strategy"))
+        actuation = _actuation(top.sub("actuation")) if top.has("actuation") else None
         region, band = "span", None
-        metrics = top.optional_table("metrics")
-        if metrics is not None:
+        if top.has("metrics"):
+            metrics = top.sub("metrics")
             region = metrics.text("region", "span", choices=REGION_NAMES)
             band = metrics.quantity("band", "m") if metrics.has("band") else None
             metrics.finish()
         reference = None
-        ref = top.optional_table("reference")
-        if ref is not None:
+        if top.has("reference"):
+            ref = top.sub("reference")
             reference = Reference(ref.number("rms"), ref.text("source", ""))
             ref.finish()
         top.finish()

@@ -343,7 +343,7 @@ def run_controller_node(name: str, ros_args: Sequence[str], defaults: Mapping[st
     name : str
         Node name (``__name:=`` in ``ros_args`` overrides it).
     ros_args : sequence of str
-        Remappings and private parameters, ``topic:=other`` and ``_rate:=500``.
+        Remappings and private parameters, ``topic:=other`` and ``_rate:=500Hz``.
     defaults : mapping
         Private parameters used where the parameter server has none (the CLI's options).
     """

@@ -1,29 +1,34 @@
 """The nodes' ROS parameters, read into frozen settings at this edge (SI inside).
 
-Both nodes read their private namespace (``~``) once at start-up. Quantities are written as
-in the project's TOML files, a string with its unit (``"500Hz"``, ``"100ms"``, ``"18.5N"``), or
-as a bare number in SI units. Unknown keys raise
-:class:`~teleosand.removal.InvalidParameterError` naming the parameter, so that a misspelt
-``~watchdog/max_imput_age`` does not silently leave the default in place.
+Both nodes read their private namespace (``~``) once at start-up, with the one reader of
+:mod:`teleosand.files.reader`, so that a parameter follows the rules of the project's TOML
+files: a dimensional quantity is a string with its unit (``"500Hz"``, ``"100ms"``,
+``"18.5N"``; ``_rate:=500Hz`` on a command line, ``value="500Hz"`` in a launch file), and a bare
+number is refused with a message naming the unit to write; a unitless value (an axis index,
+``~joy/trigger_rest``, ``~seed``) is a plain number. Unknown keys raise
+:class:`~teleosand.errors.FieldError` naming the parameter (``~watchdog/max_imput_age``) and
+suggesting the known key it is close to, so that a misspelling does not silently leave the
+default in place.
 
 The controller node's parameters are the keys of the controller configuration file
 (:mod:`teleosand.files.controller`) under the same names — ``~preset``, ``~targets``,
 ``~width``, ``~limits/...``, ``~watchdog/...``, ``~stationary/...`` — over an optional file
-``~config``, plus the node's own (see :class:`ControllerNodeSettings`).
+``~config``, plus the node's own (see :class:`ControllerNodeSettings`). ``~part`` names a
+built-in scenario or a TOML file with a part table (:mod:`teleosand.files.part`), read as a
+scenario's ``[part]`` is.
 
 Examples
 --------
 >>> s = ControllerNodeSettings.from_params({"rate": "500Hz", "topics": {"joy": "/gamepad"}})
 >>> s.rate, s.topics.joy, s.topics.force_setpoint
 (500.0, '/gamepad', 'force_setpoint')
->>> cfg = controller_config_from_params({"limits": {"max_force": "40N"}, "rate": 100})
+>>> cfg = controller_config_from_params({"limits": {"max_force": "40N"}, "rate": "100Hz"})
 >>> cfg.max_force, cfg.max_input_age
 (40.0, 0.1)
 """
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from collections.abc import Mapping
@@ -32,15 +37,17 @@ from pathlib import Path
 from typing import Any
 
 from ..control import PROFILES, ControllerConfig, Mode
-from ..errors import FieldError, InvalidParameterError
-from ..files.controller import parse_controller_config
-from ..files.scenario import builtin_names, load_builtin, load_scenario, parse_part
-from ..files.units import parse_quantity
+from ..errors import FieldError
+from ..files.controller import controller_config_from_mapping
+from ..files.part import read_part
+from ..files.reader import Fields
+from ..files.scenario import builtin_names, load_builtin, load_scenario
 from ..parts import Part
 from ..teleop.plants import PLANTS, Plant
 from .joy import JoyMapping
 
 __all__ = [
+    "ROS_SOURCE",
     "TELEOP_KEYS",
     "ControllerNodeSettings",
     "ControllerTopics",
@@ -53,82 +60,11 @@ __all__ = [
 #: Top-level keys of the controller configuration file, read by :mod:`teleosand.files.controller`.
 TELEOP_KEYS = ("preset", "targets", "width", "limits", "watchdog", "stationary")
 
+#: What errors about the nodes' parameters name as their source.
+ROS_SOURCE = "ROS parameters"
+
 # The simulated plant of a ROS loop without hardware: the thesis's lag and delay (App. A).
 _DEFAULT_PLANT = "lag+delay"
-
-
-class _Params:
-    """A parameter namespace being read: tracks the keys used so that leftovers are errors."""
-
-    def __init__(self, data: Mapping[str, Any], prefix: str = "~") -> None:
-        if not isinstance(data, Mapping):
-            raise InvalidParameterError(prefix.rstrip("/") or "~", data, "a namespace (dict)")
-        self.data = data
-        self.prefix = prefix
-        self.used: set[str] = set()
-
-    def name(self, key: str) -> str:
-        return f"{self.prefix}{key}"
-
-    def raw(self, key: str, default: Any) -> Any:
-        self.used.add(key)
-        return self.data.get(key, default)
-
-    def quantity(self, key: str, unit: str, default: float) -> float:
-        value = self.raw(key, default)
-        if isinstance(value, bool) or not isinstance(value, str | int | float):
-            raise InvalidParameterError(self.name(key), value, f"a quantity in {unit}")
-        x = parse_quantity(value, unit, name=self.name(key))
-        if not math.isfinite(x):
-            raise InvalidParameterError(self.name(key), value, f"finite, in {unit}")
-        return x
-
-    def positive(self, key: str, unit: str, default: float, *, zero: bool = False) -> float:
-        x = self.quantity(key, unit, default)
-        if x < 0.0 or (x == 0.0 and not zero):
-            raise InvalidParameterError(self.name(key), x, f"{'>=' if zero else '>'} 0 {unit}")
-        return x
-
-    def text(self, key: str, default: str, choices: tuple[str, ...] = ()) -> str:
-        value = self.raw(key, default)
-        if not isinstance(value, str) or (choices and value not in choices):
-            allowed = f"one of {', '.join(choices)}" if choices else "a string"
-            raise InvalidParameterError(self.name(key), value, allowed)
-        return value
-
-    def integer(self, key: str, default: int) -> int:
-        value = self.raw(key, default)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InvalidParameterError(self.name(key), value, "a whole number")
-        return value
-
-    def flag(self, key: str, default: bool) -> bool:
-        value = self.raw(key, default)
-        if not isinstance(value, bool):
-            raise InvalidParameterError(self.name(key), value, "true or false")
-        return value
-
-    def pair(self, key: str, unit: str | None, default: tuple[float, float]) -> tuple[float, float]:
-        """Two quantities in ``unit``, or two plain numbers if ``unit`` is None."""
-        value = self.raw(key, list(default))
-        if not isinstance(value, list | tuple) or len(value) != 2:
-            allowed = "a pair [x, y]" + (f" in {unit}" if unit else " of numbers")
-            raise InvalidParameterError(self.name(key), value, allowed)
-        sub = _Params({"x": value[0], "y": value[1]}, self.name(key) + "/")
-        if unit is None:
-            return _plain(sub, "x", 0.0), _plain(sub, "y", 0.0)
-        return sub.quantity("x", unit, 0.0), sub.quantity("y", unit, 0.0)
-
-    def table(self, key: str) -> _Params:
-        return _Params(self.raw(key, {}), self.name(key) + "/")
-
-    def finish(self, ignore: tuple[str, ...] = ()) -> None:
-        unknown = sorted(set(self.data) - self.used - set(ignore))
-        if unknown:
-            known = ", ".join(sorted(self.used | set(ignore)))
-            raise InvalidParameterError(
-                self.name(unknown[0]), self.data[unknown[0]], f"absent: known keys are {known}"
-            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,43 +170,42 @@ class ControllerNodeSettings:
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> ControllerNodeSettings:
         """Read the node's parameters; the controller configuration's keys are skipped."""
-        p = _Params(params)
+        p = Fields(params, source=ROS_SOURCE, style="ros")
         d = cls()
-        topics = p.table("topics")
+        topics = p.sub("topics", {})
         t = ControllerTopics(
             **{name: topics.text(name, getattr(d.topics, name)) for name in _fields(d.topics)}
         )
         topics.finish()
-        j = p.table("joy")
+        j = p.sub("joy", {})
         button = j.integer("mode_button", -1 if d.joy.mode_button is None else d.joy.mode_button)
         joy = JoyMapping(
             stick_axis=j.integer("stick_axis", d.joy.stick_axis),
             invert_stick=j.flag("invert_stick", d.joy.invert_stick),
             trigger_axis=j.integer("trigger_axis", d.joy.trigger_axis),
-            trigger_rest=_plain(j, "trigger_rest", d.joy.trigger_rest),
-            trigger_full=_plain(j, "trigger_full", d.joy.trigger_full),
+            trigger_rest=j.number("trigger_rest", d.joy.trigger_rest),
+            trigger_full=j.number("trigger_full", d.joy.trigger_full),
             mode_button=None if button == -1 else button,
         )
         j.finish()
-        op = p.table("operator")
-        profile = op.text("profile", d.profile, tuple(sorted(PROFILES)))
-        ax, ay = op.pair("axis", None, d.axis)
+        op = p.sub("operator", {})
+        profile = op.text("profile", d.profile, choices=tuple(sorted(PROFILES)))
+        ax, ay = op.point("axis", None, d.axis)
         norm = math.hypot(ax, ay)
         if not norm > 0.0:
-            raise InvalidParameterError("~operator/axis", [ax, ay], "a non-zero vector")
+            raise op.error("axis", [ax, ay], "a non-zero vector")
         travel = None
-        if "travel" in op.data:
-            travel = op.positive("travel", "m", 0.0)
+        if op.has("travel"):
+            travel = op.quantity("travel", "m", low=0.0, strict=True)
         op.finish()
-        feed_raw = p.raw("velocity_feed", "measured")
         feed: str | float = "measured"
-        if feed_raw != "measured":
-            feed = p.positive("velocity_feed", "s", 0.0, zero=True)
+        if p.raw("velocity_feed", "measured") != "measured":
+            feed = p.quantity("velocity_feed", "s", low=0.0)
         settings = cls(
-            rate=p.positive("rate", "Hz", d.rate),
+            rate=_positive(p, "rate", "Hz", d.rate),
             config=p.text("config", d.config),
             part=p.text("part", d.part),
-            mode=Mode(p.text("mode", d.mode.value, tuple(m.value for m in Mode))),
+            mode=Mode(p.text("mode", d.mode.value, choices=tuple(m.value for m in Mode))),
             profile=profile,
             axis=(ax / norm, ay / norm),
             travel=travel,
@@ -279,9 +214,9 @@ class ControllerNodeSettings:
             tool_frame=p.text("tool_frame", d.tool_frame),
             topics=t,
             joy=joy,
-            status_rate=p.positive("status_rate", "Hz", d.status_rate),
+            status_rate=_positive(p, "status_rate", "Hz", d.status_rate),
             record=p.text("record", d.record),
-            master_check_period=p.positive("master_check_period", "s", d.master_check_period),
+            master_check_period=_positive(p, "master_check_period", "s", d.master_check_period),
         )
         p.finish(ignore=TELEOP_KEYS)
         return settings
@@ -354,39 +289,39 @@ class PlantNodeSettings:
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> PlantNodeSettings:
         """Read the plant node's parameters."""
-        p = _Params(params)
+        p = Fields(params, source=ROS_SOURCE, style="ros")
         d = cls()
-        topics = p.table("topics")
+        topics = p.sub("topics", {})
         t = PlantTopics(
             **{name: topics.text(name, getattr(d.topics, name)) for name in _fields(d.topics)}
         )
         topics.finish()
-        plant = PLANTS[p.text("plant", _DEFAULT_PLANT, tuple(PLANTS))]
+        plant = PLANTS[p.text("plant", _DEFAULT_PLANT, choices=tuple(PLANTS))]
         changes: dict[str, Any] = {}
-        if "force_bandwidth" in p.data:
-            none = p.raw("force_bandwidth", None) == "none"
-            changes["force_bandwidth"] = None if none else p.positive("force_bandwidth", "Hz", 6)
+        if p.has("force_bandwidth"):
+            none = p.raw("force_bandwidth") == "none"
+            changes["force_bandwidth"] = None if none else _positive(p, "force_bandwidth", "Hz")
         for key, unit in (
             ("delay", "s"),
             ("min_force", "N"),
             ("force_noise", "N"),
             ("velocity_noise", "m/s"),
         ):
-            if key in p.data:
-                changes[key] = p.positive(key, unit, 0.0, zero=True)
-        if "seed" in p.data:
-            changes["seed"] = p.integer("seed", 0)
+            if p.has(key):
+                changes[key] = p.quantity(key, unit, low=0.0)
+        if p.has("seed"):
+            changes["seed"] = p.integer("seed")
         settings = cls(
-            rate=p.positive("rate", "Hz", d.rate),
+            rate=_positive(p, "rate", "Hz", d.rate),
             plant=replace(plant, **changes) if changes else plant,
-            start=p.pair("start", "m", d.start),
-            max_speed=p.positive("max_speed", "m/s", d.max_speed),
-            max_acceleration=p.positive("max_acceleration", "m/s^2", d.max_acceleration),
-            command_timeout=p.positive("command_timeout", "s", d.command_timeout),
+            start=p.point("start", "m", d.start),
+            max_speed=_positive(p, "max_speed", "m/s", d.max_speed),
+            max_acceleration=_positive(p, "max_acceleration", "m/s^2", d.max_acceleration),
+            command_timeout=_positive(p, "command_timeout", "s", d.command_timeout),
             frame_id=p.text("frame_id", d.frame_id),
             tool_frame=p.text("tool_frame", d.tool_frame),
             topics=t,
-            master_check_period=p.positive("master_check_period", "s", d.master_check_period),
+            master_check_period=_positive(p, "master_check_period", "s", d.master_check_period),
         )
         p.finish()
         return settings
@@ -396,39 +331,8 @@ def _fields(obj: Any) -> tuple[str, ...]:
     return tuple(obj.__dataclass_fields__)
 
 
-def _plain(p: _Params, key: str, default: float) -> float:
-    value = p.raw(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InvalidParameterError(p.name(key), value, "a finite number")
-    return float(value)
-
-
-def _toml_value(value: Any, name: str) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | float):
-        return repr(value) if math.isfinite(value) else ("nan" if value != value else "inf")
-    if isinstance(value, str):
-        return json.dumps(value)  # a JSON string with ASCII escapes is a TOML basic string
-    raise InvalidParameterError(name, value, "a number, a string or true/false")
-
-
-def _to_toml(data: Mapping[str, Any]) -> str:
-    """TOML text of a mapping of scalars and one level of tables (the config's shape)."""
-    lines: list[str] = []
-    tables: list[tuple[str, Mapping[str, Any]]] = []
-    for key, value in data.items():
-        if isinstance(value, Mapping):
-            tables.append((key, value))
-        else:
-            lines.append(f"{json.dumps(key)} = {_toml_value(value, f'~{key}')}")
-    for key, table in tables:
-        lines.append(f"[{json.dumps(key)}]")
-        for sub, value in table.items():
-            if isinstance(value, Mapping):
-                raise InvalidParameterError(f"~{key}/{sub}", value, "a value, not a namespace")
-            lines.append(f"{json.dumps(sub)} = {_toml_value(value, f'~{key}/{sub}')}")
-    return "\n".join(lines) + "\n"
+def _positive(p: Fields, key: str, unit: str, default: float | None = None) -> float:
+    return p.quantity(key, unit, default, low=0.0, strict=True)
 
 
 def controller_config_from_params(
@@ -451,39 +355,46 @@ def controller_config_from_params(
 
     Notes
     -----
-    The merged keys go through :func:`teleosand.files.controller.parse_controller_config`, the
-    one parser of these files, so a parameter means exactly what the same key means in a file
-    (units, defaults, validation, relative detector paths resolved against the file).
+    The file's table and the parameters are read as one mapping by
+    :func:`teleosand.files.controller.controller_config_from_mapping`, the one reader of
+    these keys, so that a parameter means exactly what the same key means in a file (units,
+    defaults, validation; relative detector paths are resolved against the file). An error
+    names the parameter (``~limits/max_force``) and, when the value came from the file, the
+    file.
+
+    Examples
+    --------
+    >>> controller_config_from_params({"limits": {"max_force": 40}})
+    Traceback (most recent call last):
+    ...
+    teleosand.errors.FieldError: ROS parameters: ~limits/max_force = 40 is not allowed: \
+~limits/max_force must be a force with its unit; the unit is missing: write 40 with one, \
+e.g. '40N'
     """
-    data: dict[str, Any] = {}
+    under: dict[str, Any] | None = None
+    under_source = None
     base = Path.cwd()
     if config_file:
         path = Path(config_file)
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
+            under = tomllib.loads(path.read_text(encoding="utf-8"))
         except OSError as err:
-            raise InvalidParameterError(
-                "~config", str(path), f"a readable file ({err.strerror})"
-            ) from None
+            allowed = f"a readable file ({err.strerror})"
+            raise FieldError("~config", str(path), allowed, source=ROS_SOURCE) from None
         except tomllib.TOMLDecodeError as err:
-            raise InvalidParameterError("~config", str(path), f"valid TOML ({err})") from None
+            raise FieldError(
+                "~config", str(path), f"valid TOML ({err})", source=ROS_SOURCE
+            ) from None
+        under_source = f"{path} (~config)"
         base = path.parent
-    for key in TELEOP_KEYS:
-        if key not in params:
-            continue
-        value = params[key]
-        if isinstance(value, Mapping) and isinstance(data.get(key), Mapping):
-            data[key] = {**data[key], **value}
-        else:
-            data[key] = value
-    try:
-        return parse_controller_config(_to_toml(data), base=base)
-    except InvalidParameterError as err:
-        # Name the key as a ROS parameter; with a file, it may have come from either.
-        name = "~" + err.name.replace(".", "/")
-        if config_file:
-            name = f"{name} (or {err.name} in {config_file})"
-        raise InvalidParameterError(name, err.value, err.allowed) from None
+    return controller_config_from_mapping(
+        {key: params[key] for key in TELEOP_KEYS if key in params},
+        source=ROS_SOURCE,
+        base=base,
+        style="ros",
+        under=under,
+        under_source=under_source,
+    )
 
 
 def load_part(spec: str) -> Part:
@@ -511,24 +422,23 @@ def load_part(spec: str) -> Part:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as err:
-        raise InvalidParameterError(
+        raise FieldError(
             "~part",
             spec,
             f"a built-in scenario ({', '.join(builtin_names())}) or a readable TOML file "
             f"({err.strerror})",
+            source=ROS_SOURCE,
         ) from None
     except tomllib.TOMLDecodeError as err:
-        raise InvalidParameterError("~part", spec, f"valid TOML ({err})") from None
+        raise FieldError("~part", spec, f"valid TOML ({err})", source=ROS_SOURCE) from None
     if "trajectory" in data:
         return load_scenario(path).part
-    extra = sorted(set(data) - {"part"})
-    if "part" not in data or extra:
-        raise InvalidParameterError(
-            "~part", spec, "a scenario file or a file with only a [part] table"
-        )
-    try:
-        return parse_part(data["part"], source=str(path))
-    except FieldError:
-        raise
-    except InvalidParameterError as err:
-        raise FieldError(err.name, err.value, err.allowed, source=str(path)) from None
+    if "part" not in data:
+        allowed = "a built-in scenario, a scenario file or a TOML file with a [part] table"
+        raise FieldError("~part", spec, allowed, source=ROS_SOURCE)
+    top = Fields(data, source=str(path))
+    table = top.sub("part")
+    part = read_part(table)
+    table.finish()
+    top.finish()
+    return part
