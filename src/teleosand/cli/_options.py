@@ -5,13 +5,11 @@ from __future__ import annotations
 import argparse
 import inspect
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any, NoReturn
 
-from ..errors import InvalidParameterError
 from ..files.units import quantity_type
 
-__all__ = ["EXIT_BAD_INPUT", "Parser", "command", "quantity", "read_text"]
+__all__ = ["EXIT_BAD_INPUT", "Parser", "command", "quantity"]
 
 #: Exit code of a malformed command line or any other bad input.
 EXIT_BAD_INPUT = 2
@@ -50,12 +48,3 @@ def quantity(p: argparse.ArgumentParser, flag: str, unit: str, **options: Any) -
     A bare number is taken as already in ``unit``; the option's name is in every error.
     """
     p.add_argument(flag, type=quantity_type(unit, flag), **options)
-
-
-def read_text(path: Path, option: str) -> str:
-    """The text of the file an option names; a missing or unreadable file is bad input."""
-    try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        why = err.strerror if isinstance(err, OSError) else "not UTF-8 text"
-        raise InvalidParameterError(option, str(path), f"a readable text file ({why})") from None

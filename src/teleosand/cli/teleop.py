@@ -28,10 +28,11 @@ from ..control import (
 )
 from ..errors import InvalidParameterError
 from ..files.presets import Preset
+from ..files.reader import read_text
 from ..files.units import parse_quantity
 from ..parts import Part
 from ..teleop.plants import PLANTS
-from ._options import command, quantity, read_text
+from ._options import command, quantity
 
 __all__ = ["add_parsers"]
 

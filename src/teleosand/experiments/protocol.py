@@ -46,7 +46,7 @@ from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
 from ..errors import FieldError
 from ..files.part import part_kind, part_table, read_part
 from ..files.presets import load_preset, preset_names
-from ..files.reader import Fields
+from ..files.reader import Fields, read_toml
 from ..parts import Part
 from ..removal import Preston, Sander
 
@@ -475,14 +475,7 @@ def _check_comparisons(protocol: Protocol, r: Fields) -> None:
 
 def load_protocol(path: str | Path) -> Protocol:
     """Read a protocol file (TOML)."""
-    p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise FieldError("protocol", str(p), f"a readable file ({err.strerror})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise FieldError("protocol", str(p), f"valid TOML ({err})") from None
-    return parse_protocol(data, str(p))
+    return parse_protocol(read_toml(path, "protocol"), str(path))
 
 
 def builtin_protocol_names() -> list[str]:

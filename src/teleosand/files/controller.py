@@ -49,15 +49,14 @@ must be a force rate with its unit; the unit is missing: write 200 with one, e.g
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from ..control import TRIGGER_SCALES, ControllerConfig, StationaryDetector, TriggerScale
-from ..errors import FieldError, InvalidParameterError
+from ..errors import InvalidParameterError
 from .presets import DEFAULT_PRESET, load_preset, preset_names
-from .reader import Fields, Style
+from .reader import Fields, Style, parse_toml, read_text
 
 __all__ = [
     "controller_config_from_mapping",
@@ -193,30 +192,16 @@ def parse_controller_config(
 
     ``base`` resolves a relative detector path; ``source`` names the file in errors.
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise FieldError(
-            "config", source or "(TOML)", f"valid TOML ({err})", source=source
-        ) from None
+    data = parse_toml(text, "config", source=source)
     return controller_config_from_mapping(data, source=source, base=base)
 
 
 def load_controller_config(path: str | Path) -> ControllerConfig:
     """Read a controller configuration file (see the module's docstring)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise FieldError("config", str(p), f"a readable file ({err.strerror})") from None
-    return parse_controller_config(text, base=p.parent, source=str(p))
+    return parse_controller_config(read_text(p, "config"), base=p.parent, source=str(p))
 
 
 def load_detector(path: str | Path) -> StationaryDetector:
     """Read a detector JSON written by ``teleosand fit-stationary``."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise FieldError("detector", str(p), f"a readable file ({err.strerror})") from None
-    return StationaryDetector.from_json(text)
+    return StationaryDetector.from_json(read_text(path, "detector"))

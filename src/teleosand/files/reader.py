@@ -46,13 +46,15 @@ from __future__ import annotations
 
 import difflib
 import math
+import tomllib
 from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
 from typing import Any, Literal
 
 from ..errors import FieldError, InvalidParameterError
 from .units import parse_quantity
 
-__all__ = ["Fields", "Style"]
+__all__ = ["Fields", "Style", "parse_toml", "read_text", "read_toml"]
 
 #: How fields are named: ``toml`` by dotted path (``part.length``), ``ros`` as
 #: ``~section/key``.
@@ -435,3 +437,35 @@ def _quantity(
     if low is not None and (x < low or (strict and x == low)):
         raise FieldError(name, value, f"{what}{_bound(low, strict)} {unit}", source=source)
     return x
+
+
+def read_text(path: str | Path, name: str, *, source: str | None = None) -> str:
+    """The text of the file ``path`` that the field or option ``name`` names.
+
+    A missing, unreadable or non-UTF-8 file is a :class:`~teleosand.errors.FieldError`
+    naming ``name`` (and ``source``, where the name was written), not an ``OSError``.
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        why = err.strerror if isinstance(err, OSError) else "not UTF-8 text"
+        raise FieldError(name, str(path), f"a readable file ({why})", source=source) from None
+
+
+def parse_toml(text: str, name: str, *, source: str | None = None) -> dict[str, Any]:
+    """The TOML document ``text``; a syntax error is a FieldError naming ``name``.
+
+    Examples
+    --------
+    >>> parse_toml('rate = "500Hz"', "config")
+    {'rate': '500Hz'}
+    """
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise FieldError(name, source or "(TOML)", f"valid TOML ({err})", source=source) from None
+
+
+def read_toml(path: str | Path, name: str, *, source: str | None = None) -> dict[str, Any]:
+    """The TOML file ``path`` that ``name`` names (:func:`read_text`, :func:`parse_toml`)."""
+    return parse_toml(read_text(path, name, source=source), name, source=source or str(path))

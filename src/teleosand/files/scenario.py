@@ -50,7 +50,7 @@ from ..sim.engine import Engine, check_on_part
 from ..sim.metrics import REGION_NAMES
 from .part import parse_part, read_part
 from .presets import Preset, load_preset, preset_names
-from .reader import Fields
+from .reader import Fields, parse_toml, read_text
 from .units import parse_quantity
 
 __all__ = [
@@ -288,18 +288,11 @@ def _apply_overrides(data: dict[str, Any], overrides: Sequence[str], source: str
 def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     """Read a scenario file; ``overrides`` are ``KEY=VALUE`` strings applied first."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise FieldError("scenario", str(p), f"a readable file ({err.strerror})") from None
-    return _load_text(text, str(p), p.parent, overrides)
+    return _load_text(read_text(p, "scenario"), str(p), p.parent, overrides)
 
 
 def _load_text(text: str, source: str, base: Path | None, overrides: Sequence[str]) -> Scenario:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise FieldError("scenario", source, f"valid TOML ({err})", source=source) from None
+    data = parse_toml(text, "scenario", source=source)
     _apply_overrides(data, overrides, source)
     return parse_scenario(data, source=source, base=base)
 

@@ -30,7 +30,6 @@ Examples
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -40,7 +39,7 @@ from ..control import PROFILES, ControllerConfig, Mode
 from ..errors import FieldError
 from ..files.controller import controller_config_from_mapping
 from ..files.part import read_part
-from ..files.reader import Fields
+from ..files.reader import Fields, read_toml
 from ..files.scenario import builtin_names, load_builtin, load_scenario
 from ..parts import Part
 from ..teleop.plants import PLANTS, Plant
@@ -376,15 +375,7 @@ e.g. '40N'
     base = Path.cwd()
     if config_file:
         path = Path(config_file)
-        try:
-            under = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as err:
-            allowed = f"a readable file ({err.strerror})"
-            raise FieldError("~config", str(path), allowed, source=ROS_SOURCE) from None
-        except tomllib.TOMLDecodeError as err:
-            raise FieldError(
-                "~config", str(path), f"valid TOML ({err})", source=ROS_SOURCE
-            ) from None
+        under = read_toml(path, "~config", source=ROS_SOURCE)
         under_source = f"{path} (~config)"
         base = path.parent
     return controller_config_from_mapping(
@@ -419,18 +410,10 @@ def load_part(spec: str) -> Part:
     if spec in builtin_names():
         return load_builtin(spec).part
     path = Path(spec)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise FieldError(
-            "~part",
-            spec,
-            f"a built-in scenario ({', '.join(builtin_names())}) or a readable TOML file "
-            f"({err.strerror})",
-            source=ROS_SOURCE,
-        ) from None
-    except tomllib.TOMLDecodeError as err:
-        raise FieldError("~part", spec, f"valid TOML ({err})", source=ROS_SOURCE) from None
+    if not path.is_file():
+        allowed = f"a built-in scenario ({', '.join(builtin_names())}) or a TOML file"
+        raise FieldError("~part", spec, allowed, source=ROS_SOURCE)
+    data = read_toml(path, "~part", source=ROS_SOURCE)
     if "trajectory" in data:
         return load_scenario(path).part
     if "part" not in data:
