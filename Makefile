@@ -25,16 +25,17 @@ node_modules/.package-lock.json: package.json package-lock.json
 	  npm ci --no-audit --no-fund && printf '*\n' > node_modules/.gitignore; \
 	else echo "npm not found: teleosand virtual needs three.js from npm (npm ci)"; fi
 
+# Every extra (the tests exercise every feature) and the development tools.
 $(BIN)/teleosand: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --upgrade pip
-	$(BIN)/pip install -e '.[dev]'
+	$(BIN)/pip install -e '.[all,dev]'
 	@touch $@
 
 test: setup            ## the default suite (no `slow`, `ros` or `browser` tests)
 	$(BIN)/pytest -m "not slow and not ros and not browser"
 
-test-slow: setup       ## the long randomised sweeps only
+test-slow: setup       ## the long randomised sweeps, and a clean install without extras
 	$(BIN)/pytest -m "slow and not ros and not browser"
 
 test-all: setup        ## everything, including the long randomised sweeps

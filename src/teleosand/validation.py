@@ -16,7 +16,7 @@ from typing import Any
 from .errors import FieldError
 from .files.scenario import TABLE_4_1, Scenario, load_builtin
 from .removal import ContactCase
-from .sim import DepthControl, SimulationResult, plots
+from .sim import DepthControl, SimulationResult
 from .sim import metrics as m
 from .sim.engine import Engine
 
@@ -217,7 +217,15 @@ def table_text(cells: Sequence[Cell]) -> str:
 
 
 def write_figures(cells: Sequence[Cell], folder: str | Path) -> list[Path]:
-    """PNG figures per part, after thesis Figs 4.1-4.3, 4.10, 4.17 and 4.24."""
+    """PNG figures per part, after thesis Figs 4.1-4.3, 4.10, 4.17 and 4.24.
+
+    Raises
+    ------
+    MissingExtraError
+        matplotlib is not installed (the ``plots`` extra); nothing is written.
+    """
+    from .sim import plots  # matplotlib: the [plots] extra
+
     out = Path(folder)
     written = []
     by_part: dict[str, list[Cell]] = {}

@@ -11,7 +11,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ..errors import EnvironmentProblemError, InvalidInputError, TeleosandError
+from ..errors import (
+    EnvironmentProblemError,
+    InvalidInputError,
+    MissingExtraError,
+    TeleosandError,
+)
 from ..files.presets import DEFAULT_PRESET, load_preset, preset_names
 from ..files.units import quantity_type
 from ..removal import ContactCase, LawResult, depth_for_force, force_for_depth
@@ -195,8 +200,12 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             overall.close()
     print(validation.table_text(cells))
     if not args.no_figures:
-        written = validation.write_figures(cells, args.out)
-        print(f"\n{len(written)} figures in {args.out}/")
+        try:
+            written = validation.write_figures(cells, args.out)
+        except MissingExtraError as err:  # the table is the result; figures are optional
+            print(f"\nfigures skipped: {err}")
+        else:
+            print(f"\n{len(written)} figures in {args.out}/")
     if args.json:
         records = []
         for c in cells:

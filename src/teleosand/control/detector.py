@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidParameterError, NonFiniteParameterError, ParameterOutOfRangeError
+from ..extras import optional_imports
 
 __all__ = [
     "DETECTOR_FORMAT",
@@ -210,7 +211,8 @@ def fit_stationary_detector(
     -------
     StationaryDetector
     """
-    from sklearn.mixture import GaussianMixture
+    with optional_imports("fit"):
+        from sklearn.mixture import GaussianMixture
 
     v = np.abs(np.asarray(speeds, dtype=np.float64).ravel())
     if v.size < 10 or not np.all(np.isfinite(v)):

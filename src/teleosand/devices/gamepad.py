@@ -14,9 +14,11 @@ from dataclasses import dataclass
 
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
-import pygame
-
+from ..extras import optional_imports
 from .base import Gamepad, GamepadDisconnectedError, GamepadState
+
+with optional_imports("gamepad"):
+    import pygame
 
 __all__ = ["GamepadMapping", "PygameGamepad"]
 

@@ -27,9 +27,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
+from ..extras import optional_imports
 from .analysis import (
     METRICS,
     LikertSummary,
@@ -41,6 +40,10 @@ from .analysis import (
 )
 from .protocol import METHOD_LABELS
 from .storage import Storage
+
+with optional_imports("plots"):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
 __all__ = ["Report", "plot_likert", "plot_metric", "plot_profiles", "write_report"]
 
@@ -159,7 +162,8 @@ def plot_likert(summaries: list[LikertSummary], scale: list[str], path: str | Pa
 
 def _diverging(points: int) -> list[tuple[float, ...]]:
     """Red (disagree) through white to blue (agree)."""
-    from matplotlib import colormaps
+    with optional_imports("plots"):
+        from matplotlib import colormaps
 
     cmap = colormaps["RdBu"]
     return [tuple(cmap(0.08 + 0.84 * k / max(points - 1, 1))) for k in range(points)]

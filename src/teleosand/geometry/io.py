@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ScanError, ScanFormatError
+from ..extras import optional_imports
 
 __all__ = ["MESH_FORMATS", "POINT_FORMATS", "Mesh", "read_mesh", "read_points"]
 
@@ -67,7 +68,11 @@ def _cause(err: Exception) -> str:
 
 
 def _load_trimesh(path: Path, force: str | None) -> Any:
-    import trimesh  # heavy import, kept to where it is needed
+    with optional_imports("scan"):  # heavy imports, kept to where they are needed
+        # trimesh imports charset_normalizer only for an ASCII STL or OBJ that is not UTF-8,
+        # inside load(): imported here, its absence is a missing extra, not a "bad file".
+        import charset_normalizer  # noqa: F401
+        import trimesh
 
     try:
         # ``force="mesh"`` merges an OBJ's groups into one mesh instead of a Scene.
@@ -119,7 +124,8 @@ def read_points(
     p = Path(path)
     suffix = _suffix(p, POINT_FORMATS)
     if suffix == ".pcd":
-        from pypcd4.pypcd4 import PointCloud  # where it is defined (and typed)
+        with optional_imports("scan"):
+            from pypcd4.pypcd4 import PointCloud  # where it is defined (and typed)
 
         try:
             cloud = PointCloud.from_path(p)

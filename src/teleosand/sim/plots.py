@@ -10,12 +10,15 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
+from ..extras import optional_imports
 from ..removal import ContactCase
 from .engine import SimulationResult
 from .metrics import Region
+
+with optional_imports("plots"):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
 __all__ = ["plot_centrelines", "plot_depth_maps", "plot_forces", "plot_mean_depths"]
 

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..extras import optional_imports
 from .loop import REASONS
 
 if TYPE_CHECKING:
@@ -15,8 +16,9 @@ if TYPE_CHECKING:
 
 def plot_teleop(run: TeleopRun, path: str | Path, title: str = "") -> Path:
     """A PNG of the run: removal map, centreline, speed and force, stationary probability."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    with optional_imports("plots"):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
     s = run.series
     fig = Figure(figsize=(8.0, 9.0), layout="constrained")
