@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+import teleosand
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Distributions that only an extra may bring (their PyPI names, normalised).
@@ -88,3 +90,11 @@ def test_virtual_without_its_extra_exits_3(core_venv: Path, tmp_path: Path) -> N
     assert done.stderr.count("\n") == 1, done.stderr  # one line, no traceback
     assert done.stderr.startswith("teleosand virtual: ")
     assert "pip install 'teleosand[virtual]'" in done.stderr
+
+
+def test_version_of_the_installed_package(core_venv: Path) -> None:
+    done = _run([core_venv / "bin" / "teleosand", "--version"], cwd=core_venv)
+    assert done.stdout.strip() == f"teleosand {teleosand.__version__}"
+    code = "import importlib.metadata as m; print(m.version('teleosand'))"
+    meta = _run([core_venv / "bin" / "python", "-c", code], cwd=core_venv)
+    assert meta.stdout.strip() == teleosand.__version__

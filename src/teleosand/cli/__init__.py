@@ -11,6 +11,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from .. import __version__
 from ..errors import (
     EnvironmentProblemError,
     InvalidInputError,
@@ -321,6 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="teleosand",
         description="Material-removal control for teleoperated robotic orbital sanding.",
     )
+    parser.add_argument("--version", action="version", version=f"teleosand {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser(
