@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: setup test test-slow test-all test-ros test-browser lint bench clean
+.PHONY: setup test test-slow test-all test-ros test-browser lint docs bench clean
 
 # Debian's ROS 1 is no pip package: when it is installed, a .pth file puts its dist-packages on
 # the venv's path. Lines of a .pth are appended after site-packages, so the venv's own packages
@@ -25,11 +25,11 @@ node_modules/.package-lock.json: package.json package-lock.json
 	  npm ci --no-audit --no-fund && printf '*\n' > node_modules/.gitignore; \
 	else echo "npm not found: teleosand virtual needs three.js from npm (npm ci)"; fi
 
-# Every extra (the tests exercise every feature) and the development tools.
+# Every extra (the tests exercise every feature), the development tools and the docs tools.
 $(BIN)/teleosand: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --upgrade pip
-	$(BIN)/pip install -e '.[all,dev]'
+	$(BIN)/pip install -e '.[all,dev,docs]'
 	@touch $@
 
 test: setup            ## the default suite (no `slow`, `ros` or `browser` tests)
@@ -53,6 +53,11 @@ lint: setup
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 
+# The documentation site (docs/, mkdocs.yml) into site/; --strict fails on any warning. The
+# variable silences Material for MkDocs' banner about its successor, which is no warning.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+
 bench: setup
 	$(BIN)/python benchmarks/bench_law.py
 	$(BIN)/python benchmarks/bench_sim.py
@@ -62,4 +67,4 @@ bench: setup
 	@if [ -d /usr/lib/python3/dist-packages/rospy ]; then $(BIN)/python benchmarks/bench_ros.py; fi
 
 clean:
-	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) build site *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

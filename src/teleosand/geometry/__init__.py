@@ -1,7 +1,8 @@
 """Part geometry from scans: principal curvatures and directions from point clouds and meshes.
 
-Imports :mod:`teleosand.sim` (for the part interface) and the physics core only; numpy,
-scipy, numba, and trimesh/pypcd4 for files. SI units throughout (m, 1/m, rad).
+Imports :mod:`teleosand.parts` (for the part interface) and the physics core only; numpy,
+scipy, numba, and trimesh/pypcd4 for files (the ``scan`` extra). SI units throughout (m, 1/m,
+rad).
 """
 
 from ..errors import ScanError, ScanFormatError

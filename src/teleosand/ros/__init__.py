@@ -1,6 +1,6 @@
 """ROS 1 adapters: the teleoperation loop as a rospy node, and a simulated plant node.
 
-The node is :class:`~teleosand.devices.TeleopLoop` with ROS devices behind the project's
+The node is :class:`~teleosand.teleop.TeleopLoop` with ROS devices behind the project's
 hardware interfaces (:mod:`.adapters`): a :class:`~teleosand.devices.Gamepad` reading
 ``sensor_msgs/Joy``, a :class:`~teleosand.devices.Robot` reading the measured
 ``geometry_msgs/TwistStamped`` and publishing the commanded one, a

@@ -5,7 +5,7 @@ own thread, and the loop reads it on the next tick. Nothing here waits for a mes
 topic that falls silent leaves the last message to age, and the controller's watchdog puts
 the force in the safe state once it is older than ``max_input_age``. A message that cannot be
 read (too few axes, a wrong frame) raises :class:`~teleosand.ros.joy.MalformedMessageError`
-from ``read``/``state``; :class:`~teleosand.devices.TeleopLoop` counts it and keeps the last
+from ``read``/``state``; :class:`~teleosand.teleop.TeleopLoop` counts it and keeps the last
 good reading, which then ages the same way.
 
 Publishers use a queue, so that a slow or stalled subscriber delays its own connection's

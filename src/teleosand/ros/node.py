@@ -1,4 +1,4 @@
-"""The controller node: :class:`~teleosand.devices.TeleopLoop` on ROS devices.
+"""The controller node: :class:`~teleosand.teleop.TeleopLoop` on ROS devices.
 
 The loop runs on its own thread at ``~rate``, paced by :class:`~teleosand.ros.pacing.Pacer`;
 the main thread spins rospy. Each tick takes the ROS time once and runs the shared loop:
@@ -59,7 +59,7 @@ StepHook = Callable[[float, ControlInputs | None, ForceCommand], None]
 class RosTeleopController(_Controller):
     """The controller, with the measured orbital speed added to the loop's inputs.
 
-    :class:`~teleosand.devices.TeleopLoop` builds the inputs from operator, robot and part;
+    :class:`~teleosand.teleop.TeleopLoop` builds the inputs from operator, robot and part;
     the orbital speed comes from a topic of its own. Once such a source is given, it is a
     required input like the others: none yet means no input, and its arrival time counts
     towards the inputs' stamp, so that a silent topic goes stale.

@@ -196,7 +196,7 @@ class ControllerNodeSettings:
         Half the stroke along the axis, m (``~operator/travel``); by default the part's
         half-length less the pad radius and 10 mm.
     velocity_feed : "measured" or float
-        See :class:`~teleosand.devices.TeleopLoop` (``~velocity_feed``).
+        See :class:`~teleosand.teleop.TeleopLoop` (``~velocity_feed``).
     frame_id : str
         The part frame: stamped on the twist command, and required of the measured twist and
         pose unless they leave it empty (``~frame_id``, default ``part``).
