@@ -11,9 +11,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ..errors import (
-    InvalidParameterError,
-)
+from ..errors import InvalidParameterError, MissingExtraError
 from ._options import command, quantity
 
 
@@ -92,8 +90,12 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             overall.close()
     print(validation.table_text(cells))
     if not args.no_figures:
-        written = validation.write_figures(cells, args.out)
-        print(f"\n{len(written)} figures in {args.out}/")
+        try:
+            written = validation.write_figures(cells, args.out)
+        except MissingExtraError as err:  # the table is the result; figures are optional
+            print(f"\nfigures skipped: {err}")
+        else:
+            print(f"\n{len(written)} figures in {args.out}/")
     if args.json:
         records = []
         for c in cells:
