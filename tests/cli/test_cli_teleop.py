@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -75,3 +76,17 @@ def test_fit_stationary_bad_file(tmp_path: Path, capsys: pytest.CaptureFixture[s
     bad.write_text("speed\n0.1\nnan\n", encoding="utf-8")
     assert main(["fit-stationary", str(bad), "--out", str(tmp_path / "x.json")]) == 2
     assert "bad.csv:3" in capsys.readouterr().err
+
+
+def test_teleop_without_matplotlib_writes_the_data_and_skips_the_figure(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for name in ("matplotlib.figure", "matplotlib.backends.backend_agg"):
+        monkeypatch.setitem(sys.modules, name, None)  # as if [plots] were not installed
+    out = tmp_path / "run"
+    code = main(["teleop", "--sim", "--duration", "1s", "--grid", "1mm", "--out", str(out)])
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert "figure skipped" in printed
+    assert "teleosand[plots]" in printed
+    assert sorted(p.name for p in out.iterdir()) == ["removal.npz", "series.csv", "series.npz"]

@@ -26,7 +26,7 @@ from ..control import (
     TriggerScale,
     fit_stationary_detector,
 )
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, MissingExtraError
 from ..files.presets import Preset
 from ..files.reader import read_text
 from ..files.units import parse_quantity
@@ -324,7 +324,13 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     run.removal.save(out / "removal.npz")
     run.save_series(out / "series.npz", out / "series.csv")
     title = f"{part.label}; {mode.value} mode; {plant.name}"
-    plot_teleop(run, out / "teleop.png", title)
+    written = ["removal.npz", "series.npz", "series.csv"]
+    figure_note = ""
+    try:
+        plot_teleop(run, out / "teleop.png", title)
+        written.append("teleop.png")
+    except MissingExtraError as err:  # the data are the result; the figure is optional
+        figure_note = f"figure skipped: {err}"
 
     reasons = run.reasons()
     counts = {r.value: reasons.count(r) for r in CommandReason if reasons.count(r)}
@@ -339,7 +345,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         "force_max_N": float(np.max(run.series["force_on_part"])),
         "depth_max_m": float(run.removal.depth.max()),
         "faults": run.faults,
-        "files": [str(out / n) for n in ("removal.npz", "series.npz", "series.csv", "teleop.png")],
+        "files": [str(out / n) for n in written],
     }
     try:
         v = centreline_variation(run.removal, region(run.removal, "span"))
@@ -358,6 +364,8 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         if summary["centreline_rms"] is not None:
             print(f"centreline   RMS of h/h_max - 1 over the span: {summary['centreline_rms']:.4f}")
         print(f"written to   {out}/")
+        if figure_note:
+            print(figure_note)
     return 0
 
 
