@@ -91,6 +91,11 @@ class Part(ABC):
         """A short description for tables and figure titles."""
         return f"{type(self).__name__} {self.length * 1e3:g} x {self.width * 1e3:g} mm"
 
+    def _check_extent(self) -> None:
+        """Validate ``length`` and ``width`` in ``__post_init__`` (frozen dataclasses)."""
+        object.__setattr__(self, "length", positive("part.length", self.length, "m"))
+        object.__setattr__(self, "width", positive("part.width", self.width, "m"))
+
     def contains(self, x: Any, y: Any, margin: float = 0.0) -> NDArray[np.bool_]:
         """Whether the disk of radius ``margin`` (m) around each ``(x, y)`` is on the part."""
         xa, ya = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
@@ -120,8 +125,7 @@ class FlatPart(Part):
     width: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "length", positive("part.length", self.length, "m"))
-        object.__setattr__(self, "width", positive("part.width", self.width, "m"))
+        self._check_extent()
 
     @property
     def constant_curvature(self) -> bool:
@@ -168,8 +172,7 @@ class ConstantCurvaturePart(Part):
     axis_angle: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "length", positive("part.length", self.length, "m"))
-        object.__setattr__(self, "width", positive("part.width", self.width, "m"))
+        self._check_extent()
         object.__setattr__(self, "kx", scalar("part.kx", self.kx, "1/m"))
         object.__setattr__(self, "ky", scalar("part.ky", self.ky, "1/m"))
         object.__setattr__(self, "axis_angle", scalar("part.axis_angle", self.axis_angle, "rad"))
@@ -232,8 +235,7 @@ class VariableCurvaturePart(Part):
     ky_right: float = 1.33
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "length", positive("part.length", self.length, "m"))
-        object.__setattr__(self, "width", positive("part.width", self.width, "m"))
+        self._check_extent()
         for name in ("kx_left", "ky_left", "kx_right", "ky_right"):
             object.__setattr__(self, name, scalar(f"part.{name}", getattr(self, name), "1/m"))
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,6 +31,19 @@ _CASE_COLOURS = {
     ContactCase.PARTIALLY_CONSTRAINED: "tab:orange",
     ContactCase.FULLY_CONSTRAINED: "tab:red",
 }
+
+
+def _finish_line_plot(
+    fig: Figure, ax: Any, path: str | Path, title: str, xlabel: str, ylabel: str, **legend: Any
+) -> Path:
+    """Label the axes, start y at 0, add the legend and the title, and save."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8, **legend)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)
 
 
 def _save(fig: Figure, path: str | Path) -> Path:
@@ -71,13 +85,9 @@ def plot_centrelines(results: Labelled, where: Region, path: str | Path, title: 
         inside = (r.x >= where.x_min - 1e-9) & (r.x <= where.x_max + 1e-9)
         top = float(r.centreline[inside].max()) or 1.0
         ax.plot(r.x * 1e3, r.centreline / top, label=label)
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("depth / max depth in region")
-    ax.set_ylim(bottom=0.0)
-    ax.legend(fontsize=8, loc="lower center")
-    if title:
-        ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return _finish_line_plot(
+        fig, ax, path, title, "x (mm)", "depth / max depth in region", loc="lower center"
+    )
 
 
 def plot_mean_depths(
@@ -90,13 +100,9 @@ def plot_mean_depths(
         ax.plot(r.x * 1e3, r.mean_depth_profile() * 1e6, label=label)
     if target is not None:
         ax.axhline(target * 1e6, color="k", linestyle=":", label="depth promised")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("mean depth across the part (um)")
-    ax.set_ylim(bottom=0.0)
-    ax.legend(fontsize=8, loc="lower center")
-    if title:
-        ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return _finish_line_plot(
+        fig, ax, path, title, "x (mm)", "mean depth across the part (um)", loc="lower center"
+    )
 
 
 def plot_forces(results: Labelled, path: str | Path, title: str = "") -> Path:
@@ -118,10 +124,6 @@ def plot_forces(results: Labelled, path: str | Path, title: str = "") -> Path:
             )
             seen.add(case)
         ax.annotate(label, (r.t[np.argmax(r.force)], float(r.force.max())), fontsize=7)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("contact force (N)")
-    ax.set_ylim(bottom=0.0)
-    ax.legend(fontsize=8, markerscale=4, loc="lower right")
-    if title:
-        ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return _finish_line_plot(
+        fig, ax, path, title, "t (s)", "contact force (N)", markerscale=4, loc="lower right"
+    )
