@@ -80,3 +80,28 @@ def test_area_variation_over_the_region(result: SimulationResult) -> None:
     assert m.area_variation(result, where) == m.centreline_variation(result, where)
     wide = m.area_variation(result, m.region(result, "span-less-radius"))
     assert wide.rms > m.centreline_variation(result, where).rms  # the track is not flat across
+
+
+def test_spread_is_in_the_profiles_units_and_the_normalised_variation_is_its_share() -> None:
+    rng = np.random.default_rng(2)
+    x = np.sort(rng.uniform(-0.1, 0.1, 40))
+    h = 1e-6 * (2.0 + np.sin(40.0 * x))
+    w = m.trapezoid_weights(x)
+    s = m.spread(h, w)
+    assert s.mean == pytest.approx(float(np.dot(w, h) / w.sum()), rel=1e-15)
+    assert s.rms == pytest.approx(math.sqrt(np.dot(w, (h - s.mean) ** 2) / w.sum()), rel=1e-15)
+    assert s.minmax == float(h.max() - h.min())
+    v = m.variation(h, w)  # the same numbers, normalised to the maximum depth
+    assert v.rms_eq41 == pytest.approx(s.rms / h.max(), rel=1e-12)
+    assert v.minmax == pytest.approx(s.minmax / h.max(), rel=1e-12)
+    assert m.spread(np.zeros(5)) == m.Spread(0.0, 0.0, 0.0)  # no removal: no spread
+    empty = m.spread(np.zeros(0))
+    assert all(math.isnan(q) for q in (empty.mean, empty.rms, empty.minmax))
+
+
+def test_columns_within_keeps_the_grid_points_on_the_ends() -> None:
+    x = -0.1 + 1e-3 * np.arange(201)  # 1e-3 steps: x == 0.05 only to rounding
+    inside = m.columns_within(x, -0.05, 0.05, 1e-3)
+    assert inside.sum() == 101
+    assert x[inside][0] == pytest.approx(-0.05)
+    assert x[inside][-1] == pytest.approx(0.05)

@@ -79,3 +79,18 @@ def test_removal_rate_on_a_flat_part_is_a_constant_force(
     )
     expected = 30e-6 / (preston.coefficient * flat_pad.orbit_speed) * math.pi * 0.044**2
     np.testing.assert_allclose(f, expected, rtol=1e-9)
+
+
+def test_given_forces_are_the_forces_and_must_match_the_samples(
+    curved_pad: Sander, preston: Preston
+) -> None:
+    from teleosand.errors import FieldError
+    from teleosand.sim import GivenForces
+
+    s = ToolState(*(np.linspace(0.0, 1.0, 4) for _ in range(4)))
+    f = np.array([0.0, 5.0, 10.0, 2.5])
+    g = GivenForces(f, "recorded forces")
+    assert g.label == "recorded forces"
+    assert g.forces(s, sander=curved_pad, preston=preston, speed_model=OrbitSpeed()) is f
+    with pytest.raises(FieldError, match="4 samples"):
+        GivenForces(f[:3]).forces(s, sander=curved_pad, preston=preston, speed_model=OrbitSpeed())

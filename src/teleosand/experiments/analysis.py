@@ -9,7 +9,9 @@ Per trial, from its final depth map along the centreline (thesis Table 7.1):
 - **RMS variation over the whole part** - the same over the part's whole length (Fig. 5.4).
 - **Min-max variation** - ``max(h) - min(h)`` in the centre section (Fig. 7.4).
 
-Means are integrals over x (the trapezoidal rule), so the numbers do not depend on the grid.
+Means are integrals over x (the trapezoidal rule), so the numbers do not depend on the grid;
+the numbers are :func:`teleosand.sim.metrics.spread`'s, which the scripted participants judge
+their own work by too.
 Per comparison (a part, and whether over-sanding was shown), the two methods are compared
 within participants with the Wilcoxon signed-rank test (``scipy.stats.wilcoxon``) on the
 paired values. Likert answers, stored about the participant's own test A, are normalised so
@@ -29,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import stats
 
-from ..sim.metrics import trapezoid_weights
+from ..sim.metrics import columns_within, spread, trapezoid_weights
 from .protocol import METHOD_LABELS
 from .storage import DepthMap, Storage
 
@@ -75,12 +77,6 @@ class TrialMetrics:
         return f"{self.comparison} / {METHOD_LABELS[self.method]}"
 
 
-def _rms_about_mean(h: NDArray[np.float64], w: NDArray[np.float64]) -> float:
-    total = float(w.sum())
-    mean = float(np.dot(w, h)) / total
-    return math.sqrt(float(np.dot(w, (h - mean) ** 2)) / total)
-
-
 def depth_metrics(depth: DepthMap, x_min: float, x_max: float) -> dict[str, float]:
     """Centre-section and whole-part metrics of a depth map's centreline, m.
 
@@ -100,14 +96,13 @@ def depth_metrics(depth: DepthMap, x_min: float, x_max: float) -> dict[str, floa
     """
     line = depth.centreline
     x = depth.x
-    tol = 1e-9 + 1e-6 * depth.spacing
-    centre = (x >= x_min - tol) & (x <= x_max + tol)
-    hc, xc = line[centre], x[centre]
+    centre = columns_within(x, x_min, x_max, depth.spacing)
+    c = spread(line[centre], trapezoid_weights(x[centre]))
     return {
-        "mean_centre": float(np.dot(trapezoid_weights(xc), hc) / (xc[-1] - xc[0])),
-        "rms_centre": _rms_about_mean(hc, trapezoid_weights(xc)),
-        "rms_whole": _rms_about_mean(line, trapezoid_weights(x)),
-        "minmax_centre": float(hc.max() - hc.min()),
+        "mean_centre": c.mean,
+        "rms_centre": c.rms,
+        "rms_whole": spread(line, trapezoid_weights(x)).rms,
+        "minmax_centre": c.minmax,
     }
 
 

@@ -5,7 +5,14 @@ Imports :mod:`teleosand.removal` only; SI units throughout (m, s, N, Pa, rad).
 
 from .actuation import Actuation
 from .engine import Engine, SimulationResult, grid_axis, simulate
-from .strategy import ConstantForce, ConstantRemovalRate, DepthControl, Strategy, ToolState
+from .strategy import (
+    ConstantForce,
+    ConstantRemovalRate,
+    DepthControl,
+    GivenForces,
+    Strategy,
+    ToolState,
+)
 from .trajectory import Recorded, Samples, Sinusoid, Trajectory, TrapezoidalMotion
 
 __all__ = [
@@ -14,6 +21,7 @@ __all__ = [
     "ConstantRemovalRate",
     "DepthControl",
     "Engine",
+    "GivenForces",
     "Recorded",
     "Samples",
     "SimulationResult",

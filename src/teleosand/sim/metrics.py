@@ -9,6 +9,10 @@ numbers of its Table 4.1 come out of neither reading of that text: they are the 
 the span and over the span less a pad radius or diameter at each end, along the centreline
 and over an area. Means are integrals over the region (the trapezoidal rule on the grid), so
 the numbers do not depend on the grid.
+
+The operator experiments (ch. 5-7) judge a depth profile in metres instead: its mean, its RMS
+about the mean and its min-max spread (:func:`spread`, Table 7.1), over a centre section of
+the part's grid (:func:`columns_within`).
 """
 
 from __future__ import annotations
@@ -27,12 +31,15 @@ __all__ = [
     "REGION_NAMES",
     "Region",
     "RegionName",
+    "Spread",
     "Variation",
     "area_variation",
     "centreline_variation",
+    "columns_within",
     "mean_depth_error",
     "mean_depth_variation",
     "region",
+    "spread",
     "trapezoid_weights",
     "variation",
 ]
@@ -78,6 +85,27 @@ class Variation:
     minmax: float
 
 
+@dataclass(frozen=True, slots=True)
+class Spread:
+    """How much a depth profile varies, in its own units (m for depths).
+
+    Attributes
+    ----------
+    mean : float
+        ``mean(h)``.
+    rms : float
+        ``sqrt(mean((h - mean(h))^2))``, the RMS about the mean: the thesis's "RMS variation"
+        of the operator experiments, taken about the mean depth rather than the goal "as this
+        eliminates any potential errors from misjudging the goal depth color" (sec. 5.3).
+    minmax : float
+        ``max(h) - min(h)`` (Fig. 7.4).
+    """
+
+    mean: float
+    rms: float
+    minmax: float
+
+
 def trapezoid_weights(coords: Array) -> Array:
     """Weights of the trapezoidal rule on the points ``coords`` (m); 1 for a single point."""
     c = np.asarray(coords, dtype=np.float64)
@@ -88,6 +116,41 @@ def trapezoid_weights(coords: Array) -> Array:
     w[:-1] += half
     w[1:] += half
     return w
+
+
+def spread(values: Array, weights: Array | None = None) -> Spread:
+    """Mean, RMS about the mean and min-max spread of ``values`` (depths, m), in their units.
+
+    Parameters
+    ----------
+    values : ndarray
+        Depths, any shape.
+    weights : ndarray, optional
+        Quadrature weights of the same shape (:func:`trapezoid_weights`); plain means over
+        the points by default.
+
+    Returns
+    -------
+    Spread
+        NaN for no values.
+
+    Examples
+    --------
+    >>> s = spread(np.array([1.0, 0.5, 1.0, 0.5]))
+    >>> s.mean, s.rms, s.minmax
+    (0.75, 0.25, 0.5)
+    """
+    h = np.asarray(values, dtype=np.float64).ravel()
+    if not h.size:
+        return Spread(math.nan, math.nan, math.nan)
+    w = np.ones(h.size) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
+    total = float(w.sum())
+    mean = float(np.dot(w, h)) / total
+    return Spread(
+        mean=mean,
+        rms=math.sqrt(float(np.dot(w, (h - mean) ** 2)) / total),
+        minmax=float(h.max() - h.min()),
+    )
 
 
 def variation(values: Array, weights: Array | None = None) -> Variation:
@@ -126,12 +189,11 @@ def variation(values: Array, weights: Array | None = None) -> Variation:
     if not top > 0.0:
         return Variation(math.nan, math.nan, math.nan)
     n = h / top
-    total = float(w.sum())
-    mean = float(np.dot(w, n)) / total
+    about_mean = spread(n, w)
     return Variation(
-        rms=math.sqrt(float(np.dot(w, (n - 1.0) ** 2)) / total),
-        rms_eq41=math.sqrt(float(np.dot(w, (n - mean) ** 2)) / total),
-        minmax=float(n.max() - n.min()),
+        rms=math.sqrt(float(np.dot(w, (n - 1.0) ** 2)) / float(w.sum())),
+        rms_eq41=about_mean.rms,
+        minmax=about_mean.minmax,
     )
 
 
@@ -164,9 +226,23 @@ def region(result: SimulationResult, name: str = "span", *, band: float | None =
     return Region(name, x_min, x_max, float(result.pad_y.min()) - b, float(result.pad_y.max()) + b)
 
 
+def columns_within(x: Array, x_min: float, x_max: float, spacing: float) -> NDArray[np.bool_]:
+    """Which grid points ``x`` (m, spacing ``spacing``) lie in ``x_min..x_max`` (m).
+
+    Points on the ends count as inside, whatever the rounding of the grid's coordinates.
+
+    Examples
+    --------
+    >>> columns_within(np.array([-0.002, -0.001, 0.0, 0.001]), -0.001, 0.0, 1e-3).tolist()
+    [False, True, True, False]
+    """
+    tol = 1e-9 + 1e-6 * spacing
+    xs = np.asarray(x, dtype=np.float64)
+    return np.asarray((xs >= x_min - tol) & (xs <= x_max + tol))
+
+
 def _columns(result: SimulationResult, where: Region) -> NDArray[np.bool_]:
-    tol = 1e-9 + 1e-6 * result.spacing  # keep grid points that sit on the region's ends
-    selected = (result.x >= where.x_min - tol) & (result.x <= where.x_max + tol)
+    selected = columns_within(result.x, where.x_min, where.x_max, result.spacing)
     if not selected.any():
         raise FieldError("metrics.region", where.name, "a region holding grid points")
     return np.asarray(selected)

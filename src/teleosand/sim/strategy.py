@@ -26,7 +26,14 @@ from ..removal import (
     force_for_depth,
 )
 
-__all__ = ["ConstantForce", "ConstantRemovalRate", "DepthControl", "Strategy", "ToolState"]
+__all__ = [
+    "ConstantForce",
+    "ConstantRemovalRate",
+    "DepthControl",
+    "GivenForces",
+    "Strategy",
+    "ToolState",
+]
 
 Array = NDArray[np.float64]
 
@@ -90,6 +97,47 @@ class ConstantForce(Strategy):
         self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
     ) -> Array:
         return np.full(state.speed.shape, self.force)
+
+
+@dataclass(frozen=True, slots=True)
+class GivenForces(Strategy):
+    """Forces known beforehand, one per sample: a teleoperation run's, a controller's.
+
+    The simulator then maps the removal of forces that something else chose - the force on
+    the part that a run recorded, the commands of a controller over one frame.
+
+    Parameters
+    ----------
+    force : ndarray
+        Force on the part at every sample of the trajectory, N.
+    name : str
+        Where the forces came from, for labels.
+
+    Examples
+    --------
+    >>> s = ToolState(*(np.zeros(3) for _ in range(4)))
+    >>> GivenForces(np.array([0.0, 10.0, 20.0])).forces(s, sander=None, preston=None,
+    ...                                                 speed_model=None).tolist()
+    [0.0, 10.0, 20.0]
+    """
+
+    force: Array
+    name: str = "given forces"
+
+    @property
+    def label(self) -> str:
+        return self.name
+
+    def forces(
+        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+    ) -> Array:
+        if state.speed.shape != np.shape(self.force):
+            raise FieldError(
+                "strategy.force",
+                f"{np.size(self.force)} forces",
+                f"one force for each of the {state.speed.size} samples",
+            )
+        return self.force
 
 
 @dataclass(frozen=True, slots=True)
