@@ -31,10 +31,10 @@ import numpy as np
 from _report import add_json_option, write_json
 from teleosand.experiments.participants import ScriptedOperator
 from teleosand.experiments.protocol import Protocol, load_builtin_protocol
-from teleosand.experiments.session import DISPLAY_SPACING
 from teleosand.sim.engine import Engine
-from teleosand.teleop.station import OperatorInput, SandingStation
-from teleosand.virtual.server import encode_depth
+from teleosand.teleop.operators import DeviceInput
+from teleosand.teleop.station import SandingStation
+from teleosand.virtual.views import display_stride, encode_depth
 
 TARGET_MEAN = 5e-3  # s per frame
 TOLERANCE = 1e-9
@@ -66,12 +66,12 @@ def run(
     op = ScriptedOperator(device="gamepad", speed=0.9, trigger=0.9, pause_chance=0.3, seed=7)
     op.reset()
     scale = 2.0 * protocol.parts[part].oversanded_depth / 65535
-    stride = max(1, round(DISPLAY_SPACING / st.grid))
+    stride = display_stride(st.grid)
     times = np.empty(frames)
     for k in range(frames):
         stick, target, trigger = op.act(st)
         t0 = time.perf_counter()
-        st.step(OperatorInput(stick, target, trigger, st.t))
+        st.step(DeviceInput(stick, target, trigger, st.t))
         if k % 2 == 0:
             encode_depth(st.window_depth(stride), scale)
         times[k] = time.perf_counter() - t0

@@ -71,3 +71,55 @@ def test_robot_delay_and_limits() -> None:
         pass
     with pytest.raises(DeviceError):
         robot.state()
+
+
+def test_ideal_robot_is_the_stick_mappings_commanded_path_to_the_last_bit() -> None:
+    from teleosand.control import PROFILES, StickMapping
+    from teleosand.devices import IdealRobot
+
+    travel = (-0.0965, 0.0965)
+    for profile in ("ch5", "ch6", "ch7"):
+        mapping = StickMapping(PROFILES[profile], travel, 0.0)
+        mapping.update(0.0, 0.0)
+        robot = IdealRobot(bounds=(travel, (-math.inf, math.inf)))
+        rng = np.random.default_rng(3)
+        stick = 1.0
+        for k in range(1, 3000):
+            if k % 97 == 0:
+                stick = float(rng.uniform(-1.0, 1.0))
+            t = k / 60.0
+            m = mapping.update(t, stick)
+            robot.command_velocity((m.velocity, 0.0), t)
+            s = robot.state()
+            assert s.position == (m.position, 0.0)
+            assert s.velocity == (m.velocity, 0.0)
+            assert s.stamp == t
+        assert travel[0] <= robot.position[0] <= travel[1]
+
+
+def test_ideal_robot_refuses_bad_commands_and_stops_when_closed() -> None:
+    from teleosand.devices import IdealRobot
+
+    robot = IdealRobot((0.01, 0.02), t0=1.0)
+    robot.command_velocity((0.1, -0.1), 1.5)
+    assert robot.state().position == pytest.approx((0.06, -0.03))
+    robot.command_velocity((0.0, 0.0), 1.0)  # time does not run backwards: no motion
+    assert robot.state().position == pytest.approx((0.06, -0.03))
+    with pytest.raises(DeviceError):
+        robot.command_velocity((math.nan, 0.0), 2.0)
+    robot.close()
+    assert robot.velocity == (0.0, 0.0)
+    with pytest.raises(DeviceError):
+        robot.state()
+    with pytest.raises(DeviceError):
+        robot.command_velocity((0.0, 0.0), 2.0)
+
+
+def test_an_unlagged_force_unit_without_minimum_or_noise_is_exact() -> None:
+    clock = SimClock()
+    unit = SimForceUnit(clock, bandwidth=None, min_force=0.0)
+    for k, f in enumerate((0.0, 1e-4, 7.3, 18.5, 0.0, 3.0)):
+        clock.set(k / 60.0)
+        unit.command(f, k / 60.0)
+        assert unit.measured().force == f
+        assert unit.force_on_part == f

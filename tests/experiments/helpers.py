@@ -38,6 +38,6 @@ def consented(db_path: Path, protocol: Protocol) -> tuple[Storage, ParticipantSe
     db = Storage(db_path)
     s = ParticipantSession.start(db, protocol)
     s.consent(True)
-    while s.view()["step"] == "slide":
+    while s.phase == "slide":
         s.advance()
     return db, s

@@ -131,3 +131,57 @@ def test_cli_simulate_analyze_export(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert (tmp_path / "e" / "samples.csv").is_file()
     assert main(["analyze", str(tmp_path / "none.sqlite")]) == 2
     assert main(["virtual", "--protocol", str(tmp_path / "missing.toml")]) == 2
+
+
+def test_scripted_participants_judge_by_the_metrics_the_analysis_reports(tmp_path: Path) -> None:
+    """ "Done" and the questionnaire's "better" come from the numbers of the stored trial."""
+    from teleosand.experiments.participants import (
+        ScriptedOperator,
+        run_simulated_participant,
+        trial_so_far,
+    )
+    from teleosand.experiments.session import ParticipantSession
+
+    protocol = quick_protocol(trial=3.0, practice=None)
+    with Storage(tmp_path / "x.sqlite") as db:
+        s = ParticipantSession.start(db, protocol, simulated=True)
+        s.consent(True)
+        while s.phase == "slide":
+            s.advance()
+        s.advance()
+        op = ScriptedOperator(seed=4)
+        assert s.station is not None
+        while not s.trial_over:
+            s.set_input(*op.act(s.station))
+            s.tick()
+        so_far = trial_so_far(s)
+        trial_id = s.commit_trial()
+        (stored,) = [m for m in trial_metrics(db) if m.trial_id == trial_id]
+        assert so_far["rms_centre"] == stored.rms_centre
+        assert so_far["mean_centre"] == stored.mean_centre
+        assert so_far["minmax_centre"] == stored.minmax_centre
+
+    # An operator who is easily satisfied stops as soon as the reported mean says so.
+    quick = ScriptedOperator(judgement=0.02, seed=1)
+    with Storage(tmp_path / "y.sqlite") as db:
+        run_simulated_participant(db, protocol, quick)
+        goal = {name: spec.goal_depth for name, spec in protocol.parts.items()}
+        for m, t in zip(trial_metrics(db), db.trials(), strict=True):
+            assert t.end_reason == "finished"
+            assert m.mean_centre >= 0.02 * goal[m.part]
+            assert m.duration < protocol.trial_duration
+
+
+def test_cli_virtual_writes_under_out_by_default(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    src = Path(__file__).resolve().parents[2] / "src/teleosand/experiments/protocols"
+    text = (src / "ch7-virtual.toml").read_text()
+    text = text.replace('trial_duration = "90s"', 'trial_duration = "0.2s"')
+    text = text.replace('practice_duration = "60s"', 'practice_duration = "0.1s"')
+    (tmp_path / "p.toml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    assert main(["virtual", "--simulate", "1", "--protocol", "p.toml"]) == 0
+    assert "out/experiment.sqlite" in capsys.readouterr().out
+    assert (tmp_path / "out" / "experiment.sqlite").is_file()
+    assert not (tmp_path / "experiment.sqlite").exists()

@@ -11,12 +11,29 @@ from pathlib import Path
 
 import pytest
 
-from teleosand.experiments.session import ParticipantSession, SessionError
+from teleosand.experiments.protocol import METHOD_LABELS
+from teleosand.experiments.session import (
+    ParticipantSession,
+    SessionError,
+    SlideStep,
+    TrialStep,
+)
 from teleosand.experiments.storage import Storage
 
 from .helpers import consented, quick_protocol, run_trial
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def _where(s: ParticipantSession) -> tuple[str, str, int | None, str | None]:
+    """Phase, kind (of slide or trial), trial number and the method the participant is told."""
+    step = s.step
+    if isinstance(step, SlideStep):
+        return (s.phase, step.slide.kind, None, None)
+    if isinstance(step, TrialStep):
+        method = METHOD_LABELS[step.condition.method] if s.method_revealed else None
+        return (s.phase, step.kind, step.position + 1, method)
+    return (s.phase, "", None, None)
 
 
 def _answers(s: ParticipantSession, value: int = 5) -> dict[tuple[str, str], int]:
@@ -29,38 +46,27 @@ def test_a_whole_session(tmp_path: Path) -> None:
     protocol = quick_protocol()
     db = Storage(tmp_path / "x.sqlite")
     s = ParticipantSession.start(db, protocol, clock=lambda: 100.0)
-    assert (s.number, s.view()["step"], s.view()["kind"]) == (1, "slide", "consent")
+    assert (s.number, *_where(s)[:2]) == (1, "slide", "consent")
     s.consent(True)
-    assert s.view() == {
-        "step": "slide",
-        "kind": "instructions",
-        "title": "Your task",
-        "paragraphs": s.view()["paragraphs"],
-        "index": 1,
-        "count": 2,
-    }
-    s.advance()
-    intro = s.view()
-    assert (intro["step"], intro["kind"], intro["method"]) == (
-        "trial-intro",
-        "practice",
-        "constant force",
+    step = s.step
+    assert isinstance(step, SlideStep)
+    assert (step.slide.kind, step.slide.title, step.index, len(protocol.slides)) == (
+        "instructions",
+        "Your task",
+        1,
+        2,
     )
+    s.advance()
+    assert _where(s) == ("trial-intro", "practice", 1, "constant force")
     run_trial(s)
     for position in range(4):
-        v = s.view()
-        assert (v["step"], v["kind"], v["number"], v["method"]) == (
-            "trial-intro",
-            "trial",
-            position + 1,
-            None,
-        )
+        assert _where(s) == ("trial-intro", "trial", position + 1, None)
+        assert s.trial_count == 4
         run_trial(s)
-    q = s.view()
-    assert q["step"] == "questionnaire"
-    assert [c["id"] for c in q["comparisons"]] == list(s.comparisons())
+    assert s.phase == "questionnaire"
+    assert len(s.comparisons()) == 2
     s.submit_questionnaire(_answers(s), "thanks")
-    assert s.view() == {"step": "done", "declined": False}
+    assert (s.phase, s.declined) == ("done", False)
 
     trials = db.trials()
     assert [(t.kind, t.position) for t in trials] == [("practice", 0)] + [
@@ -96,9 +102,9 @@ def test_declining_consent_ends_the_session(tmp_path: Path) -> None:
     db = Storage(tmp_path / "x.sqlite")
     s = ParticipantSession.start(db, quick_protocol())
     s.consent(False)
-    assert s.view() == {"step": "done", "declined": True}
+    assert (s.phase, s.declined) == ("done", True)
     again = ParticipantSession.resume(db, quick_protocol(), s.token)
-    assert again.view() == {"step": "done", "declined": True}
+    assert (again.phase, again.declined) == ("done", True)
     assert db.trials() == []
 
 
@@ -115,7 +121,7 @@ def test_requests_out_of_turn_are_refused(tmp_path: Path) -> None:
     ):
         with pytest.raises(SessionError):
             bad()
-    assert s.view()["kind"] == "consent"  # nothing moved
+    assert _where(s)[:2] == ("slide", "consent")  # nothing moved
     s.consent(True)
     with pytest.raises(SessionError):
         s.consent(True)  # the instructions are not a consent slide
@@ -169,7 +175,7 @@ def test_an_abandoned_trial_is_run_again_and_earlier_ones_stay(tmp_path: Path) -
     db, s = consented(tmp_path / "x.sqlite", protocol)
     run_trial(s)  # practice
     first = run_trial(s)
-    before = db.samples(first)["force"].copy()
+    before = db.samples(first)["force_command"].copy()
     s.advance()
     for _ in range(5):
         s.set_input(1.0, None, 1.0)
@@ -177,11 +183,10 @@ def test_an_abandoned_trial_is_run_again_and_earlier_ones_stay(tmp_path: Path) -
     s.abandon()  # the page closed mid-trial
     assert [t.position for t in db.trials() if t.kind == "trial"] == [0]
     again = ParticipantSession.resume(db, protocol, s.token)
-    v = again.view()
-    assert (v["step"], v["kind"], v["number"]) == ("trial-intro", "trial", 2)
+    assert _where(again)[:3] == ("trial-intro", "trial", 2)
     run_trial(again)
     assert [t.position for t in db.trials() if t.kind == "trial"] == [0, 1]
-    assert (db.samples(first)["force"] == before).all()
+    assert (db.samples(first)["force_command"] == before).all()
 
 
 @pytest.mark.parametrize("stage", ["new", "consented", "practised", "two", "answered"])
@@ -203,9 +208,10 @@ def test_resume_at_each_stage(tmp_path: Path, stage: str) -> None:
         s.submit_questionnaire(_answers(s), "")
     r = ParticipantSession.resume(db, protocol, s.token)
     if stage == "consented":  # instruction slides are shown again until a trial is stored
-        assert (r.view()["kind"], r.view()["index"]) == ("instructions", 1)
+        assert isinstance(r.step, SlideStep)
+        assert (r.step.slide.kind, r.step.index) == ("instructions", 1)
     else:
-        assert r.view() == s.view()
+        assert (r.index, r.step, _where(r)) == (s.index, s.step, _where(s))
     assert r.number == s.number
     assert r.record.order == s.record.order
 
@@ -260,5 +266,4 @@ def test_a_killed_process_loses_only_the_trial_in_progress(tmp_path: Path) -> No
     assert all(len(db.samples(t.id)["t"]) == t.frames for t in trials)
     assert db.depth_map(trials[1].id).depth.max() > 0.0
     resumed = ParticipantSession.resume(db, quick_protocol(trial=0.2), token)
-    v = resumed.view()
-    assert (v["step"], v["number"]) == ("trial-intro", 2)
+    assert _where(resumed)[::2] == ("trial-intro", 2)

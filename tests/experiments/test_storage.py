@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from teleosand.experiments.storage import DepthMap, Response, Storage, StorageError, TrialRecord
-from teleosand.teleop.station import FRAME_FIELDS
+from teleosand.teleop.loop import Frame, TeleopLog
 
 from .helpers import consented, quick_protocol, run_trial
 
@@ -20,22 +20,29 @@ from .helpers import consented, quick_protocol, run_trial
 def _record(position: int = 0, frames: int = 5) -> TrialRecord:
     rng = np.random.default_rng(position)
     rows = [
-        (
-            k / 60,
-            0.01 * k,
-            0.0,
-            0.1,
-            0.0,
-            18.5,
-            18.5,
-            0.9,
-            0.5 if k % 2 else float("nan"),
-            float("nan"),
-            "flat" if k else "",
-            bool(k % 2),
-            0.1,
-            "constant-force",
-        )
+        Frame(
+            t=k / 60,
+            stick=0.5 if k % 2 else float("nan"),
+            target_x=float("nan"),
+            trigger=0.9,
+            mode_depth=0.0,
+            command_vx=0.1,
+            command_vy=0.0,
+            x=0.01 * k,
+            y=0.0,
+            vx=0.1,
+            vy=0.0,
+            k1=0.0,
+            k2=0.0,
+            force_command=18.5,
+            force_requested=18.5,
+            force_measured=18.5,
+            reason="constant-force",
+            contact_case="flat" if k else "",
+            stationary=bool(k % 2),
+            stationary_p=0.1,
+            faults=0,
+        ).row()
         for k in range(frames)
     ]
     return TrialRecord(
@@ -92,8 +99,8 @@ def test_trial_round_trip(tmp_path: Path) -> None:
     np.testing.assert_array_equal(dm.depth, rec.depth.depth)  # float64, losslessly compressed
     assert (dm.x0, dm.y0, dm.spacing) == (-0.005, -0.003, 1e-3)
     s = db.samples(tid)
-    assert list(s) == list(FRAME_FIELDS)
-    np.testing.assert_array_equal(s["x"], [r[1] for r in rec.frames])
+    assert list(s) == list(TeleopLog.COLUMNS)
+    np.testing.assert_array_equal(s["x"], [0.01 * k for k in range(9)])
     assert np.isnan(s["stick"][0])
     assert s["stick"][1] == 0.5
     assert s["stationary"].tolist() == [bool(k % 2) for k in range(9)]
@@ -158,7 +165,7 @@ def test_export_csv(tmp_path: Path) -> None:
         "t",
         "x",
         "vx",
-        "force",
+        "force_command",
         "trigger",
         "contact_case",
         "stationary",
@@ -186,3 +193,139 @@ def test_questionnaire_is_written_at_once(tmp_path: Path) -> None:
     assert [x for _, x in db.responses()] == r
     assert db.comments() == [(p.id, "fine")]
     assert db.participants()[0].completed_at is not None
+
+
+def _columns(path: Path, table: str = "samples") -> tuple[str, ...]:
+    raw = sqlite3.connect(path)
+    try:
+        return tuple(r[1] for r in raw.execute(f"PRAGMA table_info({table})"))
+    finally:
+        raw.close()
+
+
+def test_the_samples_table_is_the_loops_log(tmp_path: Path) -> None:
+    """One schema: the stored columns are TeleopLog.COLUMNS, whatever wrote the rows."""
+    from teleosand.experiments.storage import COLUMNS, SCHEMA_VERSION
+
+    protocol = quick_protocol(practice=None)
+    db, s = consented(tmp_path / "x.sqlite", protocol)
+    trial_id = run_trial(s)
+    assert COLUMNS is TeleopLog.COLUMNS
+    assert _columns(tmp_path / "x.sqlite") == ("trial_id", "k", *TeleopLog.COLUMNS)
+    assert tuple(db.samples(trial_id)) == TeleopLog.COLUMNS
+    raw = sqlite3.connect(tmp_path / "x.sqlite")
+    (version,) = raw.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+    raw.close()
+    assert version == str(SCHEMA_VERSION) == "2"
+    # The version-2 columns, written out: a change to the log's columns is a new schema
+    # version with its migration (storage._FROM_V1 shows how), not a silent change.
+    assert TeleopLog.COLUMNS == (
+        "t", "stick", "target_x", "trigger", "mode_depth", "command_vx", "command_vy", "x",
+        "y", "vx", "vy", "k1", "k2", "force_command", "force_requested", "force_measured",
+        "reason", "contact_case", "stationary", "stationary_p", "faults",
+    )  # fmt: skip
+
+
+_V1_SAMPLES = """
+CREATE TABLE samples (
+    trial_id INTEGER NOT NULL REFERENCES trials(id),
+    k INTEGER NOT NULL,
+    t REAL NOT NULL,
+    x REAL NOT NULL,
+    y REAL NOT NULL,
+    vx REAL NOT NULL,
+    vy REAL NOT NULL,
+    force REAL NOT NULL,
+    force_requested REAL NOT NULL,
+    trigger REAL NOT NULL,
+    stick REAL,
+    target_x REAL,
+    contact_case TEXT NOT NULL,
+    stationary INTEGER NOT NULL,
+    stationary_p REAL NOT NULL,
+    reason TEXT NOT NULL,
+    PRIMARY KEY (trial_id, k)
+) WITHOUT ROWID
+"""
+
+
+def _as_version_1(path: Path) -> dict[int, list[tuple[object, ...]]]:
+    """Rewrite a database's samples as version 1 stored them; the v1 rows by trial."""
+    raw = sqlite3.connect(path)
+    rows = raw.execute(
+        "SELECT trial_id, k, t, x, y, vx, vy, force_command, force_requested, trigger, stick,"
+        " target_x, contact_case, stationary, stationary_p, reason FROM samples"
+        " ORDER BY trial_id, k"
+    ).fetchall()
+    raw.execute("DROP TABLE samples")
+    raw.execute(_V1_SAMPLES)
+    raw.executemany(f"INSERT INTO samples VALUES ({', '.join('?' * 16)})", rows)
+    raw.execute("UPDATE meta SET value = '1' WHERE key = 'schema'")
+    raw.commit()
+    raw.close()
+    out: dict[int, list[tuple[object, ...]]] = {}
+    for r in rows:
+        out.setdefault(int(r[0]), []).append(r)
+    return out
+
+
+def test_a_version_1_database_is_migrated_and_stays_readable(tmp_path: Path) -> None:
+    from teleosand.experiments.analysis import trial_metrics
+    from teleosand.experiments.report import write_report
+
+    path = tmp_path / "x.sqlite"
+    protocol = quick_protocol(practice=None)
+    db, s = consented(path, protocol)
+    for _ in range(4):
+        run_trial(s)
+    before = trial_metrics(db)
+    db.close()
+    v1 = _as_version_1(path)
+    assert _columns(path)[7] == "force"  # a version-1 file now
+    with Storage(path) as db:
+        assert _columns(path) == ("trial_id", "k", *TeleopLog.COLUMNS)
+        for trial in db.trials():
+            s = db.samples(trial.id)
+            old = v1[trial.id]
+            np.testing.assert_array_equal(s["x"], [r[3] for r in old])
+            np.testing.assert_array_equal(s["force_command"], [r[7] for r in old])
+            np.testing.assert_array_equal(s["force_measured"], s["force_command"])
+            np.testing.assert_array_equal(s["command_vx"], s["vx"])
+            assert set(s["mode_depth"].tolist()) == {float(trial.method == "depth")}
+            assert np.isnan(s["k1"]).all()
+            assert s["faults"].tolist() == [0] * trial.frames
+            assert s["reason"].tolist() == [r[15] for r in old]
+            assert s["stationary"].tolist() == [bool(r[13]) for r in old]
+        assert trial_metrics(db) == before  # the depth maps were not touched
+        report = write_report(db, tmp_path / "report")
+        assert report.html.is_file()
+        files = db.export_csv(tmp_path / "csv")
+    assert tmp_path / "csv" / "samples.csv" in files
+    with Storage(path) as db:  # opened again: version 2 now, nothing to migrate
+        assert len(db.trials()) == 4
+
+
+def test_unknown_versions_and_foreign_sample_tables_are_refused(tmp_path: Path) -> None:
+    path = tmp_path / "x.sqlite"
+    Storage(path).close()
+    raw = sqlite3.connect(path)
+    raw.execute("UPDATE meta SET value = '3' WHERE key = 'schema'")
+    raw.commit()
+    raw.close()
+    with pytest.raises(StorageError, match="schema"):
+        Storage(path)
+    other = tmp_path / "y.sqlite"
+    Storage(other).close()
+    raw = sqlite3.connect(other)
+    raw.execute("ALTER TABLE samples ADD COLUMN extra REAL")
+    raw.commit()
+    raw.close()
+    with pytest.raises(StorageError, match="samples"):
+        Storage(other)
+
+
+def test_the_database_folder_is_created(tmp_path: Path) -> None:
+    path = tmp_path / "out" / "deeper" / "experiment.sqlite"
+    with Storage(path) as db:
+        assert db.journal_mode == "wal"
+    assert path.is_file()

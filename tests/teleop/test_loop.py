@@ -13,7 +13,13 @@ from teleosand.files.presets import load_preset
 from teleosand.parts import ConstantCurvaturePart
 from teleosand.sim.metrics import centreline_variation, region
 from teleosand.teleop.loop import REASONS, LocalCurvature, TeleopLoop
-from teleosand.teleop.operators import ScriptedOperator, constant_trigger, sinusoid_motion
+from teleosand.teleop.operators import (
+    DeviceInput,
+    FedOperator,
+    ScriptedOperator,
+    constant_trigger,
+    sinusoid_motion,
+)
 from teleosand.teleop.plants import PLANTS
 from teleosand.teleop.run import part_curvature, run_teleop_sim
 
@@ -173,3 +179,47 @@ def test_closed_loop_table41_curved(
     assert d < 0.5 * f
     assert f == pytest.approx(thesis_force_rms, rel=0.03)
     assert math.isfinite(d)
+
+
+def _ideal_loop(motion_first: bool) -> tuple[TeleopLoop, FedOperator]:
+    from teleosand.control import PROFILES, StickMapping, TeleopController
+    from teleosand.devices import IdealRobot, SimClock, SimForceUnit
+    from teleosand.teleop.operators import StickMotion
+
+    robot = IdealRobot()
+    travel = (-0.09, 0.09)
+    op = FedOperator(Mode.FORCE, PROFILES["ch5"], travel, lambda: robot.position[0])
+    op.feed(DeviceInput(1.0, None, 1.0, 0.0))
+    mapping = StickMapping(PROFILES["ch5"], travel, 0.0)
+    mapping.update(0.0, 0.0)
+    loop = TeleopLoop(TeleopController(cfg()), robot, SimForceUnit(SimClock(), bandwidth=None,
+                      min_force=0.0), op, StickMotion(mapping), part_curvature(PART),
+                      motion_first=motion_first)  # fmt: skip
+    return loop, op
+
+
+def test_motion_first_gives_the_controller_this_ticks_motion() -> None:
+    for first in (False, True):
+        loop, op = _ideal_loop(first)
+        for k in range(1, 40):
+            op.feed(DeviceInput(1.0, None, 1.0, k * DT))
+            loop.tick(k * DT)
+        s = loop.log.arrays()
+        if first:  # the robot is where this tick's command put it
+            np.testing.assert_array_equal(s["vx"], s["command_vx"])
+        else:  # the robot is where the previous tick's command put it
+            np.testing.assert_array_equal(s["vx"][1:], s["command_vx"][:-1])
+        assert s["vx"][-1] > 0.0
+        assert loop.faults == 0
+
+
+def test_an_operator_with_nothing_yet_is_no_input_not_a_fault() -> None:
+    loop, op = _ideal_loop(True)
+    op.feed(None)
+    cmd = loop.tick(0.001)
+    assert cmd.reason is CommandReason.NO_INPUT
+    assert loop.faults == 0
+    row = loop.log.frames()[-1]
+    assert math.isnan(row.trigger)
+    assert math.isnan(row.stick)
+    assert row.command_vx == 0.0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -12,7 +13,8 @@ from teleosand.parts import FlatPart, VariableCurvaturePart
 from teleosand.removal import Preston, Sander, depth_for_force
 from teleosand.sim import Samples, Trajectory, simulate
 from teleosand.sim.strategy import Strategy
-from teleosand.teleop.station import OperatorInput, SandingStation, surface_heights
+from teleosand.teleop.operators import DeviceInput
+from teleosand.teleop.station import SandingStation, surface_heights
 
 PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
 KP = Preston(1.362e-9)
@@ -37,7 +39,7 @@ def _drive(st: SandingStation, script: list[tuple[float, float | None, float | N
     """Run (seconds, stick, target, trigger) segments with a fresh input every frame."""
     for seconds, stick, target, trigger in script:
         for _ in range(round(seconds / st.dt)):
-            st.step(OperatorInput(stick, target, trigger, st.t))
+            st.step(DeviceInput(stick, target, trigger, st.t))
     return st.series()
 
 
@@ -79,14 +81,14 @@ def test_mouse_follow_keeps_the_limits_and_reaches_the_pointer() -> None:
 def test_stale_input_lifts_the_pad_and_stops_the_sander() -> None:
     st = _station(input_timeout=0.25)
     _drive(st, [(1.0, 1.0, None, 1.0)])
-    assert st.frames[-1].force > 0.0
-    held = OperatorInput(1.0, None, 1.0, st.t)  # the page stops sending
+    assert st.frames[-1].force_command > 0.0
+    held = DeviceInput(1.0, None, 1.0, st.t)  # the page stops sending
     for _ in range(60):
         st.step(held)
     f = st.frames
     late = [fr for fr in f[-60:] if fr.t - held.stamp > 0.25]
     assert late
-    assert all(fr.force == 0.0 and fr.reason == "stale-input" for fr in late)
+    assert all(fr.force_command == 0.0 and fr.reason == "stale-input" for fr in late)
     assert abs(f[-1].vx) < abs(f[-61].vx)  # braking at the acceleration limit
     none = _station()
     assert none.step(None).reason == "no-input"
@@ -102,8 +104,8 @@ def test_depth_mode_stationary_detection_applies_the_constant_force() -> None:
     assert still.vx == 0.0
     assert still.stationary
     assert still.reason == "stationary"
-    assert still.force == pytest.approx(0.8 * 18.5)
-    law = depth_for_force(moving.force, abs(moving.vx), 0.0, 0.0, sander=PAD, preston=KP)
+    assert still.force_command == pytest.approx(0.8 * 18.5)
+    law = depth_for_force(moving.force_command, abs(moving.vx), 0.0, 0.0, sander=PAD, preston=KP)
     assert float(law.depth) == pytest.approx(7e-6, rel=1e-9)  # the trigger was full
 
 
@@ -141,11 +143,11 @@ def test_frame_by_frame_removal_is_the_simulators_over_the_whole_path(part: obje
         x0 = 0.0 if prev is None else prev.x
         n = max(2, math.ceil(abs(fr.x - x0) / st.grid) + 1)
         s = np.linspace(0.0, 1.0, n)[1:]
-        t0, v0, f0 = (0.0, 0.0, 0.0) if prev is None else (prev.t, prev.vx, prev.force)
+        t0, v0, f0 = (0.0, 0.0, 0.0) if prev is None else (prev.t, prev.vx, prev.force_command)
         t += list(t0 + s * st.dt)
         x += list(x0 + s * (fr.x - x0))
         v += list(v0 + s * (fr.vx - v0))
-        f += list(f0 + s * (fr.force - f0))
+        f += list(f0 + s * (fr.force_command - f0))
     n = len(t)
     whole = simulate(
         part,
@@ -191,3 +193,130 @@ def test_surface_heights_of_the_variable_part_bulge_more_on_the_right() -> None:
     assert z[0, 5] == 0.0
     assert z[0, 10] < z[0, 0] < 0.0  # more curvature to the right: a deeper fall
     assert np.all(z[1] < z[0])  # convex across
+
+
+# -- the station is the teleoperation loop --------------------------------------------------
+
+
+def _script(st: SandingStation, k: int) -> DeviceInput | None:
+    """Stick, then pointer, then silence (stale), then stick again; nothing at first."""
+    if k < 3:
+        return None
+    if k < 150:
+        return DeviceInput(0.9, None, 1.0, st.t)
+    if k < 200:
+        return DeviceInput(None, -0.05, 0.7, st.t)
+    if k < 260:
+        return DeviceInput(None, -0.05, 0.7, 199 / 60)  # the page stopped sending
+    return DeviceInput(-0.6, None, 0.0 if k < 280 else 1.0, st.t)
+
+
+def _same(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+    return all(x == y or (x != x and y != y) for x, y in zip(a, b, strict=True))
+
+
+def test_the_station_is_a_teleop_loop_with_an_ideal_plant() -> None:
+    from teleosand.devices import IdealRobot, SimForceUnit
+    from teleosand.teleop.loop import Frame, TeleopLog, TeleopLoop
+    from teleosand.teleop.operators import FedOperator
+
+    st = _station(Mode.DEPTH, part=VariableCurvaturePart(0.25, 0.06))
+    assert isinstance(st.loop, TeleopLoop)
+    assert st.loop.motion_first
+    assert isinstance(st.robot, IdealRobot)
+    assert st.loop.robot is st.robot
+    assert isinstance(st.force_unit, SimForceUnit)
+    assert st.force_unit.tau == 0.0
+    assert isinstance(st.operator, FedOperator)
+    assert st.loop.operator is st.operator
+    assert st.controller is st.loop.controller
+    for k in range(320):
+        frame = st.step(_script(st, k))
+        logged = Frame.from_row(st.loop.log.rows[-1])
+        # Every frame is the loop's log row (its contact case the simulated pad's).
+        assert _same(frame.row(), logged.row())
+        assert frame.force_measured == frame.force_command  # the ideal force unit
+        assert frame.command_vx == frame.vx  # the ideal robot
+        assert frame.faults == 0
+    assert list(st.series()) == list(TeleopLog.COLUMNS)
+
+
+def test_stale_page_input_is_the_loops_watchdog_and_the_robot_brakes() -> None:
+    st = _station(Mode.FORCE, input_timeout=0.25)
+    for k in range(320):
+        st.step(_script(st, k))
+    f = st.frames
+    assert [fr.reason for fr in f[:3]] == ["no-input"] * 3
+    assert all(math.isnan(fr.trigger) and math.isnan(fr.stick) for fr in f[:3])
+    last = 199 / 60
+    stale = [fr for fr in f[200:260] if fr.t - last > 0.25 + 1e-9]
+    fresh = [fr for fr in f[200:260] if fr.t - last < 0.25 - 1e-9]
+    # The controller's max_input_age and the motion's freshness are the one input timeout.
+    assert stale
+    assert fresh
+    assert all(fr.reason == "constant-force" and fr.force_command > 0.0 for fr in fresh)
+    assert all(fr.reason == "stale-input" and fr.force_command == 0.0 for fr in stale)
+    assert all(fr.stationary_p == 0.0 for fr in stale)  # the watchdog reset the detector
+    speeds = [abs(fr.vx) for fr in stale]
+    assert speeds[0] > 0.05
+    assert speeds[-1] < speeds[0]
+    assert all(b <= a for a, b in itertools.pairwise(speeds))  # braking, never pushing on
+    assert f[265].reason == "hover"  # a fresh input, trigger released
+    assert f[-1].reason == "constant-force"
+    assert f[-1].force_command > 0.0
+
+
+def _follow(st: SandingStation, x: float, target: float) -> float:
+    """The pointer-follow rule, written out: close the gap in 0.1 s, brake at 80 %."""
+    p = st.profile
+    lo, hi = st.travel
+    gap = min(max(target, lo), hi) - x
+    brake = 0.8 * min(p.max_acceleration, p.end_deceleration)
+    speed = min(p.max_speed, math.sqrt(2.0 * brake * abs(gap)), abs(gap) / 0.1)
+    if speed <= 0.0:
+        return 0.0
+    return math.copysign(p.deadband + (1.0 - p.deadband) * speed / p.max_speed, gap)
+
+
+def test_frames_are_motion_over_the_frame_then_the_force_for_it() -> None:
+    """An independent re-run of the frame rule: the stick mapping moves the sander over the
+    frame, then the controller sees the new velocity and the curvature at the new position."""
+    from teleosand.control import ControlInputs, ControllerConfig, StickMapping, TeleopController
+
+    part = VariableCurvaturePart(0.25, 0.06)
+    for mode, profile in ((Mode.DEPTH, "ch7"), (Mode.FORCE, "ch5"), (Mode.DEPTH, "ch6")):
+        st = _station(mode, profile, part)
+        mapping = StickMapping(PROFILES[profile], st.travel, 0.0)
+        mapping.update(0.0, 0.0)
+        config = ControllerConfig(PAD, KP, targets=TriggerScale(7e-6, 18.5), max_input_age=0.25)
+        ctl = TeleopController(config)
+        t, x = 0.0, 0.0
+        for k in range(320):
+            u = _script(st, k)
+            frame = st.step(u)
+            t += 1.0 / 60.0
+            demand = 0.0
+            if u is not None and t - u.stamp <= 0.25:
+                if u.stick is not None:
+                    demand = u.stick
+                elif u.target_x is not None:
+                    demand = _follow(st, x, u.target_x)
+            m = mapping.update(t, demand)
+            c = part.curvature(m.position, 0.0)
+            e = c.k2_direction
+            inputs = None
+            if u is not None:
+                inputs = ControlInputs(
+                    (m.velocity, 0.0),
+                    float(c.k1),
+                    float(c.k2),
+                    (float(e[0]), float(e[1])),
+                    u.trigger,
+                    mode,
+                    u.stamp,
+                )
+            cmd = ctl.step(t, inputs)
+            x = m.position
+            assert (frame.t, frame.x, frame.vx) == (t, m.position, m.velocity)
+            assert (frame.force_command, frame.reason) == (cmd.force, cmd.reason.value)
+            assert frame.stationary_p == cmd.stationary

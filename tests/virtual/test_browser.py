@@ -273,7 +273,7 @@ def test_a_full_participant_run_is_stored_with_its_conditions(context: Any, tmp_
 def _digest(db: Storage, trial_id: int) -> str:
     s = db.samples(trial_id)
     h = hashlib.sha256(db.depth_map(trial_id).depth.tobytes())
-    for k in ("t", "x", "vx", "force", "trigger"):
+    for k in ("t", "x", "vx", "force_command", "trigger"):
         h.update(s[k].tobytes())
     return h.hexdigest()
 

@@ -114,8 +114,9 @@ def add_parsers(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
     )
     p.add_argument(
         "--db",
-        default="experiment.sqlite",
-        help="SQLite file for the data (default experiment.sqlite)",
+        default="out/experiment.sqlite",
+        help="SQLite file for the data, its folder created if missing "
+        "(default out/experiment.sqlite)",
     )
     p.add_argument(
         "--protocol",

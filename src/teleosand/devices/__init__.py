@@ -15,7 +15,7 @@ from .base import (
     Robot,
     RobotState,
 )
-from .simulated import SimClock, SimForceUnit, SimRobot
+from .simulated import IdealRobot, SimClock, SimForceUnit, SimRobot
 
 __all__ = [
     "DeviceError",
@@ -24,6 +24,7 @@ __all__ = [
     "Gamepad",
     "GamepadDisconnectedError",
     "GamepadState",
+    "IdealRobot",
     "Robot",
     "RobotState",
     "SimClock",

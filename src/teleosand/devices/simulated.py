@@ -4,6 +4,9 @@ Both run on a :class:`SimClock` that the loop advances, and integrate their dyna
 up to the clock's time whenever they are commanded or read; nothing runs in the background.
 The defaults are the thesis's hardware (App. A): a force unit of about 6 Hz bandwidth that
 cannot hold a small force, and a robot that starts a commanded motion about 250 ms late.
+:class:`IdealRobot` is the other end: a robot that is exactly where its commands put it (the
+virtual sanding station's); with ``bandwidth=None`` and no minimum force or noise,
+:class:`SimForceUnit` is the ideal force unit that goes with it.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import numpy as np
 from ..checks import at_least
 from .base import DeviceError, ForceSample, ForceUnit, Robot, RobotState
 
-__all__ = ["SimClock", "SimForceUnit", "SimRobot"]
+__all__ = ["IdealRobot", "SimClock", "SimForceUnit", "SimRobot"]
 
 
 class SimClock:
@@ -169,13 +172,17 @@ class SimRobot(Robot):
     0.1
     """
 
+    #: The default limits, m/s and m/s^2.
+    MAX_SPEED = 0.5
+    MAX_ACCELERATION = 2.0
+
     def __init__(
         self,
         clock: SimClock,
         *,
         delay: float = 0.25,
-        max_speed: float = 0.5,
-        max_acceleration: float = 2.0,
+        max_speed: float = MAX_SPEED,
+        max_acceleration: float = MAX_ACCELERATION,
         start: tuple[float, float] = (0.0, 0.0),
         velocity_noise: float = 0.0,
         seed: int = 0,
@@ -238,4 +245,75 @@ class SimRobot(Robot):
     def close(self) -> None:
         self._queue.clear()
         self._target = (0.0, 0.0)
+        self._closed = True
+
+
+class IdealRobot(Robot):
+    """A robot that is exactly where its velocity commands put it: no delay, lag or noise.
+
+    A command ``(vx, vy)`` at time ``t`` is the tool's velocity over the interval since the
+    previous command (or since ``t0``), and the position moves on by ``v (t - t_prev)`` at
+    once - the rule by which :class:`~teleosand.control.StickMapping` integrates its
+    commanded path, so the robot's state is that path at every tick. Read after the tick's
+    command (:class:`~teleosand.teleop.TeleopLoop` with ``motion_first=True``), it gives the
+    controller the motion the operator has just asked for.
+
+    Parameters
+    ----------
+    start : tuple of float
+        Initial tool position, m.
+    t0 : float
+        Time of the initial position, s.
+    bounds : tuple of tuple of float, optional
+        ``((x_lo, x_hi), (y_lo, y_hi))``: the position is kept within this box, m (the
+        stick mapping's end of travel, to the last bit).
+
+    Examples
+    --------
+    >>> robot = IdealRobot()
+    >>> robot.command_velocity((0.1, 0.0), 0.5)
+    >>> robot.state()
+    RobotState(position=(0.05, 0.0), velocity=(0.1, 0.0), stamp=0.5)
+    """
+
+    def __init__(
+        self,
+        start: tuple[float, float] = (0.0, 0.0),
+        *,
+        t0: float = 0.0,
+        bounds: tuple[tuple[float, float], tuple[float, float]] | None = None,
+    ) -> None:
+        self.position = (float(start[0]), float(start[1]))
+        self.velocity = (0.0, 0.0)
+        inf = math.inf
+        (self._x_lo, self._x_hi), (self._y_lo, self._y_hi) = (
+            ((-inf, inf), (-inf, inf)) if bounds is None else bounds
+        )
+        self._t = float(t0)
+        self._closed = False
+
+    def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
+        if self._closed:
+            raise DeviceError("robot is closed")
+        vx, vy = float(velocity[0]), float(velocity[1])
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise DeviceError(f"velocity command ({vx!r}, {vy!r}) m/s: finite numbers")
+        t = float(t)
+        dt = t - self._t if t > self._t else 0.0
+        self._t = max(self._t, t)
+        x, y = self.position
+        # The stick mapping's own arithmetic, so that the two paths agree to the last bit.
+        self.position = (
+            min(self._x_hi, max(self._x_lo, x + vx * dt)),
+            min(self._y_hi, max(self._y_lo, y + vy * dt)),
+        )
+        self.velocity = (vx, vy)
+
+    def state(self) -> RobotState:
+        if self._closed:
+            raise DeviceError("robot is closed")
+        return RobotState(self.position, self.velocity, self._t)
+
+    def close(self) -> None:
+        self.velocity = (0.0, 0.0)
         self._closed = True

@@ -4,9 +4,11 @@ A :class:`ScriptedOperator` works a part the way the thesis describes its partic
 strokes the sander from end to end with the stick (or moves the pointer there), reverses a
 little short of the ends, pauses now and then with the trigger held (the case the stationary
 detector exists for, sec. 5.2), holds the trigger at a personal level with slow noise, and
-stops when the visible window looks done - the mean depth there past its own judgement of the
-goal depth - or when time runs out. Its questionnaire answers follow its own results (a
-lower RMS variation in test A makes it agree that A was better) plus noise.
+stops when the centre section looks done - its mean depth past the operator's own judgement
+of the goal depth - or when time runs out. Its questionnaire answers follow its own results (a
+lower RMS variation in test A makes it agree that A was better) plus noise. Both judgements
+use the numbers the analysis reports of the trial (:func:`~teleosand.experiments.analysis.
+depth_metrics` of the depth map as it will be stored).
 
 These participants are for testing the toolkit end to end and for trying analyses before
 an experiment; their numbers are not data about people.
@@ -26,28 +28,37 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import SessionError
 from ..teleop.station import SandingStation
+from .analysis import depth_metrics
 from .protocol import Protocol
 from .session import ParticipantSession, QuestionnaireStep, SlideStep, TrialStep
 from .storage import Storage
 
 __all__ = [
     "ScriptedOperator",
-    "centre_rms",
     "run_simulated_participant",
     "run_simulated_participants",
+    "trial_so_far",
 ]
 
 
-def centre_rms(station: SandingStation) -> float:
-    """RMS variation about the mean of the centreline depth in the visible window, m."""
-    h = station.centreline[station.window.cols]
-    return float(np.sqrt(np.mean((h - h.mean()) ** 2))) if h.size else math.nan
+def trial_so_far(session: ParticipantSession) -> dict[str, float]:
+    """The analysis's metrics of the running trial's depth map so far, m.
+
+    :func:`~teleosand.experiments.analysis.depth_metrics` over the centre section (the
+    visible window's x-range): the numbers the analysis will report of the trial.
+    """
+    station = session.station
+    if station is None:
+        raise SessionError("request", "metrics", "made while a trial runs")
+    w = station.window
+    return depth_metrics(session.depth_map(), w.x_min, w.x_max)
 
 
 @dataclass
@@ -112,9 +123,11 @@ class ScriptedOperator:
         self._pause_until = -1.0
         self._noise = 0.0
 
-    def done(self, station: SandingStation, goal_depth: float) -> bool:
-        """Whether the visible window looks finished to this operator."""
-        return float(station.window_depth().mean()) >= self.judgement * goal_depth
+    def done(self, metrics: Mapping[str, float], goal_depth: float) -> bool:
+        """Whether the trial looks finished to this operator: the centre section's mean
+        depth (``metrics["mean_centre"]``, m, of :func:`trial_so_far`) at its judgement of
+        the goal depth (m)."""
+        return metrics["mean_centre"] >= self.judgement * goal_depth
 
     def act(self, station: SandingStation) -> tuple[float | None, float | None, float]:
         """The device's ``(stick, target_x, trigger)`` for the next frame."""
@@ -174,10 +187,10 @@ def run_simulated_participant(
             while not session.trial_over:
                 session.set_input(*operator.act(station))
                 session.tick()
-                if operator.done(station, goal) and protocol.allow_early_finish:
+                if protocol.allow_early_finish and operator.done(trial_so_far(session), goal):
                     session.finish()
             if step.kind == "trial":
-                rms[step.position] = centre_rms(station)
+                rms[step.position] = trial_so_far(session)["rms_centre"]
             session.commit_trial()
         elif isinstance(step, QuestionnaireStep):
             answers = {}

@@ -22,14 +22,17 @@ Examples
 >>> db = Storage(pathlib.Path(tempfile.mkdtemp()) / "x.sqlite")
 >>> s = ParticipantSession.start(db, protocol)
 >>> s.consent(True); s.advance()  # consent, then the instructions
->>> s.view()["step"], s.view()["number"]
-('trial-intro', 1)
+>>> s.phase, s.step.position
+('trial-intro', 0)
 >>> s.advance()  # start the first trial
 >>> while not s.trial_over:
 ...     frame = s.tick()
 >>> _ = s.commit_trial()
->>> s.view()["number"], len(db.trials())
-(2, 1)
+>>> s.phase, s.step.position, len(db.trials())
+('trial-intro', 1, 1)
+
+What a page shows of each step is shaped in :mod:`teleosand.virtual.views`; a session offers
+the domain's data only: the step, its trial and part, the station with its depth map.
 """
 
 from __future__ import annotations
@@ -41,26 +44,24 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-import numpy as np
-
 from ..errors import SessionError
-from ..teleop.station import Frame, OperatorInput, SandingStation, surface_heights
-from .protocol import METHOD_LABELS, Condition, PartSpec, Protocol, Slide
+from ..teleop.loop import Frame
+from ..teleop.operators import DeviceInput
+from ..teleop.station import SandingStation
+from .protocol import Condition, PartSpec, Protocol, Slide
 from .storage import DepthMap, ParticipantRecord, Response, Storage, TrialRecord
 
 __all__ = [
-    "DISPLAY_SPACING",
     "DoneStep",
     "ParticipantSession",
     "QuestionnaireStep",
     "SessionError",
     "SlideStep",
     "Step",
+    "StepPhase",
     "TrialStep",
 ]
 
-#: Spacing of the depth map the page draws, m (the removal grid is finer).
-DISPLAY_SPACING = 1e-3
 _MAX_COMMENT = 10_000  # characters
 
 
@@ -93,6 +94,8 @@ class DoneStep:
 
 
 Step = SlideStep | TrialStep | QuestionnaireStep | DoneStep
+#: Where a participant is: a slide, a trial's introduction or the running trial, ...
+StepPhase = Literal["slide", "trial-intro", "trial", "questionnaire", "done"]
 
 
 class ParticipantSession:
@@ -121,7 +124,7 @@ class ParticipantSession:
             self.steps.append(TrialStep("trial", position, ci, protocol.conditions[ci]))
         self.steps += [QuestionnaireStep(), DoneStep()]
         self.station: SandingStation | None = None
-        self._input: OperatorInput | None = None
+        self._input: DeviceInput | None = None
         self._started_at = 0.0
         self._end_reason = ""
         self.index = self._first_incomplete()
@@ -203,53 +206,36 @@ class ParticipantSession:
         """Whether the running trial has ended and waits for :meth:`commit_trial`."""
         return self.station is not None and bool(self._end_reason)
 
-    def _trial_number(self, step: TrialStep) -> tuple[int, int]:
-        return step.position + 1, len(self.record.order)
-
-    def view(self) -> dict[str, Any]:
-        """What the page shows now, as JSON-able values."""
+    @property
+    def phase(self) -> StepPhase:
+        """The current step's kind; a trial step is ``"trial-intro"`` until it runs."""
         step = self.step
         if isinstance(step, SlideStep):
-            paragraphs = [p.strip() for p in step.slide.text.split("\n\n") if p.strip()]
-            return {
-                "step": "slide",
-                "kind": step.slide.kind,
-                "title": step.slide.title,
-                "paragraphs": paragraphs,
-                "index": step.index,
-                "count": len(self.protocol.slides),
-            }
+            return "slide"
         if isinstance(step, TrialStep):
-            number, count = self._trial_number(step)
-            duration = (
-                self.protocol.practice_duration
-                if step.kind == "practice"
-                else self.protocol.trial_duration
-            )
-            return {
-                "step": "trial" if self.running else "trial-intro",
-                "kind": step.kind,
-                "number": number,
-                "count": count,
-                "part": step.condition.part,
-                "method": METHOD_LABELS[step.condition.method]
-                if self.protocol.reveal_method or step.kind == "practice"
-                else None,
-                "duration": duration,
-            }
+            return "trial" if self.running else "trial-intro"
         if isinstance(step, QuestionnaireStep):
-            q = self.protocol.questionnaire
-            return {
-                "step": "questionnaire",
-                "scale": list(q.scale),
-                "statements": [{"id": s.id, "text": s.text} for s in q.statements],
-                "comparisons": [
-                    {"id": c, "title": c, "test_a": a + 1, "test_b": b + 1}
-                    for c, (a, b) in self.comparisons().items()
-                ],
-                "comments": q.comments,
-            }
-        return {"step": "done", "declined": self.record.declined_at is not None}
+            return "questionnaire"
+        return "done"
+
+    @property
+    def declined(self) -> bool:
+        """Whether the participant declined consent (the session is then over)."""
+        return self.record.declined_at is not None
+
+    @property
+    def trial_count(self) -> int:
+        """How many trials (the practice aside) this participant does."""
+        return len(self.record.order)
+
+    @property
+    def method_revealed(self) -> bool:
+        """Whether the participant is told the control method of the current trial step:
+        always in the practice, in the trials if the protocol reveals them."""
+        step = self.step
+        if not isinstance(step, TrialStep):
+            raise SessionError("request", "method", "made at a trial step")
+        return self.protocol.reveal_method or step.kind == "practice"
 
     def comparisons(self) -> dict[str, tuple[int, int]]:
         """Per comparison, the positions (0-based) of this participant's test A and test B.
@@ -265,7 +251,7 @@ class ParticipantSession:
 
     def _require(self, kind: type, what: str) -> None:
         if not isinstance(self.step, kind):
-            raise SessionError("request", what, f"allowed at this step ({self.view()['step']})")
+            raise SessionError("request", what, f"allowed at this step ({self.phase})")
 
     # -- slides --------------------------------------------------------------------------
 
@@ -290,7 +276,7 @@ class ParticipantSession:
         elif isinstance(step, TrialStep) and not self.running:
             self._start_trial(step)
         else:
-            raise SessionError("request", "next", f"allowed at this step ({self.view()['step']})")
+            raise SessionError("request", "next", f"allowed at this step ({self.phase})")
 
     # -- trials --------------------------------------------------------------------------
 
@@ -336,7 +322,7 @@ class ParticipantSession:
     def set_input(self, stick: float | None, target_x: float | None, trigger: float) -> None:
         """The operator's latest input, stamped with the simulated time it arrived."""
         st = self._station()
-        self._input = OperatorInput(stick, target_x, trigger, st.t)
+        self._input = DeviceInput(stick, target_x, trigger, st.t)
 
     def tick(self) -> Frame:
         """One frame of the running trial; ends it when its time is up."""
@@ -361,52 +347,10 @@ class ParticipantSession:
         self._input = None
         self._end_reason = ""
 
-    def trial_setup(self) -> dict[str, Any]:
-        """What the page needs to draw the running trial, as JSON-able SI values."""
+    def depth_map(self) -> DepthMap:
+        """The running trial's depth map so far (a view of the station's, not a copy)."""
         st = self._station()
-        step = self.step
-        assert isinstance(step, TrialStep)
-        spec = self.protocol.parts[step.condition.part]
-        stride = max(1, round(DISPLAY_SPACING / st.grid))
-        w = st.window
-        hx = np.linspace(-0.5 * spec.length, 0.5 * spec.length, 126)
-        hy = np.linspace(-0.5 * spec.width, 0.5 * spec.width, 13)
-        depth_window = st.window_depth(stride)
-        return {
-            "part": {
-                "name": spec.name,
-                "kind": spec.kind,
-                "length": spec.length,
-                "width": spec.width,
-                "heights": {
-                    "nx": int(hx.size),
-                    "ny": int(hy.size),
-                    "z": [round(float(v), 7) for v in surface_heights(st.part, hx, hy).ravel()],
-                },
-            },
-            "pad_radius": st.sander.pad_radius,
-            "travel": list(st.travel),
-            "window": {
-                "x_min": w.x_min,
-                "x_max": w.x_max,
-                "y_min": w.y_min,
-                "y_max": w.y_max,
-                "x0": float(st.x[w.cols][0]),
-                "y0": float(st.y[w.rows][0]),
-                "spacing": stride * st.grid,
-                "nx": int(depth_window.shape[1]),
-                "ny": int(depth_window.shape[0]),
-                "stride": stride,
-            },
-            "colours": dataclasses.asdict(self.protocol.colours),
-            "goal_depth": spec.goal_depth,
-            "oversanded_depth": spec.oversanded_depth,
-            "show_oversanded": step.condition.show_oversanded,
-            "duration": self.duration,
-            "frame_rate": self.protocol.frame_rate,
-            "time_scale": self.protocol.time_scale,
-            "allow_finish": self.protocol.allow_early_finish,
-        }
+        return DepthMap(st.depth, float(st.x[0]), float(st.y[0]), st.grid)
 
     def _settings(self, step: TrialStep, st: SandingStation) -> dict[str, Any]:
         p = self.protocol

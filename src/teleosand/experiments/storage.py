@@ -3,8 +3,16 @@
 Tables: ``protocols`` (each protocol used, as JSON, by fingerprint), ``participants``
 (resume token, number, order of trials, consent and completion times), ``trials``
 (condition, order, settings, end, the final depth map as a compressed blob), ``samples`` (the
-time series of every trial, one row per frame: position, velocity, force, trigger, contact
-case, stationary flag), ``responses`` (the Likert answers) and ``comments``.
+time series of every trial, one row per frame, whose columns are the teleoperation loop's log:
+:attr:`teleosand.teleop.TeleopLog.COLUMNS` - stick, trigger, position, velocity, curvature,
+force, reason, contact case, stationary flag ...), ``responses`` (the Likert answers) and
+``comments``.
+
+Schema versions. The ``samples`` table is made from the log's columns, so a change to them is a
+new :data:`SCHEMA_VERSION`; a database of an earlier version is migrated when it is opened
+(version 1, the station's own 14 columns, gains the loop's: ``mode_depth`` from the trial's
+method, the robot command and the force measured equal to the motion and the force command -
+the virtual sander followed both exactly - and no curvature).
 
 Durability. A trial is written - its row, its samples and its depth map - in one transaction
 when it ends, committed with ``synchronous = FULL``; a trial in progress lives only in
@@ -26,6 +34,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import secrets
 import sqlite3
 import threading
@@ -35,16 +44,17 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, get_type_hints
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import StorageError
-from ..teleop.station import FRAME_FIELDS
+from ..teleop.loop import Frame, TeleopLog
 from .protocol import Protocol
 
 __all__ = [
+    "COLUMNS",
     "SCHEMA_VERSION",
     "DepthMap",
     "ParticipantRecord",
@@ -55,7 +65,51 @@ __all__ = [
     "TrialRecord",
 ]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+
+#: The columns of ``samples`` after ``trial_id`` and ``k``: the loop's log.
+COLUMNS = TeleopLog.COLUMNS
+_KIND: dict[str, type] = {c: get_type_hints(Frame)[c] for c in COLUMNS}
+# NaN, which SQLite does not have, is stored as NULL: only the real columns may hold it.
+_SQL_TYPE = {float: "REAL", bool: "INTEGER NOT NULL", int: "INTEGER NOT NULL", str: "TEXT NOT NULL"}
+
+
+def _samples_table(name: str) -> str:
+    columns = "".join(f"    {c} {_SQL_TYPE[_KIND[c]]},\n" for c in COLUMNS)
+    return (
+        f"CREATE TABLE {name} (\n"
+        "    trial_id INTEGER NOT NULL REFERENCES trials(id),\n"
+        "    k INTEGER NOT NULL,\n"
+        f"{columns}"
+        "    PRIMARY KEY (trial_id, k)\n"
+        ") WITHOUT ROWID"
+    )
+
+
+# Version 1's samples (the station's frames), as the version-2 columns.
+_FROM_V1 = {
+    "t": "s.t",
+    "stick": "s.stick",
+    "target_x": "s.target_x",
+    "trigger": "s.trigger",
+    "mode_depth": "CASE tr.method WHEN 'depth' THEN 1 ELSE 0 END",
+    "command_vx": "s.vx",
+    "command_vy": "s.vy",
+    "x": "s.x",
+    "y": "s.y",
+    "vx": "s.vx",
+    "vy": "s.vy",
+    "k1": "NULL",
+    "k2": "NULL",
+    "force_command": "s.force",
+    "force_requested": "s.force_requested",
+    "force_measured": "s.force",
+    "reason": "s.reason",
+    "contact_case": "s.contact_case",
+    "stationary": "s.stationary",
+    "stationary_p": "s.stationary_p",
+    "faults": "0",
+}
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -99,25 +153,6 @@ CREATE TABLE IF NOT EXISTS trials (
     depth BLOB NOT NULL,
     UNIQUE (participant_id, kind, position)
 );
-CREATE TABLE IF NOT EXISTS samples (
-    trial_id INTEGER NOT NULL REFERENCES trials(id),
-    k INTEGER NOT NULL,
-    t REAL NOT NULL,
-    x REAL NOT NULL,
-    y REAL NOT NULL,
-    vx REAL NOT NULL,
-    vy REAL NOT NULL,
-    force REAL NOT NULL,
-    force_requested REAL NOT NULL,
-    trigger REAL NOT NULL,
-    stick REAL,
-    target_x REAL,
-    contact_case TEXT NOT NULL,
-    stationary INTEGER NOT NULL,
-    stationary_p REAL NOT NULL,
-    reason TEXT NOT NULL,
-    PRIMARY KEY (trial_id, k)
-) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS responses (
     id INTEGER PRIMARY KEY,
     participant_id INTEGER NOT NULL REFERENCES participants(id),
@@ -260,6 +295,10 @@ class Storage:
         self.path = Path(path)
         self._lock = threading.RLock()
         try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise StorageError("database", str(self.path), f"a writable folder ({err})") from None
+        try:
             self._db = sqlite3.connect(
                 str(self.path), timeout=30.0, isolation_level=None, check_same_thread=False
             )
@@ -273,13 +312,35 @@ class Storage:
                         self._db.execute(statement)
                 row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
                 if row is None:
+                    self._db.execute(_samples_table("samples"))
                     self._db.execute(
                         "INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),)
                     )
+                elif row[0] == "1":
+                    self._migrate_from_v1()
                 elif row[0] != str(SCHEMA_VERSION):
-                    raise StorageError("schema", row[0], f"version {SCHEMA_VERSION}")
+                    raise StorageError("schema", row[0], f"version {SCHEMA_VERSION} or earlier")
+                info = self._db.execute("PRAGMA table_info(samples)").fetchall()
+                if tuple(r[1] for r in info) != ("trial_id", "k", *COLUMNS):
+                    raise StorageError(
+                        "samples", f"columns {[r[1] for r in info]}", f"the columns {COLUMNS}"
+                    )
         except sqlite3.DatabaseError as err:
             raise StorageError("database", str(self.path), f"an SQLite file ({err})") from None
+
+    def _migrate_from_v1(self) -> None:
+        """Version 1 to 2, inside the opening transaction: ``samples`` rebuilt with the loop's
+        columns (see the module's description)."""
+        db = self._db
+        db.execute(_samples_table("samples_v2"))
+        db.execute(
+            f"INSERT INTO samples_v2 (trial_id, k, {', '.join(COLUMNS)})"
+            f" SELECT s.trial_id, s.k, {', '.join(_FROM_V1[c] for c in COLUMNS)}"
+            " FROM samples s JOIN trials tr ON tr.id = s.trial_id"
+        )
+        db.execute("DROP TABLE samples")
+        db.execute("ALTER TABLE samples_v2 RENAME TO samples")
+        db.execute("UPDATE meta SET value = ? WHERE key = 'schema'", (str(SCHEMA_VERSION),))
 
     def close(self) -> None:
         """Close the connection (committed data is already on disk)."""
@@ -414,7 +475,7 @@ class Storage:
             If that trial of the participant is already stored (nothing is overwritten).
         """
         frames = trial.frames
-        width = len(FRAME_FIELDS)
+        width = len(COLUMNS)
         if any(len(f) != width for f in frames):
             raise StorageError("frames", len(frames), f"rows of {width} values")
         d = trial.depth
@@ -448,7 +509,7 @@ class Storage:
                 )
                 trial_id = int(cur.lastrowid or 0)
                 db.executemany(
-                    f"INSERT INTO samples (trial_id, k, {', '.join(FRAME_FIELDS)})"
+                    f"INSERT INTO samples (trial_id, k, {', '.join(COLUMNS)})"
                     f" VALUES (?, ?, {', '.join('?' * width)})",
                     ((trial_id, k, *_sql_row(f)) for k, f in enumerate(frames)),
                 )
@@ -503,22 +564,27 @@ class Storage:
         return DepthMap(_unpack(blob), float(x0), float(y0), float(h))
 
     def samples(self, trial_id: int) -> dict[str, NDArray[Any]]:
-        """A trial's time series: one array per field of :data:`FRAME_FIELDS`."""
+        """A trial's time series: one array per column of :data:`COLUMNS`.
+
+        Real columns are float arrays with NaN where nothing was recorded, flags boolean,
+        counts integer, and the reason and contact case text.
+        """
         rows = self._query(
-            f"SELECT {', '.join(FRAME_FIELDS)} FROM samples WHERE trial_id = ? ORDER BY k",
+            f"SELECT {', '.join(COLUMNS)} FROM samples WHERE trial_id = ? ORDER BY k",
             (trial_id,),
         )
-        cols = list(zip(*rows, strict=True)) if rows else [() for _ in FRAME_FIELDS]
+        cols = list(zip(*rows, strict=True)) if rows else [() for _ in COLUMNS]
         out: dict[str, NDArray[Any]] = {}
-        for name, col in zip(FRAME_FIELDS, cols, strict=True):
-            if name in ("stick", "target_x"):
-                out[name] = np.array([np.nan if v is None else v for v in col], dtype=np.float64)
-            elif name == "stationary":
+        for name, col in zip(COLUMNS, cols, strict=True):
+            kind = _KIND[name]
+            if kind is float:
+                out[name] = np.array([math.nan if v is None else v for v in col], dtype=np.float64)
+            elif kind is bool:
                 out[name] = np.array(col, dtype=bool)
-            elif name in ("contact_case", "reason"):
-                out[name] = np.array(col, dtype=str)
+            elif kind is int:
+                out[name] = np.array(col, dtype=np.int64)
             else:
-                out[name] = np.array(col, dtype=np.float64)
+                out[name] = np.array(col, dtype=str)
         return out
 
     # -- questionnaire -------------------------------------------------------------------
@@ -604,7 +670,7 @@ class Storage:
             " show_oversanded, comparison, settings, started_at, ended_at, duration, end_reason,"
             " frames, grid_x0, grid_y0, grid_spacing FROM trials"
             " ORDER BY participant_id, kind, position",
-            "samples": f"SELECT trial_id, k, {', '.join(FRAME_FIELDS)} FROM samples"
+            "samples": f"SELECT trial_id, k, {', '.join(COLUMNS)} FROM samples"
             " ORDER BY trial_id, k",
             "responses": "SELECT * FROM responses ORDER BY participant_id, id",
             "comments": "SELECT * FROM comments ORDER BY participant_id",
@@ -632,14 +698,18 @@ class Storage:
 
 
 def _sql_row(frame: tuple[Any, ...]) -> tuple[Any, ...]:
-    """NaN stick/pointer values as NULL (SQLite has no NaN), the flag as 0/1."""
-    out = list(frame)
-    for i, name in enumerate(FRAME_FIELDS):
-        v = out[i]
-        if name in ("stick", "target_x") and v != v:  # NaN
-            out[i] = None
-        elif name == "stationary":
-            out[i] = int(bool(v))
-        elif isinstance(v, np.generic):
-            out[i] = v.item()
+    """A frame's values for SQLite: NaN as NULL, flags as 0/1, NumPy scalars as Python's.
+
+    Anything else is passed on as it is, for SQLite to refuse.
+    """
+    out = []
+    for name, v in zip(COLUMNS, frame, strict=True):
+        kind = _KIND[name]
+        if isinstance(v, np.generic):
+            v = v.item()
+        if kind is float and isinstance(v, float) and math.isnan(v):
+            v = None
+        elif kind is bool and isinstance(v, bool | int):
+            v = int(bool(v))
+        out.append(v)
     return tuple(out)

@@ -19,7 +19,7 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from ..devices import DeviceError, SimClock, SimForceUnit, SimRobot
+from ..devices import DeviceError, SimClock
 from ..errors import InvalidParameterError
 from ._ros1 import Float32, PoseStamped, TwistStamped, WrenchStamped, require_ros, rospy
 from .master import MasterWatch
@@ -49,22 +49,14 @@ class PlantNode:
         plant = s.plant
         self.clock = SimClock()
         self._t0 = float(rospy.get_time())
-        self.robot = SimRobot(
+        devices = plant.devices(
             self.clock,
-            delay=plant.delay,
+            start=s.start,
             max_speed=s.max_speed,
             max_acceleration=s.max_acceleration,
-            start=s.start,
-            velocity_noise=plant.velocity_noise,
-            seed=plant.seed,
         )
-        self.force_unit = SimForceUnit(
-            self.clock,
-            bandwidth=plant.force_bandwidth,
-            min_force=plant.min_force,
-            noise=plant.force_noise,
-            seed=plant.seed + 1,
-        )
+        self.robot = devices.robot
+        self.force_unit = devices.force_unit
         # Appended by rospy's threads, drained by the tick; deque appends are atomic.
         self._velocity_commands: deque[tuple[float, float, float]] = deque()
         self._force_commands: deque[tuple[float, float]] = deque()

@@ -7,8 +7,10 @@ run in simulated time and the material it removes; :mod:`.station` the virtual s
 the ROS nodes and the virtual environment all run this loop.
 """
 
-from .loop import CurvatureSource, LocalCurvature, TeleopLog, TeleopLoop
+from .loop import CurvatureSource, Frame, LocalCurvature, TeleopLog, TeleopLoop
 from .operators import (
+    DeviceInput,
+    FedOperator,
     GamepadOperator,
     Motion,
     OperatorInput,
@@ -18,18 +20,22 @@ from .operators import (
     sinusoid_motion,
     stroke_script,
 )
-from .plants import PLANTS, Plant
+from .plants import PLANTS, Plant, PlantDevices
 from .run import TeleopRun, part_curvature, removal_map, run_teleop_sim
 
 __all__ = [
     "PLANTS",
     "CurvatureSource",
+    "DeviceInput",
+    "FedOperator",
+    "Frame",
     "GamepadOperator",
     "LocalCurvature",
     "Motion",
     "OperatorInput",
     "OperatorSource",
     "Plant",
+    "PlantDevices",
     "ScriptedOperator",
     "StickMotion",
     "TeleopLog",

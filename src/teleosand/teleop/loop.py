@@ -7,6 +7,10 @@ that fails) is not retried within the tick: the loop keeps its last good reading
 stamp then ages, and the controller's watchdog puts the force in the safe state once it is
 older than ``max_input_age``. Motion stops too: without fresh operator input the stick
 counts as released and the robot brakes.
+
+Every tick is one row of the loop's :class:`TeleopLog`, whose columns are the fields of
+:class:`Frame`: the one time-series schema of the package - of a simulated run, a ROS node's
+record, and the virtual station's trials as the experiment database stores them.
 """
 
 from __future__ import annotations
@@ -14,8 +18,8 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, field, fields
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,13 +32,18 @@ from ..control import (
     TeleopController,
 )
 from ..devices.base import ForceUnit, Robot, RobotState
+from ..removal import ContactCase
 from .operators import Motion, OperatorInput, OperatorSource
 
 __all__ = [
+    "CASES",
+    "REASONS",
     "CurvatureSource",
+    "Frame",
     "LocalCurvature",
     "TeleopLog",
     "TeleopLoop",
+    "case_name",
 ]
 
 
@@ -49,36 +58,124 @@ class LocalCurvature:
 
 CurvatureSource = Callable[[float, float], LocalCurvature]
 
+#: The codes of the log's ``reason`` column: indices into this tuple.
+REASONS: tuple[CommandReason, ...] = tuple(CommandReason)
+_REASON_INDEX = {r: float(i) for i, r in enumerate(REASONS)}
+#: The contact cases; the log's ``contact_case`` column holds their values (NaN: none).
+CASES: tuple[ContactCase, ...] = tuple(ContactCase)
+
+
+def case_name(case: ContactCase | float | None) -> str:
+    """The name of a contact case, or of its code in the log (NaN: none).
+
+    Examples
+    --------
+    >>> case_name(ContactCase.PARTIALLY_CONSTRAINED), case_name(1.0), case_name(math.nan)
+    ('partially_constrained', 'unconstrained', '')
+    """
+    if case is None or (not isinstance(case, ContactCase) and math.isnan(case)):
+        return ""
+    return ContactCase(int(case)).name.lower()
+
+
+@dataclass(frozen=True, slots=True)
+class Frame:
+    """One tick of the loop: one row of its log, by name, in SI units.
+
+    The fields, in this order, are :attr:`TeleopLog.COLUMNS`. NaN marks a value the loop did
+    not have (no operator input yet, a source that failed).
+
+    Attributes
+    ----------
+    t : float
+        Tick time, s.
+    stick : float
+        The stick deflection the motion was asked for, -1..1 (for a pointer, the deflection
+        that follows it).
+    target_x : float
+        The pointer position the stick follows, m; NaN with a stick.
+    trigger : float
+        The operator's trigger, 0..1.
+    mode_depth : float
+        1 in depth control, 0 in constant-force mode.
+    command_vx, command_vy : float
+        The robot's velocity command, m/s.
+    x, y : float
+        The tool's measured position on the part, m.
+    vx, vy : float
+        Its measured velocity, m/s.
+    k1, k2 : float
+        The principal curvatures at the tool, 1/m.
+    force_command : float
+        The force commanded, N.
+    force_requested : float
+        The strategy's force before the limits, N.
+    force_measured : float
+        The force unit's measurement, N.
+    reason : str
+        Why the force is what it is (a :class:`~teleosand.control.CommandReason` value).
+    contact_case : str
+        The contact of the force on the part (:func:`case_name`): the law's solution in
+        depth control; in the virtual station, the simulated contact of every frame; ``""``
+        where none is known or the pad is lifted.
+    stationary : bool
+        Whether the stationary detector judged the sander stationary.
+    stationary_p : float
+        The detector's filtered probability of "stationary", 0..1.
+    faults : int
+        Source reads and device commands that have raised so far.
+    """
+
+    t: float
+    stick: float
+    target_x: float
+    trigger: float
+    mode_depth: float
+    command_vx: float
+    command_vy: float
+    x: float
+    y: float
+    vx: float
+    vy: float
+    k1: float
+    k2: float
+    force_command: float
+    force_requested: float
+    force_measured: float
+    reason: str
+    contact_case: str
+    stationary: bool
+    stationary_p: float
+    faults: int
+
+    @classmethod
+    def from_row(cls, row: tuple[float, ...]) -> Frame:
+        """A :class:`TeleopLog` row (codes and flags as floats) by name."""
+        values: list[Any] = list(row)
+        values[_REASON] = REASONS[int(row[_REASON])].value
+        values[_CASE] = case_name(row[_CASE])
+        values[_STATIONARY] = bool(row[_STATIONARY])
+        values[_FAULTS] = int(row[_FAULTS])
+        return cls(*values)
+
+    def row(self) -> tuple[Any, ...]:
+        """The values in the order of :attr:`TeleopLog.COLUMNS`."""
+        return tuple(getattr(self, name) for name in TeleopLog.COLUMNS)
+
 
 @dataclass
 class TeleopLog:
     """The loop's time series, one entry per tick (SI units); see :meth:`arrays`.
 
+    Each row is a tuple of floats in the order of :attr:`COLUMNS`, the fields of
+    :class:`Frame`: ``reason`` an index into :data:`REASONS`, ``contact_case`` a
+    :class:`~teleosand.removal.ContactCase` value or NaN, ``stationary`` 0 or 1.
     ``limit`` keeps only the newest rows, for loops that run for hours (a ROS node).
     """
 
     limit: int | None = None
     rows: deque[tuple[float, ...]] = field(init=False)
-    COLUMNS: tuple[str, ...] = (
-        "t",
-        "stick",
-        "trigger",
-        "mode_depth",
-        "command_vx",
-        "command_vy",
-        "x",
-        "y",
-        "vx",
-        "vy",
-        "k1",
-        "k2",
-        "force_command",
-        "force_requested",
-        "reason",
-        "stationary",
-        "force_measured",
-        "faults",
-    )
+    COLUMNS: ClassVar[tuple[str, ...]] = tuple(f.name for f in fields(Frame))
 
     def __post_init__(self) -> None:
         if self.limit is not None and self.limit < 1:
@@ -86,13 +183,19 @@ class TeleopLog:
         self.rows = deque(maxlen=self.limit)
 
     def arrays(self) -> dict[str, NDArray[np.float64]]:
-        """Each column as an array; ``reason`` holds indices into :class:`CommandReason`."""
+        """Each column as an array of floats (codes and flags as in the rows)."""
         data = np.asarray(self.rows, dtype=np.float64).reshape(-1, len(self.COLUMNS))
         return {name: data[:, i].copy() for i, name in enumerate(self.COLUMNS)}
 
+    def frames(self) -> list[Frame]:
+        """Every row by name."""
+        return [Frame.from_row(r) for r in self.rows]
 
-REASONS: tuple[CommandReason, ...] = tuple(CommandReason)
-_REASON_INDEX = {r: float(i) for i, r in enumerate(REASONS)}
+
+_REASON = TeleopLog.COLUMNS.index("reason")
+_CASE = TeleopLog.COLUMNS.index("contact_case")
+_STATIONARY = TeleopLog.COLUMNS.index("stationary")
+_FAULTS = TeleopLog.COLUMNS.index("faults")
 
 
 class TeleopLoop:
@@ -116,6 +219,13 @@ class TeleopLoop:
         command, which the robot has not executed yet).
     log_limit : int, optional
         Keep only this many newest rows of :attr:`log` (default: all).
+    motion_first : bool
+        Command the robot's motion at the start of the tick, before reading its state. On
+        the robot PC the robot is read first and commanded last (the default): the
+        controller sees the state that the earlier commands produced. A robot that is
+        exactly where its commands put it (:class:`~teleosand.devices.IdealRobot`, the
+        virtual station's) read after the tick's command gives the controller the motion
+        the operator has just asked for.
 
     Attributes
     ----------
@@ -134,6 +244,7 @@ class TeleopLoop:
         *,
         velocity_feed: str | float = "measured",
         log_limit: int | None = None,
+        motion_first: bool = False,
     ) -> None:
         self.controller = controller
         self.robot = robot
@@ -147,6 +258,7 @@ class TeleopLoop:
             raise ValueError(f"velocity_feed = {velocity_feed!r}: 'measured' or an age >= 0 s")
         self.velocity_feed = velocity_feed
         self.log = TeleopLog(log_limit)
+        self.motion_first = bool(motion_first)
         self.faults = 0
         self.last_error: BaseException | None = None
         self._op: OperatorInput | None = None
@@ -154,6 +266,7 @@ class TeleopLoop:
         self._curv: tuple[LocalCurvature, float] | None = None
         self._commands: deque[tuple[float, tuple[float, float]]] = deque()
         self._max_age = controller.config.max_input_age
+        self._threshold = controller.config.stationary_threshold
 
     def _fault(self, err: BaseException) -> None:
         self.faults += 1
@@ -168,12 +281,27 @@ class TeleopLoop:
             return self._commands[0][1]
         return (0.0, 0.0)
 
+    def _command_motion(self, t: float) -> tuple[float, float]:
+        """The motion for the latest operator input (None to the motion if stale)."""
+        op = self._op
+        fresh = op is not None and t - op.stamp <= self._max_age
+        v_cmd = self.motion(t, op if fresh else None)
+        if self.velocity_feed != "measured":  # only a commanded feed reads them back
+            self._commands.append((t, v_cmd))
+        try:
+            self.robot.command_velocity(v_cmd, t)
+        except Exception as err:
+            self._fault(err)
+        return v_cmd
+
     def tick(self, t: float) -> ForceCommand:
         """Run one tick at time ``t`` (s) and return the controller's command."""
         try:
             self._op = self.operator.read(t)
         except Exception as err:  # any failing source: keep the last reading, let it age
             self._fault(err)
+        if self.motion_first:
+            v_cmd = self._command_motion(t)
         try:
             self._state = self.robot.state()
         except Exception as err:
@@ -214,19 +342,15 @@ class TeleopLoop:
         except Exception as err:
             self._fault(err)
 
-        fresh = op is not None and t - op.stamp <= self._max_age
-        v_cmd = self.motion(t, op if fresh else None)
-        self._commands.append((t, v_cmd))
-        try:
-            self.robot.command_velocity(v_cmd, t)
-        except Exception as err:
-            self._fault(err)
+        if not self.motion_first:
+            v_cmd = self._command_motion(t)
 
         nan = math.nan
         self.log.rows.append(
             (
                 t,
                 op.stick if op else nan,
+                op.target_x if op else nan,
                 op.trigger if op else nan,
                 float(op.mode is Mode.DEPTH) if op else nan,
                 v_cmd[0],
@@ -237,9 +361,11 @@ class TeleopLoop:
                 curv[0].k2 if curv else nan,
                 cmd.force,
                 cmd.requested,
-                _REASON_INDEX[cmd.reason],
-                cmd.stationary,
                 measured,
+                _REASON_INDEX[cmd.reason],
+                nan if cmd.case is None else float(cmd.case),
+                float(cmd.stationary > self._threshold),
+                cmd.stationary,
                 float(self.faults),
             )
         )

@@ -9,26 +9,50 @@ from typing import Protocol
 
 from ..control import (
     Mode,
+    OperatorProfile,
     StickMapping,
 )
 from ..devices.base import Gamepad
 
+__all__ = [
+    "DeviceInput",
+    "FedOperator",
+    "GamepadOperator",
+    "Motion",
+    "OperatorInput",
+    "OperatorSource",
+    "ScriptedOperator",
+    "StickMotion",
+    "constant_trigger",
+    "sinusoid_motion",
+    "stroke_script",
+]
+
+_FOLLOW_TAU = 0.1  # s: how fast the sander closes a small gap to the pointer
+_BRAKE_MARGIN = 0.8  # of the braking rate: the discrete ticks must not overshoot the pointer
+
 
 @dataclass(frozen=True, slots=True)
 class OperatorInput:
-    """What the operator asks for: stick (-1..1), trigger (0..1), mode, when (s)."""
+    """What the operator asks for: stick (-1..1), trigger (0..1), mode, when (s).
+
+    ``target_x`` is the pointer position (m) that the stick follows, for an operator with a
+    pointer instead of a stick (:class:`FedOperator`); NaN otherwise.
+    """
 
     stick: float
     trigger: float
     mode: Mode
     stamp: float
+    target_x: float = math.nan
 
 
 class OperatorSource(Protocol):
     """Where the operator's input comes from."""
 
-    def read(self, t: float) -> OperatorInput:
-        """The operator's input at tick time ``t`` (s); may raise if the device is gone."""
+    def read(self, t: float) -> OperatorInput | None:
+        """The operator's input at tick time ``t`` (s), or None while none has arrived yet;
+        may raise if the device is gone."""
 
 
 class GamepadOperator:
@@ -59,6 +83,104 @@ class ScriptedOperator:
     def read(self, t: float) -> OperatorInput:
         stick, trigger, mode = self.script(t)
         return OperatorInput(stick, trigger, mode, t)
+
+
+@dataclass(frozen=True, slots=True)
+class DeviceInput:
+    """The operator's device at one moment, as a page or a client sends it.
+
+    Attributes
+    ----------
+    stick : float or None
+        Stick deflection along the part, -1..1 (a gamepad): a velocity demand.
+    target_x : float or None
+        Pointer position along the part, m (the mouse): the sander follows it. Used when
+        ``stick`` is None.
+    trigger : float
+        0 (released, the pad lifted) to 1: the share of the maximum force or depth.
+    stamp : float
+        Time at which the input arrived, s, on the loop's clock.
+    """
+
+    stick: float | None
+    target_x: float | None
+    trigger: float
+    stamp: float
+
+
+class FedOperator:
+    """An operator whose device readings are pushed in (:meth:`feed`) and read by the loop.
+
+    A stick reading is the stick; a pointer reading becomes the stick deflection that makes
+    the sander follow the pointer (:meth:`stick_for_target`). With neither, the stick is
+    released.
+
+    Parameters
+    ----------
+    mode : Mode
+    profile : OperatorProfile
+        The motion's limits (those of the loop's :class:`~teleosand.control.StickMapping`).
+    travel : tuple of float
+        The ends of travel along the part, m.
+    position : callable
+        ``position() -> x``: the sander's position along the part now, m.
+
+    Examples
+    --------
+    >>> from teleosand.control import PROFILES
+    >>> op = FedOperator(Mode.FORCE, PROFILES["ch7"], (-0.1, 0.1), lambda: 0.0)
+    >>> op.read(0.0) is None  # nothing has arrived yet
+    True
+    >>> op.feed(DeviceInput(None, 0.05, 1.0, 0.0))
+    >>> round(op.read(0.0).stick, 4)  # the pointer is ahead: as fast as can brake there
+    0.5899
+    """
+
+    def __init__(
+        self,
+        mode: Mode,
+        profile: OperatorProfile,
+        travel: tuple[float, float],
+        position: Callable[[], float],
+    ) -> None:
+        self.mode = mode
+        self.profile = profile
+        self.travel = (float(travel[0]), float(travel[1]))
+        self.position = position
+        self.latest: DeviceInput | None = None
+
+    def feed(self, reading: DeviceInput | None) -> None:
+        """The device's latest reading (None: nothing has arrived)."""
+        self.latest = reading
+
+    def stick_for_target(self, target: float) -> float:
+        """The stick deflection that makes the sander follow a pointer at ``target`` (m).
+
+        The demanded speed closes the gap in about 0.1 s, never faster than the sander can
+        brake to rest at the pointer; the stick mapping then applies the limits.
+        """
+        p = self.profile
+        lo, hi = self.travel
+        gap = min(max(target, lo), hi) - self.position()
+        brake = _BRAKE_MARGIN * min(p.max_acceleration, p.end_deceleration)
+        speed = min(p.max_speed, math.sqrt(2.0 * brake * abs(gap)), abs(gap) / _FOLLOW_TAU)
+        if speed <= 0.0:
+            return 0.0
+        return math.copysign(p.deadband + (1.0 - p.deadband) * speed / p.max_speed, gap)
+
+    def read(self, t: float) -> OperatorInput | None:
+        r = self.latest
+        if r is None:
+            return None
+        target = math.nan
+        if r.stick is not None:
+            stick = float(r.stick)
+        elif r.target_x is not None:
+            target = float(r.target_x)
+            stick = self.stick_for_target(target) if math.isfinite(target) else 0.0
+        else:
+            stick = 0.0
+        return OperatorInput(stick, float(r.trigger), self.mode, float(r.stamp), target)
 
 
 class StickMotion:

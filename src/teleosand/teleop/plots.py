@@ -62,7 +62,7 @@ def plot_teleop(run: TeleopRun, path: str | Path, title: str = "") -> Path:
     )
     ax.set_ylabel("force (N)")
     ax.legend(fontsize=7, loc="upper right")
-    axes[3].plot(t, s["stationary"], label="P(stationary), filtered")
+    axes[3].plot(t, s["stationary_p"], label="P(stationary), filtered")
     axes[3].axhline(0.5, color="k", linestyle=":", linewidth=0.8)
     axes[3].set_ylim(-0.05, 1.05)
     axes[3].set_xlabel("t (s)")

@@ -18,16 +18,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..control import CommandReason, ControllerConfig, TeleopController
-from ..devices.simulated import SimClock, SimForceUnit, SimRobot
+from ..devices.simulated import SimClock
 from ..parts import Part
-from ..removal import Preston, Sander, SpeedModel
-from ..sim import Recorded, SimulationResult, Strategy, ToolState, simulate
-from .loop import REASONS, LocalCurvature, TeleopLoop
+from ..sim import GivenForces, Recorded, SimulationResult, simulate
+from .loop import CASES, REASONS, LocalCurvature, TeleopLoop, case_name
 from .operators import Motion, OperatorSource
 from .plants import Plant
 
 __all__ = [
-    "RecordedForces",
     "TeleopRun",
     "part_curvature",
     "removal_map",
@@ -46,25 +44,6 @@ def part_curvature(part: Part) -> Callable[[float, float], LocalCurvature]:
         return LocalCurvature(float(c.k1), float(c.k2), (float(d[0]), float(d[1])))
 
     return at
-
-
-@dataclass(frozen=True, slots=True)
-class RecordedForces(Strategy):
-    """The forces that were on the part, sample by sample, as a simulator strategy."""
-
-    force: Array
-    name: str = "recorded forces"
-
-    @property
-    def label(self) -> str:
-        return self.name
-
-    def forces(
-        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
-    ) -> Array:
-        if state.speed.shape != self.force.shape:
-            raise ValueError(f"{self.force.size} forces for {state.speed.size} samples")
-        return self.force
 
 
 @dataclass
@@ -96,12 +75,14 @@ class TeleopRun:
     def save_series(
         self, npz: str | Path | None = None, csv_path: str | Path | None = None
     ) -> None:
-        """Write the time series as compressed npz and/or CSV (reason as its name)."""
+        """Write the time series as compressed npz and/or CSV (reason and case by name)."""
         names = list(self.series)
         if npz is not None:
             Path(npz).parent.mkdir(parents=True, exist_ok=True)
             arrays: dict[str, Any] = dict(self.series)
             arrays["reason_names"] = np.array([r.value for r in REASONS])
+            arrays["contact_case_values"] = np.array([int(c) for c in CASES])
+            arrays["contact_case_names"] = np.array([case_name(c) for c in CASES])
             np.savez_compressed(Path(npz), **arrays)
         if csv_path is not None:
             Path(csv_path).parent.mkdir(parents=True, exist_ok=True)
@@ -110,9 +91,11 @@ class TeleopRun:
                 w.writerow(names)
                 columns = [self.series[n] for n in names]
                 reason_col = names.index("reason")
+                case_col = names.index("contact_case")
                 for row in zip(*columns, strict=True):
                     out: list[str] = [f"{v:.9g}" for v in row]
                     out[reason_col] = REASONS[int(row[reason_col])].value
+                    out[case_col] = case_name(row[case_col])
                     w.writerow(out)
 
 
@@ -164,20 +147,8 @@ def run_teleop_sim(
     TeleopRun
     """
     clock = SimClock()
-    robot = SimRobot(
-        clock,
-        delay=plant.delay,
-        start=start,
-        velocity_noise=plant.velocity_noise,
-        seed=plant.seed,
-    )
-    unit = SimForceUnit(
-        clock,
-        bandwidth=plant.force_bandwidth,
-        min_force=plant.min_force,
-        noise=plant.force_noise,
-        seed=plant.seed + 1,
-    )
+    devices = plant.devices(clock, start=start)
+    robot, unit = devices.robot, devices.force_unit
     loop = TeleopLoop(
         TeleopController(config),
         robot,
@@ -230,7 +201,7 @@ def removal_map(
     return simulate(
         part,
         Recorded(t[sel], s["x_true"][sel], s["y_true"][sel], name="teleop"),
-        RecordedForces(s["force_on_part"][sel]),
+        GivenForces(s["force_on_part"][sel], "recorded forces"),
         sander=config.sander,
         preston=config.preston,
         grid=grid,

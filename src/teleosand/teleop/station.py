@@ -1,12 +1,19 @@
-"""The virtual sanding station: the runtime controller and the simulator's engine, per frame.
+"""The virtual sanding station: the teleoperation loop with an ideal plant, frame by frame.
 
-Each :meth:`SandingStation.step` is one tick of the operator experiment of thesis ch. 5-7:
+A :class:`SandingStation` is a :class:`~teleosand.teleop.TeleopLoop` whose devices are ideal -
+a robot that is exactly where its commands put it (:class:`~teleosand.devices.IdealRobot`)
+and a force unit that presses with its command at once (:class:`~teleosand.devices.
+SimForceUnit` without lag, minimum force or noise) - and whose operator is whatever feeds
+it the device's latest reading (:class:`~teleosand.teleop.operators.FedOperator`: the
+browser page of :mod:`teleosand.virtual`, a scripted participant). Each
+:meth:`SandingStation.step` is one tick of the operator experiment of thesis ch. 5-7:
 
 1. **Motion.** The operator's device - a stick deflection (velocity) or a pointer position
    that the sander follows - goes through the controller's
    :class:`~teleosand.control.StickMapping`, which bounds the speed and acceleration and
    brakes at the end of travel as the protocol's profile says (Figs 6.3, 7.1). The sander
-   moves along the part's x axis only, as in the thesis.
+   moves along the part's x axis only, as in the thesis. The loop commands the motion first
+   (``motion_first``), so the controller sees the motion of this frame.
 2. **Force.** The :class:`~teleosand.control.TeleopController` turns the trigger, the
    sander's velocity and the curvature under it into a force command: constant force, or
    the removal law's force for the trigger's share of the maximum depth, with stationary
@@ -18,9 +25,9 @@ Each :meth:`SandingStation.step` is one tick of the operator experiment of thesi
    the two commands. The trapezoidal weights of consecutive frames add up to the rule over
    the whole trial.
 
-The virtual sander follows its commands exactly (no robot delay, an ideal force unit), and
-the pad stays on the part: the contact model has no part edge, so the overhang of ch. 5 is
-not simulated.
+Every frame is one row of the loop's log (:class:`~teleosand.teleop.loop.Frame`), its
+contact case that of the simulated removal. The pad stays on the part: the contact model has no
+part edge, so the overhang of ch. 5 is not simulated.
 """
 
 from __future__ import annotations
@@ -33,140 +40,30 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..control import (
-    ControlInputs,
     ControllerConfig,
-    ForceCommand,
     Mode,
     OperatorProfile,
     StickMapping,
     TeleopController,
     TriggerScale,
 )
+from ..devices.simulated import IdealRobot, SimClock, SimForceUnit
 from ..parts import Part
-from ..removal import ContactCase, Preston, Sander
-from ..sim import Samples, Strategy, ToolState, Trajectory, grid_axis, simulate
+from ..removal import Preston, Sander
+from ..sim import GivenForces, Samples, Trajectory, grid_axis, simulate
 from ..sim.engine import Engine
+from .loop import Frame, TeleopLog, TeleopLoop
+from .operators import DeviceInput, FedOperator, StickMotion
+from .run import part_curvature
 
 __all__ = [
-    "FRAME_FIELDS",
-    "Frame",
-    "OperatorInput",
     "SandingStation",
     "VisibleWindow",
     "surface_heights",
 ]
 
 Array = NDArray[np.float64]
-_FOLLOW_TAU = 0.1  # s: how fast the sander closes a small gap to the pointer
-_BRAKE_MARGIN = 0.8  # of the braking rate: the discrete ticks must not overshoot the pointer
-
-
-@dataclass(frozen=True, slots=True)
-class OperatorInput:
-    """The operator's device at one moment.
-
-    Attributes
-    ----------
-    stick : float or None
-        Stick deflection along the part, -1..1 (a gamepad): a velocity demand.
-    target_x : float or None
-        Pointer position along the part, m (the mouse): the sander follows it. Used when
-        ``stick`` is None.
-    trigger : float
-        0 (released, the pad lifted) to 1: the share of the maximum force or depth.
-    stamp : float
-        Simulated time at which the input arrived, s.
-    """
-
-    stick: float | None
-    target_x: float | None
-    trigger: float
-    stamp: float
-
-
-#: The per-frame record's fields, in the order of :class:`Frame` (the storage's columns).
-FRAME_FIELDS = (
-    "t",
-    "x",
-    "y",
-    "vx",
-    "vy",
-    "force",
-    "force_requested",
-    "trigger",
-    "stick",
-    "target_x",
-    "contact_case",
-    "stationary",
-    "stationary_p",
-    "reason",
-)
-
-
-@dataclass(frozen=True, slots=True)
-class Frame:
-    """What happened in one tick, SI units; the row of the time series.
-
-    Attributes
-    ----------
-    t : float
-        Simulated time at the end of the tick, s.
-    x, y : float
-        Pad centre on the part, m (``y`` is 0: the sander moves along x).
-    vx, vy : float
-        Sander velocity, m/s.
-    force : float
-        Force command, N (the virtual force unit applies it exactly).
-    force_requested : float
-        The strategy's force before the limits, N.
-    trigger : float
-        The trigger the controller saw, 0..1 (0 with no input).
-    stick, target_x : float
-        The device's stick (-1..1) or pointer (m); NaN where not given.
-    contact_case : str
-        ``"flat"``, ``"unconstrained"``, ``"partially_constrained"``, ``"fully_constrained"``,
-        or ``""`` with the pad lifted.
-    stationary : bool
-        Whether the stationary detector judged the sander stationary.
-    stationary_p : float
-        Its filtered probability, 0..1.
-    reason : str
-        Why the force is what it is (:class:`~teleosand.control.CommandReason` values).
-    """
-
-    t: float
-    x: float
-    y: float
-    vx: float
-    vy: float
-    force: float
-    force_requested: float
-    trigger: float
-    stick: float
-    target_x: float
-    contact_case: str
-    stationary: bool
-    stationary_p: float
-    reason: str
-
-    def row(self) -> tuple[Any, ...]:
-        """The values in the order of :data:`FRAME_FIELDS`."""
-        return (
-            self.t,
-            self.x,
-            self.y,
-            self.vx,
-            self.vy,
-            self.force,
-            self.force_requested,
-            self.trigger,
-            self.stick,
-            self.target_x,
-            self.contact_case,
-            self.stationary,
-            self.stationary_p,
-            self.reason,
-        )
+_CASE = TeleopLog.COLUMNS.index("contact_case")
 
 
 @dataclass(frozen=True, slots=True)
@@ -207,20 +104,6 @@ class _Path(Trajectory):
         return "operator frame"
 
 
-class _Commanded(Strategy):
-    """The controller's force commands at the frame's samples, as a simulator strategy."""
-
-    def __init__(self, forces: Array) -> None:
-        self._forces = forces
-
-    def forces(self, state: ToolState, **_: Any) -> Array:
-        return self._forces
-
-    @property
-    def label(self) -> str:
-        return "teleoperation controller"
-
-
 def _slice(axis: Array, lo: float, hi: float) -> slice:
     tol = 1e-9
     inside = np.flatnonzero((axis >= lo - tol) & (axis <= hi + tol))
@@ -252,6 +135,13 @@ class SandingStation:
     engine : {"fast", "window", "reference"}
         The simulator's engine; all give the same depth map.
 
+    Attributes
+    ----------
+    loop : TeleopLoop
+        The loop: its controller, its ideal robot and force unit, its operator.
+    frames : list of Frame
+        Every frame so far.
+
     Examples
     --------
     >>> from teleosand.control import PROFILES
@@ -260,8 +150,9 @@ class SandingStation:
     >>> st = SandingStation(FlatPart(0.25, 0.06), sander=pad, preston=Preston(1.362e-9),
     ...                     mode=Mode.FORCE, targets=TriggerScale(7e-6, 18.5),
     ...                     profile=PROFILES["ch7"])
+    >>> from teleosand.teleop.operators import DeviceInput
     >>> for _ in range(30):
-    ...     f = st.step(OperatorInput(1.0, None, 1.0, st.t))
+    ...     f = st.step(DeviceInput(1.0, None, 1.0, st.t))
     >>> round(f.t, 3), round(f.vx, 3), f.reason, f.contact_case  # 0.12 m/s^2 for 0.5 s
     (0.5, 0.06, 'constant-force', 'flat')
     """
@@ -292,11 +183,24 @@ class SandingStation:
         R = sander.pad_radius
         half = 0.5 * part.length - R
         self.travel = (-half, half)
-        self.controller = TeleopController(
-            ControllerConfig(sander, preston, targets=targets, max_input_age=input_timeout)
+        self.clock = SimClock()
+        self.robot = IdealRobot(bounds=(self.travel, (-math.inf, math.inf)))
+        self.force_unit = SimForceUnit(self.clock, bandwidth=None, min_force=0.0)
+        self.operator = FedOperator(mode, profile, self.travel, lambda: self.robot.position[0])
+        mapping = StickMapping(profile, self.travel, 0.0)
+        mapping.update(0.0, 0.0)  # the commanded path starts at rest at t = 0
+        self.loop = TeleopLoop(
+            TeleopController(
+                ControllerConfig(sander, preston, targets=targets, max_input_age=input_timeout)
+            ),
+            self.robot,
+            self.force_unit,
+            self.operator,
+            StickMotion(mapping),
+            part_curvature(part),
+            log_limit=1,  # the station keeps its frames
+            motion_first=True,
         )
-        self._timeout = float(input_timeout)
-        self._mapping = StickMapping(profile, self.travel, 0.0)
         self.x = grid_axis(part.length, self.grid)
         self.y = grid_axis(part.width, self.grid)
         self.depth = np.zeros((self.y.size, self.x.size))
@@ -307,69 +211,34 @@ class SandingStation:
         )
         self.t = 0.0
         self.frames: list[Frame] = []
-        self._mapping.update(0.0, 0.0)
         self._force = 0.0
-        self._pos = 0.0
-        self._vel = 0.0
+
+    @property
+    def controller(self) -> TeleopController:
+        """The loop's controller."""
+        return self.loop.controller
 
     @property
     def position(self) -> float:
         """Pad centre along the part, m."""
-        return self._pos
+        return self.robot.position[0]
 
     @property
     def velocity(self) -> float:
         """Sander velocity along the part, m/s."""
-        return self._vel
+        return self.robot.velocity[0]
 
-    def _stick_for_target(self, target: float) -> float:
-        """The stick deflection that makes the sander follow a pointer at ``target`` (m).
-
-        The demanded speed closes the gap in about ``_FOLLOW_TAU``, never faster than the
-        sander can brake to rest at the pointer; the stick mapping then applies the limits.
-        """
-        p = self.profile
-        lo, hi = self.travel
-        gap = min(max(target, lo), hi) - self._pos
-        brake = _BRAKE_MARGIN * min(p.max_acceleration, p.end_deceleration)
-        speed = min(p.max_speed, math.sqrt(2.0 * brake * abs(gap)), abs(gap) / _FOLLOW_TAU)
-        if speed <= 0.0:
-            return 0.0
-        return math.copysign(p.deadband + (1.0 - p.deadband) * speed / p.max_speed, gap)
-
-    def step(self, inputs: OperatorInput | None) -> Frame:
+    def step(self, inputs: DeviceInput | None) -> Frame:
         """Advance one frame with the latest input (None: nothing has arrived yet)."""
         t0, t1 = self.t, self.t + self.dt
-        stale = inputs is None or not (t1 - inputs.stamp <= self._timeout)
-        stick = target = math.nan
-        demand = 0.0
-        if inputs is not None and not stale:
-            if inputs.stick is not None:
-                stick = float(inputs.stick)
-                demand = stick
-            elif inputs.target_x is not None:
-                target = float(inputs.target_x)
-                demand = self._stick_for_target(target) if math.isfinite(target) else 0.0
-        motion = self._mapping.update(t1, demand)
-        x0, v0, f0 = self._pos, self._vel, self._force
-        x1, v1 = motion.position, motion.velocity
+        x0, v0, f0 = self.position, self.velocity, self._force
+        self.operator.feed(inputs)
+        self.clock.set(t1)
+        self.loop.tick(t1)
+        x1, v1 = self.position, self.velocity
+        f1 = self.force_unit.force_on_part
 
-        k = self.part.curvature(x1, 0.0)
-        control = None
-        if inputs is not None:
-            control = ControlInputs(
-                (v1, 0.0),
-                float(k.k1),
-                float(k.k2),
-                (float(k.k2_direction[0]), float(k.k2_direction[1])),
-                inputs.trigger,
-                self.mode,
-                stamp=inputs.stamp,
-            )
-        cmd: ForceCommand = self.controller.step(t1, control)
-        f1 = cmd.force
-
-        case = ""
+        case = math.nan  # the simulated contact's code in the log; none with the pad lifted
         if f0 > 0.0 or f1 > 0.0:
             n = max(2, math.ceil(abs(x1 - x0) / self.grid) + 1)
             s = np.linspace(0.0, 1.0, n)
@@ -379,7 +248,7 @@ class SandingStation:
             r = simulate(
                 self.part,
                 _Path(samples),
-                _Commanded(f0 + s * (f1 - f0)),
+                GivenForces(f0 + s * (f1 - f0), "teleoperation controller"),
                 sander=self.sander,
                 preston=self.preston,
                 grid=self.grid,
@@ -387,24 +256,13 @@ class SandingStation:
             )
             self.depth += r.depth
             if f1 > 0.0:
-                case = ContactCase(int(r.case[-1])).name.lower()
-        self.t, self._pos, self._vel, self._force = t1, x1, v1, f1
-        frame = Frame(
-            t=t1,
-            x=x1,
-            y=0.0,
-            vx=v1,
-            vy=0.0,
-            force=f1,
-            force_requested=cmd.requested,
-            trigger=0.0 if control is None else float(control.trigger),
-            stick=stick,
-            target_x=target,
-            contact_case=case,
-            stationary=cmd.stationary > self.controller.config.stationary_threshold,
-            stationary_p=cmd.stationary,
-            reason=cmd.reason.value,
-        )
+                case = float(r.case[-1])
+        self.t, self._force = t1, f1
+        # The loop knows the law's contact case only; the simulator knows the pad's.
+        log = self.loop.log.rows
+        row = log[-1]
+        log[-1] = (*row[:_CASE], case, *row[_CASE + 1 :])
+        frame = Frame.from_row(log[-1])
         self.frames.append(frame)
         return frame
 
@@ -419,11 +277,11 @@ class SandingStation:
         return np.asarray(self.depth[int(np.argmin(np.abs(self.y)))])
 
     def series(self) -> dict[str, NDArray[Any]]:
-        """The frames as arrays, one per field of :data:`FRAME_FIELDS`."""
+        """The frames as arrays, one per column of :attr:`TeleopLog.COLUMNS`."""
         columns = list(zip(*(f.row() for f in self.frames), strict=True)) or [
-            () for _ in FRAME_FIELDS
+            () for _ in TeleopLog.COLUMNS
         ]
-        return {name: np.asarray(col) for name, col in zip(FRAME_FIELDS, columns, strict=True)}
+        return {name: np.asarray(col) for name, col in zip(TeleopLog.COLUMNS, columns, strict=True)}
 
 
 def surface_heights(part: Part, x: Array, y: Array) -> Array:

@@ -4,4 +4,6 @@ The page (``static/``) draws the sander over the part with three.js - installed 
 registry into ``node_modules/`` by the set-up command, never copied here - and sends the
 operator's mouse or gamepad; the server runs the session (:mod:`teleosand.experiments`):
 the controller and the simulator step on the server at 60 Hz and the depth map streams back.
+:mod:`.views` shapes what the page is sent of the session, :mod:`.messages` checks what it
+sends.
 """

@@ -5,15 +5,15 @@ folder from ``node_modules`` (see :func:`find_three`), ``/api/info`` a small sta
 ``/ws`` the session's websocket.
 
 Per websocket a :class:`_Connection` owns one :class:`~teleosand.experiments.session.
-ParticipantSession`. Messages are checked by :func:`~teleosand.virtual.messages.
-parse_client_message`; a bad one, or one the current step does not allow, gets an
-``error`` message back and changes nothing. While a trial runs, a task ticks the session at
-the protocol's frame rate on the server's clock - the page only supplies the latest input,
-so a slow, hidden or hostile page cannot speed the simulation up; inputs that stop coming
-go stale, and the controller's watchdog lifts the pad. A finished trial is committed in a
-worker thread, so that writing it does not stall other pages' frames. A page that goes
-away mid-trial loses that trial only; the same token resumes at it. A second page that
-resumes a token takes the session over and the first is closed.
+ParticipantSession`; what it sends of the session is shaped in :mod:`.views`. Messages are
+checked by :func:`~teleosand.virtual.messages.parse_client_message`; a bad one, or one the
+current step does not allow, gets an ``error`` message back and changes nothing. While a
+trial runs, a task ticks the session at the protocol's frame rate on the server's clock - the
+page only supplies the latest input, so a slow, hidden or hostile page cannot speed the
+simulation up; inputs that stop coming go stale, and the controller's watchdog lifts the pad.
+A finished trial is committed in a worker thread, so that writing it does not stall other
+pages' frames. A page that goes away mid-trial loses that trial only; the same token resumes
+at it. A second page that resumes a token takes the session over and the first is closed.
 
 The server binds 127.0.0.1 unless told otherwise (``--host``).
 """
@@ -21,7 +21,6 @@ The server binds 127.0.0.1 unless told otherwise (``--host``).
 from __future__ import annotations
 
 import asyncio
-import base64
 import contextlib
 import logging
 import os
@@ -31,15 +30,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from fastapi import FastAPI, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 from fastapi.staticfiles import StaticFiles
-from numpy.typing import NDArray
 
 from ..errors import InvalidParameterError
 from ..experiments.protocol import Protocol
-from ..experiments.session import DISPLAY_SPACING, ParticipantSession, SessionError
+from ..experiments.session import ParticipantSession, SessionError
 from ..experiments.storage import Storage, StorageError
 from .messages import (
     MAX_MESSAGE_BYTES,
@@ -52,15 +49,14 @@ from .messages import (
     Next,
     parse_client_message,
 )
+from .views import TrialDisplay, step_view
 
-__all__ = ["DEFAULT_HOST", "create_app", "encode_depth", "find_three", "serve", "server_config"]
+__all__ = ["DEFAULT_HOST", "create_app", "find_three", "serve", "server_config"]
 
 _log = logging.getLogger(__name__)
 
 #: Loopback only: a participant's data must not be served to the network by accident.
 DEFAULT_HOST = "127.0.0.1"
-_DEPTH_EVERY = 2  # frames between depth-map updates (30 per second at 60 Hz)
-_DEPTH_COUNTS = 65535  # uint16 depth counts over twice the over-sanded depth
 
 
 def find_three(explicit: str | Path | None = None) -> Path | None:
@@ -80,20 +76,6 @@ def find_three(explicit: str | Path | None = None) -> Path | None:
             if (build / "three.module.js").is_file():
                 return build
     return None
-
-
-def encode_depth(depth: NDArray[np.float64], scale: float) -> str:
-    """A depth map (m) as base64 of little-endian uint16 counts of ``scale`` m, row by row.
-
-    Counts saturate at 65535; the page multiplies by ``scale`` again.
-
-    Examples
-    --------
-    >>> encode_depth(np.array([[0.0, 1e-6], [2e-6, 1.0]]), 1e-6)
-    'AAABAAIA//8='
-    """
-    counts = np.clip(np.rint(np.asarray(depth) / scale), 0, _DEPTH_COUNTS)
-    return base64.b64encode(counts.astype("<u2").tobytes()).decode("ascii")
 
 
 @dataclass
@@ -266,10 +248,9 @@ class _Connection:
         elif isinstance(msg, Next):
             s.advance()
             if s.running:
-                await self.send(
-                    {"type": "trial", **s.trial_setup(), "depth_scale": self._depth_scale()}
-                )
-                self._ticker = asyncio.create_task(self.tick_trial())
+                display = TrialDisplay(s)
+                await self.send({"type": "trial", **display.setup()})
+                self._ticker = asyncio.create_task(self.tick_trial(display))
         elif isinstance(msg, Finish):
             s.finish()
             return  # the ticker sees the end and saves
@@ -278,7 +259,7 @@ class _Connection:
             for a in msg.answers:
                 answers[(a.comparison, a.statement)] = a.value
             s.submit_questionnaire(answers, msg.comment)
-        await self.send({"type": "view", **s.view()})
+        await self.send({"type": "view", **step_view(s)})
 
     async def hello(self, msg: Hello) -> None:
         if self.session is not None:
@@ -301,52 +282,20 @@ class _Connection:
         st.active[s.token] = self
         self.session = s
         await self.send({"type": "session", "token": s.token, "participant": s.number})
-        await self.send({"type": "view", **s.view()})
+        await self.send({"type": "view", **step_view(s)})
 
-    def _depth_scale(self) -> float:
-        """Metres per depth count of the streamed map: counts cover twice the over-sanded
-        depth, so every colour the page draws is resolved."""
-        s = self.session
-        assert s is not None
-        return 2.0 * s.part_spec.oversanded_depth / _DEPTH_COUNTS
-
-    def _frame(self, k: int, scale: float) -> dict[str, Any]:
-        s = self.session
-        assert s is not None
-        st = s.station
-        assert st is not None
-        f = st.frames[-1]
-        out: dict[str, Any] = {
-            "type": "frame",
-            "k": k,
-            "t": round(f.t, 5),
-            "x": round(f.x, 7),
-            "v": round(f.vx, 6),
-            "force": round(f.force, 4),
-            "trigger": round(f.trigger, 4),
-            "contact": f.force > 0.0,
-            "stationary": f.stationary,
-            "reason": f.reason,
-            "remaining": round(max(s.duration - st.t, 0.0), 3),
-        }
-        if k % _DEPTH_EVERY == 0 or s.trial_over:
-            stride = max(1, round(DISPLAY_SPACING / st.grid))
-            out["depth"] = encode_depth(st.window_depth(stride), scale)
-        return out
-
-    async def tick_trial(self) -> None:
+    async def tick_trial(self, display: TrialDisplay) -> None:
         """Tick the running trial on the server's clock; save it when it ends."""
         s = self.session
         assert s is not None
         loop = asyncio.get_running_loop()
         period = 1.0 / (s.protocol.frame_rate * s.protocol.time_scale)
-        scale = self._depth_scale()
         deadline = loop.time()
         k = 0
         try:
             while not s.trial_over:
                 s.tick()
-                await self.send(self._frame(k, scale))
+                await self.send(display.frame(k))
                 k += 1
                 deadline += period
                 delay = deadline - loop.time()
@@ -359,7 +308,7 @@ class _Connection:
             finally:
                 self._saving = False
             await self.send({"type": "saved", "trial_id": trial_id})
-            await self.send({"type": "view", **s.view()})
+            await self.send({"type": "view", **step_view(s)})
         except asyncio.CancelledError:
             raise
         except InvalidParameterError as err:

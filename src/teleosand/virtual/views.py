@@ -1,0 +1,234 @@
+"""What the page is sent: the session's steps, trials and frames as JSON-able values.
+
+The session (:mod:`teleosand.experiments.session`) knows the domain - the step, its trial and
+part, the station with its depth map; this module shapes it for the page, and nothing else
+does: :func:`step_view` is the step to show (``view`` messages), :class:`TrialDisplay` the
+drawing of a running trial - the ``trial`` message once, then a ``frame`` message per tick
+with the depth map of the visible window at the page's spacing (:data:`DISPLAY_SPACING`),
+encoded by :func:`encode_depth`.
+
+Examples
+--------
+>>> import dataclasses, tempfile, pathlib
+>>> from teleosand.experiments.protocol import load_builtin_protocol
+>>> from teleosand.experiments.session import ParticipantSession
+>>> from teleosand.experiments.storage import Storage
+>>> protocol = dataclasses.replace(load_builtin_protocol(), practice=None)
+>>> s = ParticipantSession.start(Storage(pathlib.Path(tempfile.mkdtemp()) / "x.sqlite"), protocol)
+>>> step_view(s)["step"], step_view(s)["kind"]
+('slide', 'consent')
+>>> s.consent(True); s.advance(); s.advance()  # consent, the instructions, the first trial
+>>> display = TrialDisplay(s)
+>>> display.stride, display.setup()["window"]["spacing"]  # every other point of 0.5 mm
+(2, 0.001)
+>>> s.set_input(0.5, None, 1.0); _ = s.tick()
+>>> sorted(display.frame(0))[:4]
+['contact', 'depth', 'force', 'k']
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import SessionError
+from ..experiments.protocol import METHOD_LABELS
+from ..experiments.session import (
+    ParticipantSession,
+    QuestionnaireStep,
+    SlideStep,
+    TrialStep,
+)
+from ..teleop.station import SandingStation, surface_heights
+
+__all__ = [
+    "DEPTH_COUNTS",
+    "DEPTH_EVERY",
+    "DISPLAY_SPACING",
+    "TrialDisplay",
+    "display_stride",
+    "encode_depth",
+    "step_view",
+]
+
+#: Spacing of the depth map the page draws, m (the removal grid is finer).
+DISPLAY_SPACING = 1e-3
+#: Frames between depth-map updates (30 per second at 60 Hz).
+DEPTH_EVERY = 2
+#: uint16 depth counts over twice the over-sanded depth.
+DEPTH_COUNTS = 65535
+
+
+def display_stride(grid: float) -> int:
+    """Every how many grid points (spacing ``grid``, m) the page's depth map takes one.
+
+    Examples
+    --------
+    >>> display_stride(0.5e-3), display_stride(0.25e-3), display_stride(2e-3)
+    (2, 4, 1)
+    """
+    return max(1, round(DISPLAY_SPACING / grid))
+
+
+def encode_depth(depth: NDArray[np.float64], scale: float) -> str:
+    """A depth map (m) as base64 of little-endian uint16 counts of ``scale`` m, row by row.
+
+    Counts saturate at 65535; the page multiplies by ``scale`` again.
+
+    Examples
+    --------
+    >>> encode_depth(np.array([[0.0, 1e-6], [2e-6, 1.0]]), 1e-6)
+    'AAABAAIA//8='
+    """
+    counts = np.clip(np.rint(np.asarray(depth) / scale), 0, DEPTH_COUNTS)
+    return base64.b64encode(counts.astype("<u2").tobytes()).decode("ascii")
+
+
+def step_view(session: ParticipantSession) -> dict[str, Any]:
+    """What the page shows at the session's current step (a ``view`` message's body)."""
+    step = session.step
+    protocol = session.protocol
+    if isinstance(step, SlideStep):
+        paragraphs = [p.strip() for p in step.slide.text.split("\n\n") if p.strip()]
+        return {
+            "step": "slide",
+            "kind": step.slide.kind,
+            "title": step.slide.title,
+            "paragraphs": paragraphs,
+            "index": step.index,
+            "count": len(protocol.slides),
+        }
+    if isinstance(step, TrialStep):
+        return {
+            "step": session.phase,
+            "kind": step.kind,
+            "number": step.position + 1,
+            "count": session.trial_count,
+            "part": step.condition.part,
+            "method": METHOD_LABELS[step.condition.method] if session.method_revealed else None,
+            "duration": session.duration,
+        }
+    if isinstance(step, QuestionnaireStep):
+        q = protocol.questionnaire
+        return {
+            "step": "questionnaire",
+            "scale": list(q.scale),
+            "statements": [{"id": s.id, "text": s.text} for s in q.statements],
+            "comparisons": [
+                {"id": c, "title": c, "test_a": a + 1, "test_b": b + 1}
+                for c, (a, b) in session.comparisons().items()
+            ],
+            "comments": q.comments,
+        }
+    return {"step": "done", "declined": session.declined}
+
+
+def _page_number(value: float, digits: int) -> float:
+    """A number for the page, rounded; 0 for a value not known (NaN: no input yet)."""
+    return round(value, digits) if math.isfinite(value) else 0.0
+
+
+class TrialDisplay:
+    """The page's drawing of the session's running trial: its setup, then every frame.
+
+    Parameters
+    ----------
+    session : ParticipantSession
+        With a trial running.
+
+    Attributes
+    ----------
+    stride : int
+        Every how many removal-grid points the page's depth map takes one.
+    depth_scale : float
+        Metres per depth count of the streamed map: the counts cover twice the over-sanded
+        depth, so every colour the page draws is resolved.
+    """
+
+    def __init__(self, session: ParticipantSession) -> None:
+        station = session.station
+        if station is None:
+            raise SessionError("request", "trial display", "made while a trial runs")
+        self.session = session
+        self.station: SandingStation = station
+        self.stride = display_stride(station.grid)
+        self.depth_scale = 2.0 * session.part_spec.oversanded_depth / DEPTH_COUNTS
+
+    def setup(self) -> dict[str, Any]:
+        """What the page needs to draw the trial (the ``trial`` message's body), SI units."""
+        s, st = self.session, self.station
+        step = s.step
+        assert isinstance(step, TrialStep)
+        spec = s.part_spec
+        w = st.window
+        hx = np.linspace(-0.5 * spec.length, 0.5 * spec.length, 126)
+        hy = np.linspace(-0.5 * spec.width, 0.5 * spec.width, 13)
+        depth_window = st.window_depth(self.stride)
+        return {
+            "part": {
+                "name": spec.name,
+                "kind": spec.kind,
+                "length": spec.length,
+                "width": spec.width,
+                "heights": {
+                    "nx": int(hx.size),
+                    "ny": int(hy.size),
+                    "z": [round(float(v), 7) for v in surface_heights(st.part, hx, hy).ravel()],
+                },
+            },
+            "pad_radius": st.sander.pad_radius,
+            "travel": list(st.travel),
+            "window": {
+                "x_min": w.x_min,
+                "x_max": w.x_max,
+                "y_min": w.y_min,
+                "y_max": w.y_max,
+                "x0": float(st.x[w.cols][0]),
+                "y0": float(st.y[w.rows][0]),
+                "spacing": self.stride * st.grid,
+                "nx": int(depth_window.shape[1]),
+                "ny": int(depth_window.shape[0]),
+                "stride": self.stride,
+            },
+            "colours": dataclasses.asdict(s.protocol.colours),
+            "goal_depth": spec.goal_depth,
+            "oversanded_depth": spec.oversanded_depth,
+            "show_oversanded": step.condition.show_oversanded,
+            "duration": s.duration,
+            "frame_rate": s.protocol.frame_rate,
+            "time_scale": s.protocol.time_scale,
+            "allow_finish": s.protocol.allow_early_finish,
+            "depth_scale": self.depth_scale,
+        }
+
+    def frame(self, k: int) -> dict[str, Any]:
+        """The ``k``-th frame of the trial as the page draws it (the ``frame`` message's
+        body): the newest frame, and every :data:`DEPTH_EVERY` frames (and the last) the
+        visible window's depth."""
+        s, st = self.session, self.station
+        f = st.frames[-1]
+        out: dict[str, Any] = {
+            "type": "frame",
+            "k": k,
+            "t": round(f.t, 5),
+            "x": round(f.x, 7),
+            "v": round(f.vx, 6),
+            "force": round(f.force_command, 4),
+            "trigger": _page_number(f.trigger, 4),
+            "contact": f.force_command > 0.0,
+            "stationary": f.stationary,
+            "reason": f.reason,
+            "remaining": round(max(s.duration - st.t, 0.0), 3),
+        }
+        if k % DEPTH_EVERY == 0 or s.trial_over:
+            out["depth"] = self.depth()
+        return out
+
+    def depth(self) -> str:
+        """The visible window's depth at the page's spacing, encoded."""
+        return encode_depth(self.station.window_depth(self.stride), self.depth_scale)
