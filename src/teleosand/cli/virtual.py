@@ -148,8 +148,9 @@ def add_parsers(subparsers: Any) -> None:
     p = command(subparsers, "virtual", _cmd_virtual)
     p.add_argument(
         "--db",
-        default="experiment.sqlite",
-        help="SQLite file for the data (default experiment.sqlite)",
+        default="out/experiment.sqlite",
+        help="SQLite file for the data, its folder created if missing "
+        "(default out/experiment.sqlite)",
     )
     p.add_argument(
         "--protocol",
