@@ -1,7 +1,7 @@
 """``teleosand curvature``: principal curvatures of a scanned part at a point.
 
-Wired into :mod:`teleosand.cli` by ``cli_geometry.add_parsers(sub)``. Units are parsed here,
-at the edge (``--at 10mm,0mm``, ``--radius 60mm``); :mod:`teleosand.geometry` sees SI floats.
+Units are parsed here, at the edge (``--at 10mm,0mm``, ``--radius 60mm``);
+:mod:`teleosand.geometry` sees SI floats.
 """
 
 from __future__ import annotations

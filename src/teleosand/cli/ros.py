@@ -1,7 +1,5 @@
 """``teleosand ros-node`` and ``teleosand ros-plant``: the ROS 1 nodes (needs rospy).
 
-Wire into :mod:`teleosand.cli` with ``cli_ros.add_parsers(sub)`` in ``build_parser``.
-
 The options here are conveniences for the most used private parameters; a parameter on the
 parameter server (from a launch file, ``rosparam`` or ``_name:=value`` on this command line)
 wins over them. Trailing ``NAME:=VALUE`` items are ROS's own: remappings

@@ -1,6 +1,4 @@
 """``teleosand teleop`` and ``teleosand fit-stationary``: units and paths parsed here only.
-
-Wire into :mod:`teleosand.cli` with ``cli_teleop.add_parsers(sub)`` in ``build_parser``.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The ``virtual``, ``export`` and ``analyze`` commands: operator experiments in the browser.
 
-``cli.py`` adds them with :func:`add_parsers`; each sets ``run`` to a function of the parsed
-arguments returning the exit status, as the other commands do.
+The experiment itself (protocol, sessions, storage, analysis) is :mod:`teleosand.experiments`;
+the page and its server are :mod:`teleosand.virtual`.
 """
 
 from __future__ import annotations
