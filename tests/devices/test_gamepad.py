@@ -15,8 +15,8 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 pygame = pytest.importorskip("pygame")
 
-from teleosand.devices import GamepadDisconnectedError  # noqa: E402
 from teleosand.devices.gamepad import GamepadMapping, PygameGamepad  # noqa: E402
+from teleosand.errors import GamepadDisconnectedError  # noqa: E402
 
 _GAMECONTROLLER = 1  # SDL_JOYSTICK_TYPE_GAMECONTROLLER
 

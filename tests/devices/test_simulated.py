@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from teleosand.devices import DeviceError, SimClock, SimForceUnit, SimRobot
+from teleosand.devices import SimClock, SimForceUnit, SimRobot
+from teleosand.errors import DeviceError
 
 
 def test_force_unit_first_order_bandwidth() -> None:

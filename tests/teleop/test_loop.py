@@ -84,7 +84,7 @@ class DisconnectingGamepad:
         self.t = 0.0
 
     def read(self, t: float) -> object:
-        from teleosand.devices import GamepadDisconnectedError
+        from teleosand.errors import GamepadDisconnectedError
         from teleosand.teleop.operators import OperatorInput
 
         if t >= self.until:

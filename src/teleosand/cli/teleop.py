@@ -1,5 +1,4 @@
-"""``teleosand teleop`` and ``teleosand fit-stationary``: units and paths parsed here only.
-"""
+"""``teleosand teleop`` and ``teleosand fit-stationary``: units and paths parsed here only."""
 
 from __future__ import annotations
 

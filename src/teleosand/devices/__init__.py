@@ -2,15 +2,14 @@
 
 :mod:`.base` holds the abstract gamepad, force unit and robot; :mod:`.simulated` the simulated
 ones; :mod:`.gamepad` the pygame (SDL) gamepad, imported on demand since it needs pygame. The
-loop that drives them is :mod:`teleosand.teleop`.
+loop that drives them is :mod:`teleosand.teleop`. A device that fails raises
+:class:`~teleosand.errors.DeviceError` (or :class:`~teleosand.errors.GamepadDisconnectedError`).
 """
 
 from .base import (
-    DeviceError,
     ForceSample,
     ForceUnit,
     Gamepad,
-    GamepadDisconnectedError,
     GamepadState,
     Robot,
     RobotState,
@@ -18,11 +17,9 @@ from .base import (
 from .simulated import IdealRobot, SimClock, SimForceUnit, SimRobot
 
 __all__ = [
-    "DeviceError",
     "ForceSample",
     "ForceUnit",
     "Gamepad",
-    "GamepadDisconnectedError",
     "GamepadState",
     "IdealRobot",
     "Robot",

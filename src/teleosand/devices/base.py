@@ -14,15 +14,13 @@ from dataclasses import dataclass
 from types import TracebackType
 from typing import Self
 
-from ..errors import DeviceError, GamepadDisconnectedError
+from ..errors import DeviceError
 
 __all__ = [
     "Device",
-    "DeviceError",
     "ForceSample",
     "ForceUnit",
     "Gamepad",
-    "GamepadDisconnectedError",
     "GamepadState",
     "Robot",
     "RobotState",

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+from ..errors import GamepadDisconnectedError
 from ..extras import optional_imports
-from .base import Gamepad, GamepadDisconnectedError, GamepadState
+from .base import Gamepad, GamepadState
 
 with optional_imports("gamepad"):
     import pygame

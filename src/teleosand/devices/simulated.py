@@ -17,7 +17,8 @@ from collections import deque
 import numpy as np
 
 from ..checks import at_least
-from .base import DeviceError, ForceSample, ForceUnit, Robot, RobotState
+from ..errors import DeviceError
+from .base import ForceSample, ForceUnit, Robot, RobotState
 
 __all__ = ["IdealRobot", "SimClock", "SimForceUnit", "SimRobot"]
 

@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..devices import DeviceError, ForceSample, ForceUnit, Gamepad, GamepadState, Robot, RobotState
+from ..devices import ForceSample, ForceUnit, Gamepad, GamepadState, Robot, RobotState
+from ..errors import DeviceError
 from ._ros1 import (
     Float32,
     Float64,

@@ -21,7 +21,7 @@ import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 from ..control import (
     PROFILES,
@@ -50,6 +50,7 @@ __all__ = [
     "init_node",
     "private_params",
     "run_controller_node",
+    "run_node",
     "warm_up",
 ]
 
@@ -347,13 +348,29 @@ def run_controller_node(name: str, ros_args: Sequence[str], defaults: Mapping[st
     defaults : mapping
         Private parameters used where the parameter server has none (the CLI's options).
     """
-    init_node(name, ros_args)
-    try:
+
+    def build() -> ControllerNode:
         params = private_params(defaults)
         settings = ControllerNodeSettings.from_params(params)
         config = controller_config_from_params(params, settings.config or None)
-        part = load_part(settings.part)
-        node = ControllerNode(settings, config, part)
+        return ControllerNode(settings, config, load_part(settings.part))
+
+    return run_node(name, ros_args, build)
+
+
+class _Spinning(Protocol):
+    def spin(self) -> None: ...
+
+
+def run_node(name: str, ros_args: Sequence[str], build: Callable[[], _Spinning]) -> int:
+    """Register the node ``name``, build it from its parameters and spin until shutdown.
+
+    A parameter that cannot be read is logged as fatal on ``/rosout``, shuts the node down
+    and is raised (the command line prints it and exits 2); 0 on a clean exit.
+    """
+    init_node(name, ros_args)
+    try:
+        node = build()
     except InvalidParameterError as err:
         rospy.logfatal("%s", err)
         rospy.signal_shutdown(str(err))

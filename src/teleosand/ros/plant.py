@@ -19,11 +19,11 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from ..devices import DeviceError, SimClock
-from ..errors import InvalidParameterError
+from ..devices import SimClock
+from ..errors import DeviceError
 from ._ros1 import Float32, PoseStamped, TwistStamped, WrenchStamped, require_ros, rospy
 from .master import MasterWatch
-from .node import init_node, private_params
+from .node import private_params, run_node
 from .pacing import Pacer
 from .settings import PlantNodeSettings
 
@@ -167,12 +167,6 @@ class PlantNode:
 def run_plant_node(name: str, ros_args: Sequence[str], defaults: Mapping[str, Any]) -> int:
     """Start the plant node and spin until shutdown; 0 on a clean exit (see
     :func:`teleosand.ros.node.run_controller_node` for the arguments)."""
-    init_node(name, ros_args)
-    try:
-        node = PlantNode(PlantNodeSettings.from_params(private_params(defaults)))
-    except InvalidParameterError as err:
-        rospy.logfatal("%s", err)
-        rospy.signal_shutdown(str(err))
-        raise
-    node.spin()
-    return 0
+    return run_node(
+        name, ros_args, lambda: PlantNode(PlantNodeSettings.from_params(private_params(defaults)))
+    )

@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from ..control import PROFILES, ControllerConfig, Mode
+from ..devices import SimRobot
 from ..errors import FieldError
 from ..files.controller import controller_config_from_mapping
 from ..files.part import read_part
@@ -277,8 +278,8 @@ class PlantNodeSettings:
     rate: float = 200.0
     plant: Plant = PLANTS[_DEFAULT_PLANT]
     start: tuple[float, float] = (0.0, 0.0)
-    max_speed: float = 0.5
-    max_acceleration: float = 2.0
+    max_speed: float = SimRobot.MAX_SPEED
+    max_acceleration: float = SimRobot.MAX_ACCELERATION
     command_timeout: float = 0.25
     frame_id: str = "part"
     tool_frame: str = "tool"
