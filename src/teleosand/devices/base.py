@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 
-class Device(ABC):
+class Device:
     """A context manager around a device: ``with Robot(...) as robot: ...``.
 
     Implementations set ``_closed`` in :meth:`close` and call :meth:`_require_open` before
@@ -53,9 +53,12 @@ class Device(ABC):
     ) -> None:
         self.close()
 
-    @abstractmethod
     def close(self) -> None:
-        """Release the device; safe to call more than once."""
+        """Release the device; safe to call more than once. Later use raises DeviceError.
+
+        Implementations that hold more than the flag extend this and call it.
+        """
+        self._closed = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,7 +83,7 @@ class GamepadState:
     stamp: float
 
 
-class Gamepad(Device):
+class Gamepad(Device, ABC):
     """The operator's gamepad."""
 
     kind = "gamepad"
@@ -98,7 +101,7 @@ class ForceSample:
     stamp: float
 
 
-class ForceUnit(Device):
+class ForceUnit(Device, ABC):
     """The active contact flange that presses the sander on the part."""
 
     kind = "force unit"
@@ -139,7 +142,7 @@ class RobotState:
     stamp: float
 
 
-class Robot(Device):
+class Robot(Device, ABC):
     """The arm that carries the force unit and the sander over the part."""
 
     kind = "robot"

@@ -131,7 +131,7 @@ class SimForceUnit(ForceUnit):
 
     def close(self) -> None:
         self._held = 0.0
-        self._closed = True
+        super().close()
 
 
 class SimRobot(Robot):
@@ -237,7 +237,7 @@ class SimRobot(Robot):
     def close(self) -> None:
         self._queue.clear()
         self._target = (0.0, 0.0)
-        self._closed = True
+        super().close()
 
 
 class IdealRobot(Robot):
@@ -308,4 +308,4 @@ class IdealRobot(Robot):
 
     def close(self) -> None:
         self.velocity = (0.0, 0.0)
-        self._closed = True
+        super().close()

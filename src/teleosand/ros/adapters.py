@@ -105,9 +105,6 @@ class RosJoyGamepad(Gamepad):
         self.used_stamp = stamp
         return GamepadState(stick, trigger, pressed, stamp)
 
-    def close(self) -> None:
-        self._closed = True
-
 
 class RosRobot(Robot):
     """A :class:`~teleosand.devices.Robot`: measured twist (and pose) in, twist command out.
@@ -167,9 +164,6 @@ class RosRobot(Robot):
         msg.twist.linear.y = float(velocity[1])
         self._pub.publish(msg)
 
-    def close(self) -> None:
-        self._closed = True
-
 
 class RosForceUnit(ForceUnit):
     """A :class:`~teleosand.devices.ForceUnit` that publishes its setpoint.
@@ -213,9 +207,6 @@ class RosForceUnit(ForceUnit):
             return ForceSample(math.nan, math.nan)
         msg, received = got
         return ForceSample(float(msg.wrench.force.z), stamp_seconds(msg.header, received))
-
-    def close(self) -> None:
-        self._closed = True
 
 
 class OrbitalSpeedInput:
