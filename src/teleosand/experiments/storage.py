@@ -40,7 +40,7 @@ import sqlite3
 import threading
 import time
 import zlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -218,31 +218,9 @@ class DepthMap:
 
 
 @dataclass(frozen=True, slots=True)
-class TrialRecord:
-    """A finished trial, as the session hands it to :meth:`Storage.save_trial`."""
+class TrialFields:
+    """What a trial was: its place in the session, its condition, settings and timing."""
 
-    kind: str
-    position: int
-    condition_index: int | None
-    part: str
-    method: str
-    show_oversanded: bool
-    comparison: str
-    settings: dict[str, Any]
-    started_at: float
-    ended_at: float
-    duration: float
-    end_reason: str
-    frames: Sequence[tuple[Any, ...]]
-    depth: DepthMap
-
-
-@dataclass(frozen=True, slots=True)
-class StoredTrial:
-    """A trial's row, without its samples and depth map (see :meth:`Storage.samples`)."""
-
-    id: int
-    participant_id: int
     kind: str
     position: int
     condition_index: int | None
@@ -255,6 +233,22 @@ class StoredTrial:
     ended_at: float
     duration: float
     end_reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class TrialRecord(TrialFields):
+    """A finished trial, as the session hands it to :meth:`Storage.save_trial`."""
+
+    frames: Sequence[tuple[Any, ...]]
+    depth: DepthMap
+
+
+@dataclass(frozen=True, slots=True)
+class StoredTrial(TrialFields):
+    """A trial's row, without its samples and depth map (see :meth:`Storage.samples`)."""
+
+    id: int
+    participant_id: int
     frames: int
 
 
@@ -280,6 +274,19 @@ def _pack(depth: NDArray[np.float64]) -> bytes:
 
 def _unpack(blob: bytes) -> NDArray[np.float64]:
     return np.asarray(np.load(io.BytesIO(zlib.decompress(blob)), allow_pickle=False))
+
+
+def _same(value: Any) -> Any:
+    return value
+
+
+def _int_tuple(text: str) -> tuple[int, ...]:
+    return tuple(int(i) for i in json.loads(text))
+
+
+def _converted(row: tuple[Any, ...], fields: tuple[Callable[[Any], Any], ...]) -> list[Any]:
+    """A row's values, each through its field's converter (one row mapper for every record)."""
+    return [convert(value) for convert, value in zip(fields, row, strict=True)]
 
 
 class Storage:
@@ -430,21 +437,12 @@ class Storage:
         " FROM participants p JOIN protocols r ON r.id = p.protocol_id"
     )
 
-    @staticmethod
-    def _participant(row: tuple[Any, ...]) -> ParticipantRecord:
-        return ParticipantRecord(
-            int(row[0]),
-            str(row[1]),
-            int(row[2]),
-            int(row[3]),
-            str(row[4]),
-            tuple(int(i) for i in json.loads(row[5])),
-            bool(row[6]),
-            float(row[7]),
-            row[8],
-            row[9],
-            row[10],
-        )
+    # How each selected column becomes the record's field (None stays None where nullable).
+    _PARTICIPANT_FIELDS = (int, str, int, int, str, _int_tuple, bool, float, _same, _same, _same)
+
+    @classmethod
+    def _participant(cls, row: tuple[Any, ...]) -> ParticipantRecord:
+        return ParticipantRecord(*_converted(row, cls._PARTICIPANT_FIELDS))
 
     def participant(self, token: str) -> ParticipantRecord | None:
         """The participant with resume ``token``, or None."""
@@ -520,30 +518,18 @@ class Storage:
         return trial_id
 
     _TRIAL = (
-        "SELECT id, participant_id, kind, position, condition_index, part, method,"
-        " show_oversanded, comparison, settings, started_at, ended_at, duration, end_reason,"
-        " frames FROM trials"
+        "SELECT kind, position, condition_index, part, method, show_oversanded, comparison,"
+        " settings, started_at, ended_at, duration, end_reason, id, participant_id, frames"
+        " FROM trials"
     )
 
-    @staticmethod
-    def _trial(r: tuple[Any, ...]) -> StoredTrial:
-        return StoredTrial(
-            int(r[0]),
-            int(r[1]),
-            str(r[2]),
-            int(r[3]),
-            r[4],
-            str(r[5]),
-            str(r[6]),
-            bool(r[7]),
-            str(r[8]),
-            json.loads(r[9]),
-            float(r[10]),
-            float(r[11]),
-            float(r[12]),
-            str(r[13]),
-            int(r[14]),
-        )
+    _TRIAL_FIELDS = (
+        str, int, _same, str, str, bool, str, json.loads, float, float, float, str, int, int, int
+    )  # fmt: skip
+
+    @classmethod
+    def _trial(cls, row: tuple[Any, ...]) -> StoredTrial:
+        return StoredTrial(*_converted(row, cls._TRIAL_FIELDS))
 
     def trials(self, participant_id: int | None = None) -> list[StoredTrial]:
         """The stored trials (of one participant), by participant, kind and position."""
