@@ -49,6 +49,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("inputs")
     (folder / "not-a-db.sqlite").write_text("these are notes, not a database\n")
     (folder / "speeds.csv").write_text("speed\n0.1\nfast\n")
+    (folder / "short.csv").write_text("t,stick\n0,0.5\n0.1\n")
     (folder / "bad.toml").write_text(
         'name = "x"\npreset = "thesis-curved"\n[part]\nkind = "saddle"\n'
     )
@@ -72,6 +73,11 @@ BAD_INPUT = {
     "export": (["export", "{files}/missing.sqlite"], "existing experiment database"),
     "analyze": (["analyze", "{files}/missing.sqlite"], "existing experiment database"),
     "argparse": (["force", "--speed", "0.1m/s"], "--depth"),
+    "port": (["virtual", "--port", "70000"], "1..65535"),
+    "recording-row": (
+        ["teleop", "--sim", "--recording", "{files}/short.csv", "--out", "{out}/run"],
+        "every row",
+    ),
 }
 
 

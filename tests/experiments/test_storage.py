@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from teleosand.errors import SessionError
 from teleosand.experiments.storage import DepthMap, Response, Storage, StorageError, TrialRecord
 from teleosand.teleop.loop import Frame, TeleopLog
 
@@ -112,7 +113,7 @@ def test_a_trial_is_stored_once(tmp_path: Path) -> None:
     db = Storage(tmp_path / "x.sqlite")
     p = db.create_participant(quick_protocol())
     db.save_trial(p.id, _record())
-    with pytest.raises(StorageError, match="not yet stored"):
+    with pytest.raises(SessionError, match="not yet stored"):
         db.save_trial(p.id, _record())
     assert len(db.trials()) == 1
 
@@ -188,7 +189,7 @@ def test_questionnaire_is_written_at_once(tmp_path: Path) -> None:
     p = db.create_participant(quick_protocol())
     r = [Response("flat", "better-result", "In test A", 5, 7, "depth", 0, 2)]
     db.save_questionnaire(p.id, r, "fine")
-    with pytest.raises(StorageError, match="answered once"):
+    with pytest.raises(SessionError, match="answered once"):
         db.save_questionnaire(p.id, r, "again")
     assert [x for _, x in db.responses()] == r
     assert db.comments() == [(p.id, "fine")]
@@ -329,3 +330,74 @@ def test_the_database_folder_is_created(tmp_path: Path) -> None:
     with Storage(path) as db:
         assert db.journal_mode == "wal"
     assert path.is_file()
+
+
+def _schema(path: Path) -> str:
+    raw = sqlite3.connect(path)
+    try:
+        return str(raw.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()[0])
+    finally:
+        raw.close()
+
+
+#: The built-in protocols' records and fingerprints as version 1 of teleosand stored them
+#: (written by that version's own Protocol.to_dict).
+_SCHEMA1_PROTOCOLS = json.loads(
+    (Path(__file__).parent / "data" / "protocols-schema1.json").read_text(encoding="utf-8")
+)
+
+
+def test_a_participant_of_a_version_1_database_resumes_under_the_same_protocol(
+    tmp_path: Path,
+) -> None:
+    from teleosand.experiments.protocol import load_builtin_protocol
+    from teleosand.experiments.session import ParticipantSession
+
+    path = tmp_path / "lab.sqlite"
+    protocol = load_builtin_protocol("ch7-virtual")
+    db, s = consented(path, protocol)
+    token = s.token
+    db.close()
+    _as_version_1(path)
+    old = _SCHEMA1_PROTOCOLS["ch7-virtual"]
+    assert old["fingerprint"] != protocol.fingerprint  # the vocabulary of parts changed
+    raw = sqlite3.connect(path)  # the protocol as version 1 recorded it
+    raw.execute(
+        "UPDATE protocols SET settings = ?, fingerprint = ?",
+        (json.dumps(old["settings"], sort_keys=True), old["fingerprint"]),
+    )
+    raw.commit()
+    raw.close()
+    with Storage(path) as db:
+        (fp,) = db._query("SELECT fingerprint FROM protocols")[0]
+        assert fp == protocol.fingerprint
+        resumed = ParticipantSession.resume(db, protocol, token)  # refused before migrating
+        assert resumed.token == token
+        assert resumed.phase != "done"
+    copy = tmp_path / "lab.schema1.sqlite"  # the file as it was, kept beside it
+    (kept,) = (
+        sqlite3.connect(copy).execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+    )
+    assert kept == "1"
+
+
+def test_a_migration_that_loses_sample_rows_is_refused_and_changes_nothing(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "x.sqlite"
+    db, s = consented(path, quick_protocol(practice=None))
+    run_trial(s)
+    db.close()
+    _as_version_1(path)
+    raw = sqlite3.connect(path)  # a sample row of a trial that is not there (no foreign keys)
+    raw.execute("INSERT INTO samples (trial_id, k, t, x, y, vx, vy, force, force_requested,"
+                " trigger, contact_case, stationary, stationary_p, reason)"
+                " VALUES (999, 0, 0, 0, 0, 0, 0, 0, 0, 0, '', 0, 0, 'hover')")  # fmt: skip
+    raw.commit()
+    raw.close()
+    with pytest.raises(StorageError, match="rows migrated"):
+        Storage(path)
+    (version,) = (
+        sqlite3.connect(path).execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+    )
+    assert version == "1"  # rolled back: still the old file, still readable by the old version

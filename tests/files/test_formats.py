@@ -280,3 +280,15 @@ def test_the_file_and_the_parameters_merge_as_mappings_with_no_toml_round_trip(
         err = _raises(controller_config_from_params, {"limits": {key: "40N"}})
         assert err.name == f"~limits/{key}"
         assert "did you mean 'max_force'?" in err.allowed
+
+
+def test_a_ros_part_table_names_its_fields_once() -> None:
+    from teleosand.files.part import parse_part
+
+    with pytest.raises(FieldError) as info:
+        parse_part(
+            {"kind": "constant", "length": "250mm", "width": "60mm", "kx": "2", "ky": "1/m"},
+            style="ros",
+            path="~part",
+        )
+    assert info.value.name == "~part/kx"

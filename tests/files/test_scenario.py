@@ -162,3 +162,21 @@ def test_invalid_toml_and_bad_overrides(tmp_path: Path) -> None:
     with pytest.raises(FieldError) as info:
         load_scenario(tmp_path / "missing.toml")
     assert info.value.name == "scenario"
+
+
+@pytest.mark.parametrize(
+    ("content", "fragment"),
+    [(b"t,x,y\n0,0,0\n0.1,\xe9,0\n", "not UTF-8"), (None, "No such file")],
+)
+def test_an_unreadable_recorded_trajectory_is_a_field_error(
+    tmp_path: Path, content: bytes | None, fragment: str
+) -> None:
+    if content is not None:
+        (tmp_path / "path.csv").write_bytes(content)
+    text = GOOD.replace(
+        GOOD[GOOD.index("[trajectory]") : GOOD.index("[strategy]")],
+        '[trajectory]\nkind = "recorded"\nfile = "path.csv"\n\n',
+    )
+    err = _error(tmp_path, text)
+    assert err.name == "trajectory.file"
+    assert fragment in str(err)

@@ -63,7 +63,7 @@ def test_short_trapezoid_is_a_triangle() -> None:
 def test_recorded_from_csv_with_units(tmp_path: Path) -> None:
     f = tmp_path / "path.csv"
     f.write_text("t,x,y,extra\n0,0,0,a\n500,10,0,b\n1000,20,5,c\n")
-    r = Recorded.from_csv(f, time_scale=1e-3, length_scale=1e-3)
+    r = Recorded.from_csv_text(f.read_text(), str(f), time_scale=1e-3, length_scale=1e-3)
     s = r.samples()
     np.testing.assert_allclose(s.t, [0.0, 0.5, 1.0])
     np.testing.assert_allclose(s.x, [0.0, 0.01, 0.02])
@@ -83,7 +83,7 @@ def test_bad_csv_names_file_line_and_column(tmp_path: Path, text: str, fragment:
     f = tmp_path / "bad.csv"
     f.write_text(text)
     with pytest.raises(FieldError) as info:
-        Recorded.from_csv(f)
+        Recorded.from_csv_text(f.read_text(), str(f))
     assert info.value.name == "trajectory.file"
     assert fragment in str(info.value)
 

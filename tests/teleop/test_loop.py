@@ -223,3 +223,41 @@ def test_an_operator_with_nothing_yet_is_no_input_not_a_fault() -> None:
     assert math.isnan(row.trigger)
     assert math.isnan(row.stick)
     assert row.command_vx == 0.0
+
+
+@pytest.mark.parametrize("first", [False, True])
+def test_a_motion_source_that_raises_is_a_fault_and_the_robot_is_told_to_stop(
+    first: bool,
+) -> None:
+    loop, op = _ideal_loop(first)
+    for k in range(1, 20):  # moving, the pad on the part
+        op.feed(DeviceInput(1.0, None, 1.0, k * DT))
+        loop.tick(k * DT)
+    assert loop.log.frames()[-1].command_vx > 0.0
+
+    def broken(t: float, _: object) -> tuple[float, float]:
+        raise RuntimeError("motion planner gone")
+
+    loop.motion = broken
+    op.feed(DeviceInput(1.0, None, 1.0, 20 * DT))
+    cmd = loop.tick(20 * DT)  # does not raise
+    row = loop.log.frames()[-1]
+    assert loop.faults == 1
+    assert str(loop.last_error) == "motion planner gone"
+    assert (row.command_vx, row.command_vy) == (0.0, 0.0)
+    assert math.isfinite(cmd.force)
+    assert row.force_command == cmd.force  # the tick still commanded a force and logged it
+
+
+def test_stale_operator_input_is_logged_as_no_stick() -> None:
+    loop, op = _ideal_loop(False)
+    op.feed(DeviceInput(0.7, None, 1.0, DT))
+    loop.tick(DT)
+    assert loop.log.frames()[-1].stick == pytest.approx(0.7)
+    t = DT + 2 * loop.controller.config.max_input_age  # nothing new arrived since
+    cmd = loop.tick(t)
+    row = loop.log.frames()[-1]
+    assert cmd.reason is CommandReason.STALE_INPUT
+    assert cmd.force == 0.0
+    assert math.isnan(row.stick)  # the motion was not asked for anything
+    assert row.command_vx <= loop.log.frames()[-2].command_vx  # braking, not driven on

@@ -194,8 +194,10 @@ def _recorded_script(
         t = np.array([float(r["t"]) for r in rows])
         stick = np.array([float(r["stick"]) for r in rows])
         pull = np.array([float(r.get("trigger") or trigger) for r in rows])
-    except ValueError:
-        raise InvalidParameterError("--recording", str(path), "numbers in t, stick") from None
+    except (ValueError, TypeError):  # TypeError: a short row leaves a cell None
+        raise InvalidParameterError(
+            "--recording", str(path), "numbers in t, stick in every row"
+        ) from None
     if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0.0)):
         raise InvalidParameterError("--recording", str(path), "finite, increasing times t")
 

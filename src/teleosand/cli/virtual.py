@@ -42,6 +42,17 @@ def _existing_database(path: str) -> None:
         raise InvalidParameterError("DB", path, "an existing experiment database (SQLite file)")
 
 
+def _port(text: str) -> int:
+    """An argparse ``type=``: a TCP port number."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"--port = {text!r}: a whole number 1..65535")
+    return port
+
+
 def _check_free(host: str, port: int) -> None:
     """Raise :class:`AddressInUseError` now, not from inside the server, if the port is taken."""
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
@@ -163,7 +174,7 @@ def add_parsers(subparsers: Any) -> None:
         default="127.0.0.1",
         help="address to bind (default 127.0.0.1, this computer only; 0.0.0.0 for the network)",
     )
-    p.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+    p.add_argument("--port", type=_port, default=8000, help="TCP port 1..65535 (default 8000)")
     p.add_argument(
         "--three-dir", default=None, metavar="DIR", help="three.js from npm (default: found)"
     )

@@ -30,8 +30,9 @@ __all__ = [
 class Device:
     """A context manager around a device: ``with Robot(...) as robot: ...``.
 
-    Implementations set ``_closed`` in :meth:`close` and call :meth:`_require_open` before
-    using the device, so that a closed device raises the same error everywhere.
+    Implementations call :meth:`_require_open` before using the device, and extend
+    :meth:`close` (which marks it closed), so that a closed device raises the same error
+    everywhere.
     """
 
     #: What the device is called in errors ("force unit", "robot", ...).
@@ -146,6 +147,14 @@ class Robot(Device, ABC):
     """The arm that carries the force unit and the sander over the part."""
 
     kind = "robot"
+
+    def _checked_velocity(self, velocity: tuple[float, float]) -> tuple[float, float]:
+        """``velocity`` as floats, if the robot is open and both components are finite."""
+        self._require_open()
+        vx, vy = float(velocity[0]), float(velocity[1])
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise DeviceError(f"velocity command ({vx!r}, {vy!r}) m/s: finite numbers")
+        return vx, vy
 
     @abstractmethod
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:

@@ -17,7 +17,6 @@ from collections import deque
 import numpy as np
 
 from ..checks import at_least
-from ..errors import DeviceError
 from .base import ForceSample, ForceUnit, Robot, RobotState
 
 __all__ = ["IdealRobot", "SimClock", "SimForceUnit", "SimRobot"]
@@ -218,10 +217,7 @@ class SimRobot(Robot):
             self._t = now
 
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
-        self._require_open()
-        vx, vy = float(velocity[0]), float(velocity[1])
-        if not (math.isfinite(vx) and math.isfinite(vy)):
-            raise DeviceError(f"velocity command ({vx!r}, {vy!r}) m/s: finite numbers")
+        vx, vy = self._checked_velocity(velocity)
         self._advance(self._clock())
         self._queue.append((float(t) + self.delay, (vx, vy)))
 
@@ -282,14 +278,9 @@ class IdealRobot(Robot):
             ((-inf, inf), (-inf, inf)) if bounds is None else bounds
         )
         self._t = float(t0)
-        self._closed = False
 
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
-        if self._closed:
-            raise DeviceError("robot is closed")
-        vx, vy = float(velocity[0]), float(velocity[1])
-        if not (math.isfinite(vx) and math.isfinite(vy)):
-            raise DeviceError(f"velocity command ({vx!r}, {vy!r}) m/s: finite numbers")
+        vx, vy = self._checked_velocity(velocity)
         t = float(t)
         dt = t - self._t if t > self._t else 0.0
         self._t = max(self._t, t)
@@ -302,8 +293,7 @@ class IdealRobot(Robot):
         self.velocity = (vx, vy)
 
     def state(self) -> RobotState:
-        if self._closed:
-            raise DeviceError("robot is closed")
+        self._require_open()
         return RobotState(self.position, self.velocity, self._t)
 
     def close(self) -> None:

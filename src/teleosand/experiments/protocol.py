@@ -62,6 +62,7 @@ __all__ = [
     "Slide",
     "Statement",
     "builtin_protocol_names",
+    "fingerprint_of",
     "load_builtin_protocol",
     "load_protocol",
     "parse_protocol",
@@ -315,8 +316,13 @@ class Protocol:
     @property
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`to_dict` as canonical JSON: equal protocols, equal prints."""
-        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()
+        return fingerprint_of(self.to_dict())
+
+
+def fingerprint_of(record: Mapping[str, Any]) -> str:
+    """SHA-256 of a protocol record (:meth:`Protocol.to_dict`) as canonical JSON."""
+    text = json.dumps(record, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _json_float(x: float) -> float | str:

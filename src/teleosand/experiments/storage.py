@@ -12,7 +12,12 @@ Schema versions. The ``samples`` table is made from the log's columns, so a chan
 new :data:`SCHEMA_VERSION`; a database of an earlier version is migrated when it is opened
 (version 1, the station's own 14 columns, gains the loop's: ``mode_depth`` from the trial's
 method, the robot command and the force measured equal to the motion and the force command -
-the virtual sander followed both exactly - and no curvature).
+the virtual sander followed both exactly - and no curvature). Version 1 also recorded a
+protocol's parts in the old vocabulary (``constant-curvature``, ``variable-curvature``, a
+``curvature`` list); they are rewritten as the part tables of today and the fingerprints
+computed again, so that a participant of an old session resumes under the same protocol.
+Before migrating, a copy of the file is kept beside it (``NAME.schema1.sqlite``), and the
+migration checks that every sample row arrived.
 
 Durability. A trial is written - its row, its samples and its depth map - in one transaction
 when it ends, committed with ``synchronous = FULL``; a trial in progress lives only in
@@ -49,9 +54,10 @@ from typing import Any, get_type_hints
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import StorageError
+from ..errors import InvalidParameterError, SessionError, StorageError
+from ..parts import VariableCurvaturePart
 from ..teleop.loop import Frame, TeleopLog
-from .protocol import Protocol
+from .protocol import Protocol, fingerprint_of
 
 __all__ = [
     "COLUMNS",
@@ -276,6 +282,32 @@ def _unpack(blob: bytes) -> NDArray[np.float64]:
     return np.asarray(np.load(io.BytesIO(zlib.decompress(blob)), allow_pickle=False))
 
 
+#: Version 1's part kinds, and the curvature fields their ``curvature`` list held.
+_V1_PART_KINDS = {
+    "flat": ("flat", ()),
+    "constant-curvature": ("constant", ("kx", "ky")),
+    "variable-curvature": ("variable", ("kx_left", "ky_left", "kx_right", "ky_right")),
+}
+
+
+def _protocol_record_from_v1(record: dict[str, Any]) -> dict[str, Any]:
+    """A version-1 protocol record with its parts as today's part tables (SI values)."""
+    parts = {}
+    for name, spec in record.get("parts", {}).items():
+        if "curvature" not in spec:  # already today's shape
+            parts[name] = spec
+            continue
+        spec = dict(spec)
+        kind, keys = _V1_PART_KINDS[spec.pop("kind")]
+        values = [float(v) for v in spec.pop("curvature")]
+        if kind == "variable" and not values:  # version 1 left the part's defaults implicit
+            default = VariableCurvaturePart(float(spec["length"]), float(spec["width"]))
+            values = [float(getattr(default, k)) for k in keys]
+        extra = {"axis_angle": 0.0} if kind == "constant" else {}
+        parts[name] = {**spec, "kind": kind, **dict(zip(keys, values, strict=True)), **extra}
+    return {**record, "parts": parts}
+
+
 def _same(value: Any) -> Any:
     return value
 
@@ -312,6 +344,7 @@ class Storage:
             self._db.execute("PRAGMA journal_mode = WAL")
             self._db.execute("PRAGMA synchronous = FULL")
             self._db.execute("PRAGMA foreign_keys = ON")
+            self._backup_before_migrating()
             with self._transaction():
                 # Statement by statement: executescript() would commit the open transaction.
                 for statement in _SCHEMA.split(";"):
@@ -335,18 +368,53 @@ class Storage:
         except sqlite3.DatabaseError as err:
             raise StorageError("database", str(self.path), f"an SQLite file ({err})") from None
 
+    def _stored_version(self) -> str | None:
+        has_meta = self._db.execute(
+            "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'meta'"
+        ).fetchone()
+        if has_meta is None:
+            return None
+        row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+        return None if row is None else str(row[0])
+
+    def _backup_before_migrating(self) -> None:
+        """Copy a database of an older schema beside it before anything changes it."""
+        version = self._stored_version()
+        if version is None or version == str(SCHEMA_VERSION) or not version.isdigit():
+            return
+        copy = self.path.with_name(f"{self.path.stem}.schema{version}{self.path.suffix}")
+        if copy.exists():  # an earlier attempt kept it already: keep that first copy
+            return
+        target = sqlite3.connect(str(copy))
+        try:
+            self._db.backup(target)
+        finally:
+            target.close()
+
     def _migrate_from_v1(self) -> None:
         """Version 1 to 2, inside the opening transaction: ``samples`` rebuilt with the loop's
-        columns (see the module's description)."""
+        columns, the protocols' parts in today's vocabulary (see the module's description)."""
         db = self._db
+        (before,) = db.execute("SELECT COUNT(*) FROM samples").fetchone()
         db.execute(_samples_table("samples_v2"))
         db.execute(
             f"INSERT INTO samples_v2 (trial_id, k, {', '.join(COLUMNS)})"
             f" SELECT s.trial_id, s.k, {', '.join(_FROM_V1[c] for c in COLUMNS)}"
             " FROM samples s JOIN trials tr ON tr.id = s.trial_id"
         )
+        (after,) = db.execute("SELECT COUNT(*) FROM samples_v2").fetchone()
+        if after != before:  # raising rolls the whole migration back
+            raise StorageError(
+                "samples", f"{after} of {before} rows migrated", "every row of every trial"
+            )
         db.execute("DROP TABLE samples")
         db.execute("ALTER TABLE samples_v2 RENAME TO samples")
+        for pid, settings in db.execute("SELECT id, settings FROM protocols").fetchall():
+            record = _protocol_record_from_v1(json.loads(settings))
+            db.execute(
+                "UPDATE protocols SET settings = ?, fingerprint = ? WHERE id = ?",
+                (json.dumps(record, sort_keys=True), fingerprint_of(record), pid),
+            )
         db.execute("UPDATE meta SET value = ? WHERE key = 'schema'", (str(SCHEMA_VERSION),))
 
     def close(self) -> None:
@@ -401,7 +469,7 @@ class Storage:
         """The protocol as stored (:meth:`Protocol.to_dict`)."""
         rows = self._query("SELECT settings FROM protocols WHERE id = ?", (protocol_id,))
         if not rows:
-            raise StorageError("protocol_id", protocol_id, "a stored protocol")
+            raise InvalidParameterError("protocol_id", protocol_id, "a stored protocol")
         return dict(json.loads(rows[0][0]))
 
     def create_participant(
@@ -469,13 +537,13 @@ class Storage:
 
         Raises
         ------
-        StorageError
+        SessionError
             If that trial of the participant is already stored (nothing is overwritten).
         """
         frames = trial.frames
         width = len(COLUMNS)
         if any(len(f) != width for f in frames):
-            raise StorageError("frames", len(frames), f"rows of {width} values")
+            raise InvalidParameterError("frames", len(frames), f"rows of {width} values")
         d = trial.depth
         try:
             with self._transaction() as db:
@@ -512,7 +580,7 @@ class Storage:
                     ((trial_id, k, *_sql_row(f)) for k, f in enumerate(frames)),
                 )
         except sqlite3.IntegrityError as err:
-            raise StorageError(
+            raise SessionError(
                 "trial", f"{trial.kind} {trial.position}", f"not yet stored ({err})"
             ) from None
         return trial_id
@@ -545,7 +613,7 @@ class Storage:
             "SELECT grid_x0, grid_y0, grid_spacing, depth FROM trials WHERE id = ?", (trial_id,)
         )
         if not rows:
-            raise StorageError("trial_id", trial_id, "a stored trial")
+            raise InvalidParameterError("trial_id", trial_id, "a stored trial")
         x0, y0, h, blob = rows[0]
         return DepthMap(_unpack(blob), float(x0), float(y0), float(h))
 
@@ -614,7 +682,7 @@ class Storage:
                     "UPDATE participants SET completed_at = ? WHERE id = ?", (when, participant_id)
                 )
         except sqlite3.IntegrityError as err:
-            raise StorageError("questionnaire", participant_id, f"answered once ({err})") from None
+            raise SessionError("questionnaire", participant_id, f"answered once ({err})") from None
 
     def responses(self, participant_id: int | None = None) -> list[tuple[int, Response]]:
         """``(participant_id, response)`` pairs."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..errors import InvalidParameterError
+from ..errors import FieldError, InvalidParameterError
 from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
 from .reader import Fields, Style
 
@@ -79,6 +79,8 @@ def read_part(t: Fields) -> Part:
             width,
             *(t.quantity(k, "1/m", getattr(defaults, k)) for k in _CURVATURES["variable"]),
         )
+    except FieldError:  # the reader's own error already names the field as written
+        raise
     except InvalidParameterError as err:  # from the part's own checks: name the field
         key = err.name.rpartition(".")[2]
         raise t.error(key, t.raw(key, err.value), err.allowed) from None

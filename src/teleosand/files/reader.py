@@ -452,8 +452,12 @@ def read_text(path: str | Path, name: str, *, source: str | None = None) -> str:
         raise FieldError(name, str(path), f"a readable file ({why})", source=source) from None
 
 
-def parse_toml(text: str, name: str, *, source: str | None = None) -> dict[str, Any]:
+def parse_toml(
+    text: str, name: str, *, source: str | None = None, value: str | None = None
+) -> dict[str, Any]:
     """The TOML document ``text``; a syntax error is a FieldError naming ``name``.
+
+    ``value`` is what the error shows as the field's value (the file's path, say).
 
     Examples
     --------
@@ -463,9 +467,15 @@ def parse_toml(text: str, name: str, *, source: str | None = None) -> dict[str, 
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise FieldError(name, source or "(TOML)", f"valid TOML ({err})", source=source) from None
+        shown = value if value is not None else (source or "(TOML)")
+        raise FieldError(name, shown, f"valid TOML ({err})", source=source) from None
 
 
 def read_toml(path: str | Path, name: str, *, source: str | None = None) -> dict[str, Any]:
-    """The TOML file ``path`` that ``name`` names (:func:`read_text`, :func:`parse_toml`)."""
-    return parse_toml(read_text(path, name, source=source), name, source=source or str(path))
+    """The TOML file ``path`` that ``name`` names (:func:`read_text`, :func:`parse_toml`).
+
+    Errors show the path as the value, and ``source`` (where ``name`` was written, which may
+    be the file itself) in front.
+    """
+    text = read_text(path, name, source=source)
+    return parse_toml(text, name, source=source or str(path), value=str(path))

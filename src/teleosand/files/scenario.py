@@ -162,7 +162,12 @@ def _trajectory(t: Fields, base: Path | None) -> Trajectory:
         length_scale = parse_quantity(
             "1" + t.text("length_unit", "m", choices=("m", "mm", "um", "in")), "m"
         )
-        traj = Recorded.from_csv(path, time_scale=time_scale, length_scale=length_scale)
+        traj = Recorded.from_csv_text(
+            read_text(path, t.name("file"), source=t.source),
+            str(path),
+            time_scale=time_scale,
+            length_scale=length_scale,
+        )
     t.finish()
     return traj
 
@@ -298,7 +303,7 @@ def _load_text(text: str, source: str, base: Path | None, overrides: Sequence[st
 
 
 def builtin_names() -> list[str]:
-    """Names of the scenarios shipped in ``teleosand/scenarios/``."""
+    """Names of the scenarios shipped in ``teleosand/files/scenarios/``."""
     folder = resources.files(__package__).joinpath("scenarios")
     return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
 

@@ -257,7 +257,7 @@ class PlantNodeSettings:
         Publishing rate of the measurements, Hz (``~rate``, 200 Hz).
     plant : Plant
         The non-idealities: the preset ``~plant`` of
-        :data:`teleosand.teleop.run.PLANTS` (ideal, lag, delay, lag+delay, full;
+        :data:`teleosand.teleop.plants.PLANTS` (ideal, lag, delay, lag+delay, full;
         default lag+delay) with ``~force_bandwidth`` (Hz, or ``"none"`` for an ideal unit),
         ``~delay`` (s), ``~min_force`` (N), ``~force_noise`` (N), ``~velocity_noise`` (m/s)
         and ``~seed`` replacing its values.

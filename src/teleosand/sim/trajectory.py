@@ -376,21 +376,19 @@ class Recorded(Trajectory):
         )
 
     @classmethod
-    def from_csv(
-        cls, path: str | Path, *, time_scale: float = 1.0, length_scale: float = 1.0
+    def from_csv_text(
+        cls, text: str, source: str, *, time_scale: float = 1.0, length_scale: float = 1.0
     ) -> Recorded:
-        """Read columns ``t``, ``x``, ``y`` (named in a header row; others ignored).
+        """Parse CSV ``text`` with columns ``t``, ``x``, ``y`` (named in a header row).
 
+        Other columns are ignored. ``source`` names the file in errors and the trajectory;
         ``time_scale`` (s per file unit) and ``length_scale`` (m per file unit) convert the
         numbers to SI. A missing column, a number that does not parse, NaN or infinity
-        raises :class:`~teleosand.sim.FieldError` naming the file, line and column.
+        raises :class:`~teleosand.errors.FieldError` naming the file, line and column.
+        (Scenario files name the CSV file; :mod:`teleosand.files.scenario` reads it.)
         """
-        p = Path(path)
+        p = Path(source)
         where = "trajectory.file"
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as err:
-            raise FieldError(where, str(p), f"a readable CSV file ({err.strerror})") from None
         rows = list(csv.reader(text.splitlines()))
         if not rows:
             raise FieldError(where, str(p), "a CSV file with a header row t,x,y")

@@ -32,6 +32,7 @@ from ..control import (
     TeleopController,
 )
 from ..devices.base import ForceUnit, Robot, RobotState
+from ..errors import InvalidParameterError
 from ..removal import ContactCase
 from .operators import Motion, OperatorInput, OperatorSource
 
@@ -179,7 +180,7 @@ class TeleopLog:
 
     def __post_init__(self) -> None:
         if self.limit is not None and self.limit < 1:
-            raise ValueError(f"limit = {self.limit!r}: None or at least 1 row")
+            raise InvalidParameterError("log_limit", self.limit, "None or at least 1 row")
         self.rows = deque(maxlen=self.limit)
 
     def arrays(self) -> dict[str, NDArray[np.float64]]:
@@ -255,7 +256,9 @@ class TeleopLoop:
         if velocity_feed != "measured" and not (
             isinstance(velocity_feed, float | int) and velocity_feed >= 0.0
         ):
-            raise ValueError(f"velocity_feed = {velocity_feed!r}: 'measured' or an age >= 0 s")
+            raise InvalidParameterError(
+                "velocity_feed", velocity_feed, "'measured' or an age >= 0 s"
+            )
         self.velocity_feed = velocity_feed
         self.log = TeleopLog(log_limit)
         self.motion_first = bool(motion_first)
@@ -267,6 +270,7 @@ class TeleopLoop:
         self._commands: deque[tuple[float, tuple[float, float]]] = deque()
         self._max_age = controller.config.max_input_age
         self._threshold = controller.config.stationary_threshold
+        self._fresh = False
 
     def _fault(self, err: BaseException) -> None:
         self.faults += 1
@@ -284,8 +288,12 @@ class TeleopLoop:
     def _command_motion(self, t: float) -> tuple[float, float]:
         """The motion for the latest operator input (None to the motion if stale)."""
         op = self._op
-        fresh = op is not None and t - op.stamp <= self._max_age
-        v_cmd = self.motion(t, op if fresh else None)
+        self._fresh = op is not None and t - op.stamp <= self._max_age
+        try:
+            v_cmd = self.motion(t, op if self._fresh else None)
+        except Exception as err:  # a failing motion source brakes: the robot is told to stop
+            self._fault(err)
+            v_cmd = (0.0, 0.0)
         if self.velocity_feed != "measured":  # only a commanded feed reads them back
             self._commands.append((t, v_cmd))
         try:
@@ -349,8 +357,9 @@ class TeleopLoop:
         self.log.rows.append(
             (
                 t,
-                op.stick if op else nan,
-                op.target_x if op else nan,
+                # what the motion was asked for: nothing while the input is stale
+                op.stick if op and self._fresh else nan,
+                op.target_x if op and self._fresh else nan,
                 op.trigger if op else nan,
                 float(op.mode is Mode.DEPTH) if op else nan,
                 v_cmd[0],

@@ -220,7 +220,7 @@ def sinusoid_motion(
 
 
 def constant_trigger(trigger: float, mode: Mode) -> Callable[[float], tuple[float, float, Mode]]:
-    """A script for :class:`~teleosand.teleop.loop.ScriptedOperator`: stick 0, trigger held."""
+    """A script for :class:`ScriptedOperator`: stick 0, trigger held."""
 
     def script(t: float) -> tuple[float, float, Mode]:
         return (0.0, trigger, mode)

@@ -36,7 +36,7 @@ Array = NDArray[np.float64]
 
 
 def part_curvature(part: Part) -> Callable[[float, float], LocalCurvature]:
-    """A :class:`~teleosand.sim.Part` as the loop's curvature source."""
+    """A :class:`~teleosand.parts.Part` as the loop's curvature source."""
 
     def at(x: float, y: float) -> LocalCurvature:
         c = part.curvature(x, y)

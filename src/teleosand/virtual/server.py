@@ -34,10 +34,15 @@ from fastapi import FastAPI, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 from fastapi.staticfiles import StaticFiles
 
-from ..errors import InvalidParameterError
+from ..errors import (
+    EnvironmentProblemError,
+    InvalidInputError,
+    InvalidParameterError,
+    TeleosandError,
+)
 from ..experiments.protocol import Protocol
 from ..experiments.session import ParticipantSession, SessionError
-from ..experiments.storage import Storage, StorageError
+from ..experiments.storage import Storage
 from .messages import (
     MAX_MESSAGE_BYTES,
     Answers,
@@ -224,8 +229,11 @@ class _Connection:
             return
         try:
             await self.dispatch(msg)
-        except InvalidParameterError as err:  # SessionError, StorageError, ...
+        except InvalidInputError as err:  # a step the session refuses, a bad answer, ...
             await self.error("not-allowed", str(err))
+        except EnvironmentProblemError as err:  # the database refused a write, ...
+            _log.error("message %s failed: %s", msg.type, err)
+            await self.error("server-problem", str(err))
         except Exception:  # a bug must not end the participant's session: log it, go on
             _log.exception("message %s failed", msg.type)
             await self.error("internal-error", f"{msg.type}: the server failed; see its log")
@@ -311,7 +319,7 @@ class _Connection:
             await self.send({"type": "view", **step_view(s)})
         except asyncio.CancelledError:
             raise
-        except InvalidParameterError as err:
+        except TeleosandError as err:  # a refused write (storage), a session out of step
             _log.error("trial not saved: %s", err)
             await self.error("not-saved", str(err))
         except Exception:
@@ -329,7 +337,7 @@ def server_config(
     import uvicorn
 
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
-        raise StorageError("port", port, "a whole number 0..65535")
+        raise InvalidParameterError("port", port, "a whole number 0..65535")
     return uvicorn.Config(
         app,
         host=host,
