@@ -150,7 +150,7 @@ def main() -> None:
         from sensor_msgs.msg import Joy
 
         rospy.init_node("bench_ros", disable_signals=True)
-        world.start("plant", [py, "-m", "teleosand.cli.ros", "ros-plant", "_rate:=200Hz"])
+        world.start("plant", [py, "-m", "teleosand", "ros-plant", "_rate:=200Hz"])
         received: list[tuple[float, float]] = []
         lock = threading.Lock()
 
@@ -180,7 +180,7 @@ def main() -> None:
         for rate in args.rates:
             node = world.start(
                 f"controller-{rate:g}",
-                [py, "-m", "teleosand.cli.ros", "ros-node", f"_rate:={rate:g}Hz"],
+                [py, "-m", "teleosand", "ros-node", f"_rate:={rate:g}Hz"],
             )
             deadline = time.monotonic() + 60.0
             while time.monotonic() < deadline:  # its first setpoints: it runs
