@@ -108,6 +108,9 @@ class ControllerTopics:
     status: str = "status"
 
 
+_CONTROLLER_TOPICS = ControllerTopics()
+
+
 @dataclass(frozen=True, slots=True)
 class ControllerNodeSettings:
     """The controller node's own parameters (besides the controller configuration).
@@ -240,11 +243,12 @@ class PlantTopics:
         Out, ``geometry_msgs/WrenchStamped``: the force on the part as ``wrench.force.z``, N.
     """
 
-    twist_command: str = "tool_twist_cmd"
-    force_setpoint_scalar: str = "force_setpoint_scalar"
-    twist: str = "tool_twist"
-    pose: str = "tool_pose"
-    force_measured: str = "force_measured"
+    # The controller's counterparts by default, so that the two nodes meet without remapping.
+    twist_command: str = _CONTROLLER_TOPICS.twist_command
+    force_setpoint_scalar: str = _CONTROLLER_TOPICS.force_setpoint_scalar
+    twist: str = _CONTROLLER_TOPICS.twist
+    pose: str = _CONTROLLER_TOPICS.pose
+    force_measured: str = _CONTROLLER_TOPICS.force_measured
 
 
 @dataclass(frozen=True, slots=True)
