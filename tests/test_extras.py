@@ -201,7 +201,7 @@ def test_figures_without_matplotlib(without: Callable[..., None], tmp_path: Path
         ("fastapi", ["virtual", "--db", "{tmp}/x.sqlite"], "virtual"),
         ("pydantic", ["virtual", "--db", "{tmp}/x.sqlite"], "virtual"),
         ("matplotlib", ["analyze", "{tmp}/x.sqlite", "--out", "{tmp}/a"], "plots"),
-        ("trimesh", ["curvature", "{tmp}/part.stl", "--at", "0,0"], "scan"),
+        ("trimesh", ["curvature", "{tmp}/part.stl", "--at", "0mm,0mm"], "scan"),
         ("sklearn", ["fit-stationary", "{tmp}/speeds.csv", "--out", "{tmp}/d.json"], "fit"),
         ("pygame", ["teleop", "--sim", "--gamepad", "--out", "{tmp}/t"], "gamepad"),
     ],

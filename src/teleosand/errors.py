@@ -8,6 +8,7 @@ The tree reads as a table of what can go wrong::
     │   │   ├── NonFiniteParameterError       NaN or infinite
     │   │   ├── ParameterOutOfRangeError      finite, outside the physical range
     │   │   ├── CurvatureOrderError           k1 < k2
+    │   │   ├── ModelValidityError            beyond the pad model's compression bound
     │   │   ├── FieldError                    a bad field of a file or parameter set (names both)
     │   │   ├── ScanError                     a scan's points cannot give a curvature
     │   │   └── SessionError                  a request the experiment's current step refuses
@@ -45,6 +46,7 @@ __all__ = [
     "MalformedMessageError",
     "MessageError",
     "MissingExtraError",
+    "ModelValidityError",
     "NonFiniteParameterError",
     "ParameterOutOfRangeError",
     "RosUnavailableError",
@@ -102,6 +104,32 @@ class ParameterOutOfRangeError(InvalidParameterError):
 
 class CurvatureOrderError(InvalidParameterError):
     """The principal curvatures were given in the wrong order (``k1 < k2``)."""
+
+
+class ModelValidityError(InvalidParameterError):
+    """A force or depth that needs more pad compression than the pad model is valid for.
+
+    The linear-elastic pad (thesis eq. 3.18) holds only while the largest compression stays
+    below :attr:`Sander.max_compression <teleosand.removal.Sander.max_compression>`; ``name``
+    and ``value`` are the input that asks for more (for arrays, the first such element, named
+    with its index), ``compression`` what it would need and ``limit`` the bound, both m.
+
+    Examples
+    --------
+    >>> print(ModelValidityError("force", 1e6, compression=5.3, limit=0.0045))
+    force = 1000000.0 is not allowed: force must be one that compresses the pad by at most \
+4.5 mm (the bound of the linear-elastic pad model); it would need 5300 mm
+    """
+
+    def __init__(self, name: str, value: object, *, compression: float, limit: float) -> None:
+        self.compression = compression
+        self.limit = limit
+        super().__init__(
+            name,
+            value,
+            f"one that compresses the pad by at most {limit * 1e3:.4g} mm (the bound of the "
+            f"linear-elastic pad model); it would need {compression * 1e3:.6g} mm",
+        )
 
 
 class FieldError(InvalidParameterError):

@@ -26,9 +26,9 @@ def test_force_readme_example() -> None:
         "--speed",
         "0.1m/s",
         "--k1",
-        "2",
+        "2/m",
         "--k2",
-        "1.33",
+        "1.33/m",
         "--heading",
         "90deg",
     )
@@ -47,9 +47,9 @@ def test_force_json_round_trips_through_depth(capsys: pytest.CaptureFixture[str]
                 "--speed",
                 "120mm/s",
                 "--k1",
-                "1.328",
+                "1.328/m",
                 "--k2",
-                "0.855",
+                "0.855/m",
                 "--heading",
                 "40deg",
                 "--json",
@@ -69,9 +69,9 @@ def test_force_json_round_trips_through_depth(capsys: pytest.CaptureFixture[str]
                 "--speed",
                 "0.12m/s",
                 "--k1",
-                "1.328",
+                "1.328/m",
                 "--k2",
-                "0.855",
+                "0.855/m",
                 "--heading",
                 "40deg",
                 "--json",
@@ -92,7 +92,7 @@ def test_bad_unit_and_bad_value_say_what_is_allowed() -> None:
     assert out.returncode == 2
     assert "speed" in out.stderr
     assert ">= 0" in out.stderr
-    out = run("force", "--depth", "10um", "--speed", "0.1m/s", "--k1", "1", "--k2", "2")
+    out = run("force", "--depth", "10um", "--speed", "0.1m/s", "--k1", "1/m", "--k2", "2/m")
     assert out.returncode == 2
     assert "k1" in out.stderr
 
@@ -111,3 +111,39 @@ def test_bad_unit_and_bad_value_say_what_is_allowed() -> None:
 )
 def test_parse_quantity(text: str, unit: str, value: float) -> None:
     assert parse_quantity(text, unit) == pytest.approx(value, rel=1e-15)
+
+
+def test_a_bare_number_is_refused_showing_the_unit_to_add() -> None:
+    out = run("force", "--depth", "10", "--speed", "0.1m/s", "--k1", "2/m", "--k2", "1.33/m")
+    assert out.returncode == 2
+    assert out.stdout == ""
+    assert "--depth" in out.stderr
+    assert "the unit is missing: write 10 with one, e.g. '10um'" in out.stderr
+    out = run("force", "--depth", "10um", "--speed", "0.1m/s", "--k1", "2", "--k2", "1.33/m")
+    assert out.returncode == 2
+    assert "write 2 with one, e.g. '2/m'" in out.stderr
+    out = run("force", "--depth", "10um", "--speed", "0.1")
+    assert out.returncode == 2
+    assert "e.g. '0.1m/s'" in out.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["force", "--depth", "10mm", "--speed", "0.1m/s", "--k1", "2/m", "--k2", "1.33/m"],
+        ["depth", "--force", "1e6N", "--speed", "0.1m/s", "--k1", "2/m", "--k2", "1.33/m"],
+    ],
+)
+def test_beyond_the_pad_model_exits_2_naming_the_compression_limit(argv: list[str]) -> None:
+    out = run(*argv)
+    assert out.returncode == 2
+    assert out.stdout == ""
+    assert "at most 4.5 mm" in out.stderr
+    assert "linear-elastic pad model" in out.stderr
+    assert "it would need" in out.stderr
+    assert out.stderr.count("\n") == 1
+
+
+def test_library_callers_keep_bare_numbers() -> None:
+    assert parse_quantity("10", "m") == 10.0
+    assert parse_quantity(2, "1/m") == 2.0

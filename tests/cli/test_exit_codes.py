@@ -58,7 +58,10 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 #: One mistake per command, with the words its message must contain.
 BAD_INPUT = {
-    "force": (["force", "--depth", "10um", "--speed", "0.1m/s", "--k1", "1", "--k2", "2"], "k1"),
+    "force": (
+        ["force", "--depth", "10um", "--speed", "0.1m/s", "--k1", "1/m", "--k2", "2/m"],
+        "k1",
+    ),
     "depth": (["depth", "--force=-5N", "--speed", "0.1m/s"], "force"),
     "validate": (["validate", "--no-figures", "--set", "grid=fine"], "grid"),
     "simulate": (["simulate", "no-such-scenario"], "table41-flat-depth"),

@@ -16,7 +16,13 @@ from teleosand.control import (
     TriggerScale,
 )
 from teleosand.errors import InvalidParameterError
-from teleosand.removal import ContactCase, force_for_depth
+from teleosand.removal import (
+    ContactCase,
+    Sander,
+    depth_for_force,
+    force_for_depth,
+    max_force_within_model,
+)
 
 from .helpers import KP, PAD, config, inputs
 
@@ -124,3 +130,53 @@ def test_config_validation() -> None:
         ControllerConfig(PAD, KP, detector="x")  # type: ignore[arg-type]
     with pytest.raises(InvalidParameterError):
         StationaryDetector((0.2, 0.8), (0.0,), (1.0, 2.0))  # type: ignore[arg-type]
+
+
+def test_the_force_is_clamped_to_the_pad_models_bound_and_reported() -> None:
+    # A pad trusted to 5 % of its thickness: 0.45 mm, about 29 N on this part; the depth
+    # asked for (the trigger's share of 30 um) needs more.
+    pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009, max_compression_fraction=0.05)
+    cfg = ControllerConfig(pad, KP, slew_rate=FAST, targets=TriggerScale(30e-6, 40.0))
+    bound = max_force_within_model(2.0, 1.33, pad)
+    assert 20.0 < bound < 40.0
+    ctl = TeleopController(cfg)
+    ctl.step(0.0, None)
+    cmd = ctl.step(0.001, inputs(0.001))
+    assert cmd.reason is CommandReason.DEPTH_CONTROL
+    assert cmd.model_limited
+    assert math.isfinite(cmd.force)
+    assert cmd.force == bound
+    assert cmd.requested > bound  # what the law asked for, beyond the bound
+    r = depth_for_force(cmd.force, 0.1, 2.0, 1.33, sander=pad, preston=KP)  # within it
+    assert r.compression == pytest.approx(pad.max_compression, rel=1e-9)
+    # Constant-force mode is clamped too; a lighter request is not.
+    cmd = ctl.step(0.002, inputs(0.002, mode=Mode.FORCE))
+    assert (cmd.force, cmd.model_limited) == (bound, True)
+    cmd = ctl.step(0.003, inputs(0.003, mode=Mode.FORCE, trigger=0.25))
+    assert (cmd.force, cmd.model_limited) == (10.0, False)
+
+
+def test_the_models_bound_leaves_the_watchdog_and_the_slew_limit_alone() -> None:
+    pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009, max_compression_fraction=0.05)
+    cfg = ControllerConfig(pad, KP, slew_rate=1000.0, targets=TriggerScale(30e-6, 40.0))
+    bound = max_force_within_model(2.0, 1.33, pad)
+    ctl = TeleopController(cfg)
+    ctl.step(0.0, None)
+    forces = []
+    for k in range(1, 60):
+        t = 0.001 * k
+        cmd = ctl.step(t, inputs(t))
+        assert cmd.model_limited
+        assert math.isfinite(cmd.force)
+        assert cmd.force <= bound
+        forces.append(cmd.force)
+    steps = [b - a for a, b in itertools.pairwise(forces)]
+    assert max(steps) <= 1000.0 * 0.001 + 1e-12  # rises at the slew rate, to the bound
+    assert forces[-1] == bound
+    stale = ctl.step(1.0, inputs(0.5))
+    assert stale.reason is CommandReason.STALE_INPUT
+    assert stale.force == 0.0
+    assert not stale.model_limited
+    nan = ctl.step(1.001, inputs(1.001, k1=math.nan))
+    assert nan.reason is CommandReason.INVALID_INPUT
+    assert nan.force == 0.0

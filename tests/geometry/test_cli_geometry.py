@@ -43,7 +43,7 @@ def test_prints_curvatures_directions_and_quality(
 
 
 def test_json_output(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code = run("curvature", str(scan_mm), "--at", "1cm,0,0", "--file-unit", "mm",
+    code = run("curvature", str(scan_mm), "--at", "1cm,0mm,0mm", "--file-unit", "mm",
                "--radius", "50mm", "--json")  # fmt: skip
     rec = json.loads(capsys.readouterr().out)
     assert code == 0
@@ -71,7 +71,7 @@ def test_mesh_is_oriented_by_its_normals(
 ) -> None:
     path = tmp_path / "ball.stl"
     trimesh.creation.icosphere(subdivisions=5, radius=500.0).export(path)
-    assert run("curvature", str(path), "--at", "0,0,-0.5", "--file-unit", "mm", "--json") == 0
+    assert run("curvature", str(path), "--at", "0m,0m,-0.5m", "--file-unit", "mm", "--json") == 0
     rec = json.loads(capsys.readouterr().out)
     assert rec["kind"] == "mesh"
     assert rec["k1_per_m"] == pytest.approx(2.0, rel=0.01)  # convex from outside, underneath
@@ -92,9 +92,9 @@ def test_rejected_estimate_exits_1(scan_mm: Path, capsys: pytest.CaptureFixture[
 def test_unreadable_files_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     empty = tmp_path / "empty.pcd"
     empty.write_bytes(b"")
-    assert run("curvature", str(empty), "--at", "0,0") == 2
+    assert run("curvature", str(empty), "--at", "0mm,0mm") == 2
     assert "empty" in capsys.readouterr().err
-    assert run("curvature", str(tmp_path / "missing.ply"), "--at", "0,0") == 2
+    assert run("curvature", str(tmp_path / "missing.ply"), "--at", "0mm,0mm") == 2
     assert "no such file" in capsys.readouterr().err
 
 
@@ -107,9 +107,9 @@ def test_nan_returns_need_drop_invalid(tmp_path: Path, capsys: pytest.CaptureFix
     pts[::50] = np.nan
     path = tmp_path / "organised.pcd"
     PointCloud.from_xyz_points(pts).save(path)
-    assert run("curvature", str(path), "--at", "0,0") == 2
+    assert run("curvature", str(path), "--at", "0mm,0mm") == 2
     assert "drop_invalid" in capsys.readouterr().err
-    assert run("curvature", str(path), "--at", "0,0", "--drop-invalid", "--json") == 0
+    assert run("curvature", str(path), "--at", "0mm,0mm", "--drop-invalid", "--json") == 0
     assert json.loads(capsys.readouterr().out)["k1_per_m"] == pytest.approx(2.0, rel=0.01)
 
 
@@ -117,10 +117,12 @@ def test_nan_returns_need_drop_invalid(tmp_path: Path, capsys: pytest.CaptureFix
     "argv",
     [
         ["--at", "10mm"],
-        ["--at", "1kg,0"],
-        ["--at", "0,0", "--radius", "3N"],
-        ["--at", "nan,0"],
-        ["--at", "0,0", "--viewpoint", "0,0"],
+        ["--at", "1kg,0mm"],
+        ["--at", "0mm,0mm", "--radius", "3N"],
+        ["--at", "nanmm,0mm"],
+        ["--at", "0mm,0mm", "--viewpoint", "0mm,0mm"],
+        ["--at", "0,0"],
+        ["--at", "0mm,0mm", "--radius", "60"],
     ],
 )
 def test_bad_arguments_are_usage_errors(
@@ -134,8 +136,8 @@ def test_bad_arguments_are_usage_errors(
     assert err.count("\n") == 1
 
 
-def test_a_bare_radius_is_metres(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # "--radius 60" is 60 m: the whole 300 mm scan is a speck in that ball, and the fit says so.
-    assert run("curvature", str(scan_mm), "--at", "0,0", "--radius", "60", "--file-unit", "mm",
-               "--json") == 1  # fmt: skip
+def test_a_radius_in_metres_is_metres(scan_mm: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # "--radius 60m": the whole 300 mm scan is a speck in that ball, and the fit says so.
+    assert run("curvature", str(scan_mm), "--at", "0mm,0mm", "--radius", "60m",
+               "--file-unit", "mm", "--json") == 1  # fmt: skip
     assert json.loads(capsys.readouterr().out)["reason"] == "the quadric fit is ill-conditioned"

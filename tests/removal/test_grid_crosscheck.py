@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pytest
@@ -20,6 +21,12 @@ try:  # tests/ may or may not become a package
     from . import gridcheck
 except ImportError:
     import gridcheck
+
+# These tests check the model's mathematics over its whole domain, within the pad model's
+# compression bound or beyond it (tests/removal/test_validity.py checks the bound): flag
+# results beyond it, never refuse them.
+force_for_depth = partial(force_for_depth, beyond_model="flag")
+depth_for_force = partial(depth_for_force, beyond_model="flag")
 
 KP = 1.362e-9  # m s^2/kg, thesis Preston coefficient
 PRESTON = Preston(KP)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 from hypothesis import given, settings
@@ -10,6 +11,12 @@ from hypothesis import strategies as st
 
 from teleosand.checks import curvature_pair
 from teleosand.removal import ContactCase, Sander, _kernels, depth_for_force, force_for_depth
+
+# These tests check the model's mathematics over its whole domain, within the pad model's
+# compression bound or beyond it (tests/removal/test_validity.py checks the bound): flag
+# results beyond it, never refuse them.
+force_for_depth = partial(force_for_depth, beyond_model="flag")
+depth_for_force = partial(depth_for_force, beyond_model="flag")
 
 PADS = [Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Sander(0.044, 0.0047, 350.0, 672e3, 0.009)]
 KP = 1.362e-9

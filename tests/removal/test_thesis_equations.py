@@ -8,12 +8,19 @@ checked against the thesis's model solved by a separate high-precision root find
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
 from teleosand.removal import ContactCase, Sander, depth_for_force, force_for_depth
+
+# These tests check the model's mathematics over its whole domain, within the pad model's
+# compression bound or beyond it (tests/removal/test_validity.py checks the bound): flag
+# results beyond it, never refuse them.
+force_for_depth = partial(force_for_depth, beyond_model="flag")
+depth_for_force = partial(depth_for_force, beyond_model="flag")
 
 KP = 1.362e-9
 

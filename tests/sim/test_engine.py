@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from teleosand.errors import FieldError
+from teleosand.errors import FieldError, ModelValidityError
 from teleosand.parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
 from teleosand.removal import (
     ContactCase,
@@ -20,11 +20,13 @@ from teleosand.removal import (
     Sander,
     contact_for_force,
     depth_for_force,
+    max_force_within_model,
 )
 from teleosand.sim import (
     Actuation,
     ConstantForce,
     DepthControl,
+    GivenForces,
     Recorded,
     SimulationResult,
     Sinusoid,
@@ -272,3 +274,32 @@ def test_unknown_engine_and_bad_grid_are_rejected(curved_pad: Sander) -> None:
         simulate(part, traj, ConstantForce(1.0), sander=curved_pad, preston=KP, engine="gpu")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="grid"):
         simulate(part, traj, ConstantForce(1.0), sander=curved_pad, preston=KP, grid=0.0)
+
+
+def test_a_force_beyond_the_pad_model_is_refused_naming_the_sample(curved_pad: Sander) -> None:
+    part = ConstantCurvaturePart(0.25, 0.06, 2.0, 1.33)
+    traj = straight_pass(0.05, 0.1, rate=200.0)
+    bound = max_force_within_model(2.0, 1.33, curved_pad)
+    ok = simulate(part, traj, ConstantForce(bound * (1.0 - 1e-9)), sander=curved_pad,
+                  preston=KP, grid=1e-3, centreline_only=True)  # fmt: skip
+    assert float(ok.depth.max()) > 0.0
+    with pytest.raises(ModelValidityError) as info:
+        simulate(part, traj, ConstantForce(bound * 1.001), sander=curved_pad, preston=KP, grid=1e-3)
+    assert info.value.name == "strategy force at sample 0 (t = 0 s)"
+    assert "at most 4.5 mm" in str(info.value)
+    # Forces that rise past the bound part-way are refused at the first sample beyond it.
+    n = traj.samples().t.size
+    rising = GivenForces(np.linspace(0.0, 2.0 * bound, n))
+    with pytest.raises(ModelValidityError) as info:
+        simulate(part, traj, rising, sander=curved_pad, preston=KP, grid=1e-3)
+    k = int(np.argmax(np.linspace(0.0, 2.0 * bound, n) > bound))
+    assert info.value.name.startswith(f"strategy force at sample {k} ")
+
+
+def test_depth_control_beyond_the_pad_model_is_refused_by_the_simulator(
+    curved_pad: Sander,
+) -> None:
+    part = ConstantCurvaturePart(0.25, 0.06, 2.0, 1.33)
+    with pytest.raises(ModelValidityError, match=r"strategy force at sample 0 \(t = 0 s\)"):
+        simulate(part, straight_pass(0.05, 0.1, rate=200.0), DepthControl(10e-3),
+                 sander=curved_pad, preston=KP, grid=1e-3)  # fmt: skip

@@ -42,9 +42,18 @@ def command(
     return p
 
 
-def quantity(p: argparse.ArgumentParser, flag: str, unit: str, **options: Any) -> None:
+def quantity(
+    p: argparse.ArgumentParser,
+    flag: str,
+    unit: str,
+    *,
+    example_unit: str | None = None,
+    **options: Any,
+) -> None:
     """Add an option that parses a quantity with its unit into the SI ``unit`` (``10um``).
 
-    A bare number is taken as already in ``unit``; the option's name is in every error.
+    The unit is required: a bare number (``--depth 10``) is an error that shows the unit to
+    add, ``example_unit`` (default ``unit``); the option's name is in every error.
     """
-    p.add_argument(flag, type=quantity_type(unit, flag), **options)
+    parse = quantity_type(unit, flag, require_unit=True, example_unit=example_unit)
+    p.add_argument(flag, type=parse, **options)

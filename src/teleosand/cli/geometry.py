@@ -31,7 +31,10 @@ def _point(name: str, sizes: tuple[int, ...]) -> Callable[[str], tuple[float, ..
                 "lengths, e.g. 10mm,0mm"
             )
         try:
-            values = tuple(parse_quantity(p.strip(), "m", name=name) for p in parts)
+            values = tuple(
+                parse_quantity(p.strip(), "m", name=name, require_unit=True, example_unit="mm")
+                for p in parts
+            )
         except InvalidParameterError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
         if not all(math.isfinite(v) for v in values):
@@ -54,7 +57,12 @@ def add_parsers(subparsers: Any) -> None:
         help="where, e.g. 10mm,0mm (without Z the point is placed on the scan)",
     )
     quantity(
-        p, "--radius", "m", default=None, help="neighbourhood radius of the fit (default 60mm)"
+        p,
+        "--radius",
+        "m",
+        example_unit="mm",
+        default=None,
+        help="neighbourhood radius of the fit (default 60mm)",
     )
     p.add_argument(
         "--file-unit",
@@ -77,7 +85,14 @@ def add_parsers(subparsers: Any) -> None:
         metavar="FILE.png",
         help="also draw k1, k2 and the principal directions over the scan",
     )
-    quantity(p, "--spacing", "m", default=None, help="grid spacing of --figure (default 5mm)")
+    quantity(
+        p,
+        "--spacing",
+        "m",
+        example_unit="mm",
+        default=None,
+        help="grid spacing of --figure (default 5mm)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 

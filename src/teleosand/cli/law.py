@@ -121,7 +121,9 @@ def _cmd_depth(args: argparse.Namespace) -> int:
 def add_parsers(sub: Any) -> None:
     """Add ``force`` and ``depth`` to the ``teleosand`` sub-command parser."""
     p = command(sub, "force", _cmd_force)
-    quantity(p, "--depth", "m", required=True, help="target average depth, e.g. 10um")
+    quantity(
+        p, "--depth", "m", example_unit="um", required=True, help="target average depth, e.g. 10um"
+    )
     _add_law_arguments(p)
     p = command(sub, "depth", _cmd_depth)
     quantity(p, "--force", "N", required=True, help="contact force, e.g. 18.5N")

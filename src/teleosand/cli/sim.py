@@ -200,7 +200,12 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
         help="override a scenario field, e.g. --set strategy.width=thesis (repeatable)",
     )
     quantity(
-        p, "--grid", "m", default=None, help="grid spacing, e.g. 0.125mm (default: the scenario's)"
+        p,
+        "--grid",
+        "m",
+        example_unit="mm",
+        default=None,
+        help="grid spacing, e.g. 0.125mm (default: the scenario's)",
     )
     p.add_argument(
         "--engine",

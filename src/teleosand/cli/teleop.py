@@ -103,6 +103,7 @@ def add_parsers(sub: Any) -> None:
         p,
         "--grid",
         "m",
+        example_unit="mm",
         default=0.5e-3,
         help="grid spacing of the removal map, e.g. 0.5mm (default)",
     )

@@ -11,8 +11,10 @@ Each :meth:`TeleopController.step` runs, in order:
    probability of "stationary" exceeds 0.5 it asks for that same constant force, otherwise
    for the removal law's force for the trigger's share of ``targets.max_depth`` at the
    measured speed, curvatures and heading (eqs. 3.46-3.49).
-4. **Limits.** Contact commands are clamped to ``[min_force, max_force]`` and their change
-   to ``slew_rate``.
+4. **Limits.** Contact commands are clamped to ``[min_force, max_force]``, then below the
+   largest force the pad model is valid for at the measured curvature
+   (:func:`~teleosand.removal.max_force_within_model`, reported as ``model_limited``), and
+   their change to ``slew_rate``.
 
 Safe-state policy: the command drops to zero in the tick that detects the fault, not slewed.
 Zero force retracts the pad, which is always safe; slewing down would keep pressing on the
@@ -27,7 +29,7 @@ from __future__ import annotations
 import math
 
 from ..errors import TeleosandError
-from ..removal import ContactCase, force_for_depth
+from ..removal import ContactCase, force_for_depth, max_force_within_model
 from .config import ControllerConfig
 from .detector import StationaryFilter
 from .signals import CommandReason, ControlInputs, ForceCommand, Mode
@@ -229,6 +231,7 @@ class TeleopController:
                     sander=c.sander,
                     preston=c.preston,
                     width=c.width,
+                    beyond_model="flag",  # clamped below, with the other limits
                 )
             except TeleosandError as err:
                 return self._safe(t, CommandReason.INVALID_INPUT, f"law: {err}")
@@ -240,6 +243,16 @@ class TeleopController:
 
         f = min(max(requested, c.min_force), c.max_force)
         saturated = f != requested
+        bound = max_force_within_model(float(inputs.k1), float(inputs.k2), c.sander)
+        model_limited = f > bound
+        if model_limited:
+            if bound < c.min_force:  # the force unit cannot press this lightly
+                return self._safe(
+                    t,
+                    CommandReason.INVALID_INPUT,
+                    f"model: {bound:.6g} N compresses the pad to its bound, below min_force",
+                )
+            f = bound
         prev = self._force
         step = c.slew_rate * dt
         hi = prev + step if prev > 0.0 else max(c.min_force, step)  # touch-down at min_force
@@ -247,5 +260,13 @@ class TeleopController:
         limited = min(max(f, lo), hi)
         self._force = limited
         return ForceCommand(
-            t, limited, reason, requested, stationary, case, saturated, limited != f
+            t,
+            limited,
+            reason,
+            requested,
+            stationary,
+            case,
+            saturated,
+            limited != f,
+            model_limited=model_limited,
         )

@@ -106,6 +106,9 @@ class ForceCommand:
         Whether the slew-rate limit changed the force.
     detail : str
         For a fault, which input was wrong and how.
+    model_limited : bool
+        Whether the pad model's bound lowered the force: the largest force whose pad
+        compression stays within ``sander.max_compression`` at the measured curvature.
     """
 
     t: float
@@ -117,6 +120,7 @@ class ForceCommand:
     saturated: bool = False
     slew_limited: bool = False
     detail: str = ""
+    model_limited: bool = False
 
     @property
     def safe(self) -> bool:

@@ -37,11 +37,22 @@ _SCALE: dict[str, dict[str, str]] = {
     "s": {"s": "1", "ms": "1e-3", "min": "60"},
     "Hz": {"Hz": "1", "kHz": "1e3"},
 }
+_SUFFIX = {"1/m": "/m"}  # "2/m" reads better than "21/m"
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
-def parse_quantity(text: str | float, unit: str, *, name: str = "value") -> float:
+def parse_quantity(
+    text: str | float,
+    unit: str,
+    *,
+    name: str = "value",
+    require_unit: bool = False,
+    example_unit: str | None = None,
+) -> float:
     """Value of ``text`` in the SI ``unit``; a bare number is taken as already in ``unit``.
+
+    With ``require_unit`` (the command line) a number without its unit is refused instead,
+    with an error that shows the unit to add, ``example_unit`` (default: ``unit`` itself).
 
     Examples
     --------
@@ -51,17 +62,30 @@ def parse_quantity(text: str | float, unit: str, *, name: str = "value") -> floa
     1.570796
     >>> parse_quantity("2", "1/m")
     2.0
+    >>> parse_quantity("10", "m", name="--depth", require_unit=True, example_unit="um")
+    Traceback (most recent call last):
+    ...
+    teleosand.errors.InvalidParameterError: --depth = '10' is not allowed: --depth must be \
+a number with its unit; the unit is missing: write 10 with one, e.g. '10um'
     """
     if unit not in _SCALE:
         raise ValueError(f"unknown SI unit {unit!r}")
     allowed = f"a number followed by one of {', '.join(_SCALE[unit])}"
-    if isinstance(text, int | float) and not isinstance(text, bool):
+    if isinstance(text, int | float) and not isinstance(text, bool) and not require_unit:
         return float(text)
     match = _NUMBER.match(str(text))
     if match is None:
         raise InvalidParameterError(name, text, allowed)
     number, suffix = match.group(1), match.group(2)
     if suffix == "":
+        if require_unit:
+            written = f"{number}{example_unit or _SUFFIX.get(unit, unit)}"
+            raise InvalidParameterError(
+                name,
+                text,
+                f"a number with its unit; the unit is missing: write {number} with one, "
+                f"e.g. {written!r}",
+            )
         return float(number)
     scale = _SCALE[unit].get(suffix)
     if scale is None:
@@ -79,8 +103,12 @@ def _scaled(number: str, scale: str) -> float:
     return float(Decimal(number) * Decimal(scale))
 
 
-def quantity_type(unit: str, name: str) -> Callable[[str], float]:
+def quantity_type(
+    unit: str, name: str, *, require_unit: bool = False, example_unit: str | None = None
+) -> Callable[[str], float]:
     """An argparse ``type=`` that parses a quantity into ``unit``, naming the option on error.
+
+    ``require_unit`` and ``example_unit`` are those of :func:`parse_quantity`.
 
     Examples
     --------
@@ -90,7 +118,9 @@ def quantity_type(unit: str, name: str) -> Callable[[str], float]:
 
     def parse(text: str) -> float:
         try:
-            return parse_quantity(text, unit, name=name)
+            return parse_quantity(
+                text, unit, name=name, require_unit=require_unit, example_unit=example_unit
+            )
         except InvalidParameterError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
 

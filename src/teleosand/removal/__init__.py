@@ -7,6 +7,7 @@ quantities are SI floats or arrays: m, s, N, Pa, rad.
 from ..errors import (
     CurvatureOrderError,
     InvalidParameterError,
+    ModelValidityError,
     NonFiniteParameterError,
     ParameterOutOfRangeError,
     SolverError,
@@ -16,14 +17,17 @@ from .contact import Contact, ContactCase, contact_for_force, contact_for_offset
 from .law import LawResult, WidthModel, depth_for_force, force_for_depth
 from .sander import Preston, Sander
 from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel, mean_circle_speed
+from .validity import BeyondModel, max_force_within_model
 
 __all__ = [
+    "BeyondModel",
     "Contact",
     "ContactCase",
     "CurvatureOrderError",
     "EllipticSpeed",
     "InvalidParameterError",
     "LawResult",
+    "ModelValidityError",
     "NonFiniteParameterError",
     "OrbitSpeed",
     "PadRotationSpeed",
@@ -38,6 +42,7 @@ __all__ = [
     "contact_for_offset",
     "depth_for_force",
     "force_for_depth",
+    "max_force_within_model",
     "mean_circle_speed",
     "pressure_field",
 ]

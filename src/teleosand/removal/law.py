@@ -14,7 +14,7 @@ shape and every heading, and the one case without a closed form is solved by a b
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -27,6 +27,7 @@ from . import _kernels
 from .contact import ContactCase
 from .sander import Preston, Sander
 from .speed import OrbitSpeed, SpeedModel
+from .validity import BeyondModel, check_beyond_model, within_model
 
 __all__ = ["LawResult", "WidthModel", "depth_for_force", "force_for_depth"]
 
@@ -53,6 +54,10 @@ class LawResult:
     width : float or ndarray
         Removal width perpendicular to travel, m.
     case : ContactCase or ndarray
+    within_model : bool or ndarray
+        Whether the compression is within the pad model's bound,
+        :attr:`Sander.max_compression <teleosand.removal.Sander.max_compression>`; False only
+        where the law was called with ``beyond_model="flag"``.
     """
 
     force: FloatOrArray
@@ -60,6 +65,19 @@ class LawResult:
     compression: FloatOrArray
     width: FloatOrArray
     case: ContactCase | NDArray[np.int8]
+    within_model: bool | NDArray[np.bool_] = True
+
+
+def _bounded(result: LawResult, sander: Sander, beyond_model: BeyondModel, given: str) -> LawResult:
+    """``result`` checked against the pad model's bound: refused, or flagged."""
+    comp = result.compression
+    if isinstance(comp, float) and comp <= sander.max_compression:
+        return result  # the common scalar case: within_model is already True
+    value = result.depth if given == "depth" else result.force
+    ok = within_model(
+        result.compression, value, sander=sander, name=given, beyond_model=beyond_model
+    )
+    return replace(result, within_model=ok)
 
 
 def _preston(preston: Preston | float) -> float:
@@ -95,6 +113,7 @@ def force_for_depth(
     preston: Preston | float,
     speed_model: SpeedModel = _DEFAULT_SPEED,
     width: WidthModel = "exact",
+    beyond_model: BeyondModel = "raise",
 ) -> LawResult:
     """Contact force that removes average depth ``depth`` in one pass at ``speed``.
 
@@ -118,6 +137,11 @@ def force_for_depth(
         ``"exact"`` measures the width of the true contact region; ``"thesis"`` uses the
         thesis's ``min(2R, sqrt(d) w_s)`` in the partially constrained case, which is exact
         only at headings 0 and pi/2.
+    beyond_model : {"raise", "flag"}
+        What to do where the contact compresses the pad beyond ``sander.max_compression``,
+        the bound of the linear-elastic pad model: ``"raise"`` (the default) refuses it with
+        :class:`~teleosand.errors.ModelValidityError`, naming the first such element of an
+        array; ``"flag"`` returns it with ``within_model`` False there.
 
     Returns
     -------
@@ -142,15 +166,17 @@ def force_for_depth(
     """
     mode = _width_code(width, k2)
     kp = _preston(preston)
+    beyond = check_beyond_model(beyond_model)
     if _all_scalar(depth, speed, k1, k2, heading) and not speed_model.varies_over_pad:
         h, v_l, c1, c2, psi = _scalar_inputs(depth, speed, k1, k2, heading, "depth", "m")
         g = h * v_l / (kp * float(speed_model.mean_speed(sander, v_l)))
         f, w, comp, case = _kernels.law_from_ratio(
             g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
         )
-        return LawResult(f, h, comp, w, ContactCase(case))
+        return _bounded(LawResult(f, h, comp, w, ContactCase(case)), sander, beyond, "depth")
 
-    return _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, speed_model, mode)
+    result = _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, speed_model, mode)
+    return _bounded(result, sander, beyond, "depth")
 
 
 def _force_for_depth_array(
@@ -184,11 +210,13 @@ def depth_for_force(
     preston: Preston | float,
     speed_model: SpeedModel = _DEFAULT_SPEED,
     width: WidthModel = "exact",
+    beyond_model: BeyondModel = "raise",
 ) -> LawResult:
     """Average depth one pass at ``speed`` removes with contact force ``force``.
 
     The parameters are those of :func:`force_for_depth`, with ``force`` (N, >= 0) in place of
-    ``depth``. A stationary sander (``speed = 0``) with a positive force removes without
+    ``depth``; a force that compresses the pad beyond ``sander.max_compression`` is refused
+    (or flagged) as there. A stationary sander (``speed = 0``) with a positive force removes without
     bound: the depth is ``inf``.
 
     Examples
@@ -200,15 +228,18 @@ def depth_for_force(
     """
     mode = _width_code(width, k2)
     kp = _preston(preston)
+    beyond = check_beyond_model(beyond_model)
     if _all_scalar(force, speed, k1, k2, heading) and not speed_model.varies_over_pad:
         f, v_l, c1, c2, psi = _scalar_inputs(force, speed, k1, k2, heading, "force", "N")
         ratio, w, comp, case = _kernels.law_from_force(
             f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
         )
         v = float(speed_model.mean_speed(sander, v_l))
-        return LawResult(f, _depth(kp * v * ratio, v_l), comp, w, ContactCase(case))
+        result = LawResult(f, _depth(kp * v * ratio, v_l), comp, w, ContactCase(case))
+        return _bounded(result, sander, beyond, "force")
 
-    return _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, speed_model, mode)
+    result = _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, speed_model, mode)
+    return _bounded(result, sander, beyond, "force")
 
 
 def _depth_for_force_array(

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..checks import positive
+from ..errors import ParameterOutOfRangeError
 
 __all__ = ["Preston", "Sander"]
 
@@ -25,17 +26,31 @@ class Sander:
         Young's modulus of the pad (script E in the thesis), Pa.
     pad_thickness : float
         Pad thickness tau, m.
+    max_compression_fraction : float
+        Share of the pad thickness up to which the linear-elastic pad model is trusted,
+        0 < fraction <= 1 (default 0.5). The law and the simulator refuse a force whose
+        largest compression exceeds ``max_compression_fraction * pad_thickness``; the
+        controller clamps its command below it.
 
     Notes
     -----
     The pad is modelled as a bed of independent springs (eq. 3.18): the pressure is
     ``stiffness * compression`` with ``stiffness = pad_modulus / pad_thickness``.
 
+    That is a small-strain model, and the bound on the compression is a modelling choice, not
+    a property of the thesis's pad: an elastomer foam's compressive stress-strain curve is
+    close to linear up to about half its thickness (strain 0.5) and stiffens sharply beyond,
+    as its cells collapse and it densifies; at the full thickness the pad's backing plate
+    would touch the part. The default 0.5 keeps the model where it is close to linear and
+    far from that contact; a pad measured to stay linear further may set a larger fraction.
+
     Examples
     --------
     >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
     >>> round(pad.stiffness / 1e6, 2)  # MPa per metre of compression
     74.67
+    >>> round(pad.max_compression * 1e3, 3)  # mm: half the 9 mm pad
+    4.5
     """
 
     pad_radius: float
@@ -43,6 +58,7 @@ class Sander:
     orbital_speed: float
     pad_modulus: float
     pad_thickness: float
+    max_compression_fraction: float = 0.5
 
     def __post_init__(self) -> None:
         for name, unit in (
@@ -53,11 +69,24 @@ class Sander:
             ("pad_thickness", "m"),
         ):
             object.__setattr__(self, name, positive(f"sander.{name}", getattr(self, name), unit))
+        fraction = positive("sander.max_compression_fraction", self.max_compression_fraction, "")
+        if fraction > 1.0:
+            raise ParameterOutOfRangeError(
+                "sander.max_compression_fraction",
+                fraction,
+                "> 0 and <= 1 (a share of the pad thickness)",
+            )
+        object.__setattr__(self, "max_compression_fraction", fraction)
 
     @property
     def stiffness(self) -> float:
         """Pressure per unit compression, ``pad_modulus / pad_thickness``, Pa/m."""
         return self.pad_modulus / self.pad_thickness
+
+    @property
+    def max_compression(self) -> float:
+        """Largest pad compression the model is valid for, m: fraction times thickness."""
+        return self.max_compression_fraction * self.pad_thickness
 
     @property
     def orbit_speed(self) -> float:

@@ -18,7 +18,7 @@ flat object is what ``rostopic echo`` and a few lines of Python want to read. Th
     ``fully-constrained``), else null.
 ``stationary``, ``stationary_probability``
     Whether the sander counts as held still, and the filtered probability behind it.
-``saturated``, ``slew_limited``, ``detail``
+``saturated``, ``slew_limited``, ``model_limited``, ``detail``
     As in :class:`~teleosand.control.ForceCommand`.
 ``mode``
     ``depth`` or ``force``, what the trigger sets.
@@ -87,6 +87,7 @@ def status_payload(
         "stationary_probability": cmd.stationary,
         "saturated": cmd.saturated,
         "slew_limited": cmd.slew_limited,
+        "model_limited": cmd.model_limited,
         "detail": cmd.detail,
         "mode": None if mode is None else mode.value,
         "faults": faults,

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..checks import curvature_pair, positive
-from ..errors import FieldError, InvalidParameterError
+from ..errors import FieldError, InvalidParameterError, ModelValidityError
 from ..parts import Part
 from ..removal import (
     ContactCase,
@@ -275,6 +275,15 @@ def simulate(
     -------
     SimulationResult
 
+    Raises
+    ------
+    ModelValidityError
+        Where a force on the part (after the actuation) compresses the pad beyond
+        ``sander.max_compression``, the bound of the linear-elastic pad model: the removal
+        there would be outside the model, so the whole run is refused, naming the first such
+        sample and its time. (Depth control asks the law with ``beyond_model="flag"`` so that
+        this check, which sees the actuated force, is the one that speaks.)
+
     Examples
     --------
     >>> from teleosand.parts import FlatPart
@@ -391,6 +400,16 @@ def _plan(
             "a strategy whose forces are finite and >= 0 N",
         )
     offset, case = _accumulate.contacts_for_forces(force, k1, k2, R, sander.stiffness)
+    compression = offset - np.minimum(k2, 0.0) * (R * R / 2.0)
+    beyond = compression > sander.max_compression * (1.0 + 1e-9)
+    if beyond.any():
+        k = int(np.argmax(beyond))
+        raise ModelValidityError(
+            f"strategy force at sample {k} (t = {samples.t[k]:.6g} s)",
+            float(force[k]),
+            compression=float(compression[k]),
+            limit=sander.max_compression,
+        )
 
     if isinstance(model, PadRotationSpeed):
         abrasive = np.ones(force.shape)  # applied point by point, by radius

@@ -184,6 +184,7 @@ class DepthControl(Strategy):
             preston=preston,
             speed_model=speed_model,
             width=self.width,
+            beyond_model="flag",  # the simulator refuses it, naming the sample
         )
         return np.asarray(r.force, dtype=np.float64)
 
