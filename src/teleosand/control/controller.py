@@ -91,6 +91,8 @@ class TeleopController:
         self._omega0 = c.sander.orbital_speed
         self._targets = c.targets
         self._detector = c.detector
+        self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
+        self._bound = math.inf
 
     @property
     def force(self) -> float:
@@ -108,6 +110,13 @@ class TeleopController:
         if reason is not CommandReason.HOVER:
             self._filter.reset()  # stale history must not decide "stationary" on recovery
         return ForceCommand(t, 0.0, reason, stationary=self._filter.value, detail=detail)
+
+    def _model_bound(self, k1: float, k2: float) -> float:
+        """Largest force within the pad model's bound at (k1, k2), N; kept while they hold."""
+        if self._bound_at != (k1, k2):
+            self._bound = max_force_within_model(k1, k2, self.config.sander)
+            self._bound_at = (k1, k2)
+        return self._bound
 
     def _invalid(self, inputs: ControlInputs) -> str:
         """What is wrong with the inputs, or "" if nothing is."""
@@ -243,7 +252,7 @@ class TeleopController:
 
         f = min(max(requested, c.min_force), c.max_force)
         saturated = f != requested
-        bound = max_force_within_model(float(inputs.k1), float(inputs.k2), c.sander)
+        bound = self._model_bound(float(inputs.k1), float(inputs.k2))
         model_limited = f > bound
         if model_limited:
             if bound < c.min_force:  # the force unit cannot press this lightly
