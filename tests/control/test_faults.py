@@ -8,9 +8,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from teleosand.control import CommandReason, ControlInputs, ForceCommand, Mode, TeleopController
+from teleosand.control import (
+    CommandReason,
+    ControlInputs,
+    ControllerConfig,
+    ForceCommand,
+    Mode,
+    TeleopController,
+    TriggerScale,
+)
+from teleosand.removal import Sander, max_force_within_model
 
-from .helpers import config, inputs
+from .helpers import KP, config, inputs
 
 SLEW, FMIN, FMAX, AGE, DT = 200.0, 1.0, 40.0, 0.05, 1e-3
 BAD = [math.nan, math.inf, -math.inf]
@@ -31,6 +40,8 @@ def check(prev: float, cmd: ForceCommand, dt: float) -> None:
         assert f == 0.0
     elif prev == 0.0:
         assert f <= max(FMIN, SLEW * dt) + 1e-12  # touch-down
+    elif cmd.model_limited and f < prev:
+        pass  # falls to the pad model's bound at once, the safe direction
     else:
         assert abs(f - prev) <= SLEW * dt + 1e-9
 
@@ -158,3 +169,44 @@ def test_random_input_streams_keep_every_invariant(
         elif not t - u.stamp <= AGE:
             assert cmd.safe
         f = cmd.force
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(tick(), min_size=1, max_size=120))
+def test_random_streams_on_a_pad_trusted_to_5_percent_stay_within_its_bound(
+    stream: list[tuple[float, ControlInputs | None]],
+) -> None:
+    # Bounds of a few to tens of newtons over these curvatures: the clamp binds often.
+    pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009, max_compression_fraction=0.05)
+    ctl = TeleopController(
+        ControllerConfig(pad, KP, slew_rate=SLEW, min_force=FMIN, max_force=FMAX, max_input_age=AGE)
+    )
+    t, f = 0.0, 0.0
+    for dt, u in stream:
+        t += dt
+        if u is not None:
+            u = ControlInputs(u.velocity, u.k1, u.k2, u.k2_direction, u.trigger, u.mode,
+                              t + u.stamp, u.orbital_speed)  # fmt: skip
+        cmd = ctl.step(t, u)
+        check(f, cmd, dt)
+        if not cmd.safe:
+            assert u is not None
+            assert cmd.force <= max_force_within_model(u.k1, u.k2, pad)
+        f = cmd.force
+
+
+def test_a_falling_bound_lowers_the_force_at_once() -> None:
+    pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009, max_compression_fraction=0.05)
+    cfg = ControllerConfig(pad, KP, slew_rate=1000.0, targets=TriggerScale(30e-6, 40.0))
+    ctl = TeleopController(cfg)
+    t = 0.0
+    for _ in range(100):  # constant force on a flat part: rises at the slew rate to 40 N
+        cmd = ctl.step(t, inputs(t, k1=0.0, k2=0.0, mode=Mode.FORCE))
+        t += 1e-3
+    assert (cmd.force, cmd.model_limited) == (40.0, False)
+    bound = max_force_within_model(2.0, 1.33, pad)  # about 29 N
+    assert bound < 40.0 - 1000.0 * 1e-3
+    cmd = ctl.step(t, inputs(t, mode=Mode.FORCE))  # onto the curved part
+    assert cmd.model_limited
+    assert cmd.force == bound
+    assert not cmd.safe

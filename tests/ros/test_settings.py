@@ -240,6 +240,12 @@ def test_status_carries_case_stationary_flag_and_reason() -> None:
     assert (s["reason"], s["safe"], s["mode"]) == ("depth-control", False, "depth")
     assert s["last_error"] == "MalformedMessageError: 3 axes"
     assert s["faults"] == 3
+    assert s["model_limited"] is False
+    limited = ForceCommand(2.0, 29.1, CommandReason.CONSTANT_FORCE, 40.0, model_limited=True)
+    assert status_payload(
+        limited, threshold=0.5, mode=Mode.FORCE, faults=0, recent_faults=0, last_error=None,
+        ticks=1, skipped=0,
+    )["model_limited"] is True  # fmt: skip
 
 
 # ------------------------------------------------------------------ orbital speed

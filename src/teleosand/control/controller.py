@@ -14,7 +14,8 @@ Each :meth:`TeleopController.step` runs, in order:
 4. **Limits.** Contact commands are clamped to ``[min_force, max_force]``, then below the
    largest force the pad model is valid for at the measured curvature
    (:func:`~teleosand.removal.max_force_within_model`, reported as ``model_limited``), and
-   their change to ``slew_rate``.
+   their change to ``slew_rate``. The model's bound is hard: where the curvature lowers it
+   faster than the slew rate, the command falls to it at once (the safe direction).
 
 Safe-state policy: the command drops to zero in the tick that detects the fault, not slewed.
 Zero force retracts the pad, which is always safe; slewing down would keep pressing on the
@@ -266,7 +267,9 @@ class TeleopController:
         step = c.slew_rate * dt
         hi = prev + step if prev > 0.0 else max(c.min_force, step)  # touch-down at min_force
         lo = prev - step
-        limited = min(max(f, lo), hi)
+        # The pad model's bound is hard: falling to it at once is the safe direction, as the
+        # safe state is, where the slew limit would keep pressing beyond the model.
+        limited = min(max(f, lo), hi, bound)
         self._force = limited
         return ForceCommand(
             t,
