@@ -136,9 +136,11 @@ def main() -> None:
 
     rng = np.random.default_rng(0)
     batch = mixed_batch(args.batch, rng)
-    force_for_depth(*(b[:10] for b in batch), sander=PAD, preston=KP)  # compile
+    # The mixed batch reaches beyond the pad model's compression bound on some concave parts
+    # and saddles; the benchmark times the law there too, so it flags them, never refuses.
+    force_for_depth(*(b[:10] for b in batch), sander=PAD, preston=KP, beyond_model="flag")
     t = time.perf_counter()
-    result = force_for_depth(*batch, sander=PAD, preston=KP)
+    result = force_for_depth(*batch, sander=PAD, preston=KP, beyond_model="flag")
     batch_s = time.perf_counter() - t
     counts = {
         ContactCase(int(c)).name.lower(): int(np.sum(result.case == c))
