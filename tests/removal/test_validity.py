@@ -63,7 +63,7 @@ def test_arrays_name_the_first_element_beyond_the_bound() -> None:
     with pytest.raises(ModelValidityError) as info:
         depth_for_force(forces, 0.1, 2.0, 1.33, sander=PAD, preston=KP)
     assert info.value.name == "force[1, 0]"
-    assert info.value.value == 1e4
+    assert info.value.value == "10000 N"  # the input as given, with its unit
 
 
 def test_flag_mode_marks_each_element_and_keeps_the_numbers() -> None:

@@ -75,7 +75,12 @@ def _bounded(result: LawResult, sander: Sander, beyond_model: BeyondModel, given
         return result  # the common scalar case: within_model is already True
     value = result.depth if given == "depth" else result.force
     ok = within_model(
-        result.compression, value, sander=sander, name=given, beyond_model=beyond_model
+        result.compression,
+        value,
+        sander=sander,
+        name=given,
+        beyond_model=beyond_model,
+        unit="m" if given == "depth" else "N",
     )
     return replace(result, within_model=ok)
 

@@ -62,11 +62,12 @@ def within_model(
     sander: Sander,
     name: str,
     beyond_model: BeyondModel,
+    unit: str = "",
 ) -> bool | NDArray[np.bool_]:
     """Whether each compression (m) is within the bound; with ``"raise"``, refuse any beyond.
 
     ``value`` is the input that asked for the compression (the depth or the force, broadcast
-    to the compression's shape), named ``name`` in the error; for arrays the
+    to the compression's shape, in ``unit``), named ``name`` in the error; for arrays the
     error names the first element beyond the bound by its index.
     """
     limit = sander.max_compression
@@ -75,13 +76,17 @@ def within_model(
     if beyond_model == "raise" and not ok.all():
         if comp.ndim == 0:
             where, bad = name, float(comp)
-            shown = float(np.asarray(value))
+            shown = _with_unit(float(np.asarray(value)), unit)
         else:
             i = np.unravel_index(int(np.argmax(~ok)), comp.shape)
             where = f"{name}[{', '.join(str(int(j)) for j in i)}]"
-            bad, shown = float(comp[i]), float(np.asarray(value)[i])
+            bad, shown = float(comp[i]), _with_unit(float(np.asarray(value)[i]), unit)
         raise ModelValidityError(where, shown, compression=bad, limit=limit)
     return bool(ok) if comp.ndim == 0 else ok
+
+
+def _with_unit(value: float, unit: str) -> float | str:
+    return f"{value:.6g} {unit}" if unit else value
 
 
 def check_beyond_model(beyond_model: object) -> BeyondModel:
