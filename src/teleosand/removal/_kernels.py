@@ -367,16 +367,24 @@ def offset_for_ratio(
 
     Closed forms in the flat, fully constrained and unconstrained cases (eqs. 3.46-3.48); a
     bracketed root in the partially constrained range, whose ends those two cases bound.
+    On non-convex surfaces (``k2 < 0``) the ratio need not be monotonic in the offset: this
+    returns *a* root; :func:`first_offset_for_ratio` returns the first.
     """
+    return _offset_for_ratio_from(g, min_offset(k2, R), k1, k2, R, s, heading, mode)
+
+
+@_jit
+def _offset_for_ratio_from(
+    g: float, lo: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> float:
+    """:func:`offset_for_ratio` searching only offsets ``>= lo`` (``lo`` >= the onset)."""
     R2 = R * R
-    d_min = min_offset(k2, R)
     if g <= 0.0:
-        return d_min
+        return min_offset(k2, R)
     d_fullpad = (2.0 * R * g) / (s * math.pi * R2) + R2 * (k1 + k2) / 8.0  # eqs. 3.46, 3.48
     d_full = full_offset(k1, R)
     if d_fullpad >= d_full:
         return d_fullpad
-    lo = d_min
     if k2 > 0.0:
         nx = math.sin(heading)
         ny = math.cos(heading)
@@ -394,28 +402,195 @@ def offset_for_ratio(
     return _brent(g, lo, d_full, f_lo, f_hi, k1, k2, R, s, heading, mode)
 
 
+# Samples per smooth piece of the split-contact range; the pieces end at the width's kinks,
+# and each also has a sample this close (relative to its length) to either end, where a hump
+# that ends at a kink (the width grows like the root of the distance to it) is caught.
+SPLIT_SAMPLES = 12
+SPLIT_END_GAP = 1e-9
+_GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
+
+
+@_jit
+def split_end(k1: float, k2: float, R: float) -> float:
+    """Offset above which the contact is one region and the ratio rises with the offset.
+
+    Below it, on a part with ``k2 < 0``, the contact can be two lobes near the rim (saddle:
+    until the centre touches, ``d = 0``; concave: until the whole rim touches).
+    """
+    return min(0.0, k1) * R * R / 2.0 if k2 < 0.0 else min_offset(k2, R)
+
+
+@_jit
+def split_nodes(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
+    """Ends of the smooth pieces of the ratio on the split range, sorted: the onset, the
+    offsets where the width changes formula (the rim point across travel touches; the lobes'
+    projections meet, when the rim point along travel touches; the lobe's tangent point
+    reaches the rim), and :func:`split_end`."""
+    R2 = R * R
+    lo = min_offset(k2, R)
+    hi = split_end(k1, k2, R)
+    nx = abs(math.sin(heading))
+    ny = abs(math.cos(heading))
+    out = np.empty(5)
+    out[0] = lo
+    n = 1
+    q_rim = 0.5 * R2 * (k2 * nx * nx + k1 * ny * ny)
+    if lo < q_rim < hi:
+        out[n] = q_rim
+        n += 1
+    q_merge = 0.5 * R2 * (k2 * ny * ny + k1 * nx * nx)
+    if lo < q_merge < hi:
+        out[n] = q_merge
+        n += 1
+    if k1 != 0.0:
+        D = nx * nx / k2 + ny * ny / k1
+        S = nx * nx / (k2 * k2) + ny * ny / (k1 * k1)
+        if D < 0.0 and S > 0.0:
+            d_c = 0.5 * R2 * D / S
+            if lo < d_c < hi:
+                out[n] = d_c
+                n += 1
+    out[n] = hi
+    n += 1
+    return np.sort(out[:n])
+
+
+@_jit
+def split_samples(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
+    """Offsets at which the split range is sampled, increasing from the onset of contact."""
+    nodes = split_nodes(k1, k2, R, heading)
+    m = SPLIT_SAMPLES
+    per = m + 2
+    x = np.empty((nodes.size - 1) * per + 1)
+    x[0] = nodes[0]
+    for p in range(nodes.size - 1):
+        a = nodes[p]
+        b = nodes[p + 1]
+        i = p * per
+        x[i + 1] = a + SPLIT_END_GAP * (b - a)
+        for j in range(1, m):
+            x[i + 1 + j] = a + (b - a) * j / m
+        x[i + m + 1] = b - SPLIT_END_GAP * (b - a)
+        x[i + m + 2] = b
+    return x
+
+
+@_jit
+def _golden_extremum(
+    a: float,
+    b: float,
+    sign: float,
+    g: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+) -> tuple[float, float]:
+    """(offset, ratio - g) of the maximum (``sign = 1``) or minimum (``-1``) on [a, b]."""
+    x1 = a + _GOLDEN * (b - a)
+    x2 = b - _GOLDEN * (b - a)
+    f1 = sign * (depth_ratio(x1, k1, k2, R, s, heading, mode) - g)
+    f2 = sign * (depth_ratio(x2, k1, k2, R, s, heading, mode) - g)
+    for _ in range(60):
+        if b - a <= 1e-15 * (abs(a) + abs(b)) + 1e-300:
+            break
+        if f1 > f2:
+            b, x2, f2 = x2, x1, f1
+            x1 = a + _GOLDEN * (b - a)
+            f1 = sign * (depth_ratio(x1, k1, k2, R, s, heading, mode) - g)
+        else:
+            a, x1, f1 = x1, x2, f2
+            x2 = b - _GOLDEN * (b - a)
+            f2 = sign * (depth_ratio(x2, k1, k2, R, s, heading, mode) - g)
+    if f1 > f2:
+        return x1, sign * f1
+    return x2, sign * f2
+
+
+@_jit
+def first_offset_for_ratio(
+    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> tuple[float, int]:
+    """(smallest offset at which force per width equals ``g``, number of such offsets).
+
+    Where the contact can split (``k2 < 0``, offsets below :func:`split_end`) the ratio can
+    fall while the offset rises. That range is scanned upward from the onset of contact,
+    :data:`SPLIT_SAMPLES` samples on every smooth piece between the width's kinks; each
+    sampled local extremum is refined by golden section, so the ratio is monotonic between
+    consecutive nodes and every crossing of ``g`` is bracketed. Brent's root in the first
+    bracket is the answer; above the range the ratio rises and has at most one more root.
+    On convex parts and cylinders this is :func:`offset_for_ratio` with one root.
+    """
+    if g <= 0.0 or k2 >= 0.0:
+        return offset_for_ratio(g, k1, k2, R, s, heading, mode), 1
+    x = split_samples(k1, k2, R, heading)
+    n = x.size
+    r = np.empty(n)
+    r[0] = -g  # no contact at the onset: ratio 0
+    for i in range(1, n):
+        r[i] = depth_ratio(x[i], k1, k2, R, s, heading, mode) - g
+    # Refine the sampled extrema (from the original samples) so that the pieces are monotonic.
+    xe = x.copy()
+    re = r.copy()
+    for i in range(1, n - 1):
+        rise_in = r[i] - r[i - 1]
+        rise_out = r[i + 1] - r[i]
+        if rise_in * rise_out < 0.0:
+            sign = 1.0 if rise_in > 0.0 else -1.0
+            xe[i], re[i] = _golden_extremum(
+                x[i - 1], x[i + 1], sign, g, k1, k2, R, s, heading, mode
+            )
+            if sign * re[i] < sign * r[i]:  # keep the sample if the search found no better
+                xe[i], re[i] = x[i], r[i]
+    for i in range(1, n):
+        if xe[i] < xe[i - 1]:
+            xe[i] = xe[i - 1]
+    count = 0
+    first = np.nan
+    for i in range(1, n):
+        if (re[i - 1] < 0.0) != (re[i] < 0.0):
+            count += 1
+            if count == 1:
+                if re[i] == 0.0:
+                    first = xe[i]
+                else:
+                    first = _brent(
+                        g, xe[i - 1], xe[i], re[i - 1], re[i], k1, k2, R, s, heading, mode
+                    )
+    if re[n - 1] < 0.0:  # one more root above the split range, where the ratio rises
+        count += 1
+        if count == 1:
+            first = _offset_for_ratio_from(g, x[n - 1], k1, k2, R, s, heading, mode)
+    return first, count
+
+
 @_jit
 def law_from_force(
     f: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
-) -> tuple[float, float, float, int]:
-    """(force per width N/m, width m, max compression m, case) for contact force ``f``."""
+) -> tuple[float, float, float, int, int]:
+    """(force per width N/m, width m, max compression m, case, number of forces that give
+    this force per width) for contact force ``f``."""
     d = offset_for_force(f, k1, k2, R, s)
     w = width(d, k1, k2, R, heading, mode)
     ratio = f / w if w > 0.0 else 0.0
-    return ratio, w, max_compression(d, k2, R), classify(d, k1, k2, R)
+    count = first_offset_for_ratio(ratio, k1, k2, R, s, heading, mode)[1] if k2 < 0.0 else 1
+    return ratio, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
 
 
 @_jit
 def law_from_ratio(
     g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
-) -> tuple[float, float, float, int]:
-    """(force N, width m, max compression m, case) for force per width ``g`` (N/m)."""
-    d = offset_for_ratio(g, k1, k2, R, s, heading, mode)
+) -> tuple[float, float, float, int, int]:
+    """(force N, width m, max compression m, case, number of forces) for force per width
+    ``g`` (N/m); the force is the smallest of those that give ``g``."""
+    d, count = first_offset_for_ratio(g, k1, k2, R, s, heading, mode)
     f, _ = force_and_area(d, k1, k2, R, s)
     if g <= 0.0:
         f = 0.0
     w = width(d, k1, k2, R, heading, mode)
-    return f, w, max_compression(d, k2, R), classify(d, k1, k2, R)
+    return f, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
 
 
 @numba.njit(cache=True, nogil=True)
@@ -428,20 +603,21 @@ def law_many(
     s: float,
     mode: int,
     from_force: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`law_from_force` (``from_force``) or :func:`law_from_ratio` over 1-D arrays."""
     n = value.size
     first = np.empty(n)
     w = np.empty(n)
     comp = np.empty(n)
     case = np.empty(n, dtype=np.int8)
+    count = np.empty(n, dtype=np.int32)
     for i in range(n):
         if from_force:
-            first[i], w[i], comp[i], case[i] = law_from_force(
+            first[i], w[i], comp[i], case[i], count[i] = law_from_force(
                 value[i], k1[i], k2[i], R, s, heading[i], mode
             )
         else:
-            first[i], w[i], comp[i], case[i] = law_from_ratio(
+            first[i], w[i], comp[i], case[i], count[i] = law_from_ratio(
                 value[i], k1[i], k2[i], R, s, heading[i], mode
             )
-    return first, w, comp, case
+    return first, w, comp, case, count

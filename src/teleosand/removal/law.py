@@ -14,12 +14,13 @@ shape and every heading, and the one case without a closed form is solved by a b
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 from ..checks import FloatOrArray, curvature_pair, finite, non_negative
 from ..errors import InvalidParameterError
@@ -53,6 +54,18 @@ class LawResult:
     width : float or ndarray
         Removal width perpendicular to travel, m.
     case : ContactCase or ndarray
+    solutions : int or ndarray
+        How many contact forces remove this depth (0 where none does). More than 1 only on
+        saddle and concave parts, where the contact can split into two lobes: there the depth
+        need not rise with the force, and :func:`force_for_depth` returns the smallest force.
+
+    Notes
+    -----
+    The depth is *multivalued in the force* where ``solutions > 1``: while two lobes of the
+    contact grow towards each other the removal width can grow faster than the force, so the
+    depth falls as the force rises, then rises again once the lobes have merged. The inverse
+    is then defined as the least force that removes the depth, the safe choice on a robot.
+    The count is read off the same scan that brackets that force.
     """
 
     force: FloatOrArray
@@ -60,6 +73,7 @@ class LawResult:
     compression: FloatOrArray
     width: FloatOrArray
     case: ContactCase | NDArray[np.int8]
+    solutions: int | NDArray[np.int32]
 
 
 def _preston(preston: Preston | float) -> float:
@@ -122,7 +136,8 @@ def force_for_depth(
     Returns
     -------
     LawResult
-        Inputs broadcast together; arrays in, arrays out.
+        Inputs broadcast together; arrays in, arrays out. ``solutions`` counts the forces
+        that remove the depth; the force returned is the smallest of them.
 
     Notes
     -----
@@ -132,6 +147,14 @@ def force_for_depth(
     ``f(d) / w(d) = h v_l / (k_p v)`` between the unconstrained and fully constrained limits,
     to about 1e-13 relative. Zero speed or zero depth gives zero force, and the case is the
     one the contact tends to as the force goes to zero.
+
+    On saddle and concave parts (``k2 < 0``) the contact can split into two lobes and the
+    depth is then not monotonic in the force: one depth can be removed by two or three
+    forces. The law returns the **smallest** of them. It scans the offset upward from the
+    onset of contact over the range where the contact can split (samples on every smooth
+    piece between the width's kinks, local extrema refined), so that the first crossing of
+    the target is bracketed before Brent's method runs; a later root is never returned.
+    Convex parts and cylinders, where the depth rises with the force, take the direct path.
 
     Examples
     --------
@@ -145,10 +168,10 @@ def force_for_depth(
     if _all_scalar(depth, speed, k1, k2, heading) and not speed_model.varies_over_pad:
         h, v_l, c1, c2, psi = _scalar_inputs(depth, speed, k1, k2, heading, "depth", "m")
         g = h * v_l / (kp * float(speed_model.mean_speed(sander, v_l)))
-        f, w, comp, case = _kernels.law_from_ratio(
+        f, w, comp, case, count = _kernels.law_from_ratio(
             g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
         )
-        return LawResult(f, h, comp, w, ContactCase(case))
+        return LawResult(f, h, comp, w, ContactCase(case), solutions=count)
 
     return _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, speed_model, mode)
 
@@ -169,8 +192,8 @@ def _force_for_depth_array(
         return _solve_weighted(h, v_l, c1, c2, psi, sander, kp, speed_model, mode, "depth")
     v = np.asarray(speed_model.mean_speed(sander, v_l))
     g = h * v_l / (kp * v)
-    f, w, comp, case = _law_many(g, c1, c2, psi, sander, mode, from_force=False)
-    return LawResult(f, h, comp, w, case)
+    f, w, comp, case, count = _law_many(g, c1, c2, psi, sander, mode, from_force=False)
+    return LawResult(f, h, comp, w, case, solutions=count)
 
 
 def depth_for_force(
@@ -202,11 +225,12 @@ def depth_for_force(
     kp = _preston(preston)
     if _all_scalar(force, speed, k1, k2, heading) and not speed_model.varies_over_pad:
         f, v_l, c1, c2, psi = _scalar_inputs(force, speed, k1, k2, heading, "force", "N")
-        ratio, w, comp, case = _kernels.law_from_force(
+        ratio, w, comp, case, count = _kernels.law_from_force(
             f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
         )
         v = float(speed_model.mean_speed(sander, v_l))
-        return LawResult(f, _depth(kp * v * ratio, v_l), comp, w, ContactCase(case))
+        depth = _depth(kp * v * ratio, v_l)
+        return LawResult(f, depth, comp, w, ContactCase(case), solutions=count)
 
     return _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, speed_model, mode)
 
@@ -225,12 +249,12 @@ def _depth_for_force_array(
     f, v_l, c1, c2, psi = _broadcast_inputs(force, speed, k1, k2, heading, name="force", unit="N")
     if speed_model.varies_over_pad:
         return _solve_weighted(f, v_l, c1, c2, psi, sander, kp, speed_model, mode, "force")
-    ratio, w, comp, case = _law_many(f, c1, c2, psi, sander, mode, from_force=True)
+    ratio, w, comp, case, count = _law_many(f, c1, c2, psi, sander, mode, from_force=True)
     v = np.asarray(speed_model.mean_speed(sander, v_l))
     removal = kp * v * ratio
     with np.errstate(divide="ignore", invalid="ignore"):
         depth = np.where(removal > 0.0, removal / v_l, 0.0)
-    return LawResult(f, depth, comp, w, case)
+    return LawResult(f, depth, comp, w, case, solutions=count)
 
 
 def _law_many(
@@ -242,7 +266,13 @@ def _law_many(
     mode: int,
     *,
     from_force: bool,
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]]:
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.int8],
+    NDArray[np.int32],
+]:
     """The compiled law over broadcast arrays, results in their shape."""
     out = _kernels.law_many(
         value.ravel(),
@@ -254,8 +284,8 @@ def _law_many(
         mode,
         from_force,
     )
-    first, w, comp, case = (a.reshape(value.shape) for a in out)
-    return first, w, comp, case
+    first, w, comp, case, count = (a.reshape(value.shape) for a in out)
+    return first, w, comp, case, count
 
 
 def _depth(removal_per_time: float, v_l: float) -> float:
@@ -311,6 +341,7 @@ def _solve_weighted(
     comp = np.empty(value.shape)
     w = np.empty(value.shape)
     case = np.empty(value.shape, dtype=np.int8)
+    count = np.ones(value.shape, dtype=np.int32)
     for i in np.ndindex(value.shape):
         c1, c2, psi, v = float(k1[i]), float(k2[i]), float(heading[i]), float(v_l[i])
 
@@ -327,20 +358,82 @@ def _solve_weighted(
         if given == "force":
             d = _kernels.offset_for_force(float(value[i]), c1, c2, R, s)
             force[i] = value[i]
-            depth[i] = _depth(removal_rate(d), v)
+            rate = removal_rate(d)
+            depth[i] = _depth(rate, v)
+            if c2 < 0.0 and rate > 0.0:
+                count[i] = _first_root(removal_rate, rate, c1, c2, psi, R)[1]
         else:
             target = float(value[i]) * v
             d = _kernels.min_offset(c2, R)
             if target > 0.0:
-                hi = max(_kernels.full_offset(c1, R), abs(d), 1e-6)
-                while removal_rate(hi) < target:
-                    hi *= 2.0
-                d = brentq(lambda x, t=target: removal_rate(x) - t, d, hi, xtol=1e-15, rtol=1e-13)
+                d, count[i] = _first_root(removal_rate, target, c1, c2, psi, R)
             force[i] = _kernels.force_and_area(d, c1, c2, R, s)[0] if target > 0.0 else 0.0
             depth[i] = value[i]
         comp[i] = _kernels.max_compression(d, c2, R)
         w[i] = _kernels.width(d, c1, c2, R, psi, mode)
         case[i] = _kernels.classify(d, c1, c2, R)
     if value.ndim == 0:
-        return LawResult(float(force), float(depth), float(comp), float(w), ContactCase(int(case)))
-    return LawResult(force, depth, comp, w, case)
+        return LawResult(
+            float(force),
+            float(depth),
+            float(comp),
+            float(w),
+            ContactCase(int(case)),
+            solutions=int(count),
+        )
+    return LawResult(force, depth, comp, w, case, solutions=count)
+
+
+def _first_root(
+    rate: Callable[[float], float], target: float, k1: float, k2: float, heading: float, R: float
+) -> tuple[float, int]:
+    """(smallest offset where ``rate(d) == target``, number of such offsets), for a rate that
+    rises with the offset except where the contact can split: the scan of
+    :func:`_kernels.first_offset_for_ratio`, here for a rate computed in Python."""
+    lo = _kernels.min_offset(k2, R)
+    if k2 >= 0.0:
+        hi = max(_kernels.full_offset(k1, R), abs(lo), 1e-6)
+        while rate(hi) < target:
+            hi *= 2.0
+        return brentq(lambda x: rate(x) - target, lo, hi, xtol=1e-15, rtol=1e-13), 1
+    xs = [float(x) for x in _kernels.split_samples(k1, k2, R, heading)]
+    rs = [-target] + [rate(x) - target for x in xs[1:]]
+    xe, re = list(xs), list(rs)
+    for i in range(1, len(xs) - 1):
+        rise_in, rise_out = rs[i] - rs[i - 1], rs[i + 1] - rs[i]
+        if rise_in * rise_out < 0.0:
+            sign = 1.0 if rise_in > 0.0 else -1.0
+            opt = minimize_scalar(
+                lambda x, sign=sign: -sign * rate(x),
+                bounds=(xs[i - 1], xs[i + 1]),
+                method="bounded",
+                options={"xatol": 1e-15},
+            )
+            r_opt = rate(float(opt.x)) - target
+            if sign * r_opt > sign * rs[i]:
+                xe[i], re[i] = float(opt.x), r_opt
+    for i in range(1, len(xe)):
+        xe[i] = max(xe[i], xe[i - 1])
+    first: float | None = None
+    n = 0
+    for i in range(1, len(xe)):
+        if (re[i - 1] < 0.0) != (re[i] < 0.0):
+            n += 1
+            if first is None:
+                first = (
+                    xe[i]
+                    if re[i] == 0.0
+                    else brentq(
+                        lambda x: rate(x) - target, xe[i - 1], xe[i], xtol=1e-15, rtol=1e-13
+                    )
+                )
+    if re[-1] < 0.0:  # above the split range the rate rises: one more root
+        n += 1
+        if first is None:
+            a = xs[-1]
+            hi = max(_kernels.full_offset(k1, R), abs(lo), 1e-6)
+            while rate(hi) < target:
+                hi *= 2.0
+            first = brentq(lambda x: rate(x) - target, a, hi, xtol=1e-15, rtol=1e-13)
+    assert first is not None
+    return first, n
