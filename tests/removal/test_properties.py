@@ -53,13 +53,28 @@ def test_heading_plus_pi_is_the_same(
     assert a.case == b.case
 
 
-@settings(max_examples=200, deadline=None)
+def _one_region(h: float, v: float, k1: float, k2: float, phi: float, pad: Sander) -> bool:
+    """Whether the law's contact for depth ``h`` is one region above every split contact:
+    convex parts and cylinders always; a saddle or concave part once the offset is above the
+    range where the contact can split (there the depth rises with the force)."""
+    if k2 >= 0.0:
+        return True
+    R = pad.pad_radius
+    c1, c2 = (float(k) for k in curvature_pair(k1, k2))
+    f = force_for_depth(h, v, k1, k2, phi, sander=pad, preston=KP).force
+    return _kernels.offset_for_force(f, c1, c2, R, pad.stiffness) > _kernels.split_end(c1, c2, R)
+
+
+@settings(max_examples=300, deadline=None)
 @given(depths, depths, speeds, speeds, curvatures, headings, pads)
 def test_force_increases_with_depth_and_speed(
     h1: float, h2: float, v1: float, v2: float, ks: tuple[float, float], phi: float, pad: Sander
 ) -> None:
+    """Where the contact is one region: a deeper target or a faster pass needs more force."""
     lo_h, hi_h = sorted((h1, h2))
     lo_v, hi_v = sorted((v1, v2))
+    if not _one_region(lo_h, lo_v, *ks, phi, pad):
+        return
     f = [
         force_for_depth(h, v, *ks, phi, sander=pad, preston=KP).force
         for h, v in ((lo_h, lo_v), (hi_h, lo_v), (lo_h, hi_v))
@@ -68,6 +83,29 @@ def test_force_increases_with_depth_and_speed(
         assert f[1] > f[0]
     if hi_v > lo_v * (1 + 1e-9):
         assert f[2] > f[0]
+
+
+@settings(max_examples=300, deadline=None)
+@given(depths, depths, speeds, curvatures, headings, pads)
+def test_smallest_force_never_falls_with_depth(
+    h1: float, h2: float, v: float, ks: tuple[float, float], phi: float, pad: Sander
+) -> None:
+    """Everywhere, split contact included: the smallest force for a deeper target is not
+    smaller (a smaller force for it would have crossed the shallower target first)."""
+    lo_h, hi_h = sorted((h1, h2))
+    a = force_for_depth(lo_h, v, *ks, phi, sander=pad, preston=KP)
+    b = force_for_depth(hi_h, v, *ks, phi, sander=pad, preston=KP)
+    assert b.force >= a.force * (1 - 1e-12)
+    if ks[1] >= 0.0:
+        assert a.solutions == b.solutions == 1
+
+
+def test_one_region_filter_is_not_vacuous() -> None:
+    """Saddles and concave parts do enter the monotonicity test above, and the example saddle
+    at a split-contact depth does not."""
+    assert _one_region(10e-6, 0.1, 2.0, -0.5, 0.3, PADS[0])
+    assert _one_region(20e-6, 0.1, -1.0, -2.0, 0.3, PADS[1])
+    assert not _one_region(2.2e-6, 0.2499, 5.392, -0.654, 1.340, PADS[1])
 
 
 @settings(max_examples=200, deadline=None)
