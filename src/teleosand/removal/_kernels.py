@@ -403,9 +403,9 @@ def _offset_for_ratio_from(
 
 
 # Samples per smooth piece of the split-contact range; the pieces end at the width's kinks,
-# and each also has a sample this close (relative to its length) to either end, where a hump
+# and each also has a sample this close (relative to its length) to its end, where a hump
 # that ends at a kink (the width grows like the root of the distance to it) is caught.
-SPLIT_SAMPLES = 12
+SPLIT_SAMPLES = 4
 SPLIT_END_GAP = 1e-9
 _GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
 
@@ -434,12 +434,16 @@ def split_nodes(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
     out = np.empty(5)
     out[0] = lo
     n = 1
+    # kinks closer than this to an end (relative) would only make pieces too short to sample
+    gap = SPLIT_END_GAP * (hi - lo)
+    lo_in = lo + gap
+    hi_in = hi - gap
     q_rim = 0.5 * R2 * (k2 * nx * nx + k1 * ny * ny)
-    if lo < q_rim < hi:
+    if lo_in < q_rim < hi_in:
         out[n] = q_rim
         n += 1
     q_merge = 0.5 * R2 * (k2 * ny * ny + k1 * nx * nx)
-    if lo < q_merge < hi:
+    if lo_in < q_merge < hi_in:
         out[n] = q_merge
         n += 1
     if k1 != 0.0:
@@ -447,38 +451,51 @@ def split_nodes(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
         S = nx * nx / (k2 * k2) + ny * ny / (k1 * k1)
         if D < 0.0 and S > 0.0:
             d_c = 0.5 * R2 * D / S
-            if lo < d_c < hi:
+            if lo_in < d_c < hi_in:
                 out[n] = d_c
                 n += 1
     out[n] = hi
     n += 1
-    return np.sort(out[:n])
+    for i in range(2, n - 1):  # insertion sort of the kinks between the ends
+        v = out[i]
+        j = i - 1
+        while out[j] > v:
+            out[j + 1] = out[j]
+            j -= 1
+        out[j + 1] = v
+    return out[:n]
 
 
 @_jit
 def split_samples(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
     """Offsets at which the split range is sampled, increasing from the onset of contact."""
     nodes = split_nodes(k1, k2, R, heading)
+    x = np.empty((nodes.size - 1) * (SPLIT_SAMPLES + 1) + 1)
+    _fill_samples(nodes, x)
+    return x
+
+
+@_jit
+def _fill_samples(nodes: np.ndarray, x: np.ndarray) -> None:
     m = SPLIT_SAMPLES
-    per = m + 2
-    x = np.empty((nodes.size - 1) * per + 1)
+    per = m + 1
     x[0] = nodes[0]
     for p in range(nodes.size - 1):
         a = nodes[p]
         b = nodes[p + 1]
         i = p * per
-        x[i + 1] = a + SPLIT_END_GAP * (b - a)
         for j in range(1, m):
-            x[i + 1 + j] = a + (b - a) * j / m
-        x[i + m + 1] = b - SPLIT_END_GAP * (b - a)
-        x[i + m + 2] = b
-    return x
+            x[i + j] = a + (b - a) * j / m
+        x[i + m] = b - SPLIT_END_GAP * (b - a)
+        x[i + m + 1] = b
 
 
 @_jit
-def _golden_extremum(
+def _refine_extremum(
     a: float,
     b: float,
+    x: float,
+    fx: float,
     sign: float,
     g: float,
     k1: float,
@@ -488,25 +505,63 @@ def _golden_extremum(
     heading: float,
     mode: int,
 ) -> tuple[float, float]:
-    """(offset, ratio - g) of the maximum (``sign = 1``) or minimum (``-1``) on [a, b]."""
-    x1 = a + _GOLDEN * (b - a)
-    x2 = b - _GOLDEN * (b - a)
-    f1 = sign * (depth_ratio(x1, k1, k2, R, s, heading, mode) - g)
-    f2 = sign * (depth_ratio(x2, k1, k2, R, s, heading, mode) - g)
-    for _ in range(60):
-        if b - a <= 1e-15 * (abs(a) + abs(b)) + 1e-300:
+    """(offset, ratio - g) at the maximum (``sign = 1``) or minimum (``-1``) of the ratio on
+    [a, b] around the sample ``(x, fx)``, by Brent's parabolic search; it stops early at a
+    point on the far side of ``g`` (that is all a bracket needs)."""
+    tol = 1e-10 * (b - a)
+    v = w = x
+    fv = fw = fx = -sign * fx  # minimise
+    d = 0.0
+    e = 0.0
+    for _ in range(100):
+        m = 0.5 * (a + b)
+        if abs(x - m) <= 2.0 * tol - 0.5 * (b - a):
             break
-        if f1 > f2:
-            b, x2, f2 = x2, x1, f1
-            x1 = a + _GOLDEN * (b - a)
-            f1 = sign * (depth_ratio(x1, k1, k2, R, s, heading, mode) - g)
+        p = 0.0
+        q = 0.0
+        r = 0.0
+        if abs(e) > tol:
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            else:
+                q = -q
+            r = e
+            e = d
+        if abs(p) < abs(0.5 * q * r) and p > q * (a - x) and p < q * (b - x):
+            d = p / q  # parabolic step
+            u = x + d
+            if u - a < 2.0 * tol or b - u < 2.0 * tol:
+                d = tol if x < m else -tol
         else:
-            a, x1, f1 = x1, x2, f2
-            x2 = b - _GOLDEN * (b - a)
-            f2 = sign * (depth_ratio(x2, k1, k2, R, s, heading, mode) - g)
-    if f1 > f2:
-        return x1, sign * f1
-    return x2, sign * f2
+            e = (b - x) if x < m else (a - x)  # golden step
+            d = _GOLDEN * e
+        u = x + d if abs(d) >= tol else (x + tol if d > 0.0 else x - tol)
+        fu = -sign * (depth_ratio(u, k1, k2, R, s, heading, mode) - g)
+        if (sign > 0.0 and fu <= 0.0) or (sign < 0.0 and fu > 0.0):
+            return u, -sign * fu  # past the target: the crossing is bracketed
+        if fu <= fx:
+            if u < x:
+                b = x
+            else:
+                a = x
+            v, fv = w, fw
+            w, fw = x, fx
+            x, fx = u, fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v, fv = w, fw
+                w, fw = u, fu
+            elif fu <= fv or v == x or v == w:  # noqa: SIM109 (plain compares for numba)
+                v, fv = u, fu
+    return x, -sign * fx
 
 
 @_jit
@@ -525,41 +580,58 @@ def first_offset_for_ratio(
     """
     if g <= 0.0 or k2 >= 0.0:
         return offset_for_ratio(g, k1, k2, R, s, heading, mode), 1
-    x = split_samples(k1, k2, R, heading)
-    n = x.size
-    r = np.empty(n)
+    nodes = split_nodes(k1, k2, R, heading)
+    n = (nodes.size - 1) * (SPLIT_SAMPLES + 1) + 1
+    buf = np.empty((4, n))  # offset, ratio - g; force and width, which bound the ratio
+    x = buf[0]
+    r = buf[1]
+    f = buf[2]
+    w = buf[3]
+    _fill_samples(nodes, x)
+    f[0] = 0.0
+    w[0] = 0.0
     r[0] = -g  # no contact at the onset: ratio 0
     for i in range(1, n):
-        r[i] = depth_ratio(x[i], k1, k2, R, s, heading, mode) - g
-    # Refine the sampled extrema (from the original samples) so that the pieces are monotonic.
-    xe = x.copy()
-    re = r.copy()
+        w[i] = width(x[i], k1, k2, R, heading, mode)
+        f[i] = force_and_area(x[i], k1, k2, R, s)[0]
+        r[i] = (f[i] / w[i] if w[i] > 0.0 else 0.0) - g
+    # Refine the sampled extrema that stay on the near side of g (a maximum below it, a
+    # minimum above it) so that no crossing hides between samples; each piece between
+    # consecutive nodes then holds at most one crossing.
+    # In place: the refined node replaces its sample, the sample is kept for the next one.
+    x_prev = x[0]
+    r_prev = r[0]
     for i in range(1, n - 1):
-        rise_in = r[i] - r[i - 1]
-        rise_out = r[i + 1] - r[i]
+        x_i = x[i]
+        r_i = r[i]
+        rise_in = r_i - r_prev
+        rise_out = r[i + 1] - r_i
         if rise_in * rise_out < 0.0:
             sign = 1.0 if rise_in > 0.0 else -1.0
-            xe[i], re[i] = _golden_extremum(
-                x[i - 1], x[i + 1], sign, g, k1, k2, R, s, heading, mode
-            )
-            if sign * re[i] < sign * r[i]:  # keep the sample if the search found no better
-                xe[i], re[i] = x[i], r[i]
-    for i in range(1, n):
-        if xe[i] < xe[i - 1]:
-            xe[i] = xe[i - 1]
+            # Force and width both grow with the offset, so on [x[i-1], x[i+1]] the ratio
+            # lies between f[i-1] / w[i+1] and f[i+1] / w[i-1]: no search where g is outside.
+            if sign > 0.0:
+                near = r_i < 0.0 and f[i + 1] >= g * w[i - 1]
+            else:
+                near = r_i >= 0.0 and f[i - 1] < g * w[i + 1]
+            if near:
+                x[i], r[i] = _refine_extremum(
+                    x_prev, x[i + 1], x_i, r_i, sign, g, k1, k2, R, s, heading, mode
+                )
+                x[i] = max(x[i], x[i - 1])
+        x_prev = x_i
+        r_prev = r_i
     count = 0
     first = np.nan
     for i in range(1, n):
-        if (re[i - 1] < 0.0) != (re[i] < 0.0):
+        if (r[i - 1] < 0.0) != (r[i] < 0.0):
             count += 1
             if count == 1:
-                if re[i] == 0.0:
-                    first = xe[i]
+                if r[i] == 0.0:
+                    first = x[i]
                 else:
-                    first = _brent(
-                        g, xe[i - 1], xe[i], re[i - 1], re[i], k1, k2, R, s, heading, mode
-                    )
-    if re[n - 1] < 0.0:  # one more root above the split range, where the ratio rises
+                    first = _brent(g, x[i - 1], x[i], r[i - 1], r[i], k1, k2, R, s, heading, mode)
+    if r[n - 1] < 0.0:  # one more root above the split range, where the ratio rises
         count += 1
         if count == 1:
             first = _offset_for_ratio_from(g, x[n - 1], k1, k2, R, s, heading, mode)
