@@ -5,6 +5,7 @@ concave parts. The root the law returns is checked against an independent scan o
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -124,3 +125,26 @@ def test_root_choice_on_random_non_monotonic_parts(kind: str) -> None:
         if found == 6:
             break
     assert found == 6, f"only {found} non-monotonic {kind} parts in 1500"
+
+
+@pytest.mark.slow
+def test_sweep_script_finds_no_wrong_root(monkeypatch: pytest.MonkeyPatch) -> None:
+    """scripts/law_monotonicity.py on 200 parts per kind: no wrong root, no missed root, and
+    non-monotonic cases only on saddles and concave parts."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[2] / "scripts" / "law_monotonicity.py"
+    spec = importlib.util.spec_from_file_location("law_monotonicity", path)
+    assert spec is not None
+    assert spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "law_monotonicity", mod)  # its dataclass looks itself up
+    spec.loader.exec_module(mod)
+    rows = {r.kind: r for r in mod.sweep(200, 3)}
+    assert rows["convex"].non_monotonic == rows["cylinder"].non_monotonic == 0
+    assert rows["saddle"].non_monotonic > 0
+    assert rows["concave"].non_monotonic > 0
+    for r in rows.values():
+        assert r.root_checks_failed == 0
+        assert r.roots_missed == 0
