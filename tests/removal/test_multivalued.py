@@ -12,6 +12,7 @@ import pytest
 
 from teleosand.files.presets import load_preset
 from teleosand.removal import depth_for_force, force_for_depth
+from teleosand.removal.speed import PadRotationSpeed
 
 PRESET = load_preset("thesis-flat")  # the 88 mm pad, R = 44 mm; 672 kPa, 9 mm
 LAW = {"sander": PRESET.sander, "preston": PRESET.preston}
@@ -148,3 +149,19 @@ def test_sweep_script_finds_no_wrong_root(monkeypatch: pytest.MonkeyPatch) -> No
     for r in rows.values():
         assert r.root_checks_failed == 0
         assert r.roots_missed == 0
+
+
+def test_pad_rotation_speed_model_also_returns_the_first_crossing() -> None:
+    """The speed model that varies over the pad is solved in Python by the same scan."""
+    k1, k2, heading = SADDLE
+    law = {**LAW, "speed_model": PadRotationSpeed(5.0)}
+    peak = np.asarray(depth_for_force(18.0, SPEED, k1, k2, heading, **law).depth).item()
+    target = 0.995 * peak
+    r = force_for_depth(target, SPEED, k1, k2, heading, **law)
+    force = np.asarray(r.force).item()
+    assert np.asarray(r.solutions).item() == 3
+    assert 15.0 < force < 18.0
+    back = np.asarray(depth_for_force(force, SPEED, k1, k2, heading, **law).depth)
+    assert back.item() == pytest.approx(target, rel=1e-9)
+    below = np.linspace(0.5, force, 40)[:-1]
+    assert np.all(np.asarray(depth_for_force(below, SPEED, k1, k2, heading, **law).depth) < target)
