@@ -367,16 +367,24 @@ def offset_for_ratio(
 
     Closed forms in the flat, fully constrained and unconstrained cases (eqs. 3.46-3.48); a
     bracketed root in the partially constrained range, whose ends those two cases bound.
+    On non-convex surfaces (``k2 < 0``) the ratio need not be monotonic in the offset: this
+    returns *a* root; :func:`first_offset_for_ratio` returns the first.
     """
+    return _offset_for_ratio_from(g, min_offset(k2, R), k1, k2, R, s, heading, mode)
+
+
+@_jit
+def _offset_for_ratio_from(
+    g: float, lo: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> float:
+    """:func:`offset_for_ratio` searching only offsets ``>= lo`` (``lo`` >= the onset)."""
     R2 = R * R
-    d_min = min_offset(k2, R)
     if g <= 0.0:
-        return d_min
+        return min_offset(k2, R)
     d_fullpad = (2.0 * R * g) / (s * math.pi * R2) + R2 * (k1 + k2) / 8.0  # eqs. 3.46, 3.48
     d_full = full_offset(k1, R)
     if d_fullpad >= d_full:
         return d_fullpad
-    lo = d_min
     if k2 > 0.0:
         nx = math.sin(heading)
         ny = math.cos(heading)
@@ -394,28 +402,267 @@ def offset_for_ratio(
     return _brent(g, lo, d_full, f_lo, f_hi, k1, k2, R, s, heading, mode)
 
 
+# Samples per smooth piece of the split-contact range; the pieces end at the width's kinks,
+# and each also has a sample this close (relative to its length) to its end, where a hump
+# that ends at a kink (the width grows like the root of the distance to it) is caught.
+SPLIT_SAMPLES = 4
+SPLIT_END_GAP = 1e-9
+_GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
+
+
+@_jit
+def split_end(k1: float, k2: float, R: float) -> float:
+    """Offset above which the contact is one region and the ratio rises with the offset.
+
+    Below it, on a part with ``k2 < 0``, the contact can be two lobes near the rim (saddle:
+    until the centre touches, ``d = 0``; concave: until the whole rim touches).
+    """
+    return min(0.0, k1) * R * R / 2.0 if k2 < 0.0 else min_offset(k2, R)
+
+
+@_jit
+def split_nodes(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
+    """Ends of the smooth pieces of the ratio on the split range, sorted: the onset, the
+    offsets where the width changes formula (the rim point across travel touches; the lobes'
+    projections meet, when the rim point along travel touches; the lobe's tangent point
+    reaches the rim), and :func:`split_end`."""
+    R2 = R * R
+    lo = min_offset(k2, R)
+    hi = split_end(k1, k2, R)
+    nx = abs(math.sin(heading))
+    ny = abs(math.cos(heading))
+    out = np.empty(5)
+    out[0] = lo
+    n = 1
+    # kinks closer than this to an end (relative) would only make pieces too short to sample
+    gap = SPLIT_END_GAP * (hi - lo)
+    lo_in = lo + gap
+    hi_in = hi - gap
+    q_rim = 0.5 * R2 * (k2 * nx * nx + k1 * ny * ny)
+    if lo_in < q_rim < hi_in:
+        out[n] = q_rim
+        n += 1
+    q_merge = 0.5 * R2 * (k2 * ny * ny + k1 * nx * nx)
+    if lo_in < q_merge < hi_in:
+        out[n] = q_merge
+        n += 1
+    if k1 != 0.0:
+        D = nx * nx / k2 + ny * ny / k1
+        S = nx * nx / (k2 * k2) + ny * ny / (k1 * k1)
+        if D < 0.0 and S > 0.0:
+            d_c = 0.5 * R2 * D / S
+            if lo_in < d_c < hi_in:
+                out[n] = d_c
+                n += 1
+    out[n] = hi
+    n += 1
+    for i in range(2, n - 1):  # insertion sort of the kinks between the ends
+        v = out[i]
+        j = i - 1
+        while out[j] > v:
+            out[j + 1] = out[j]
+            j -= 1
+        out[j + 1] = v
+    return out[:n]
+
+
+@_jit
+def split_samples(k1: float, k2: float, R: float, heading: float) -> np.ndarray:
+    """Offsets at which the split range is sampled, increasing from the onset of contact."""
+    nodes = split_nodes(k1, k2, R, heading)
+    x = np.empty((nodes.size - 1) * (SPLIT_SAMPLES + 1) + 1)
+    _fill_samples(nodes, x)
+    return x
+
+
+@_jit
+def _fill_samples(nodes: np.ndarray, x: np.ndarray) -> None:
+    m = SPLIT_SAMPLES
+    per = m + 1
+    x[0] = nodes[0]
+    for p in range(nodes.size - 1):
+        a = nodes[p]
+        b = nodes[p + 1]
+        i = p * per
+        for j in range(1, m):
+            x[i + j] = a + (b - a) * j / m
+        x[i + m] = b - SPLIT_END_GAP * (b - a)
+        x[i + m + 1] = b
+
+
+@_jit
+def _refine_extremum(
+    a: float,
+    b: float,
+    x: float,
+    fx: float,
+    sign: float,
+    g: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+) -> tuple[float, float]:
+    """(offset, ratio - g) at the maximum (``sign = 1``) or minimum (``-1``) of the ratio on
+    [a, b] around the sample ``(x, fx)``, by Brent's parabolic search; it stops early at a
+    point on the far side of ``g`` (that is all a bracket needs)."""
+    tol = 1e-10 * (b - a)
+    v = w = x
+    fv = fw = fx = -sign * fx  # minimise
+    d = 0.0
+    e = 0.0
+    for _ in range(100):
+        m = 0.5 * (a + b)
+        if abs(x - m) <= 2.0 * tol - 0.5 * (b - a):
+            break
+        p = 0.0
+        q = 0.0
+        r = 0.0
+        if abs(e) > tol:
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            else:
+                q = -q
+            r = e
+            e = d
+        if abs(p) < abs(0.5 * q * r) and p > q * (a - x) and p < q * (b - x):
+            d = p / q  # parabolic step
+            u = x + d
+            if u - a < 2.0 * tol or b - u < 2.0 * tol:
+                d = tol if x < m else -tol
+        else:
+            e = (b - x) if x < m else (a - x)  # golden step
+            d = _GOLDEN * e
+        u = x + d if abs(d) >= tol else (x + tol if d > 0.0 else x - tol)
+        fu = -sign * (depth_ratio(u, k1, k2, R, s, heading, mode) - g)
+        if (sign > 0.0 and fu <= 0.0) or (sign < 0.0 and fu > 0.0):
+            return u, -sign * fu  # past the target: the crossing is bracketed
+        if fu <= fx:
+            if u < x:
+                b = x
+            else:
+                a = x
+            v, fv = w, fw
+            w, fw = x, fx
+            x, fx = u, fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v, fv = w, fw
+                w, fw = u, fu
+            elif fu <= fv or v == x or v == w:  # noqa: SIM109 (plain compares for numba)
+                v, fv = u, fu
+    return x, -sign * fx
+
+
+@_jit
+def first_offset_for_ratio(
+    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> tuple[float, int]:
+    """(smallest offset at which force per width equals ``g``, number of such offsets).
+
+    Where the contact can split (``k2 < 0``, offsets below :func:`split_end`) the ratio can
+    fall while the offset rises. That range is scanned upward from the onset of contact,
+    :data:`SPLIT_SAMPLES` samples on every smooth piece between the width's kinks; each
+    sampled local extremum is refined by golden section, so the ratio is monotonic between
+    consecutive nodes and every crossing of ``g`` is bracketed. Brent's root in the first
+    bracket is the answer; above the range the ratio rises and has at most one more root.
+    On convex parts and cylinders this is :func:`offset_for_ratio` with one root.
+    """
+    if g <= 0.0 or k2 >= 0.0:
+        return offset_for_ratio(g, k1, k2, R, s, heading, mode), 1
+    nodes = split_nodes(k1, k2, R, heading)
+    n = (nodes.size - 1) * (SPLIT_SAMPLES + 1) + 1
+    buf = np.empty((4, n))  # offset, ratio - g; force and width, which bound the ratio
+    x = buf[0]
+    r = buf[1]
+    f = buf[2]
+    w = buf[3]
+    _fill_samples(nodes, x)
+    f[0] = 0.0
+    w[0] = 0.0
+    r[0] = -g  # no contact at the onset: ratio 0
+    for i in range(1, n):
+        w[i] = width(x[i], k1, k2, R, heading, mode)
+        f[i] = force_and_area(x[i], k1, k2, R, s)[0]
+        r[i] = (f[i] / w[i] if w[i] > 0.0 else 0.0) - g
+    # Refine the sampled extrema that stay on the near side of g (a maximum below it, a
+    # minimum above it) so that no crossing hides between samples; each piece between
+    # consecutive nodes then holds at most one crossing.
+    # In place: the refined node replaces its sample, the sample is kept for the next one.
+    x_prev = x[0]
+    r_prev = r[0]
+    for i in range(1, n - 1):
+        x_i = x[i]
+        r_i = r[i]
+        rise_in = r_i - r_prev
+        rise_out = r[i + 1] - r_i
+        if rise_in * rise_out < 0.0:
+            sign = 1.0 if rise_in > 0.0 else -1.0
+            # Force and width both grow with the offset, so on [x[i-1], x[i+1]] the ratio
+            # lies between f[i-1] / w[i+1] and f[i+1] / w[i-1]: no search where g is outside.
+            if sign > 0.0:
+                near = r_i < 0.0 and f[i + 1] >= g * w[i - 1]
+            else:
+                near = r_i >= 0.0 and f[i - 1] < g * w[i + 1]
+            if near:
+                x[i], r[i] = _refine_extremum(
+                    x_prev, x[i + 1], x_i, r_i, sign, g, k1, k2, R, s, heading, mode
+                )
+                x[i] = max(x[i], x[i - 1])
+        x_prev = x_i
+        r_prev = r_i
+    count = 0
+    first = np.nan
+    for i in range(1, n):
+        if (r[i - 1] < 0.0) != (r[i] < 0.0):
+            count += 1
+            if count == 1:
+                if r[i] == 0.0:
+                    first = x[i]
+                else:
+                    first = _brent(g, x[i - 1], x[i], r[i - 1], r[i], k1, k2, R, s, heading, mode)
+    if r[n - 1] < 0.0:  # one more root above the split range, where the ratio rises
+        count += 1
+        if count == 1:
+            first = _offset_for_ratio_from(g, x[n - 1], k1, k2, R, s, heading, mode)
+    return first, count
+
+
 @_jit
 def law_from_force(
     f: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
-) -> tuple[float, float, float, int]:
-    """(force per width N/m, width m, max compression m, case) for contact force ``f``."""
+) -> tuple[float, float, float, int, int]:
+    """(force per width N/m, width m, max compression m, case, number of forces that give
+    this force per width) for contact force ``f``."""
     d = offset_for_force(f, k1, k2, R, s)
     w = width(d, k1, k2, R, heading, mode)
     ratio = f / w if w > 0.0 else 0.0
-    return ratio, w, max_compression(d, k2, R), classify(d, k1, k2, R)
+    count = first_offset_for_ratio(ratio, k1, k2, R, s, heading, mode)[1] if k2 < 0.0 else 1
+    return ratio, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
 
 
 @_jit
 def law_from_ratio(
     g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
-) -> tuple[float, float, float, int]:
-    """(force N, width m, max compression m, case) for force per width ``g`` (N/m)."""
-    d = offset_for_ratio(g, k1, k2, R, s, heading, mode)
+) -> tuple[float, float, float, int, int]:
+    """(force N, width m, max compression m, case, number of forces) for force per width
+    ``g`` (N/m); the force is the smallest of those that give ``g``."""
+    d, count = first_offset_for_ratio(g, k1, k2, R, s, heading, mode)
     f, _ = force_and_area(d, k1, k2, R, s)
     if g <= 0.0:
         f = 0.0
     w = width(d, k1, k2, R, heading, mode)
-    return f, w, max_compression(d, k2, R), classify(d, k1, k2, R)
+    return f, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
 
 
 @numba.njit(cache=True, nogil=True)
@@ -428,20 +675,21 @@ def law_many(
     s: float,
     mode: int,
     from_force: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`law_from_force` (``from_force``) or :func:`law_from_ratio` over 1-D arrays."""
     n = value.size
     first = np.empty(n)
     w = np.empty(n)
     comp = np.empty(n)
     case = np.empty(n, dtype=np.int8)
+    count = np.empty(n, dtype=np.int32)
     for i in range(n):
         if from_force:
-            first[i], w[i], comp[i], case[i] = law_from_force(
+            first[i], w[i], comp[i], case[i], count[i] = law_from_force(
                 value[i], k1[i], k2[i], R, s, heading[i], mode
             )
         else:
-            first[i], w[i], comp[i], case[i] = law_from_ratio(
+            first[i], w[i], comp[i], case[i], count[i] = law_from_ratio(
                 value[i], k1[i], k2[i], R, s, heading[i], mode
             )
-    return first, w, comp, case
+    return first, w, comp, case, count
