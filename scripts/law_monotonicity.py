@@ -99,7 +99,9 @@ def check_part(
 
 def sweep(parts: int, seed: int) -> list[KindResult]:
     preset = load_preset("thesis-flat")
-    law = {"sander": preset.sander, "preston": preset.preston}
+    # Forces up to 80 N can compress the pad past its model bound on strongly curved parts: the
+    # sweep studies the model's mathematics over the whole range, so those are flagged.
+    law = {"sander": preset.sander, "preston": preset.preston, "beyond_model": "flag"}
     out = []
     for i, kind in enumerate(KINDS):
         rng = np.random.default_rng(seed + i)

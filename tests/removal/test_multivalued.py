@@ -15,7 +15,10 @@ from teleosand.removal import depth_for_force, force_for_depth
 from teleosand.removal.speed import PadRotationSpeed
 
 PRESET = load_preset("thesis-flat")  # the 88 mm pad, R = 44 mm; 672 kPa, 9 mm
-LAW = {"sander": PRESET.sander, "preston": PRESET.preston}
+# The sweeps reach forces whose compression is at or just beyond the pad model's bound: the
+# root choice is about the model's mathematics, so beyond-bound points are flagged, not refused
+# (tests/removal/test_validity.py checks the bound).
+LAW = {"sander": PRESET.sander, "preston": PRESET.preston, "beyond_model": "flag"}
 
 # A saddle where depth(force) rises to 2.274 um at 18.0 N, falls to 2.067 um at 20.3 N and
 # rises again (issue 11).
