@@ -147,3 +147,16 @@ def test_beyond_the_pad_model_exits_2_naming_the_compression_limit(argv: list[st
 def test_library_callers_keep_bare_numbers() -> None:
     assert parse_quantity("10", "m") == 10.0
     assert parse_quantity(2, "1/m") == 2.0
+
+
+def test_force_on_split_contact_says_several_forces_remove_the_depth(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["force", "--depth", "2.088um", "--speed", "0.2499m/s", "--k1", "5.392/m",
+            "--k2=-0.654/m", "--heading", "1.340rad", "--preset", "thesis-flat"]  # fmt: skip
+    assert main(argv) == 0
+    assert "3 forces remove this depth; the smallest is shown" in capsys.readouterr().out
+    assert main([*argv, "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["solutions"] == 3
+    assert record["force_N"] == pytest.approx(12.8544, abs=1e-3)

@@ -46,35 +46,29 @@ def _add_law_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _print_law(
-    result_force: float,
-    depth: float,
-    compression: float,
-    width: float,
-    case: ContactCase,
-    preset: str,
-    as_json: bool,
-) -> None:
+def _print_law(r: LawResult, preset: str, as_json: bool) -> None:
+    case = ContactCase(int(r.case))
+    solutions = int(r.solutions)
     if as_json:
-        print(
-            json.dumps(
-                {
-                    "force_N": result_force,
-                    "depth_m": depth,
-                    "compression_m": compression,
-                    "width_m": width,
-                    "case": case.name.lower(),
-                    "thesis_case": case.thesis_code,
-                    "preset": preset,
-                }
-            )
-        )
+        record = {
+            "force_N": float(r.force),
+            "depth_m": float(r.depth),
+            "compression_m": float(r.compression),
+            "width_m": float(r.width),
+            "case": case.name.lower(),
+            "thesis_case": case.thesis_code,
+            "solutions": solutions,
+            "preset": preset,
+        }
+        print(json.dumps(record))
         return
-    print(f"force        {result_force:10.4f} N")
-    print(f"depth        {depth * 1e6:10.4f} um")
+    print(f"force        {float(r.force):10.4f} N")
+    print(f"depth        {float(r.depth) * 1e6:10.4f} um")
     print(f"contact case {case.name.lower().replace('_', ' '):>10}")
-    print(f"compression  {compression * 1e3:10.4f} mm")
-    print(f"width        {width * 1e3:10.4f} mm")
+    print(f"compression  {float(r.compression) * 1e3:10.4f} mm")
+    print(f"width        {float(r.width) * 1e3:10.4f} mm")
+    if solutions > 1:  # split contact: depth is not monotonic in the force here
+        print(f"note         {solutions} forces remove this depth; the smallest is shown")
 
 
 def _run_law(args: argparse.Namespace, law: Callable[..., LawResult], value: float) -> int:
@@ -90,15 +84,7 @@ def _run_law(args: argparse.Namespace, law: Callable[..., LawResult], value: flo
         preston=preset.preston,
         width=args.width,
     )
-    _print_law(
-        float(r.force),
-        float(r.depth),
-        float(r.compression),
-        float(r.width),
-        ContactCase(int(r.case)),
-        preset.name,
-        args.json,
-    )
+    _print_law(r, preset.name, args.json)
     return 0
 
 
