@@ -14,13 +14,14 @@ from ..errors import (
     TeleosandError,
 )
 from .contact import Contact, ContactCase, contact_for_force, contact_for_offset, pressure_field
-from .law import LawResult, WidthModel, depth_for_force, force_for_depth
+from .law import BoundLaw, LawResult, WidthModel, depth_for_force, force_for_depth
 from .sander import Preston, Sander
 from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel, mean_circle_speed
 from .validity import BeyondModel, max_force_within_model
 
 __all__ = [
     "BeyondModel",
+    "BoundLaw",
     "Contact",
     "ContactCase",
     "CurvatureOrderError",

@@ -693,3 +693,32 @@ def law_many(
                 value[i], k1[i], k2[i], R, s, heading[i], mode
             )
     return first, w, comp, case, count
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def law_many_parallel(
+    value: np.ndarray,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    heading: np.ndarray,
+    R: float,
+    s: float,
+    mode: int,
+    from_force: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`law_many` with the points shared among numba's threads; every point is solved
+    alone by the same scalar kernels, so the results are those of :func:`law_many`, bit for
+    bit, whatever the number of threads."""
+    n = value.size
+    first = np.empty(n)
+    w = np.empty(n)
+    comp = np.empty(n)
+    case = np.empty(n, dtype=np.int8)
+    count = np.empty(n, dtype=np.int32)
+    for i in numba.prange(n):
+        if from_force:
+            a, b, c, e, g = law_from_force(value[i], k1[i], k2[i], R, s, heading[i], mode)
+        else:
+            a, b, c, e, g = law_from_ratio(value[i], k1[i], k2[i], R, s, heading[i], mode)
+        first[i], w[i], comp[i], case[i], count[i] = a, b, c, e, g
+    return first, w, comp, case, count

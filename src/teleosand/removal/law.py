@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq, minimize_scalar
 
-from ..checks import FloatOrArray, curvature_pair, finite, non_negative
+from ..checks import CURVATURE_FLOOR, FloatOrArray, curvature_pair, finite, non_negative
 from ..errors import InvalidParameterError
 from . import _kernels
 from .contact import ContactCase
@@ -30,11 +30,14 @@ from .sander import Preston, Sander
 from .speed import OrbitSpeed, SpeedModel
 from .validity import BeyondModel, check_beyond_model, within_model
 
-__all__ = ["LawResult", "WidthModel", "depth_for_force", "force_for_depth"]
+__all__ = ["BoundLaw", "LawResult", "WidthModel", "depth_for_force", "force_for_depth"]
 
 WidthModel = Literal["exact", "thesis"]
 _WIDTH_CODES = {"exact": _kernels.WIDTH_EXACT, "thesis": _kernels.WIDTH_THESIS}
 _DEFAULT_SPEED = OrbitSpeed()
+_CASES = tuple(sorted(ContactCase, key=int))
+_INF = math.inf
+_PARALLEL_FROM = 20_000  # points; below this the threads' start-up outweighs the gain
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,6 +85,30 @@ class LawResult:
     within_model: bool | NDArray[np.bool_] = True
 
 
+_new = object.__new__
+_set_force, _set_depth, _set_comp, _set_width, _set_case, _set_count, _set_within = (
+    getattr(LawResult, name).__set__
+    for name in ("force", "depth", "compression", "width", "case", "solutions", "within_model")
+)
+
+
+def _scalar_result(
+    force: float, depth: float, comp: float, width: float, case: ContactCase, count: int
+) -> LawResult:
+    """``LawResult(force, depth, comp, width, case, count)``, built in about half the time:
+    the frozen dataclass's ``__init__`` sets each field through ``object.__setattr__``, which
+    on the control tick costs as much as the compiled law itself."""
+    r: LawResult = _new(LawResult)
+    _set_force(r, force)
+    _set_depth(r, depth)
+    _set_comp(r, comp)
+    _set_width(r, width)
+    _set_case(r, case)
+    _set_count(r, count)
+    _set_within(r, True)
+    return r
+
+
 def _bounded(result: LawResult, sander: Sander, beyond_model: BeyondModel, given: str) -> LawResult:
     """``result`` checked against the pad model's bound: refused, or flagged."""
     comp = result.compression
@@ -105,20 +132,196 @@ def _preston(preston: Preston | float) -> float:
     return Preston(preston).coefficient
 
 
-def _width_code(width: str, k2: FloatOrArray) -> int:
-    try:
-        code = _WIDTH_CODES[width]
-    except (KeyError, TypeError):
-        raise InvalidParameterError("width", width, "'exact' or 'thesis'") from None
-    if code == _kernels.WIDTH_THESIS and np.any(np.asarray(k2) < 0.0):
-        raise InvalidParameterError(
-            "width", width, "'exact' when k2 < 0 (the thesis's width needs a convex part)"
-        )
-    return code
-
-
 def _all_scalar(*values: Any) -> bool:
     return all(isinstance(v, float | int) and not isinstance(v, bool) for v in values)
+
+
+class BoundLaw:
+    """The law bound once to a sander, a Preston coefficient and the models: the fast path.
+
+    Everything fixed for a sander is validated here, once; each call checks only what can
+    change from one control tick to the next (the inputs are finite and in range, and
+    ``k1 >= k2``) and, for Python floats, goes straight to the compiled kernels. The results
+    and the errors are those of :func:`force_for_depth` and :func:`depth_for_force`, which
+    build one of these per call.
+
+    Parameters
+    ----------
+    sander : Sander
+    preston : Preston or float
+        Preston coefficient, m s^2/kg.
+    speed_model : SpeedModel
+        Mean abrasive speed; the thesis's ``E * omega_m`` by default.
+    width : {"exact", "thesis"}
+        As in :func:`force_for_depth`; ``"thesis"`` refuses ``k2 < 0`` per call.
+    beyond_model : {"raise", "flag"}
+        What to do beyond ``sander.max_compression``, as in :func:`force_for_depth`.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> law = BoundLaw(pad, 1.362e-9)
+    >>> r = law.force_for_depth(10e-6, 0.1, 2.0, 1.33)
+    >>> round(r.force, 3), r.case.name
+    (21.532, 'UNCONSTRAINED')
+    >>> r == force_for_depth(10e-6, 0.1, 2.0, 1.33, sander=pad, preston=1.362e-9)
+    True
+    """
+
+    __slots__ = (
+        "_R",
+        "_beyond",
+        "_compiled",
+        "_exact",
+        "_kp",
+        "_kpv",
+        "_limit",
+        "_mode",
+        "_s",
+        "_speed_model",
+        "sander",
+    )
+
+    def __init__(
+        self,
+        sander: Sander,
+        preston: Preston | float,
+        *,
+        speed_model: SpeedModel = _DEFAULT_SPEED,
+        width: WidthModel = "exact",
+        beyond_model: BeyondModel = "raise",
+    ) -> None:
+        try:
+            mode = _WIDTH_CODES[width]
+        except (KeyError, TypeError):
+            raise InvalidParameterError("width", width, "'exact' or 'thesis'") from None
+        self._kp = _preston(preston)
+        self._beyond = check_beyond_model(beyond_model)
+        if not isinstance(sander, Sander):
+            raise InvalidParameterError("sander", sander, "a Sander")
+        if not isinstance(speed_model, SpeedModel):
+            raise InvalidParameterError("speed_model", speed_model, "a SpeedModel")
+        self.sander = sander
+        self._speed_model = speed_model
+        self._mode = mode
+        self._exact = mode == _kernels.WIDTH_EXACT
+        self._compiled = not speed_model.varies_over_pad
+        self._R = sander.pad_radius
+        self._s = sander.stiffness
+        self._limit = sander.max_compression
+        # kp * v, the same float the general path forms, where v does not depend on the speed
+        self._kpv = self._kp * sander.orbit_speed if type(speed_model) is OrbitSpeed else None
+
+    def __repr__(self) -> str:
+        return (
+            f"BoundLaw({self.sander!r}, {self._kp!r}, speed_model={self._speed_model!r}, "
+            f"width={'exact' if self._exact else 'thesis'!r}, beyond_model={self._beyond!r})"
+        )
+
+    def force_for_depth(
+        self, depth: Any, speed: Any, k1: Any, k2: Any, heading: Any = math.pi / 2
+    ) -> LawResult:
+        """Contact force that removes average depth ``depth`` (m) at ``speed`` (m/s).
+
+        The arguments are those of :func:`force_for_depth` (curvatures 1/m, heading rad).
+        """
+        kpv = self._kpv
+        if (
+            kpv is not None
+            and type(depth) is float
+            and type(speed) is float
+            and type(k1) is float
+            and type(k2) is float
+            and type(heading) is float
+            and 0.0 <= depth < _INF
+            and 0.0 <= speed < _INF
+            and -_INF < k2 <= k1 < _INF
+            and -_INF < heading < _INF
+            and (self._exact or k2 >= 0.0)
+        ):
+            if -CURVATURE_FLOOR < k1 < CURVATURE_FLOOR:
+                k1 = 0.0
+            if -CURVATURE_FLOOR < k2 < CURVATURE_FLOOR:
+                k2 = 0.0
+            f, w, comp, case, count = _kernels.law_from_ratio(
+                depth * speed / kpv, k1, k2, self._R, self._s, heading, self._mode
+            )
+            result = _scalar_result(f, depth, comp, w, _CASES[case], count)
+            if comp <= self._limit:
+                return result
+            return _bounded(result, self.sander, self._beyond, "depth")
+        return self._force_for_depth(depth, speed, k1, k2, heading)
+
+    def depth_for_force(
+        self, force: Any, speed: Any, k1: Any, k2: Any, heading: Any = math.pi / 2
+    ) -> LawResult:
+        """Average depth one pass at ``speed`` (m/s) removes with contact force ``force`` (N).
+
+        The arguments are those of :func:`depth_for_force` (curvatures 1/m, heading rad).
+        """
+        kpv = self._kpv
+        if (
+            kpv is not None
+            and type(force) is float
+            and type(speed) is float
+            and type(k1) is float
+            and type(k2) is float
+            and type(heading) is float
+            and 0.0 <= force < _INF
+            and 0.0 <= speed < _INF
+            and -_INF < k2 <= k1 < _INF
+            and -_INF < heading < _INF
+            and (self._exact or k2 >= 0.0)
+        ):
+            if -CURVATURE_FLOOR < k1 < CURVATURE_FLOOR:
+                k1 = 0.0
+            if -CURVATURE_FLOOR < k2 < CURVATURE_FLOOR:
+                k2 = 0.0
+            ratio, w, comp, case, count = _kernels.law_from_force(
+                force, k1, k2, self._R, self._s, heading, self._mode
+            )
+            result = _scalar_result(force, _depth(kpv * ratio, speed), comp, w, _CASES[case], count)
+            if comp <= self._limit:
+                return result
+            return _bounded(result, self.sander, self._beyond, "force")
+        return self._depth_for_force(force, speed, k1, k2, heading)
+
+    def _check_width(self, k2: Any) -> None:
+        if not self._exact and np.any(np.asarray(k2) < 0.0):
+            raise InvalidParameterError(
+                "width", "thesis", "'exact' when k2 < 0 (the thesis's width needs a convex part)"
+            )
+
+    def _force_for_depth(self, depth: Any, speed: Any, k1: Any, k2: Any, heading: Any) -> LawResult:
+        """The general path: any numbers or arrays, any speed model."""
+        self._check_width(k2)
+        sander, kp, model, mode = self.sander, self._kp, self._speed_model, self._mode
+        if _all_scalar(depth, speed, k1, k2, heading) and self._compiled:
+            h, v_l, c1, c2, psi = _scalar_inputs(depth, speed, k1, k2, heading, "depth", "m")
+            g = h * v_l / (kp * float(model.mean_speed(sander, v_l)))
+            f, w, comp, case, count = _kernels.law_from_ratio(
+                g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
+            )
+            result = LawResult(f, h, comp, w, ContactCase(case), solutions=count)
+        else:
+            result = _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, model, mode)
+        return _bounded(result, sander, self._beyond, "depth")
+
+    def _depth_for_force(self, force: Any, speed: Any, k1: Any, k2: Any, heading: Any) -> LawResult:
+        """The general path: any numbers or arrays, any speed model."""
+        self._check_width(k2)
+        sander, kp, model, mode = self.sander, self._kp, self._speed_model, self._mode
+        if _all_scalar(force, speed, k1, k2, heading) and self._compiled:
+            f, v_l, c1, c2, psi = _scalar_inputs(force, speed, k1, k2, heading, "force", "N")
+            ratio, w, comp, case, count = _kernels.law_from_force(
+                f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
+            )
+            v = float(model.mean_speed(sander, v_l))
+            depth = _depth(kp * v * ratio, v_l)
+            result = LawResult(f, depth, comp, w, ContactCase(case), solutions=count)
+        else:
+            result = _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, model, mode)
+        return _bounded(result, sander, self._beyond, "force")
 
 
 def force_for_depth(
@@ -192,20 +395,8 @@ def force_for_depth(
     >>> round(r.force, 3), r.case.name
     (21.532, 'UNCONSTRAINED')
     """
-    mode = _width_code(width, k2)
-    kp = _preston(preston)
-    beyond = check_beyond_model(beyond_model)
-    if _all_scalar(depth, speed, k1, k2, heading) and not speed_model.varies_over_pad:
-        h, v_l, c1, c2, psi = _scalar_inputs(depth, speed, k1, k2, heading, "depth", "m")
-        g = h * v_l / (kp * float(speed_model.mean_speed(sander, v_l)))
-        f, w, comp, case, count = _kernels.law_from_ratio(
-            g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
-        )
-        result = LawResult(f, h, comp, w, ContactCase(case), solutions=count)
-        return _bounded(result, sander, beyond, "depth")
-
-    result = _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, speed_model, mode)
-    return _bounded(result, sander, beyond, "depth")
+    law = BoundLaw(sander, preston, speed_model=speed_model, width=width, beyond_model=beyond_model)
+    return law.force_for_depth(depth, speed, k1, k2, heading)
 
 
 def _force_for_depth_array(
@@ -255,21 +446,8 @@ def depth_for_force(
     >>> round(r.depth * 1e6, 2), r.case.name  # um
     (8.92, 'UNCONSTRAINED')
     """
-    mode = _width_code(width, k2)
-    kp = _preston(preston)
-    beyond = check_beyond_model(beyond_model)
-    if _all_scalar(force, speed, k1, k2, heading) and not speed_model.varies_over_pad:
-        f, v_l, c1, c2, psi = _scalar_inputs(force, speed, k1, k2, heading, "force", "N")
-        ratio, w, comp, case, count = _kernels.law_from_force(
-            f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
-        )
-        v = float(speed_model.mean_speed(sander, v_l))
-        depth = _depth(kp * v * ratio, v_l)
-        result = LawResult(f, depth, comp, w, ContactCase(case), solutions=count)
-        return _bounded(result, sander, beyond, "force")
-
-    result = _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, speed_model, mode)
-    return _bounded(result, sander, beyond, "force")
+    law = BoundLaw(sander, preston, speed_model=speed_model, width=width, beyond_model=beyond_model)
+    return law.depth_for_force(force, speed, k1, k2, heading)
 
 
 def _depth_for_force_array(
@@ -310,8 +488,10 @@ def _law_many(
     NDArray[np.int8],
     NDArray[np.int32],
 ]:
-    """The compiled law over broadcast arrays, results in their shape."""
-    out = _kernels.law_many(
+    """The compiled law over broadcast arrays, results in their shape; large batches on all
+    of numba's threads (``numba.set_num_threads``), with the same results bit for bit."""
+    many = _kernels.law_many_parallel if value.size >= _PARALLEL_FROM else _kernels.law_many
+    out = many(
         value.ravel(),
         k1.ravel(),
         k2.ravel(),
