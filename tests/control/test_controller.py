@@ -180,3 +180,33 @@ def test_the_models_bound_leaves_the_watchdog_and_the_slew_limit_alone() -> None
     nan = ctl.step(1.001, inputs(1.001, k1=math.nan))
     assert nan.reason is CommandReason.INVALID_INPUT
     assert nan.force == 0.0
+
+
+def test_the_law_is_bound_once_per_controller(monkeypatch: pytest.MonkeyPatch) -> None:
+    from teleosand.control import controller as module
+
+    built: list[object] = []
+
+    class Counting(module.BoundLaw):
+        __slots__ = ()
+
+        def __init__(self, *args: object, **kw: object) -> None:
+            built.append(args)
+            super().__init__(*args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(module, "BoundLaw", Counting)
+    ctl = TeleopController(config(slew_rate=FAST, width="thesis"))
+    ctl.step(0.0, None)
+    for k in range(1, 20):
+        t = 0.01 * k
+        cmd = ctl.step(t, inputs(t, trigger=0.5 + 0.02 * k))
+        r = force_for_depth(
+            (0.5 + 0.02 * k) * ctl.config.targets.max_depth, 0.1, 2.0, 1.33, math.pi / 2,
+            sander=PAD, preston=KP, width="thesis",
+        )  # fmt: skip
+        assert cmd.force == r.force
+    assert len(built) == 1
+    # the per-tick check of the thesis's width still refuses a saddle, as the free function does
+    cmd = ctl.step(0.3, inputs(0.3, k2=-1.0))
+    assert cmd.reason is CommandReason.INVALID_INPUT
+    assert "width" in cmd.detail

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 
 from ..errors import TeleosandError
-from ..removal import ContactCase, force_for_depth, max_force_within_model
+from ..removal import BoundLaw, ContactCase, max_force_within_model
 from .config import ControllerConfig
 from .detector import StationaryFilter
 from .signals import CommandReason, ControlInputs, ForceCommand, Mode
@@ -92,6 +92,8 @@ class TeleopController:
         self._omega0 = c.sander.orbital_speed
         self._targets = c.targets
         self._detector = c.detector
+        # validated once here; each tick checks only the inputs that change
+        self._law = BoundLaw(c.sander, c.preston, width=c.width, beyond_model="flag")
         self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
         self._bound = math.inf
 
@@ -232,16 +234,12 @@ class TeleopController:
                 # orbital speed is the preset's sander with the depth scaled inversely.
                 depth *= self._omega0 / float(w)
             try:
-                r = force_for_depth(
+                r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
                     depth,
                     speed,
                     float(inputs.k1),
                     float(inputs.k2),
                     heading_between(vx, vy, ex, ey),
-                    sander=c.sander,
-                    preston=c.preston,
-                    width=c.width,
-                    beyond_model="flag",  # clamped below, with the other limits
                 )
             except TeleosandError as err:
                 return self._safe(t, CommandReason.INVALID_INPUT, f"law: {err}")
