@@ -1,6 +1,8 @@
 """Latency of the force-for-depth law: scalar calls per contact case, and a 1e6-point batch.
 
-The baseline, measured in the same run, is the thesis's method (sec. 3.6, Fig. 3.7): closed
+Each scalar case is timed three ways in the same run: the bound law (:class:`BoundLaw`, built
+once, as the controller holds it), the free function ``force_for_depth`` (which binds the law
+on every call) and the thesis's method (sec. 3.6, Fig. 3.7): closed
 forms for the flat, unconstrained and fully constrained cases and, for the partially
 constrained case, a bounded scalar minimisation of the depth error (eq. 3.49, xatol 1e-6 m as
 in the thesis). It is written here from the thesis's equations.
@@ -16,11 +18,12 @@ import platform
 import time
 from collections.abc import Callable
 
+import numba
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from _report import add_json_option, write_json
-from teleosand.removal import ContactCase, Sander, force_for_depth
+from teleosand.removal import BoundLaw, ContactCase, Sander, force_for_depth
 
 PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
 FLAT_PAD = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
@@ -120,7 +123,10 @@ def main() -> None:
         case = force_for_depth(h, v, k1, k2, phi, sander=pad, preston=KP).case
         if not (isinstance(case, ContactCase) and case.name.lower() == name):
             raise RuntimeError(f"benchmark point {name} lands in {case}")
-        ours = per_call_us(
+        law = BoundLaw(pad, KP)
+        bound = per_call_us(lambda law=law, h=h, v=v, k1=k1, k2=k2, phi=phi: law.force_for_depth(
+            h, v, k1, k2, phi))  # fmt: skip
+        free = per_call_us(
             lambda pad=pad, h=h, v=v, k1=k1, k2=k2, phi=phi: force_for_depth(
                 h, v, k1, k2, phi, sander=pad, preston=KP
             )
@@ -129,9 +135,12 @@ def main() -> None:
             lambda pad=pad, h=h, v=v, k1=k1, k2=k2, phi=phi: thesis_method(h, v, k1, k2, phi, pad)
         )
         scalar[name] = {
-            "teleosand_us": round(ours, 3),
+            "bound_us": round(bound, 3),
+            "free_us": round(free, 3),
             "thesis_method_us": round(base, 3),
-            "speedup": round(base / ours, 1),
+            "bound_speedup": round(base / bound, 1),
+            "free_speedup": round(base / free, 1),
+            "bound_vs_free": round(free / bound, 2),
         }
 
     rng = np.random.default_rng(0)
@@ -139,9 +148,22 @@ def main() -> None:
     # The mixed batch reaches beyond the pad model's compression bound on some concave parts
     # and saddles; the benchmark times the law there too, so it flags them, never refuses.
     force_for_depth(*(b[:10] for b in batch), sander=PAD, preston=KP, beyond_model="flag")
-    t = time.perf_counter()
-    result = force_for_depth(*batch, sander=PAD, preston=KP, beyond_model="flag")
-    batch_s = time.perf_counter() - t
+    force_for_depth(*(b[:30_000] for b in batch), sander=PAD, preston=KP, beyond_model="flag")
+    threads: dict[str, float] = {}
+    results = []
+    for n_threads in sorted({1, 2, numba.config.NUMBA_NUM_THREADS}):
+        numba.set_num_threads(n_threads)
+        t = time.perf_counter()
+        result = force_for_depth(*batch, sander=PAD, preston=KP, beyond_model="flag")
+        threads[str(n_threads)] = round(time.perf_counter() - t, 3)
+        results.append(result)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    same = all(
+        np.array_equal(getattr(r, f), getattr(results[0], f))
+        for r in results
+        for f in ("force", "width", "compression", "case", "solutions")
+    )
+    batch_s = min(threads.values())
     counts = {
         ContactCase(int(c)).name.lower(): int(np.sum(result.case == c))
         for c in np.unique(result.case)
@@ -154,25 +176,35 @@ def main() -> None:
         "batch": {
             "points": args.batch,
             "seconds": round(batch_s, 3),
+            "seconds_by_threads": threads,
+            "same_results_for_every_thread_count": same,
             "us_per_point": round(batch_s / args.batch * 1e6, 3),
             "cases": counts,
         },
-        "targets": {"scalar_us_max": 10.0, "batch_s_max": 1.0},
+        "targets": {
+            "bound_scalar_us_max": 1.5,
+            "partial_bound_speedup_min": 30.0,
+            "batch_s_max": 0.5,
+        },
         "met": {
-            "scalar": all(float(str(v["teleosand_us"])) <= 10.0 for v in scalar.values()),
-            "batch": batch_s <= 1.0,
+            "bound_scalar": all(float(str(v["bound_us"])) <= 1.5 for v in scalar.values()),
+            "partial_speedup": float(str(scalar["partially_constrained"]["bound_speedup"])) >= 30.0,
+            "batch": batch_s <= 0.5,
         },
     }
     if args.json:
         write_json(figures, args.json)
         if args.json == "-":
             return
-    print(f"{'case':24s} {'teleosand':>12s} {'thesis method':>14s} {'speed-up':>9s}")
+    print(f"{'case':24s} {'bound':>10s} {'free':>10s} {'thesis':>10s} {'bound/thesis':>13s}"
+          f" {'free/thesis':>12s}")  # fmt: skip
     for name, row in scalar.items():
         print(
-            f"{name:24s} {row['teleosand_us']:>10} us {row['thesis_method_us']:>11} us "
-            f"{row['speedup']:>8}x"
+            f"{name:24s} {row['bound_us']:>7} us {row['free_us']:>7} us "
+            f"{row['thesis_method_us']:>7} us {row['bound_speedup']:>12}x "
+            f"{row['free_speedup']:>11}x"
         )
+    print(f"threads: {threads} s; same results for every thread count: {same}")
     print(
         f"batch of {args.batch:,} mixed points: {batch_s:.3f} s "
         f"({figures['batch']['us_per_point']} us/point); cases {counts}"
