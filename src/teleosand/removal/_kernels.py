@@ -32,6 +32,7 @@ FULL = 3
 
 WIDTH_EXACT = 0
 WIDTH_THESIS = 1
+_STRIDES = 256  # interleaved work units of the parallel batch
 
 _HALF_PI = 0.5 * math.pi
 _jit = numba.njit(cache=True, fastmath=False, nogil=True)
@@ -715,10 +716,14 @@ def law_many_parallel(
     comp = np.empty(n)
     case = np.empty(n, dtype=np.int8)
     count = np.empty(n, dtype=np.int32)
-    for i in numba.prange(n):
-        if from_force:
-            a, b, c, e, g = law_from_force(value[i], k1[i], k2[i], R, s, heading[i], mode)
-        else:
-            a, b, c, e, g = law_from_ratio(value[i], k1[i], k2[i], R, s, heading[i], mode)
-        first[i], w[i], comp[i], case[i], count[i] = a, b, c, e, g
+    # Threads take whole strides of the array rather than contiguous blocks: the cost per
+    # point varies tenfold between cases, and a batch sorted by case would load one thread.
+    stride = min(n, _STRIDES)
+    for start in numba.prange(stride):
+        for i in range(start, n, stride):
+            if from_force:
+                a, b, c, e, g = law_from_force(value[i], k1[i], k2[i], R, s, heading[i], mode)
+            else:
+                a, b, c, e, g = law_from_ratio(value[i], k1[i], k2[i], R, s, heading[i], mode)
+            first[i], w[i], comp[i], case[i], count[i] = a, b, c, e, g
     return first, w, comp, case, count
