@@ -54,11 +54,14 @@ def _forces(n: int, seed: int) -> list[float]:
     ]
 
 
-@pytest.mark.parametrize("width", ["exact", "thesis"])
-@pytest.mark.parametrize("kind", list(KINDS))
+# The thesis's width is defined on convex parts only (the law refuses it elsewhere).
+_WIDTHS = [(k, "exact") for k in KINDS] + [
+    (k, "thesis") for k in KINDS if k not in ("saddle", "concave")
+]
+
+
+@pytest.mark.parametrize(("kind", "width"), _WIDTHS)
 def test_fast_path_equals_general_path_in_every_case(kind: str, width: str) -> None:
-    if width == "thesis" and kind in ("saddle", "concave"):
-        pytest.skip("the thesis's width needs a convex part")
     law = BoundLaw(PAD, KP, width=width, beyond_model="flag")  # type: ignore[arg-type]
     seen = set()
     for (v, k1, k2, psi), f in zip(_points(kind, 60, 1), _forces(60, 2), strict=True):
