@@ -666,6 +666,23 @@ def law_from_ratio(
     return f, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
 
 
+@_jit
+def _law_point(
+    value: float,
+    k1: float,
+    k2: float,
+    heading: float,
+    R: float,
+    s: float,
+    mode: int,
+    from_force: bool,
+) -> tuple[float, float, float, int, int]:
+    """One point of :func:`law_many`: :func:`law_from_force` or :func:`law_from_ratio`."""
+    if from_force:
+        return law_from_force(value, k1, k2, R, s, heading, mode)
+    return law_from_ratio(value, k1, k2, R, s, heading, mode)
+
+
 @numba.njit(cache=True, nogil=True)
 def law_many(
     value: np.ndarray,
@@ -685,14 +702,9 @@ def law_many(
     case = np.empty(n, dtype=np.int8)
     count = np.empty(n, dtype=np.int32)
     for i in range(n):
-        if from_force:
-            first[i], w[i], comp[i], case[i], count[i] = law_from_force(
-                value[i], k1[i], k2[i], R, s, heading[i], mode
-            )
-        else:
-            first[i], w[i], comp[i], case[i], count[i] = law_from_ratio(
-                value[i], k1[i], k2[i], R, s, heading[i], mode
-            )
+        first[i], w[i], comp[i], case[i], count[i] = _law_point(
+            value[i], k1[i], k2[i], heading[i], R, s, mode, from_force
+        )
     return first, w, comp, case, count
 
 
@@ -721,9 +733,6 @@ def law_many_parallel(
     stride = min(n, _STRIDES)
     for start in numba.prange(stride):
         for i in range(start, n, stride):
-            if from_force:
-                a, b, c, e, g = law_from_force(value[i], k1[i], k2[i], R, s, heading[i], mode)
-            else:
-                a, b, c, e, g = law_from_ratio(value[i], k1[i], k2[i], R, s, heading[i], mode)
+            a, b, c, e, g = _law_point(value[i], k1[i], k2[i], heading[i], R, s, mode, from_force)
             first[i], w[i], comp[i], case[i], count[i] = a, b, c, e, g
     return first, w, comp, case, count

@@ -226,23 +226,9 @@ class BoundLaw:
         The arguments are those of :func:`force_for_depth` (curvatures 1/m, heading rad).
         """
         kpv = self._kpv
-        if (
-            kpv is not None
-            and type(depth) is float
-            and type(speed) is float
-            and type(k1) is float
-            and type(k2) is float
-            and type(heading) is float
-            and 0.0 <= depth < _INF
-            and 0.0 <= speed < _INF
-            and -_INF < k2 <= k1 < _INF
-            and -_INF < heading < _INF
-            and (self._exact or k2 >= 0.0)
-        ):
-            if -CURVATURE_FLOOR < k1 < CURVATURE_FLOOR:
-                k1 = 0.0
-            if -CURVATURE_FLOOR < k2 < CURVATURE_FLOOR:
-                k2 = 0.0
+        curvatures = self._plain(kpv, depth, speed, k1, k2, heading)
+        if kpv is not None and curvatures is not None:
+            k1, k2 = curvatures
             f, w, comp, case, count = _kernels.law_from_ratio(
                 depth * speed / kpv, k1, k2, self._R, self._s, heading, self._mode
             )
@@ -260,23 +246,9 @@ class BoundLaw:
         The arguments are those of :func:`depth_for_force` (curvatures 1/m, heading rad).
         """
         kpv = self._kpv
-        if (
-            kpv is not None
-            and type(force) is float
-            and type(speed) is float
-            and type(k1) is float
-            and type(k2) is float
-            and type(heading) is float
-            and 0.0 <= force < _INF
-            and 0.0 <= speed < _INF
-            and -_INF < k2 <= k1 < _INF
-            and -_INF < heading < _INF
-            and (self._exact or k2 >= 0.0)
-        ):
-            if -CURVATURE_FLOOR < k1 < CURVATURE_FLOOR:
-                k1 = 0.0
-            if -CURVATURE_FLOOR < k2 < CURVATURE_FLOOR:
-                k2 = 0.0
+        curvatures = self._plain(kpv, force, speed, k1, k2, heading)
+        if kpv is not None and curvatures is not None:
+            k1, k2 = curvatures
             ratio, w, comp, case, count = _kernels.law_from_force(
                 force, k1, k2, self._R, self._s, heading, self._mode
             )
@@ -285,6 +257,30 @@ class BoundLaw:
                 return result
             return _bounded(result, self.sander, self._beyond, "force")
         return self._depth_for_force(force, speed, k1, k2, heading)
+
+    def _plain(
+        self, kpv: float | None, value: Any, speed: Any, k1: Any, k2: Any, heading: Any
+    ) -> tuple[float, float] | None:
+        """The curvatures, snapped to zero below the floor, if the fast path may take these
+        arguments: Python floats, in range, ``k1 >= k2``, under the orbit speed model."""
+        if not (
+            kpv is not None
+            and type(value) is float
+            and type(speed) is float
+            and type(k1) is float
+            and type(k2) is float
+            and type(heading) is float
+            and 0.0 <= value < _INF
+            and 0.0 <= speed < _INF
+            and -_INF < k2 <= k1 < _INF
+            and -_INF < heading < _INF
+            and (self._exact or k2 >= 0.0)
+        ):
+            return None
+        return (
+            0.0 if -CURVATURE_FLOOR < k1 < CURVATURE_FLOOR else k1,
+            0.0 if -CURVATURE_FLOOR < k2 < CURVATURE_FLOOR else k2,
+        )
 
     def _check_width(self, k2: Any) -> None:
         if not self._exact and np.any(np.asarray(k2) < 0.0):
