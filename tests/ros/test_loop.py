@@ -250,16 +250,23 @@ def test_a_silent_velocity_topic_lifts_the_pad_within_the_watchdog_age(ros: Ros)
     assert np.all(before[:, 1] == pytest.approx(18.5)), "full force in force mode before"
     after = wrench[wrench[:, 0] > t_last]
     t_zero = after[after[:, 1] == 0.0][0, 0]
-    # The watchdog ages the twist the controller last used. Under load the node's queue of
-    # one may drop the final message or two on the wire, so measure from what it used, and
-    # check that this was no older than a few of the plant's periods.
-    used = [r["used"]["twist"] for r in rows if r["t"] < t_zero and r["used"]["twist"] is not None]
+    # The watchdog ages the robot state the controller last used, which is as old as the
+    # older of its twist and pose (the plant stamps them apart, so the pose can lag the twist
+    # by a fraction of a millisecond). Under load the node's queue of one may drop the final
+    # message or two on the wire, so measure from what it used, and check that this was no
+    # older than a few of the plant's periods.
+    used = [
+        min(r["used"]["twist"], r["used"]["pose"])
+        for r in rows
+        if r["t"] < t_zero and r["used"]["twist"] is not None
+    ]
     t_used = max(used)
     assert t_last - 0.05 <= t_used <= t_last
     reaction = t_zero - t_used
     print(
-        f"last twist used -> zero force: {reaction * 1e3:.2f} ms "
-        f"(watchdog age {max_age * 1e3:g}; last on the wire {(t_last - t_used) * 1e3:.1f} ms later)"
+        f"last robot state used -> zero force: {reaction * 1e3:.2f} ms "
+        f"(watchdog age {max_age * 1e3:g}; "
+        f"last twist on the wire {(t_last - t_used) * 1e3:.1f} ms later)"
     )
     assert max_age < reaction <= max_age + TRIP
     row = by_stamp(rows, [t_zero])[0]
