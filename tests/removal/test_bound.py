@@ -145,6 +145,28 @@ def test_same_errors_as_the_free_functions(given: str, bad: dict[str, Any]) -> N
     assert _error(lambda: bound(*pos)) == expected
 
 
+@pytest.mark.parametrize(
+    "as_number",
+    [int, np.float64, np.float32, np.int64, np.array],
+    ids=["int", "float64", "float32", "int64", "0-d array"],
+)
+def test_numbers_of_any_type_give_the_float_result(as_number: Any) -> None:
+    """The fast path takes what numba converts to a float; the result is that of the same
+    values as Python floats, and a Python float."""
+    law = BoundLaw(PAD, KP)
+    values = (2.0, 1.0, 3.0) if as_number in (int, np.int64) else (0.7, 0.3, 2.5)
+    k1, k2, heading = values
+    for given, depth in (("depth", 10e-6), ("force", 18.5)):
+        call = law.force_for_depth if given == "depth" else law.depth_for_force
+        expected = call(depth, 0.1, k1, k2, heading)
+        typed = (as_number(k1), as_number(k2), as_number(heading))
+        if as_number is np.float32:  # rounded to single precision first
+            expected = call(depth, 0.1, *(float(np.float32(v)) for v in values))
+        result = call(depth, 0.1, *typed)
+        assert result == expected
+        assert type(result.force) is float and type(result.width) is float
+
+
 def test_beyond_the_model_raises_or_flags_like_the_free_functions() -> None:
     with pytest.raises(ModelValidityError) as bound:
         BoundLaw(PAD, KP).depth_for_force(1e5, 0.1, 2.0, 1.33)

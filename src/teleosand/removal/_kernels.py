@@ -20,6 +20,7 @@ thesis's eqs. 3.39 and 3.40, extended to the arctanh forms of saddles and to con
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -324,7 +325,7 @@ def _brent(
             a, fa = b, fb
             b, fb = c, fc
             c, fc = a, fa
-        tol = 4e-16 * abs(b) + 1e-300
+        tol = 2e-14 * abs(b) + 1e-300
         m = 0.5 * (c - b)
         if abs(m) <= tol or fb == 0.0:
             return b
@@ -566,6 +567,44 @@ def _refine_extremum(
 
 
 @_jit
+def _may_cross(g: float, f_a: float, w_a: float, f_b: float, w_b: float) -> bool:
+    """Whether the ratio can equal ``g`` between two offsets with forces ``f_a <= f_b`` and
+    widths ``w_a <= w_b``: force and width both grow with the offset, so the ratio lies
+    between ``f_a / w_b`` and ``f_b / w_a`` (unbounded above where ``w_a`` is 0)."""
+    return not (f_a > g * w_b or (w_a > 0.0 and f_b < g * w_a))
+
+
+@_jit
+def _sample(
+    buf: np.ndarray,
+    n: int,
+    d: float,
+    g: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+) -> int:
+    """Append offset ``d``, its ratio less ``g``, force and width to the scan's rows."""
+    w = width(d, k1, k2, R, heading, mode)
+    f = force_and_area(d, k1, k2, R, s)[0]
+    buf[0, n] = d
+    buf[1, n] = (f / w if w > 0.0 else 0.0) - g
+    buf[2, n] = f
+    buf[3, n] = w
+    return n + 1
+
+
+@_jit
+def _swap_last(buf: np.ndarray, n: int) -> None:
+    """Swap the last two columns of the scan's rows (a sample taken out of order)."""
+    for row in range(4):
+        buf[row, n - 1], buf[row, n - 2] = buf[row, n - 2], buf[row, n - 1]
+
+
+@_jit
 def first_offset_for_ratio(
     g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
 ) -> tuple[float, int]:
@@ -582,20 +621,44 @@ def first_offset_for_ratio(
     if g <= 0.0 or k2 >= 0.0:
         return offset_for_ratio(g, k1, k2, R, s, heading, mode), 1
     nodes = split_nodes(k1, k2, R, heading)
-    n = (nodes.size - 1) * (SPLIT_SAMPLES + 1) + 1
-    buf = np.empty((4, n))  # offset, ratio - g; force and width, which bound the ratio
-    x = buf[0]
-    r = buf[1]
-    f = buf[2]
+    pieces = nodes.size - 1
+    buf = np.empty((4, pieces * (SPLIT_SAMPLES + 1) + 1))
+    x = buf[0]  # offset
+    r = buf[1]  # ratio - g
+    f = buf[2]  # force and width, which bound the ratio
     w = buf[3]
-    _fill_samples(nodes, x)
+    x[0] = nodes[0]
     f[0] = 0.0
     w[0] = 0.0
     r[0] = -g  # no contact at the onset: ratio 0
-    for i in range(1, n):
-        w[i] = width(x[i], k1, k2, R, heading, mode)
-        f[i] = force_and_area(x[i], k1, k2, R, s)[0]
-        r[i] = (f[i] / w[i] if w[i] > 0.0 else 0.0) - g
+    n = 1
+    f_a = 0.0
+    w_a = 0.0
+    for p in range(pieces):
+        a = nodes[p]
+        b = nodes[p + 1]
+        w_b = width(b, k1, k2, R, heading, mode)
+        f_b = force_and_area(b, k1, k2, R, s)[0]
+        # Samples at the quarters and just before the end, each only where the half or
+        # quarter it would split may hold a crossing.
+        if _may_cross(g, f_a, w_a, f_b, w_b):
+            n = _sample(buf, n, a + 0.5 * (b - a), g, k1, k2, R, s, heading, mode)
+            f_m = f[n - 1]
+            w_m = w[n - 1]
+            if _may_cross(g, f_a, w_a, f_m, w_m):
+                n = _sample(buf, n, a + 0.25 * (b - a), g, k1, k2, R, s, heading, mode)
+                _swap_last(buf, n)
+            if _may_cross(g, f_m, w_m, f_b, w_b):
+                n = _sample(buf, n, a + 0.75 * (b - a), g, k1, k2, R, s, heading, mode)
+                if _may_cross(g, f[n - 1], w[n - 1], f_b, w_b):
+                    n = _sample(buf, n, b - SPLIT_END_GAP * (b - a), g, k1, k2, R, s, heading, mode)
+        x[n] = b
+        f[n] = f_b
+        w[n] = w_b
+        r[n] = (f_b / w_b if w_b > 0.0 else 0.0) - g
+        n += 1
+        f_a = f_b
+        w_a = w_b
     # Refine the sampled extrema that stay on the near side of g (a maximum below it, a
     # minimum above it) so that no crossing hides between samples; each piece between
     # consecutive nodes then holds at most one crossing.
@@ -664,6 +727,90 @@ def law_from_ratio(
         f = 0.0
     w = width(d, k1, k2, R, heading, mode)
     return f, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
+
+
+@_jit
+def _in_fast_domain(
+    value: float, speed: float, k1: float, k2: float, heading: float, mode: int
+) -> bool:
+    """Whether a point may take the bound law's fast path: every number finite, the value and
+    the speed >= 0, ``k1 >= k2``, and a convex part for the thesis's width. NaN fails every
+    comparison, so it is out; the general path then says what was wrong."""
+    inf = math.inf
+    return (
+        0.0 <= value < inf
+        and 0.0 <= speed < inf
+        and -inf < k2 <= k1 < inf
+        and -inf < heading < inf
+        and (mode == WIDTH_EXACT or k2 >= 0.0)
+    )
+
+
+@_jit
+def _snap(k: float, floor: float) -> float:
+    return 0.0 if -floor < k < floor else k
+
+
+@_jit
+def bound_from_depth(
+    depth: float,
+    speed: float,
+    k1: float,
+    k2: float,
+    heading: float,
+    kpv: float,
+    R: float,
+    s: float,
+    mode: int,
+    floor: float,
+) -> tuple[float, float, float, float, int, int]:
+    """The bound law's fast path for one depth (m) at one speed (m/s), with ``kpv`` the
+    Preston coefficient times the abrasive speed: (depth, force, width, max compression,
+    case, number of forces), or case -1 where the point is outside the fast path's domain.
+    Curvatures within ``floor`` of zero count as zero, as in the general path."""
+    if not _in_fast_domain(depth, speed, k1, k2, heading, mode):
+        return depth, math.nan, math.nan, math.nan, -1, 0
+    f, w, comp, case, count = law_from_ratio(
+        depth * speed / kpv, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode
+    )
+    return depth, f, w, comp, case, count
+
+
+@_jit
+def bound_from_force(
+    force: float,
+    speed: float,
+    k1: float,
+    k2: float,
+    heading: float,
+    kpv: float,
+    R: float,
+    s: float,
+    mode: int,
+    floor: float,
+) -> tuple[float, float, float, float, int, int]:
+    """:func:`bound_from_depth` for a force (N): (force, depth, width, max compression, case,
+    number of forces), the depth ``inf`` for a stationary pad under load."""
+    if not _in_fast_domain(force, speed, k1, k2, heading, mode):
+        return force, math.nan, math.nan, math.nan, -1, 0
+    ratio, w, comp, case, count = law_from_force(
+        force, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode
+    )
+    removal = kpv * ratio
+    if removal <= 0.0:
+        depth = 0.0
+    elif speed == 0.0:
+        depth = math.inf
+    else:
+        depth = removal / speed
+    return force, depth, w, comp, case, count
+
+
+def entry_point(kernel: Any, *arg_types: Any) -> Any:
+    """``kernel`` compiled for ``arg_types`` (numba types), as the function numba calls after
+    its type dispatch: a per-call path for arguments whose types are known, about 0.15 us
+    faster than calling ``kernel``. Arguments numba cannot convert raise TypeError."""
+    return kernel.compile(tuple(arg_types))
 
 
 @_jit

@@ -13,11 +13,12 @@ shape and every heading, and the one case without a closed form is solved by a b
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq, minimize_scalar
@@ -36,13 +37,14 @@ WidthModel = Literal["exact", "thesis"]
 _WIDTH_CODES = {"exact": _kernels.WIDTH_EXACT, "thesis": _kernels.WIDTH_THESIS}
 _DEFAULT_SPEED = OrbitSpeed()
 _CASES = tuple(sorted(ContactCase, key=int))
-_INF = math.inf
+_FLOOR = CURVATURE_FLOOR
+# value, speed, k1, k2, heading, kp * v, pad radius, stiffness; width mode; curvature floor
+_FAST_TYPES = (*(numba.float64,) * 8, numba.int64, numba.float64)
 _PARALLEL_FROM = 20_000  # points; below this the threads' start-up outweighs the gain
 
 
-@dataclass(frozen=True, slots=True)
-class LawResult:
-    """Force, depth and contact of one application of the law.
+class LawResult(NamedTuple):
+    """Force, depth and contact of one application of the law: an immutable named tuple.
 
     For array inputs every attribute is an array of the broadcast shape and ``case`` holds
     the :class:`ContactCase` values as small integers (``ContactCase(result.case[i])``).
@@ -85,28 +87,15 @@ class LawResult:
     within_model: bool | NDArray[np.bool_] = True
 
 
-_new = object.__new__
-_set_force, _set_depth, _set_comp, _set_width, _set_case, _set_count, _set_within = (
-    getattr(LawResult, name).__set__
-    for name in ("force", "depth", "compression", "width", "case", "solutions", "within_model")
-)
+_new_tuple = tuple.__new__
 
 
 def _scalar_result(
     force: float, depth: float, comp: float, width: float, case: ContactCase, count: int
 ) -> LawResult:
-    """``LawResult(force, depth, comp, width, case, count)``, built in about half the time:
-    the frozen dataclass's ``__init__`` sets each field through ``object.__setattr__``, which
-    on the control tick costs as much as the compiled law itself."""
-    r: LawResult = _new(LawResult)
-    _set_force(r, force)
-    _set_depth(r, depth)
-    _set_comp(r, comp)
-    _set_width(r, width)
-    _set_case(r, case)
-    _set_count(r, count)
-    _set_within(r, True)
-    return r
+    """``LawResult(force, depth, comp, width, case, count)`` without the keyword handling of
+    the named tuple's constructor, which on the control tick costs a third of the law."""
+    return _new_tuple(LawResult, (force, depth, comp, width, case, count, True))
 
 
 def _bounded(result: LawResult, sander: Sander, beyond_model: BeyondModel, given: str) -> LawResult:
@@ -123,13 +112,22 @@ def _bounded(result: LawResult, sander: Sander, beyond_model: BeyondModel, given
         beyond_model=beyond_model,
         unit="m" if given == "depth" else "N",
     )
-    return replace(result, within_model=ok)
+    return result._replace(within_model=ok)
 
 
 def _preston(preston: Preston | float) -> float:
     if isinstance(preston, Preston):
         return preston.coefficient
     return Preston(preston).coefficient
+
+
+@functools.cache
+def _fast_paths() -> tuple[Any, Any]:
+    """The compiled fast paths from depth and from force, looked up once per process."""
+    return (
+        _kernels.entry_point(_kernels.bound_from_depth, *_FAST_TYPES),
+        _kernels.entry_point(_kernels.bound_from_force, *_FAST_TYPES),
+    )
 
 
 def _all_scalar(*values: Any) -> bool:
@@ -173,6 +171,8 @@ class BoundLaw:
         "_beyond",
         "_compiled",
         "_exact",
+        "_fast_depth",
+        "_fast_force",
         "_kp",
         "_kpv",
         "_limit",
@@ -209,8 +209,12 @@ class BoundLaw:
         self._R = sander.pad_radius
         self._s = sander.stiffness
         self._limit = sander.max_compression
-        # kp * v, the same float the general path forms, where v does not depend on the speed
-        self._kpv = self._kp * sander.orbit_speed if type(speed_model) is OrbitSpeed else None
+        # The fast path, for one point given as numbers, where the abrasive speed does not
+        # depend on the travel speed; kp * v is then the same float the general path forms.
+        self._kpv = self._kp * sander.orbit_speed
+        self._fast_depth = self._fast_force = None
+        if type(speed_model) is OrbitSpeed:
+            self._fast_depth, self._fast_force = _fast_paths()
 
     def __repr__(self) -> str:
         return (
@@ -225,17 +229,19 @@ class BoundLaw:
 
         The arguments are those of :func:`force_for_depth` (curvatures 1/m, heading rad).
         """
-        kpv = self._kpv
-        curvatures = self._plain(kpv, depth, speed, k1, k2, heading)
-        if kpv is not None and curvatures is not None:
-            k1, k2 = curvatures
-            f, w, comp, case, count = _kernels.law_from_ratio(
-                depth * speed / kpv, k1, k2, self._R, self._s, heading, self._mode
-            )
-            result = _scalar_result(f, depth, comp, w, _CASES[case], count)
-            if comp <= self._limit:
-                return result
-            return _bounded(result, self.sander, self._beyond, "depth")
+        fast = self._fast_depth
+        if fast is not None:
+            try:
+                h, f, w, comp, case, count = fast(
+                    depth, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR
+                )
+            except (TypeError, OverflowError):  # not a number numba converts: the general path
+                case = -1
+            if case >= 0:
+                result = _scalar_result(f, h, comp, w, _CASES[case], count)
+                if comp <= self._limit:
+                    return result
+                return _bounded(result, self.sander, self._beyond, "depth")
         return self._force_for_depth(depth, speed, k1, k2, heading)
 
     def depth_for_force(
@@ -245,42 +251,20 @@ class BoundLaw:
 
         The arguments are those of :func:`depth_for_force` (curvatures 1/m, heading rad).
         """
-        kpv = self._kpv
-        curvatures = self._plain(kpv, force, speed, k1, k2, heading)
-        if kpv is not None and curvatures is not None:
-            k1, k2 = curvatures
-            ratio, w, comp, case, count = _kernels.law_from_force(
-                force, k1, k2, self._R, self._s, heading, self._mode
-            )
-            result = _scalar_result(force, _depth(kpv * ratio, speed), comp, w, _CASES[case], count)
-            if comp <= self._limit:
-                return result
-            return _bounded(result, self.sander, self._beyond, "force")
+        fast = self._fast_force
+        if fast is not None:
+            try:
+                f, h, w, comp, case, count = fast(
+                    force, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR
+                )
+            except (TypeError, OverflowError):
+                case = -1
+            if case >= 0:
+                result = _scalar_result(f, h, comp, w, _CASES[case], count)
+                if comp <= self._limit:
+                    return result
+                return _bounded(result, self.sander, self._beyond, "force")
         return self._depth_for_force(force, speed, k1, k2, heading)
-
-    def _plain(
-        self, kpv: float | None, value: Any, speed: Any, k1: Any, k2: Any, heading: Any
-    ) -> tuple[float, float] | None:
-        """The curvatures, snapped to zero below the floor, if the fast path may take these
-        arguments: Python floats, in range, ``k1 >= k2``, under the orbit speed model."""
-        if not (
-            kpv is not None
-            and type(value) is float
-            and type(speed) is float
-            and type(k1) is float
-            and type(k2) is float
-            and type(heading) is float
-            and 0.0 <= value < _INF
-            and 0.0 <= speed < _INF
-            and -_INF < k2 <= k1 < _INF
-            and -_INF < heading < _INF
-            and (self._exact or k2 >= 0.0)
-        ):
-            return None
-        return (
-            0.0 if -CURVATURE_FLOOR < k1 < CURVATURE_FLOOR else k1,
-            0.0 if -CURVATURE_FLOOR < k2 < CURVATURE_FLOOR else k2,
-        )
 
     def _check_width(self, k2: Any) -> None:
         if not self._exact and np.any(np.asarray(k2) < 0.0):
