@@ -7,6 +7,10 @@ forms for the flat, unconstrained and fully constrained cases and, for the parti
 constrained case, a bounded scalar minimisation of the depth error (eq. 3.49, xatol 1e-6 m as
 in the thesis). It is written here from the thesis's equations.
 
+With the pad's free rotation (:class:`PadRotationSpeed`, whose speed varies over the pad) the
+bound law runs compiled; its baseline is the same law integrated point by point in Python,
+which is what it cost before and what a model without a radial series still costs.
+
 Run: ``.venv/bin/python benchmarks/bench_law.py [--json]``.
 """
 
@@ -23,7 +27,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from _report import add_json_option, write_json
-from teleosand.removal import BoundLaw, ContactCase, Sander, force_for_depth
+from teleosand.removal import BoundLaw, ContactCase, PadRotationSpeed, Sander, force_for_depth
 
 PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
 FLAT_PAD = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
@@ -36,6 +40,18 @@ CASES = {
     "fully_constrained": (PAD, 13e-6, 0.3, 0.885, 0.59, math.pi / 2),
     "partially_constrained": (PAD, 12e-6, 0.12, 1.328, 0.855, 0.7),
 }
+
+
+# the thesis's sander with Poiree et al.'s ratio of pad to orbit speed (211 / 5946 rpm)
+PAD_ROTATION = PadRotationSpeed(350.0 * 211 / 5946)
+SPLIT = (PAD, 5e-6, 0.1, 10.0, -3.0, 0.7)  # a saddle: the contact can split
+
+
+class PythonPadRotation(PadRotationSpeed):
+    """The pad's rotation without its radial series: the law integrates it in Python."""
+
+    def radial_weights(self, sander: Sander) -> None:
+        return None
 
 
 def thesis_method(h: float, v: float, k1: float, k2: float, phi: float, pad: Sander) -> float:
@@ -143,6 +159,19 @@ def main() -> None:
             "bound_vs_free": round(free / bound, 2),
         }
 
+    rotation: dict[str, dict[str, object]] = {}
+    for name, (pad, h, v, k1, k2, phi) in {**CASES, "split_contact": SPLIT}.items():
+        compiled = BoundLaw(pad, KP, speed_model=PAD_ROTATION)
+        python = BoundLaw(pad, KP, speed_model=PythonPadRotation(PAD_ROTATION.pad_speed))
+        point = (h, v, k1, k2, phi)
+        fast = per_call_us(lambda law=compiled, p=point: law.force_for_depth(*p))
+        slow = per_call_us(lambda law=python, p=point: law.force_for_depth(*p), seconds=0.2)
+        rotation[name] = {
+            "bound_us": round(fast, 2),
+            "python_us": round(slow, 1),
+            "speedup": round(slow / fast, 1),
+        }
+
     rng = np.random.default_rng(0)
     batch = mixed_batch(args.batch, rng)
     # The mixed batch reaches beyond the pad model's compression bound on some concave parts
@@ -173,6 +202,7 @@ def main() -> None:
     figures = {
         "machine": f"{platform.machine()} {platform.python_version()}",
         "scalar_call": scalar,
+        "pad_rotation_scalar_call": rotation,
         "batch": {
             "points": args.batch,
             "seconds": round(batch_s, 3),
@@ -185,11 +215,13 @@ def main() -> None:
             "bound_scalar_us_max": 1.5,
             "partial_bound_speedup_min": 30.0,
             "batch_s_max": 0.5,
+            "pad_rotation_us_max": 20.0,
         },
         "met": {
             "bound_scalar": all(float(str(v["bound_us"])) <= 1.5 for v in scalar.values()),
             "partial_speedup": float(str(scalar["partially_constrained"]["bound_speedup"])) >= 30.0,
             "batch": batch_s <= 0.5,
+            "pad_rotation": all(float(str(v["bound_us"])) <= 20.0 for v in rotation.values()),
         },
     }
     if args.json:
@@ -204,6 +236,9 @@ def main() -> None:
             f"{row['thesis_method_us']:>7} us {row['bound_speedup']:>12}x "
             f"{row['free_speedup']:>11}x"
         )
+    print(f"{'with the pad rotating':24s} {'bound':>10s} {'python':>10s} {'python/bound':>13s}")
+    for name, row in rotation.items():
+        print(f"{name:24s} {row['bound_us']:>7} us {row['python_us']:>7} us {row['speedup']:>12}x")
     print(f"threads: {threads} s; same results for every thread count: {same}")
     print(
         f"batch of {args.batch:,} mixed points: {batch_s:.3f} s "

@@ -164,7 +164,8 @@ def test_numbers_of_any_type_give_the_float_result(as_number: Any) -> None:
             expected = call(depth, 0.1, *(float(np.float32(v)) for v in values))
         result = call(depth, 0.1, *typed)
         assert result == expected
-        assert type(result.force) is float and type(result.width) is float
+        assert type(result.force) is float
+        assert type(result.width) is float
 
 
 def test_beyond_the_model_raises_or_flags_like_the_free_functions() -> None:
@@ -203,7 +204,7 @@ def test_the_parallel_batch_equals_the_serial_one_bit_for_bit() -> None:
     k[: n // 8] = 0.0
     k1, k2 = k[:, 0].copy(), k[:, 1].copy()
     heading = rng.uniform(0.0, 2.0 * np.pi, n)
-    args = (PAD.pad_radius, PAD.stiffness, _kernels.WIDTH_EXACT)
+    args = (PAD.pad_radius, PAD.stiffness, _kernels.WIDTH_EXACT, _kernels.NO_WEIGHTS)
     for from_force, value in ((False, rng.uniform(0.0, 2e3, n)), (True, rng.uniform(0, 80, n))):
         serial = _kernels.law_many(value, k1, k2, heading, *args, from_force)
         before = numba.get_num_threads()

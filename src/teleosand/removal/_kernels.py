@@ -15,6 +15,11 @@ angle theta touches when ``k2 cos^2 + k1 sin^2 <= rho``.
 The force integral in polar form has a closed radial integral at every angle; integrated over
 the angle it gives one closed form for every surface shape (the angular integrals of the
 thesis's eqs. 3.39 and 3.40, extended to the arctanh forms of saddles and to concave rims).
+
+A speed that varies over the pad (the pad's free rotation) enters as ``weights``: the speed at
+radius r over the centre's is ``1 + sum_n weights[n-1] (r / R)^(2n)``, and the law solves for
+the force weighted by it (:func:`weighted_force`). An empty array is a speed constant over the
+pad; the kernels then reduce to the closed forms.
 """
 
 from __future__ import annotations
@@ -284,16 +289,167 @@ def offset_for_force(f: float, k1: float, k2: float, R: float, s: float) -> floa
     return d
 
 
+# Gauss-Legendre nodes on [-1, 1] for the angular integral of the speed-weighted force, per
+# piece of the angle; pieces near a zero of the curvature along the angle are graded.
+_ANGLE_NODES, _ANGLE_WEIGHTS = np.polynomial.legendre.leggauss(12)
+_MAX_GRADED = 40  # sub-pieces of one graded piece, each twice the last
+NO_WEIGHTS = np.zeros(0)
+
+
+@_jit
+def weighted_force(
+    d: float, k1: float, k2: float, R: float, s: float, weights: np.ndarray
+) -> float:
+    """The contact force with the pressure weighted by the abrasive speed over the pad, N.
+
+    The speed at radius r relative to the pad centre's is ``1 + sum_n weights[n-1] u^n`` with
+    ``u = (r / R)^2`` (:meth:`~teleosand.removal.SpeedModel.radial_weights`). The first term is
+    the force's closed form; each power of ``u`` has a closed radial integral at every polar
+    angle, integrated over the angle by Gauss-Legendre quadrature on the pieces between the
+    angles where the rim enters or leaves the contact (as :mod:`.polar` does for any weight).
+    Along a piece where the contact ends inside the rim, its edge ``u = d / (c R^2)`` grows
+    without bound towards a zero of ``c``; such a piece is cut into sub-pieces that double in
+    length away from the end nearer the zero, each as long as its distance from it, where
+    Gauss-Legendre converges fast again. With no weights this is :func:`force_and_area`'s.
+    """
+    f = force_and_area(d, k1, k2, R, s)[0]
+    if weights.size == 0 or f <= 0.0:
+        return f
+    R2 = R * R
+    rho = 2.0 * d / R2
+    bounds = np.empty(4)
+    bounds[0] = 0.0
+    m = 1
+    if k1 > k2 and k2 < rho < k1:  # the rim enters the contact
+        bounds[m] = math.atan2(math.sqrt(rho - k2), math.sqrt(k1 - rho))
+        m += 1
+    if k1 > 0.0 > k2:  # the surface's height changes sign (a saddle's asymptote)
+        bounds[m] = math.atan(math.sqrt(-k2 / k1))
+        m += 1
+    if m == 3 and bounds[2] < bounds[1]:
+        bounds[1], bounds[2] = bounds[2], bounds[1]
+    bounds[m] = _HALF_PI
+    p, q = _radial_polynomials(weights)
+    total = 0.0
+    for piece in range(m):
+        a = bounds[piece]
+        b = bounds[piece + 1]
+        if b <= a:
+            continue
+        mid = 0.5 * (a + b)
+        c_mid = 0.5 * (k2 * math.cos(mid) ** 2 + k1 * math.sin(mid) ** 2)
+        u_edge = d / (c_mid * R2) if c_mid != 0.0 else math.inf
+        if not 0.0 < u_edge < 1.0:  # the contact runs to the rim (or the centre): smooth
+            total += _angular_piece(a, b, d, k1, k2, R2, p, q)
+            continue
+        # grade from the end nearer the zero of c (in the complex plane of the angle)
+        dist_a = _zero_distance(a, k1, k2)
+        dist_b = _zero_distance(b, k1, k2)
+        start, direction = (a, 1.0) if dist_a <= dist_b else (b, -1.0)
+        step = max(min(dist_a, dist_b), 1e-9 * (b - a))
+        length = b - a
+        done = 0.0
+        for _ in range(_MAX_GRADED):  # 2^40 first steps are past any piece's end
+            step = min(step, length - done)
+            lo = start + direction * done
+            hi = start + direction * (done + step)
+            total += _angular_piece(min(lo, hi), max(lo, hi), d, k1, k2, R2, p, q)
+            done += step
+            if done >= length:
+                break
+            step *= 2.0
+    return f + 4.0 * s * 0.5 * R2 * total
+
+
+@_jit
+def _zero_distance(theta: float, k1: float, k2: float) -> float:
+    """Distance from the angle ``theta`` in [0, pi/2] to the nearest zero of
+    ``c = (k2 cos^2 + k1 sin^2) / 2`` in the complex plane of the angle: where
+    ``tan^2 = -k2 / k1``, real on saddles, imaginary on convex and concave parts."""
+    if k1 == 0.0:
+        return _HALF_PI - theta
+    t2 = -k2 / k1
+    if t2 >= 0.0:  # a real zero
+        return abs(theta - math.atan(math.sqrt(t2)))
+    y = math.sqrt(-t2)  # tan = +-i y
+    if y < 1.0:  # near 0: at i atanh(y)
+        return math.hypot(theta, math.atanh(y))
+    if y > 1.0:  # near pi/2: at pi/2 + i atanh(1/y)
+        return math.hypot(_HALF_PI - theta, math.atanh(1.0 / y))
+    return math.inf  # k1 == k2: c has no zero
+
+
+@_jit
+def _angular_piece(
+    a: float, b: float, d: float, k1: float, k2: float, R2: float, p: np.ndarray, q: np.ndarray
+) -> float:
+    """Gauss-Legendre integral over the angle in [a, b] of the weighted terms' radial
+    integral ``sum_n w_n * integral of (d - c R^2 u) u^n du`` over the contact, which is
+    ``d P(u) - c R^2 Q(u)`` between the contact's ends, with ``P = sum w_n u^(n+1) / (n+1)``
+    and ``Q = sum w_n u^(n+2) / (n+2)`` (coefficients ``p``, ``q`` from the top power down,
+    see :func:`_radial_polynomials`)."""
+    half = 0.5 * (b - a)
+    part = 0.0
+    for j in range(_ANGLE_NODES.size):
+        sn = math.sin(a + half * (_ANGLE_NODES[j] + 1.0))
+        c = 0.5 * (k2 + (k1 - k2) * sn * sn)
+        # the contact along this angle: u from u_in to u_out (u = (r / R)^2)
+        u_in = 0.0
+        u_out = 1.0
+        if c > 0.0:
+            u_out = min(1.0, d / (c * R2)) if d > 0.0 else 0.0
+        elif c < 0.0:
+            if d < 0.0:
+                u_in = min(1.0, d / (c * R2))
+        elif d < 0.0:
+            u_out = 0.0
+        if u_out <= u_in:
+            continue
+        radial = d * _horner(p, u_out) * u_out - c * R2 * _horner(q, u_out) * u_out * u_out
+        if u_in > 0.0:
+            radial -= d * _horner(p, u_in) * u_in - c * R2 * _horner(q, u_in) * u_in * u_in
+        part += _ANGLE_WEIGHTS[j] * radial
+    return half * part
+
+
+@_jit
+def _horner(coefficients: np.ndarray, u: float) -> float:
+    """``sum_n coefficients[-n] u^n`` over n from 1 (highest power first)."""
+    total = 0.0
+    for value in coefficients:
+        total = (total + value) * u
+    return total
+
+
+@_jit
+def _radial_polynomials(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients of P / u and Q / u^2 for :func:`_angular_piece`, highest power first."""
+    m = weights.size
+    p = np.empty(m)
+    q = np.empty(m)
+    for n in range(1, m + 1):
+        p[m - n] = weights[n - 1] / (n + 1)
+        q[m - n] = weights[n - 1] / (n + 2)
+    return p, q
+
+
 @_jit
 def depth_ratio(
-    d: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+    d: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+    weights: np.ndarray,
 ) -> float:
-    """Force per unit removal width at offset ``d``, N/m (zero where there is no contact)."""
+    """Force per unit removal width at offset ``d``, N/m (zero where there is no contact),
+    the force weighted by the abrasive speed over the pad (:func:`weighted_force`)."""
     w = width(d, k1, k2, R, heading, mode)
     if w <= 0.0:
         return 0.0
-    f, _ = force_and_area(d, k1, k2, R, s)
-    return f / w
+    return weighted_force(d, k1, k2, R, s, weights) / w
 
 
 @_jit
@@ -309,6 +465,7 @@ def _brent(
     s: float,
     heading: float,
     mode: int,
+    weights: np.ndarray,
 ) -> float:
     """Brent's bracketed root of ``depth_ratio(d) - g`` on [lo, hi], to ~1e-13 relative."""
     a, b = lo, hi
@@ -357,13 +514,20 @@ def _brent(
             b += dd
         else:
             b += tol if m > 0.0 else -tol
-        fb = depth_ratio(b, k1, k2, R, s, heading, mode) - g
+        fb = depth_ratio(b, k1, k2, R, s, heading, mode, weights) - g
     return b
 
 
 @_jit
 def offset_for_ratio(
-    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+    g: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+    weights: np.ndarray,
 ) -> float:
     """Offset ``d`` at which force per removal width equals ``g`` (N/m).
 
@@ -372,14 +536,60 @@ def offset_for_ratio(
     On non-convex surfaces (``k2 < 0``) the ratio need not be monotonic in the offset: this
     returns *a* root; :func:`first_offset_for_ratio` returns the first.
     """
-    return _offset_for_ratio_from(g, min_offset(k2, R), k1, k2, R, s, heading, mode)
+    return _offset_for_ratio_from(g, min_offset(k2, R), k1, k2, R, s, heading, mode, weights)
 
 
 @_jit
 def _offset_for_ratio_from(
+    g: float,
+    lo: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+    weights: np.ndarray,
+) -> float:
+    """:func:`offset_for_ratio` searching only offsets ``>= lo`` (``lo`` >= the onset), where
+    the ratio rises with the offset.
+
+    With a speed that varies over the pad the weighted force lies between the force and
+    ``gain`` times it, ``gain`` the speed at the rim over the centre's, so the root lies
+    between the plain roots for ``g / gain`` and ``g``: a narrow bracket, closed forms at
+    both ends in most cases. With the whole pad in contact each power ``u^n`` of the speed
+    adds a term linear in the offset, ``pi R^2 (d / (n + 1) - R^2 (k1 + k2) / (4 (n + 2)))``
+    times its weight, and the root has a closed form again.
+    """
+    if weights.size == 0 or g <= 0.0:
+        return _plain_offset_from(g, lo, k1, k2, R, s, heading, mode)
+    R2 = R * R
+    slope = 1.0
+    shift = 0.5
+    gain = 1.0
+    for n in range(1, weights.size + 1):
+        slope += weights[n - 1] / (n + 1)
+        shift += weights[n - 1] / (n + 2)
+        gain += weights[n - 1]
+    d_fullpad = ((2.0 * R * g) / (s * math.pi * R2) + R2 * (k1 + k2) * shift / 4.0) / slope
+    if d_fullpad >= full_offset(k1, R):
+        return d_fullpad
+    below = _plain_offset_from(g / gain, lo, k1, k2, R, s, heading, mode)
+    above = _plain_offset_from(g, lo, k1, k2, R, s, heading, mode)
+    f_lo = depth_ratio(below, k1, k2, R, s, heading, mode, weights) - g
+    if f_lo >= 0.0:
+        return below
+    f_hi = depth_ratio(above, k1, k2, R, s, heading, mode, weights) - g
+    if f_hi <= 0.0:
+        return above
+    return _brent(g, below, above, f_lo, f_hi, k1, k2, R, s, heading, mode, weights)
+
+
+@_jit
+def _plain_offset_from(
     g: float, lo: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
 ) -> float:
-    """:func:`offset_for_ratio` searching only offsets ``>= lo`` (``lo`` >= the onset)."""
+    """:func:`_offset_for_ratio_from` for a speed constant over the pad."""
     R2 = R * R
     if g <= 0.0:
         return min_offset(k2, R)
@@ -395,13 +605,13 @@ def _offset_for_ratio_from(
         lo = k2 * R2 / 2.0
         if d_unc <= lo:
             return d_unc
-    f_lo = depth_ratio(lo, k1, k2, R, s, heading, mode) - g
-    f_hi = depth_ratio(d_full, k1, k2, R, s, heading, mode) - g
+    f_lo = depth_ratio(lo, k1, k2, R, s, heading, mode, NO_WEIGHTS) - g
+    f_hi = depth_ratio(d_full, k1, k2, R, s, heading, mode, NO_WEIGHTS) - g
     if f_lo >= 0.0:
         return lo
     if f_hi <= 0.0:
         return d_full
-    return _brent(g, lo, d_full, f_lo, f_hi, k1, k2, R, s, heading, mode)
+    return _brent(g, lo, d_full, f_lo, f_hi, k1, k2, R, s, heading, mode, NO_WEIGHTS)
 
 
 # Samples per smooth piece of the split-contact range; the pieces end at the width's kinks,
@@ -506,6 +716,7 @@ def _refine_extremum(
     s: float,
     heading: float,
     mode: int,
+    weights: np.ndarray,
 ) -> tuple[float, float]:
     """(offset, ratio - g) at the maximum (``sign = 1``) or minimum (``-1``) of the ratio on
     [a, b] around the sample ``(x, fx)``, by Brent's parabolic search; it stops early at a
@@ -542,7 +753,7 @@ def _refine_extremum(
             e = (b - x) if x < m else (a - x)  # golden step
             d = _GOLDEN * e
         u = x + d if abs(d) >= tol else (x + tol if d > 0.0 else x - tol)
-        fu = -sign * (depth_ratio(u, k1, k2, R, s, heading, mode) - g)
+        fu = -sign * (depth_ratio(u, k1, k2, R, s, heading, mode, weights) - g)
         if (sign > 0.0 and fu <= 0.0) or (sign < 0.0 and fu > 0.0):
             return u, -sign * fu  # past the target: the crossing is bracketed
         if fu <= fx:
@@ -586,10 +797,11 @@ def _sample(
     s: float,
     heading: float,
     mode: int,
+    weights: np.ndarray,
 ) -> int:
     """Append offset ``d``, its ratio less ``g``, force and width to the scan's rows."""
     w = width(d, k1, k2, R, heading, mode)
-    f = force_and_area(d, k1, k2, R, s)[0]
+    f = weighted_force(d, k1, k2, R, s, weights)
     buf[0, n] = d
     buf[1, n] = (f / w if w > 0.0 else 0.0) - g
     buf[2, n] = f
@@ -606,7 +818,14 @@ def _swap_last(buf: np.ndarray, n: int) -> None:
 
 @_jit
 def first_offset_for_ratio(
-    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+    g: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+    weights: np.ndarray,
 ) -> tuple[float, int]:
     """(smallest offset at which force per width equals ``g``, number of such offsets).
 
@@ -619,7 +838,7 @@ def first_offset_for_ratio(
     On convex parts and cylinders this is :func:`offset_for_ratio` with one root.
     """
     if g <= 0.0 or k2 >= 0.0:
-        return offset_for_ratio(g, k1, k2, R, s, heading, mode), 1
+        return offset_for_ratio(g, k1, k2, R, s, heading, mode, weights), 1
     nodes = split_nodes(k1, k2, R, heading)
     pieces = nodes.size - 1
     buf = np.empty((4, pieces * (SPLIT_SAMPLES + 1) + 1))
@@ -638,20 +857,22 @@ def first_offset_for_ratio(
         a = nodes[p]
         b = nodes[p + 1]
         w_b = width(b, k1, k2, R, heading, mode)
-        f_b = force_and_area(b, k1, k2, R, s)[0]
+        f_b = weighted_force(b, k1, k2, R, s, weights)
         # Samples at the quarters and just before the end, each only where the half or
         # quarter it would split may hold a crossing.
         if _may_cross(g, f_a, w_a, f_b, w_b):
-            n = _sample(buf, n, a + 0.5 * (b - a), g, k1, k2, R, s, heading, mode)
+            n = _sample(buf, n, a + 0.5 * (b - a), g, k1, k2, R, s, heading, mode, weights)
             f_m = f[n - 1]
             w_m = w[n - 1]
             if _may_cross(g, f_a, w_a, f_m, w_m):
-                n = _sample(buf, n, a + 0.25 * (b - a), g, k1, k2, R, s, heading, mode)
+                n = _sample(buf, n, a + 0.25 * (b - a), g, k1, k2, R, s, heading, mode, weights)
                 _swap_last(buf, n)
             if _may_cross(g, f_m, w_m, f_b, w_b):
-                n = _sample(buf, n, a + 0.75 * (b - a), g, k1, k2, R, s, heading, mode)
+                n = _sample(buf, n, a + 0.75 * (b - a), g, k1, k2, R, s, heading, mode, weights)
                 if _may_cross(g, f[n - 1], w[n - 1], f_b, w_b):
-                    n = _sample(buf, n, b - SPLIT_END_GAP * (b - a), g, k1, k2, R, s, heading, mode)
+                    n = _sample(
+                        buf, n, b - SPLIT_END_GAP * (b - a), g, k1, k2, R, s, heading, mode, weights
+                    )
         x[n] = b
         f[n] = f_b
         w[n] = w_b
@@ -680,7 +901,7 @@ def first_offset_for_ratio(
                 near = r_i >= 0.0 and f[i - 1] < g * w[i + 1]
             if near:
                 x[i], r[i] = _refine_extremum(
-                    x_prev, x[i + 1], x_i, r_i, sign, g, k1, k2, R, s, heading, mode
+                    x_prev, x[i + 1], x_i, r_i, sign, g, k1, k2, R, s, heading, mode, weights
                 )
                 x[i] = max(x[i], x[i - 1])
         x_prev = x_i
@@ -694,34 +915,54 @@ def first_offset_for_ratio(
                 if r[i] == 0.0:
                     first = x[i]
                 else:
-                    first = _brent(g, x[i - 1], x[i], r[i - 1], r[i], k1, k2, R, s, heading, mode)
+                    first = _brent(
+                        g, x[i - 1], x[i], r[i - 1], r[i], k1, k2, R, s, heading, mode, weights
+                    )
     if r[n - 1] < 0.0:  # one more root above the split range, where the ratio rises
         count += 1
         if count == 1:
-            first = _offset_for_ratio_from(g, x[n - 1], k1, k2, R, s, heading, mode)
+            first = _offset_for_ratio_from(g, x[n - 1], k1, k2, R, s, heading, mode, weights)
     return first, count
 
 
 @_jit
 def law_from_force(
-    f: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+    f: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+    weights: np.ndarray,
 ) -> tuple[float, float, float, int, int]:
     """(force per width N/m, width m, max compression m, case, number of forces that give
-    this force per width) for contact force ``f``."""
+    this force per width) for contact force ``f``. Here and below, "force per width" is
+    the force weighted by the abrasive speed over the pad (:func:`weighted_force`) over the
+    width; with no ``weights`` it is the plain force."""
     d = offset_for_force(f, k1, k2, R, s)
     w = width(d, k1, k2, R, heading, mode)
-    ratio = f / w if w > 0.0 else 0.0
-    count = first_offset_for_ratio(ratio, k1, k2, R, s, heading, mode)[1] if k2 < 0.0 else 1
+    ratio = weighted_force(d, k1, k2, R, s, weights) / w if w > 0.0 else 0.0
+    count = (
+        first_offset_for_ratio(ratio, k1, k2, R, s, heading, mode, weights)[1] if k2 < 0.0 else 1
+    )
     return ratio, w, max_compression(d, k2, R), classify(d, k1, k2, R), count
 
 
 @_jit
 def law_from_ratio(
-    g: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+    g: float,
+    k1: float,
+    k2: float,
+    R: float,
+    s: float,
+    heading: float,
+    mode: int,
+    weights: np.ndarray,
 ) -> tuple[float, float, float, int, int]:
     """(force N, width m, max compression m, case, number of forces) for force per width
     ``g`` (N/m); the force is the smallest of those that give ``g``."""
-    d, count = first_offset_for_ratio(g, k1, k2, R, s, heading, mode)
+    d, count = first_offset_for_ratio(g, k1, k2, R, s, heading, mode, weights)
     f, _ = force_and_area(d, k1, k2, R, s)
     if g <= 0.0:
         f = 0.0
@@ -763,6 +1004,7 @@ def bound_from_depth(
     s: float,
     mode: int,
     floor: float,
+    weights: np.ndarray,
 ) -> tuple[float, float, float, float, int, int]:
     """The bound law's fast path for one depth (m) at one speed (m/s), with ``kpv`` the
     Preston coefficient times the abrasive speed: (depth, force, width, max compression,
@@ -771,7 +1013,7 @@ def bound_from_depth(
     if not _in_fast_domain(depth, speed, k1, k2, heading, mode):
         return depth, math.nan, math.nan, math.nan, -1, 0
     f, w, comp, case, count = law_from_ratio(
-        depth * speed / kpv, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode
+        depth * speed / kpv, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode, weights
     )
     return depth, f, w, comp, case, count
 
@@ -788,13 +1030,14 @@ def bound_from_force(
     s: float,
     mode: int,
     floor: float,
+    weights: np.ndarray,
 ) -> tuple[float, float, float, float, int, int]:
     """:func:`bound_from_depth` for a force (N): (force, depth, width, max compression, case,
     number of forces), the depth ``inf`` for a stationary pad under load."""
     if not _in_fast_domain(force, speed, k1, k2, heading, mode):
         return force, math.nan, math.nan, math.nan, -1, 0
     ratio, w, comp, case, count = law_from_force(
-        force, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode
+        force, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode, weights
     )
     removal = kpv * ratio
     if removal <= 0.0:
@@ -822,12 +1065,13 @@ def _law_point(
     R: float,
     s: float,
     mode: int,
+    weights: np.ndarray,
     from_force: bool,
 ) -> tuple[float, float, float, int, int]:
     """One point of :func:`law_many`: :func:`law_from_force` or :func:`law_from_ratio`."""
     if from_force:
-        return law_from_force(value, k1, k2, R, s, heading, mode)
-    return law_from_ratio(value, k1, k2, R, s, heading, mode)
+        return law_from_force(value, k1, k2, R, s, heading, mode, weights)
+    return law_from_ratio(value, k1, k2, R, s, heading, mode, weights)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -839,6 +1083,7 @@ def law_many(
     R: float,
     s: float,
     mode: int,
+    weights: np.ndarray,
     from_force: bool,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`law_from_force` (``from_force``) or :func:`law_from_ratio` over 1-D arrays."""
@@ -850,7 +1095,7 @@ def law_many(
     count = np.empty(n, dtype=np.int32)
     for i in range(n):
         first[i], w[i], comp[i], case[i], count[i] = _law_point(
-            value[i], k1[i], k2[i], heading[i], R, s, mode, from_force
+            value[i], k1[i], k2[i], heading[i], R, s, mode, weights, from_force
         )
     return first, w, comp, case, count
 
@@ -864,6 +1109,7 @@ def law_many_parallel(
     R: float,
     s: float,
     mode: int,
+    weights: np.ndarray,
     from_force: bool,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`law_many` with the points shared among numba's threads; every point is solved
@@ -880,6 +1126,8 @@ def law_many_parallel(
     stride = min(n, _STRIDES)
     for start in numba.prange(stride):
         for i in range(start, n, stride):
-            a, b, c, e, g = _law_point(value[i], k1[i], k2[i], heading[i], R, s, mode, from_force)
+            a, b, c, e, g = _law_point(
+                value[i], k1[i], k2[i], heading[i], R, s, mode, weights, from_force
+            )
             first[i], w[i], comp[i], case[i], count[i] = a, b, c, e, g
     return first, w, comp, case, count

@@ -38,8 +38,9 @@ _WIDTH_CODES = {"exact": _kernels.WIDTH_EXACT, "thesis": _kernels.WIDTH_THESIS}
 _DEFAULT_SPEED = OrbitSpeed()
 _CASES = tuple(sorted(ContactCase, key=int))
 _FLOOR = CURVATURE_FLOOR
-# value, speed, k1, k2, heading, kp * v, pad radius, stiffness; width mode; curvature floor
-_FAST_TYPES = (*(numba.float64,) * 8, numba.int64, numba.float64)
+# value, speed, k1, k2, heading, kp * v, pad radius, stiffness; width mode; curvature floor;
+# the radial polynomial of the abrasive speed
+_FAST_TYPES = (*(numba.float64,) * 8, numba.int64, numba.float64, numba.float64[::1])
 _PARALLEL_FROM = 20_000  # points; below this the threads' start-up outweighs the gain
 
 
@@ -169,7 +170,7 @@ class BoundLaw:
     __slots__ = (
         "_R",
         "_beyond",
-        "_compiled",
+        "_centre_speed",
         "_exact",
         "_fast_depth",
         "_fast_force",
@@ -179,6 +180,7 @@ class BoundLaw:
         "_mode",
         "_s",
         "_speed_model",
+        "_weights",
         "sander",
     )
 
@@ -205,15 +207,26 @@ class BoundLaw:
         self._speed_model = speed_model
         self._mode = mode
         self._exact = mode == _kernels.WIDTH_EXACT
-        self._compiled = not speed_model.varies_over_pad
         self._R = sander.pad_radius
         self._s = sander.stiffness
         self._limit = sander.max_compression
+        # The compiled kernels take the abrasive speed as a reference speed times a radial
+        # polynomial: the reference is the model's mean speed (a function of the travel speed)
+        # and no polynomial where the speed is constant over the pad; the speed at the pad's
+        # centre and the model's polynomial where it varies, or no kernels at all (None).
+        self._weights: NDArray[np.float64] | None = _kernels.NO_WEIGHTS
+        self._centre_speed: float | None = None
+        if speed_model.varies_over_pad:
+            radial = speed_model.radial_weights(sander)
+            self._weights = None if radial is None else radial[1]
+            self._centre_speed = None if radial is None else radial[0]
+        elif type(speed_model) is OrbitSpeed:
+            self._centre_speed = sander.orbit_speed
         # The fast path, for one point given as numbers, where the abrasive speed does not
         # depend on the travel speed; kp * v is then the same float the general path forms.
-        self._kpv = self._kp * sander.orbit_speed
+        self._kpv = self._kp * (self._centre_speed or 0.0)
         self._fast_depth = self._fast_force = None
-        if type(speed_model) is OrbitSpeed:
+        if self._centre_speed is not None and self._weights is not None:
             self._fast_depth, self._fast_force = _fast_paths()
 
     def __repr__(self) -> str:
@@ -233,8 +246,9 @@ class BoundLaw:
         if fast is not None:
             try:
                 h, f, w, comp, case, count = fast(
-                    depth, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR
-                )
+                    depth, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR,
+                    self._weights,
+                )  # fmt: skip
             except (TypeError, OverflowError):  # not a number numba converts: the general path
                 case = -1
             if case >= 0:
@@ -255,8 +269,9 @@ class BoundLaw:
         if fast is not None:
             try:
                 f, h, w, comp, case, count = fast(
-                    force, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR
-                )
+                    force, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR,
+                    self._weights,
+                )  # fmt: skip
             except (TypeError, OverflowError):
                 case = -1
             if case >= 0:
@@ -265,6 +280,12 @@ class BoundLaw:
                     return result
                 return _bounded(result, self.sander, self._beyond, "force")
         return self._depth_for_force(force, speed, k1, k2, heading)
+
+    def _reference_speed(self, travel_speed: Any) -> FloatOrArray:
+        """The abrasive speed the kernels' radial polynomial multiplies, m/s."""
+        if self._centre_speed is not None:
+            return self._centre_speed
+        return self._speed_model.mean_speed(self.sander, travel_speed)
 
     def _check_width(self, k2: Any) -> None:
         if not self._exact and np.any(np.asarray(k2) < 0.0):
@@ -275,33 +296,55 @@ class BoundLaw:
     def _force_for_depth(self, depth: Any, speed: Any, k1: Any, k2: Any, heading: Any) -> LawResult:
         """The general path: any numbers or arrays, any speed model."""
         self._check_width(k2)
-        sander, kp, model, mode = self.sander, self._kp, self._speed_model, self._mode
-        if _all_scalar(depth, speed, k1, k2, heading) and self._compiled:
+        sander, kp, mode, weights = self.sander, self._kp, self._mode, self._weights
+        if _all_scalar(depth, speed, k1, k2, heading) and weights is not None:
             h, v_l, c1, c2, psi = _scalar_inputs(depth, speed, k1, k2, heading, "depth", "m")
-            g = h * v_l / (kp * float(model.mean_speed(sander, v_l)))
+            g = h * v_l / (kp * float(self._reference_speed(v_l)))
             f, w, comp, case, count = _kernels.law_from_ratio(
-                g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
+                g, c1, c2, sander.pad_radius, sander.stiffness, psi, mode, weights
             )
             result = LawResult(f, h, comp, w, ContactCase(case), solutions=count)
         else:
-            result = _force_for_depth_array(depth, speed, k1, k2, heading, sander, kp, model, mode)
+            result = self._many(depth, speed, k1, k2, heading, "depth")
         return _bounded(result, sander, self._beyond, "depth")
 
     def _depth_for_force(self, force: Any, speed: Any, k1: Any, k2: Any, heading: Any) -> LawResult:
         """The general path: any numbers or arrays, any speed model."""
         self._check_width(k2)
-        sander, kp, model, mode = self.sander, self._kp, self._speed_model, self._mode
-        if _all_scalar(force, speed, k1, k2, heading) and self._compiled:
+        sander, kp, mode, weights = self.sander, self._kp, self._mode, self._weights
+        if _all_scalar(force, speed, k1, k2, heading) and weights is not None:
             f, v_l, c1, c2, psi = _scalar_inputs(force, speed, k1, k2, heading, "force", "N")
             ratio, w, comp, case, count = _kernels.law_from_force(
-                f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode
+                f, c1, c2, sander.pad_radius, sander.stiffness, psi, mode, weights
             )
-            v = float(model.mean_speed(sander, v_l))
+            v = float(self._reference_speed(v_l))
             depth = _depth(kp * v * ratio, v_l)
             result = LawResult(f, depth, comp, w, ContactCase(case), solutions=count)
         else:
-            result = _depth_for_force_array(force, speed, k1, k2, heading, sander, kp, model, mode)
+            result = self._many(force, speed, k1, k2, heading, "force")
         return _bounded(result, sander, self._beyond, "force")
+
+    def _many(
+        self, value: Any, speed: Any, k1: Any, k2: Any, heading: Any, given: str
+    ) -> LawResult:
+        """The law over broadcast arrays, from a depth or a force (``given``)."""
+        unit = "m" if given == "depth" else "N"
+        x, v_l, c1, c2, psi = _broadcast_inputs(
+            value, speed, k1, k2, heading, name=given, unit=unit
+        )
+        sander, kp, mode, weights = self.sander, self._kp, self._mode, self._weights
+        if weights is None:
+            return _solve_weighted(x, v_l, c1, c2, psi, sander, kp, self._speed_model, mode, given)
+        v = np.asarray(self._reference_speed(v_l))
+        if given == "depth":
+            g = x * v_l / (kp * v)
+            f, w, comp, case, count = _law_many(g, c1, c2, psi, sander, mode, weights, False)
+            return LawResult(f, x, comp, w, case, solutions=count)
+        ratio, w, comp, case, count = _law_many(x, c1, c2, psi, sander, mode, weights, True)
+        removal = kp * v * ratio
+        with np.errstate(divide="ignore", invalid="ignore"):
+            depth = np.where(removal > 0.0, removal / v_l, 0.0)
+        return LawResult(x, depth, comp, w, case, solutions=count)
 
 
 def force_for_depth(
@@ -379,26 +422,6 @@ def force_for_depth(
     return law.force_for_depth(depth, speed, k1, k2, heading)
 
 
-def _force_for_depth_array(
-    depth: Any,
-    speed: Any,
-    k1: Any,
-    k2: Any,
-    heading: Any,
-    sander: Sander,
-    kp: float,
-    speed_model: SpeedModel,
-    mode: int,
-) -> LawResult:
-    h, v_l, c1, c2, psi = _broadcast_inputs(depth, speed, k1, k2, heading, name="depth", unit="m")
-    if speed_model.varies_over_pad:
-        return _solve_weighted(h, v_l, c1, c2, psi, sander, kp, speed_model, mode, "depth")
-    v = np.asarray(speed_model.mean_speed(sander, v_l))
-    g = h * v_l / (kp * v)
-    f, w, comp, case, count = _law_many(g, c1, c2, psi, sander, mode, from_force=False)
-    return LawResult(f, h, comp, w, case, solutions=count)
-
-
 def depth_for_force(
     force: Any,
     speed: Any,
@@ -430,28 +453,6 @@ def depth_for_force(
     return law.depth_for_force(force, speed, k1, k2, heading)
 
 
-def _depth_for_force_array(
-    force: Any,
-    speed: Any,
-    k1: Any,
-    k2: Any,
-    heading: Any,
-    sander: Sander,
-    kp: float,
-    speed_model: SpeedModel,
-    mode: int,
-) -> LawResult:
-    f, v_l, c1, c2, psi = _broadcast_inputs(force, speed, k1, k2, heading, name="force", unit="N")
-    if speed_model.varies_over_pad:
-        return _solve_weighted(f, v_l, c1, c2, psi, sander, kp, speed_model, mode, "force")
-    ratio, w, comp, case, count = _law_many(f, c1, c2, psi, sander, mode, from_force=True)
-    v = np.asarray(speed_model.mean_speed(sander, v_l))
-    removal = kp * v * ratio
-    with np.errstate(divide="ignore", invalid="ignore"):
-        depth = np.where(removal > 0.0, removal / v_l, 0.0)
-    return LawResult(f, depth, comp, w, case, solutions=count)
-
-
 def _law_many(
     value: NDArray[np.float64],
     k1: NDArray[np.float64],
@@ -459,7 +460,7 @@ def _law_many(
     heading: NDArray[np.float64],
     sander: Sander,
     mode: int,
-    *,
+    weights: NDArray[np.float64],
     from_force: bool,
 ) -> tuple[
     NDArray[np.float64],
@@ -479,6 +480,7 @@ def _law_many(
         sander.pad_radius,
         sander.stiffness,
         mode,
+        weights,
         from_force,
     )
     first, w, comp, case, count = (a.reshape(value.shape) for a in out)
@@ -516,7 +518,8 @@ def _broadcast_inputs(
         *(np.asarray(c) for c in curvature_pair(k1, k2)),
         np.asarray(finite("heading", heading, "rad")),
     )
-    return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in np.broadcast_arrays(*arrays))
+    # np.asarray, not np.ascontiguousarray, which would make a 0-d array 1-d
+    return tuple(np.asarray(a, dtype=np.float64, order="C") for a in np.broadcast_arrays(*arrays))
 
 
 def _solve_weighted(

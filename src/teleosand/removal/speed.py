@@ -69,6 +69,15 @@ class SpeedModel(ABC):
         """Pressure-weighted mean abrasive speed over the contact at ``offset`` (m), m/s."""
         return float(self.mean_speed(sander, travel_speed))
 
+    def radial_weights(self, sander: Sander) -> tuple[float, NDArray[np.float64]] | None:
+        """For a speed that varies over the pad: the speed as a polynomial, for the compiled law.
+
+        Returns ``(v0, w)``, the speed at radius r being ``v0 * (1 + sum_n w[n-1] (r/R)^(2n))``
+        to 1e-14, or None (the default) where the model has no such form: the law then
+        integrates :meth:`contact_weighted_speed` in Python, point by point.
+        """
+        return None
+
 
 @dataclass(frozen=True, slots=True)
 class OrbitSpeed(SpeedModel):
@@ -153,5 +162,34 @@ class PadRotationSpeed(SpeedModel):
             polar.weighted_integral(offset, k1, k2, R, s, lambda r: self._speed(sander, r)) / force
         )
 
+    def radial_weights(self, sander: Sander) -> tuple[float, NDArray[np.float64]] | None:
+        """The orbit speed and the series of the speed in ``u = (r / R)^2`` about the centre.
+
+        With ``q = (omega_p R / (E omega_m))^2`` the orbit-averaged speed at radius r is
+        ``E omega_m * sum_n C(1/2, n)^2 (q u)^n``: the mean over the phase of
+        ``|1 + t e^(i phi)|`` is the squared modulus series of the binomial ``(1 + z)^(1/2)``.
+        It converges for ``q < 1`` (the rim slower than the orbit) and is cut where the
+        rest is below 1e-14; a pad whose rim turns nearly as fast as the orbit gets None.
+        """
+        orbit = sander.orbit_speed
+        q = (self.pad_speed * sander.pad_radius / orbit) ** 2 if orbit > 0.0 else math.inf
+        if q == 0.0:
+            return orbit, np.zeros(0)
+        weights: list[float] = []
+        binomial = 1.0  # C(1/2, n)
+        for n in range(1, _MAX_TERMS + 1):
+            binomial *= (0.5 - (n - 1)) / n
+            term = binomial * binomial * q**n
+            weights.append(term)
+            # the terms fall faster than q^n: their rest is below term * q / (1 - q)
+            if q < 1.0 and term * q / (1.0 - q) < _SERIES_TOLERANCE:
+                return orbit, np.array(weights)
+        return None
+
     def _speed(self, sander: Sander, r: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.asarray(mean_circle_speed(sander.orbit_speed, self.pad_speed * r))
+
+
+# The speed series of PadRotationSpeed: at most this many terms, cut at this rest.
+_MAX_TERMS = 64
+_SERIES_TOLERANCE = 1e-14
