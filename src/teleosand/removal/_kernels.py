@@ -993,8 +993,8 @@ def _snap(k: float, floor: float) -> float:
 
 
 @_jit
-def bound_from_depth(
-    depth: float,
+def bound_point(
+    value: float,
     speed: float,
     k1: float,
     k2: float,
@@ -1005,40 +1005,23 @@ def bound_from_depth(
     mode: int,
     floor: float,
     weights: np.ndarray,
+    from_force: bool,
 ) -> tuple[float, float, float, float, int, int]:
-    """The bound law's fast path for one depth (m) at one speed (m/s), with ``kpv`` the
-    Preston coefficient times the abrasive speed: (depth, force, width, max compression,
-    case, number of forces), or case -1 where the point is outside the fast path's domain.
+    """The bound law's fast path for one depth (m) or, ``from_force``, one force (N), at one
+    speed (m/s), with ``kpv`` the Preston coefficient times the abrasive speed: (force,
+    depth, width, max compression, case, number of forces), the depth ``inf`` for a
+    stationary pad under load; case -1 where the point is outside the fast path's domain.
     Curvatures within ``floor`` of zero count as zero, as in the general path."""
-    if not _in_fast_domain(depth, speed, k1, k2, heading, mode):
-        return depth, math.nan, math.nan, math.nan, -1, 0
-    f, w, comp, case, count = law_from_ratio(
-        depth * speed / kpv, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode, weights
-    )
-    return depth, f, w, comp, case, count
-
-
-@_jit
-def bound_from_force(
-    force: float,
-    speed: float,
-    k1: float,
-    k2: float,
-    heading: float,
-    kpv: float,
-    R: float,
-    s: float,
-    mode: int,
-    floor: float,
-    weights: np.ndarray,
-) -> tuple[float, float, float, float, int, int]:
-    """:func:`bound_from_depth` for a force (N): (force, depth, width, max compression, case,
-    number of forces), the depth ``inf`` for a stationary pad under load."""
-    if not _in_fast_domain(force, speed, k1, k2, heading, mode):
-        return force, math.nan, math.nan, math.nan, -1, 0
-    ratio, w, comp, case, count = law_from_force(
-        force, _snap(k1, floor), _snap(k2, floor), R, s, heading, mode, weights
-    )
+    if not _in_fast_domain(value, speed, k1, k2, heading, mode):
+        return value, math.nan, math.nan, math.nan, -1, 0
+    c1 = _snap(k1, floor)
+    c2 = _snap(k2, floor)
+    if not from_force:
+        f, w, comp, case, count = law_from_ratio(
+            value * speed / kpv, c1, c2, R, s, heading, mode, weights
+        )
+        return f, value, w, comp, case, count
+    ratio, w, comp, case, count = law_from_force(value, c1, c2, R, s, heading, mode, weights)
     removal = kpv * ratio
     if removal <= 0.0:
         depth = 0.0
@@ -1046,7 +1029,7 @@ def bound_from_force(
         depth = math.inf
     else:
         depth = removal / speed
-    return force, depth, w, comp, case, count
+    return value, depth, w, comp, case, count
 
 
 def entry_point(kernel: Any, *arg_types: Any) -> Any:

@@ -39,8 +39,14 @@ _DEFAULT_SPEED = OrbitSpeed()
 _CASES = tuple(sorted(ContactCase, key=int))
 _FLOOR = CURVATURE_FLOOR
 # value, speed, k1, k2, heading, kp * v, pad radius, stiffness; width mode; curvature floor;
-# the radial polynomial of the abrasive speed
-_FAST_TYPES = (*(numba.float64,) * 8, numba.int64, numba.float64, numba.float64[::1])
+# the radial polynomial of the abrasive speed; whether the value is a force
+_FAST_TYPES = (
+    *(numba.float64,) * 8,
+    numba.int64,
+    numba.float64,
+    numba.float64[::1],
+    numba.boolean,
+)
 _PARALLEL_FROM = 20_000  # points; below this the threads' start-up outweighs the gain
 
 
@@ -123,12 +129,9 @@ def _preston(preston: Preston | float) -> float:
 
 
 @functools.cache
-def _fast_paths() -> tuple[Any, Any]:
-    """The compiled fast paths from depth and from force, looked up once per process."""
-    return (
-        _kernels.entry_point(_kernels.bound_from_depth, *_FAST_TYPES),
-        _kernels.entry_point(_kernels.bound_from_force, *_FAST_TYPES),
-    )
+def _fast_path() -> Any:
+    """The compiled fast path, looked up once per process."""
+    return _kernels.entry_point(_kernels.bound_point, *_FAST_TYPES)
 
 
 def _all_scalar(*values: Any) -> bool:
@@ -172,8 +175,7 @@ class BoundLaw:
         "_beyond",
         "_centre_speed",
         "_exact",
-        "_fast_depth",
-        "_fast_force",
+        "_fast",
         "_kp",
         "_kpv",
         "_limit",
@@ -225,9 +227,9 @@ class BoundLaw:
         # The fast path, for one point given as numbers, where the abrasive speed does not
         # depend on the travel speed; kp * v is then the same float the general path forms.
         self._kpv = self._kp * (self._centre_speed or 0.0)
-        self._fast_depth = self._fast_force = None
+        self._fast = None
         if self._centre_speed is not None and self._weights is not None:
-            self._fast_depth, self._fast_force = _fast_paths()
+            self._fast = _fast_path()
 
     def __repr__(self) -> str:
         return (
@@ -242,12 +244,12 @@ class BoundLaw:
 
         The arguments are those of :func:`force_for_depth` (curvatures 1/m, heading rad).
         """
-        fast = self._fast_depth
+        fast = self._fast
         if fast is not None:
             try:
-                h, f, w, comp, case, count = fast(
+                f, h, w, comp, case, count = fast(
                     depth, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR,
-                    self._weights,
+                    self._weights, False,
                 )  # fmt: skip
             except (TypeError, OverflowError):  # not a number numba converts: the general path
                 case = -1
@@ -265,12 +267,12 @@ class BoundLaw:
 
         The arguments are those of :func:`depth_for_force` (curvatures 1/m, heading rad).
         """
-        fast = self._fast_force
+        fast = self._fast
         if fast is not None:
             try:
                 f, h, w, comp, case, count = fast(
                     force, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR,
-                    self._weights,
+                    self._weights, True,
                 )  # fmt: skip
             except (TypeError, OverflowError):
                 case = -1
