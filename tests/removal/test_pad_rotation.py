@@ -11,11 +11,9 @@ solved point by point in Python with scipy's root finders.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import pytest
-from scipy import integrate
 
 from teleosand.removal import (
     BoundLaw,
@@ -27,6 +25,8 @@ from teleosand.removal import (
     mean_circle_speed,
     polar,
 )
+
+from .test_polar import cartesian_force
 
 KP = 1.362e-9
 PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
@@ -111,28 +111,12 @@ def test_weighted_force_matches_a_cartesian_integration(shape: str) -> None:
     radial = MODEL.radial_weights(POIREE)
     assert radial is not None
     for d in offsets(k1, k2, R)[[1, 3, 5]]:
-
-        def p(y: float, x: float, d: float = float(d)) -> float:
-            pressure = max(0.0, d - 0.5 * (k2 * x * x + k1 * y * y))
-            if pressure == 0.0:
-                return 0.0
-            speed = relative_speed(POIREE, MODEL, np.array(math.hypot(x, y)))
-            return pressure * float(speed)
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", integrate.IntegrationWarning)
-            value, _ = integrate.dblquad(
-                p,
-                -R,
-                R,
-                lambda x: -math.sqrt(R * R - x * x),
-                lambda x: math.sqrt(R * R - x * x),
-                epsabs=1e-14,
-                epsrel=1e-10,
-            )
+        reference = cartesian_force(
+            float(d), k1, k2, POIREE, lambda r: float(relative_speed(POIREE, MODEL, np.array(r)))
+        )
         got = _kernels.weighted_force(float(d), k1, k2, R, s, radial[1])
         # quadpack loses digits on the kink where the pressure reaches zero
-        assert got == pytest.approx(s * value, rel=1e-6), d
+        assert got == pytest.approx(reference, rel=1e-6), d
 
 
 def _points(n: int, seed: int) -> list[tuple[float, float, float, float, float]]:

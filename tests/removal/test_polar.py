@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -36,11 +37,18 @@ def offsets(k1: float, k2: float, R: float) -> np.ndarray:
     return lo + span * np.array([0.003, 0.1, 0.37, 0.5, 0.77, 0.999, 1.4])
 
 
-def cartesian_force(d: float, k1: float, k2: float, pad: Sander) -> float:
+def cartesian_force(
+    d: float, k1: float, k2: float, pad: Sander, weight: Callable[[float], float] | None = None
+) -> float:
+    """The pressure (times ``weight`` of the radius, m) integrated over the pad by
+    ``dblquad`` in Cartesian coordinates, N."""
     R = pad.pad_radius
 
     def p(y: float, x: float) -> float:
-        return max(0.0, d - 0.5 * (k2 * x * x + k1 * y * y))
+        pressure = max(0.0, d - 0.5 * (k2 * x * x + k1 * y * y))
+        if weight is None or pressure == 0.0:
+            return pressure
+        return pressure * weight(math.hypot(x, y))
 
     # The kink where the pressure reaches zero costs quadpack its error estimate; the
     # comparison below, not quadpack's estimate, is what decides.
@@ -52,7 +60,7 @@ def cartesian_force(d: float, k1: float, k2: float, pad: Sander) -> float:
             R,
             lambda x: -math.sqrt(R * R - x * x),
             lambda x: math.sqrt(R * R - x * x),
-            epsabs=1e-13,
+            epsabs=1e-13 if weight is None else 1e-14,
             epsrel=1e-10,
         )
     return pad.stiffness * value
