@@ -605,13 +605,17 @@ def _plain_offset_from(
         lo = k2 * R2 / 2.0
         if d_unc <= lo:
             return d_unc
+    # The force is at least the full-pad formula's (which counts the part of the pad out of
+    # contact as negative pressure) and the width at most 2 R, so the ratio is at least the
+    # full pad's: the root is below d_fullpad.
+    hi = d_fullpad
     f_lo = depth_ratio(lo, k1, k2, R, s, heading, mode, NO_WEIGHTS) - g
-    f_hi = depth_ratio(d_full, k1, k2, R, s, heading, mode, NO_WEIGHTS) - g
     if f_lo >= 0.0:
         return lo
+    f_hi = depth_ratio(hi, k1, k2, R, s, heading, mode, NO_WEIGHTS) - g
     if f_hi <= 0.0:
-        return d_full
-    return _brent(g, lo, d_full, f_lo, f_hi, k1, k2, R, s, heading, mode, NO_WEIGHTS)
+        return hi
+    return _brent(g, lo, hi, f_lo, f_hi, k1, k2, R, s, heading, mode, NO_WEIGHTS)
 
 
 # Samples per smooth piece of the split-contact range; the pieces end at the width's kinks,
