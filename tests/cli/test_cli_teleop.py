@@ -90,3 +90,25 @@ def test_teleop_without_matplotlib_writes_the_data_and_skips_the_figure(
     assert "figure skipped" in printed
     assert "teleosand[plots]" in printed
     assert sorted(p.name for p in out.iterdir()) == ["removal.npz", "series.csv", "series.npz"]
+
+
+PARTS = ["flat", "unconstrained", "partial", "full", "variable"]
+PLANT_NAMES = ["ideal", "lag", "delay", "lag+delay", "full"]
+
+
+@pytest.mark.parametrize("plant", PLANT_NAMES)
+@pytest.mark.parametrize("part", PARTS)
+def test_teleop_sim_runs_every_part_on_every_plant(
+    part: str, plant: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Long enough for the sinusoid to reach both ends (3.06 s with the robot's delay); the
+    # tick rate and grid are coarse to keep it quick. The modes take turns.
+    mode = ("depth", "force")[(PARTS.index(part) + PLANT_NAMES.index(plant)) % 2]
+    code = main(["teleop", "--sim", "--part", part, "--plant", plant, "--mode", mode,
+                 "--duration", "3.5s", "--rate", "200Hz", "--grid", "2mm",
+                 "--out", str(tmp_path), "--json"])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["ticks"] == 701
+    assert summary["reasons"].get(f"{mode}-control" if mode == "depth" else "constant-force")

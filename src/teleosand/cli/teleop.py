@@ -274,6 +274,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     operator: OperatorSource
     motion: Callable[[float, Any], tuple[float, float]]
     gamepad = None
+    start = (0.0, 0.0)
     if args.gamepad:
         from ..devices.gamepad import PygameGamepad
 
@@ -291,7 +292,9 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         duration = 20.0 if args.duration is None else args.duration
     else:
         operator = ScriptedOperator(lambda t: (0.0, args.trigger if t >= press_at else 0.0, mode))
-        motion = sinusoid_motion(amplitude, period)
+        # From rest at an end: the robot cannot start at full speed (see sinusoid_motion).
+        motion = sinusoid_motion(amplitude, period, from_end=True)
+        start = (-amplitude, 0.0)
         duration = plant.delay + 2 * period if args.duration is None else args.duration
 
     pace = None
@@ -313,6 +316,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
             duration=duration,
             rate=args.rate,
             grid=args.grid,
+            start=start,
             tick=pace,
         )
     finally:

@@ -207,13 +207,32 @@ Motion = Callable[[float, OperatorInput | None], tuple[float, float]]
 
 
 def sinusoid_motion(
-    amplitude: float, period: float, axis: tuple[float, float] = (1.0, 0.0)
+    amplitude: float,
+    period: float,
+    axis: tuple[float, float] = (1.0, 0.0),
+    *,
+    from_end: bool = False,
 ) -> Motion:
-    """Velocity commands of the thesis's back-and-forth pass, ``x = A sin(2 pi t / T)``."""
+    """Velocity commands of the thesis's back-and-forth pass, ``x = A sin(2 pi t / T)``.
+
+    As printed, the pass starts at the centre at full speed (``A 2 pi / T``): a step that
+    a robot with bounded acceleration ``a`` follows only late, which shifts its whole path
+    by ``v^2 / 2a`` towards the start (6.7 mm for the flat part's 0.163 m/s at 2 m/s^2).
+    ``from_end`` starts the same path a quarter period earlier, at rest at the end
+    ``x = -A`` along ``axis``: ``x = -A cos(2 pi t / T)``, with no step; the robot must
+    start there.
+
+    Examples
+    --------
+    >>> [round(v, 4) for v, _ in (sinusoid_motion(0.1, 4.0)(0.0, None),
+    ...                           sinusoid_motion(0.1, 4.0, from_end=True)(0.0, None))]
+    [0.1571, 0.0]
+    """
     omega = 2.0 * math.pi / period
+    wave = math.sin if from_end else math.cos
 
     def motion(t: float, _: object) -> tuple[float, float]:
-        v = amplitude * omega * math.cos(omega * t)
+        v = amplitude * omega * wave(omega * t)
         return (v * axis[0], v * axis[1])
 
     return motion
