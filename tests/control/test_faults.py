@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from dataclasses import replace
 
 import pytest
 from hypothesis import given, settings
@@ -22,6 +24,7 @@ from teleosand.removal import Sander, max_force_within_model
 from .helpers import KP, config, inputs
 
 SLEW, FMIN, FMAX, AGE, DT = 200.0, 1.0, 40.0, 0.05, 1e-3
+GAP, FUTURE = 0.02, 0.005  # the defaults of max_slew_gap and max_future
 BAD = [math.nan, math.inf, -math.inf]
 
 
@@ -36,14 +39,15 @@ def check(prev: float, cmd: ForceCommand, dt: float) -> None:
     f = cmd.force
     assert math.isfinite(f)
     assert f == 0.0 or FMIN <= f <= FMAX
+    step = SLEW * min(dt, GAP)  # a long gap between ticks earns no larger step
     if cmd.safe:
         assert f == 0.0
     elif prev == 0.0:
-        assert f <= max(FMIN, SLEW * dt) + 1e-12  # touch-down
+        assert f <= max(FMIN, step) + 1e-12  # touch-down
     elif cmd.model_limited and f < prev:
         pass  # falls to the pad model's bound at once, the safe direction
     else:
-        assert abs(f - prev) <= SLEW * dt + 1e-9
+        assert abs(f - prev) <= step + 1e-9
 
 
 def run_until_steady(ctl: TeleopController, n: int = 300) -> float:
@@ -63,8 +67,10 @@ BAD_INPUTS = [
     ("k1", math.nan), ("k2", -math.inf), ("k1", 1e6), ("k2", 3.0),  # k2 > k1
     ("k2_direction", (0.0, 2.0)), ("k2_direction", (math.nan, 1.0)), ("k2_direction", math.inf),
     ("trigger", math.nan), ("trigger", -0.5), ("trigger", 1.5), ("trigger", math.inf),
-    ("orbital_speed", -350.0), ("orbital_speed", 0.0), ("orbital_speed", math.nan),
+    ("orbital_speed", -350.0), ("orbital_speed", math.nan),  # 0 rad/s is a stalled sander
     ("orbital_speed", 1e9), ("mode", "depth"), ("stamp", math.nan),
+    ("stick", math.nan), ("stick", -math.inf), ("stick", 1.5), ("stick", "0.5"),
+    ("stamps", (("operator", math.nan),)), ("stamps", (("robot", "now"),)), ("stamps", 3.0),
 ]  # fmt: skip
 
 
@@ -137,6 +143,8 @@ def tick(draw: st.DrawFn) -> tuple[float, ControlInputs | None]:
     k2 = draw(st.one_of(curv, st.just(k1 * 0.66 if math.isfinite(k1) else 0.0)))
     lag = draw(st.sampled_from([0.0, 0.0, 0.0, 0.01, 0.04, 0.06, 1.0, -0.01, math.nan]))
     direction = draw(st.one_of(st.just((0.0, 1.0)), st.tuples(small, small), finite))
+    sources = st.tuples(st.sampled_from(["operator", "robot"]), st.sampled_from(
+        [0.0, 0.0, 0.01, 0.06, -0.003, -0.01, -3.0, math.nan]))  # fmt: skip
     u = ControlInputs(
         (draw(small), draw(small)),
         k1,
@@ -144,10 +152,22 @@ def tick(draw: st.DrawFn) -> tuple[float, ControlInputs | None]:
         direction,
         draw(st.one_of(st.floats(0.0, 1.0), finite)),
         draw(st.sampled_from([Mode.DEPTH, Mode.FORCE])),
-        -lag,  # stamp relative to the tick; shifted below
-        draw(st.one_of(st.none(), st.floats(100.0, 400.0), finite)),
+        -lag,  # stamps relative to the tick; shifted by on_clock
+        draw(st.one_of(st.none(), st.floats(50.0, 400.0), finite)),
+        draw(st.one_of(st.none(), st.floats(-1.0, 1.0), finite)),
+        tuple((name, -lag) for name, lag in draw(st.lists(sources, max_size=3))),
     )
     return dt, u
+
+
+def on_clock(u: ControlInputs, t: float) -> ControlInputs:
+    """``u`` with its stamps, drawn relative to the tick, at tick time ``t``."""
+    return replace(u, stamp=t + u.stamp, stamps=tuple((n, t + s) for n, s in u.stamps))
+
+
+def ages_ok(u: ControlInputs, t: float) -> bool:
+    """Whether every stamp of ``u`` is within the watchdog's age and not too far ahead."""
+    return all(-FUTURE <= t - s <= AGE for s in (u.stamp, *(s for _, s in u.stamps)))
 
 
 @settings(max_examples=150, deadline=None)
@@ -160,13 +180,12 @@ def test_random_input_streams_keep_every_invariant(
     for dt, u in stream:
         t += dt
         if u is not None:
-            u = ControlInputs(u.velocity, u.k1, u.k2, u.k2_direction, u.trigger, u.mode,
-                              t + u.stamp, u.orbital_speed)  # fmt: skip
+            u = on_clock(u, t)
         cmd = ctl.step(t, u)
         check(f, cmd, dt)
         if u is None:
             assert cmd.reason is CommandReason.NO_INPUT
-        elif not t - u.stamp <= AGE:
+        elif not ages_ok(u, t):
             assert cmd.safe
         f = cmd.force
 
@@ -185,8 +204,7 @@ def test_random_streams_on_a_pad_trusted_to_5_percent_stay_within_its_bound(
     for dt, u in stream:
         t += dt
         if u is not None:
-            u = ControlInputs(u.velocity, u.k1, u.k2, u.k2_direction, u.trigger, u.mode,
-                              t + u.stamp, u.orbital_speed)  # fmt: skip
+            u = on_clock(u, t)
         cmd = ctl.step(t, u)
         check(f, cmd, dt)
         if not cmd.safe:
@@ -210,3 +228,95 @@ def test_a_falling_bound_lowers_the_force_at_once() -> None:
     assert cmd.model_limited
     assert cmd.force == bound
     assert not cmd.safe
+
+
+HUGE = 10**5000  # an int no float can hold, and too long for repr() (4300 digits)
+
+HUGE_INPUTS = [
+    pytest.param("stamp", HUGE, id="stamp"),
+    pytest.param("k1", HUGE, id="k1"),
+    pytest.param("k2", -HUGE, id="k2"),
+    pytest.param("k2_direction", HUGE, id="angle"),
+    pytest.param("k2_direction", (HUGE, 0.0), id="direction"),
+    pytest.param("velocity", (HUGE, 0.0), id="vx"),
+    pytest.param("velocity", (0.0, -HUGE), id="vy"),
+    pytest.param("trigger", HUGE, id="trigger"),
+    pytest.param("orbital_speed", HUGE, id="orbital_speed"),
+]
+
+
+@pytest.mark.parametrize(("field", "value"), HUGE_INPUTS)
+def test_an_int_too_large_for_a_float_is_invalid_input(field: str, value: object) -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    cmd = ctl.step(t, inputs(t, **{field: value}))
+    assert (cmd.reason, cmd.force) == (CommandReason.INVALID_INPUT, 0.0)
+    assert field in cmd.detail
+    t += DT
+    assert ctl.step(t, inputs(t)).reason is CommandReason.DEPTH_CONTROL  # recovers
+
+
+def test_a_tick_time_too_large_for_a_float_is_invalid_input() -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    cmd = ctl.step(HUGE, inputs(t))
+    assert (cmd.reason, cmd.force) == (CommandReason.INVALID_INPUT, 0.0)
+    assert cmd.detail.startswith("t:")
+    assert ctl.step(t, inputs(t)).reason is CommandReason.DEPTH_CONTROL
+
+
+def test_a_clock_stepped_back_is_adopted_and_the_next_valid_tick_recovers() -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) - 5.0  # the clock steps back by 5 s (a bag replayed)
+    cmd = ctl.step(t, inputs(t))
+    assert (cmd.reason, cmd.force) == (CommandReason.INVALID_INPUT, 0.0)
+    detail = cmd.detail
+    f = 0.0
+    for k in range(1, 300):
+        cmd = ctl.step(t + k * DT, inputs(t + k * DT))
+        check(f, cmd, DT)
+        if k == 1:
+            assert cmd.reason is CommandReason.DEPTH_CONTROL  # recovered at once
+            assert cmd.force == FMIN  # touch-down
+        f = cmd.force
+    assert f > 10.0  # slewed back up, on the new clock
+    assert "back" in detail
+
+
+def test_after_a_stalled_loop_the_force_rises_by_at_most_the_stated_tick_gap() -> None:
+    ctl = TeleopController(config())  # the defaults: 500 N/s
+    t = 0.0
+    for _ in range(300):  # constant force at a tenth of the trigger: 1.85 N
+        cmd = ctl.step(t, inputs(t, mode=Mode.FORCE, trigger=0.1))
+        t += 1e-3
+    assert cmd.force == pytest.approx(1.85)
+    t += 0.05  # the loop stalls for 50 ms, then the trigger is pulled fully
+    cmd = ctl.step(t, inputs(t, mode=Mode.FORCE, trigger=1.0))
+    assert cmd.force <= 1.85 + 500.0 * 0.02 + 1e-9  # not 1.85 + 500 N/s * 50 ms = 18.5 N
+    assert cmd.slew_limited
+    # at 5 Hz each tick counts at most max_slew_gap, not 200 ms
+    ctl = TeleopController(config(max_slew_gap=0.01))
+    forces = [ctl.step(k * 0.2, inputs(k * 0.2, mode=Mode.FORCE)).force for k in range(6)]
+    steps = [b - a for a, b in itertools.pairwise(forces)]
+    assert forces[1] == 500.0 * 0.01  # touch-down: at most one gap's rise
+    assert max(steps) <= 500.0 * 0.01 + 1e-9
+    assert forces[-1] > forces[1]
+
+
+@pytest.mark.parametrize("mode", [Mode.DEPTH, Mode.FORCE])
+@pytest.mark.parametrize("speed", [0.0, 1.0, 10.0, 99.0])
+def test_an_orbital_speed_below_the_floor_is_a_stalled_sander(mode: Mode, speed: float) -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    cmd = ctl.step(t, inputs(t, mode=mode, orbital_speed=speed))
+    assert (cmd.safe, cmd.force) == (True, 0.0)  # not the most force the unit has
+    assert cmd.reason is CommandReason.SANDER_STALLED
+    assert cmd.fault
+    assert "orbital_speed" in cmd.detail
+    t += DT
+    cmd = ctl.step(t, inputs(t, mode=mode, orbital_speed=350.0))
+    assert not cmd.safe  # recovers once the sander is up to speed
+    ctl = TeleopController(config(min_orbital_speed=5.0))
+    ctl.step(0.0, None)
+    stalled = ctl.step(DT, inputs(DT, mode=mode, orbital_speed=speed)).reason
+    assert (stalled is CommandReason.SANDER_STALLED) == (speed < 5.0)

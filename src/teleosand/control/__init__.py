@@ -13,9 +13,17 @@ from .detector import (
     load_default_detector,
 )
 from .operator import PROFILES, MotionCommand, OperatorProfile, StickMapping
-from .signals import SAFE_REASONS, CommandReason, ControlInputs, ForceCommand, Mode
+from .signals import (
+    AXIS_TOLERANCE,
+    SAFE_REASONS,
+    CommandReason,
+    ControlInputs,
+    ForceCommand,
+    Mode,
+)
 
 __all__ = [
+    "AXIS_TOLERANCE",
     "PROFILES",
     "SAFE_REASONS",
     "TRIGGER_SCALES",

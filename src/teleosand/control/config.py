@@ -69,8 +69,10 @@ class ControllerConfig:
     max_input_age : float
         The watchdog's age, s: older inputs are stale.
     max_future : float
-        How far (s) an input's stamp may lie ahead of the tick's time (clock jitter)
-        before it is invalid.
+        How far (s) any input's own stamp may lie ahead of the tick's time (clock jitter,
+        two hosts' clocks a little apart) before it is invalid. A stamp in the future
+        would keep that input fresh for as long beyond ``max_input_age``: keep it well
+        under it (5 ms by default).
     max_speed : float
         Measured speeds above this (m/s) are invalid: the sander cannot move that fast.
     max_curvature : float
@@ -85,12 +87,23 @@ class ControllerConfig:
         The mixture; the package's default; None disables stationary detection.
     width : {"exact", "thesis"}
         Removal-width model of the law.
+    max_slew_gap : float
+        The longest gap between ticks that the slew limit counts, s: after a longer one (a
+        stalled loop, a slow loop) a command changes by at most ``slew_rate *
+        max_slew_gap``, not by the rate times the gap. The default 20 ms leaves the
+        60 Hz virtual station and faster loops their full slew rate.
+    min_orbital_speed : float
+        Measured orbital speeds below this (rad/s) are a stalling sander: the safe state
+        (``SANDER_STALLED``), not the larger force the law asks for at a lower speed. The
+        default 100 rad/s (955 rpm) is under a third of the thesis sander's 350 rad/s.
 
     Examples
     --------
     >>> cfg = ControllerConfig(Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Preston(1.362e-9))
     >>> cfg.targets.max_depth, cfg.slew_rate, cfg.max_input_age
     (1e-05, 500.0, 0.1)
+    >>> cfg.max_slew_gap, cfg.min_orbital_speed
+    (0.02, 100.0)
     """
 
     sander: Sander
@@ -109,6 +122,8 @@ class ControllerConfig:
     stationary_threshold: float = 0.5
     detector: StationaryDetector | None = field(default_factory=load_default_detector)
     width: WidthModel = "exact"
+    max_slew_gap: float = 0.02
+    min_orbital_speed: float = 100.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.sander, Sander):
@@ -134,8 +149,16 @@ class ControllerConfig:
             ("max_curvature", "1/m"),
             ("max_orbital_speed", "rad/s"),
             ("stationary_tau", "s"),
+            ("max_slew_gap", "s"),
+            ("min_orbital_speed", "rad/s"),
         ):
             object.__setattr__(self, name, at_least(name, getattr(self, name), unit, strict=True))
+        if not self.min_orbital_speed < self.max_orbital_speed:
+            raise ParameterOutOfRangeError(
+                "min_orbital_speed",
+                self.min_orbital_speed,
+                f"< max_orbital_speed = {self.max_orbital_speed} rad/s",
+            )
         object.__setattr__(self, "max_future", at_least("max_future", self.max_future, "s"))
         for name in ("trigger_release", "stationary_threshold"):
             x = float(getattr(self, name))

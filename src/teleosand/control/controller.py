@@ -2,10 +2,14 @@
 
 Each :meth:`TeleopController.step` runs, in order:
 
-1. **Watchdog.** A tick time that is not finite or runs backwards, inputs older than
-   ``max_input_age`` (stale), stamped in the future, or holding a NaN, an infinity or a value
-   out of range (invalid) give the safe state at once: zero force, with the reason.
-2. **Hover.** A released trigger gives zero force: the force unit lifts the pad.
+1. **Watchdog.** A tick time that is not finite or runs backwards, any input older than
+   ``max_input_age`` (stale) or stamped more than ``max_future`` ahead, each judged on its
+   own stamp (:attr:`ControlInputs.stamps`), or an input holding a NaN, an infinity, a
+   number too large for a float or a value out of range (invalid) give the safe state at
+   once: zero force, with the reason.
+2. **Hover.** A released trigger gives zero force: the force unit lifts the pad. A measured
+   orbital speed below ``min_orbital_speed`` is a stalling sander: zero force too
+   (``SANDER_STALLED``), where the law would ask for ever more force.
 3. **Strategy.** Constant-force mode asks for the trigger's share of ``targets.max_force``.
    Depth mode feeds the stationary detector (thesis sec. 5.2): while the filtered
    probability of "stationary" exceeds 0.5 it asks for that same constant force, otherwise
@@ -14,8 +18,9 @@ Each :meth:`TeleopController.step` runs, in order:
 4. **Limits.** Contact commands are clamped to ``[min_force, max_force]``, then below the
    largest force the pad model is valid for at the measured curvature
    (:func:`~teleosand.removal.max_force_within_model`, reported as ``model_limited``), and
-   their change to ``slew_rate``. The model's bound is hard: where the curvature lowers it
-   faster than the slew rate, the command falls to it at once (the safe direction).
+   their change to ``slew_rate`` times the time since the last tick, counted up to
+   ``max_slew_gap``. The model's bound is hard: where the curvature lowers it faster than
+   the slew rate, the command falls to it at once (the safe direction).
 
 Safe-state policy: the command drops to zero in the tick that detects the fault, not slewed.
 Zero force retracts the pad, which is always safe; slewing down would keep pressing on the
@@ -23,6 +28,12 @@ part for ``force / slew_rate`` (up to 0.12 s at the defaults) on inputs known to
 the force unit's own ~6 Hz response smooths the step anyway. Touch-down after a safe state
 starts at ``min_force`` and rises at ``slew_rate``. The controller recovers on the first tick
 whose inputs are valid again.
+
+A clock that steps back (a bag replayed into a running node, a clock set back) is adopted:
+the tick whose time is before the last one's is the safe state (``INVALID_INPUT``), and
+the controller takes its time as the new clock, so that the next tick is judged on it and
+recovers if its inputs are valid. Inputs stamped on the old clock then lie in the future
+and stay invalid until fresh ones arrive.
 """
 
 from __future__ import annotations
@@ -33,12 +44,34 @@ from ..errors import TeleosandError
 from ..removal import BoundLaw, ContactCase, max_force_within_model
 from .config import ControllerConfig
 from .detector import StationaryFilter
-from .signals import CommandReason, ControlInputs, ForceCommand, Mode
+from .signals import AXIS_TOLERANCE, CommandReason, ControlInputs, ForceCommand, Mode
 
 __all__ = ["TeleopController", "heading_between"]
 
 _HALF_PI = 0.5 * math.pi
 _UNIT_TOLERANCE = 1e-3  # a direction vector this far from unit length is a broken source
+_STICK_LIMIT = 1.0 + AXIS_TOLERANCE
+
+
+def _finite(x: object) -> float | None:
+    """``x`` as a float if it is a finite real number (a float or an int), else None."""
+    if not isinstance(x, float | int):
+        return None
+    try:
+        f = float(x)
+    except OverflowError:  # an int no float can hold
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _shown(x: object) -> str:
+    """``x`` for a fault's detail: its repr, or what it is if that is too large to print."""
+    if isinstance(x, int):
+        try:
+            float(x)
+        except OverflowError:
+            return f"an int of {x.bit_length()} bits, too large for a float"
+    return repr(x)
 
 
 def heading_between(vx: float, vy: float, ex: float, ey: float) -> float:
@@ -129,40 +162,79 @@ class TeleopController:
             vx, vy = float(vx), float(vy)
         except (TypeError, ValueError):
             return "velocity: not a pair of numbers"
+        except OverflowError:
+            return "velocity: a component too large for a float"
         if not (math.isfinite(vx) and math.isfinite(vy)):
             return f"velocity: not finite ({vx!r}, {vy!r}) m/s"
         if math.hypot(vx, vy) > c.max_speed:
             return f"velocity: speed {math.hypot(vx, vy):.6g} m/s above {c.max_speed:g} m/s"
-        k1, k2 = inputs.k1, inputs.k2
-        if not (isinstance(k1, float | int) and isinstance(k2, float | int)):
+        if not (isinstance(inputs.k1, float | int) and isinstance(inputs.k2, float | int)):
             return "curvature: not numbers"
-        if not (math.isfinite(k1) and math.isfinite(k2)):
-            return f"curvature: not finite (k1 = {k1!r}, k2 = {k2!r}) 1/m"
+        k1, k2 = _finite(inputs.k1), _finite(inputs.k2)
+        if k1 is None or k2 is None:
+            shown = f"k1 = {_shown(inputs.k1)}, k2 = {_shown(inputs.k2)}"
+            return f"curvature: not finite ({shown}) 1/m"
         if k1 < k2:
             return f"curvature: k1 = {k1!r} < k2 = {k2!r} 1/m"
         if max(abs(k1), abs(k2)) > c.max_curvature:
             return f"curvature: |k| above {c.max_curvature:g} 1/m"
         d = inputs.k2_direction
         if isinstance(d, float | int):
-            if not math.isfinite(d):
-                return f"k2_direction: angle {d!r} rad not finite"
+            if _finite(d) is None:
+                return f"k2_direction: angle {_shown(d)} rad not finite"
         else:
             try:
                 ex, ey = float(d[0]), float(d[1])
-            except (TypeError, ValueError, IndexError):
+            except (TypeError, ValueError, IndexError, OverflowError):
                 return "k2_direction: not a unit vector or an angle"
             norm = math.hypot(ex, ey)
             if not (math.isfinite(norm) and abs(norm - 1.0) <= _UNIT_TOLERANCE):
                 return f"k2_direction: ({ex!r}, {ey!r}) is not a unit vector"
+        stick = inputs.stick
+        if stick is not None:
+            value = _finite(stick)
+            if value is None or abs(value) > _STICK_LIMIT:
+                return f"stick: {_shown(stick)} outside [-1, 1]"
         g = inputs.trigger
         if not (isinstance(g, float | int) and 0.0 <= g <= 1.0):
-            return f"trigger: {g!r} outside [0, 1]"
+            return f"trigger: {_shown(g)} outside [0, 1]"
         if not isinstance(inputs.mode, Mode):
             return f"mode: {inputs.mode!r} is not a Mode"
         w = inputs.orbital_speed
-        if w is not None and not (isinstance(w, float | int) and 0.0 < w <= c.max_orbital_speed):
-            return f"orbital_speed: {w!r} outside (0, {c.max_orbital_speed:g}] rad/s"
+        if w is not None and not (isinstance(w, float | int) and 0.0 <= w <= c.max_orbital_speed):
+            return f"orbital_speed: {_shown(w)} outside [0, {c.max_orbital_speed:g}] rad/s"
         return ""
+
+    def _watchdog(self, t: float, inputs: ControlInputs) -> ForceCommand | None:
+        """The safe state if any input is stale or stamped in the future, else None."""
+        c = self.config
+        try:
+            named = [("inputs", inputs.stamp), *((str(n), s) for n, s in inputs.stamps)]
+        except (TypeError, ValueError):
+            return self._safe(t, CommandReason.INVALID_INPUT, "stamps: not (name, stamp) pairs")
+        stamps = []
+        for name, raw in named:
+            stamp = _finite(raw)
+            if stamp is None:
+                return self._safe(
+                    t, CommandReason.INVALID_INPUT, f"stamp of {name}: {_shown(raw)} not finite"
+                )
+            stamps.append((name, stamp))
+        for name, stamp in stamps:
+            age = t - stamp
+            if age > c.max_input_age:
+                return self._safe(
+                    t,
+                    CommandReason.STALE_INPUT,
+                    f"{name} {age:.6g} s old (max_input_age {c.max_input_age:g} s)",
+                )
+            if age < -c.max_future:
+                return self._safe(
+                    t,
+                    CommandReason.INVALID_INPUT,
+                    f"{name} stamped {-age:.6g} s in the future (max_future {c.max_future:g} s)",
+                )
+        return None
 
     def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
         """One tick at time ``t`` (s): the force command for ``inputs``.
@@ -170,7 +242,8 @@ class TeleopController:
         Parameters
         ----------
         t : float
-            The tick's time on the controller's clock, s; non-decreasing.
+            The tick's time on the controller's clock, s; non-decreasing (a tick before
+            the last one is a clock that stepped back: the safe state, and the new clock).
         inputs : ControlInputs or None
             The latest inputs; None before any has arrived.
 
@@ -180,29 +253,28 @@ class TeleopController:
             Never raises on bad inputs: they give the safe state with a reason.
         """
         c = self.config
-        if not (isinstance(t, float | int) and math.isfinite(t)):
+        now = _finite(t)
+        if now is None:
             return self._safe(
                 self._t if self._t is not None else 0.0,
                 CommandReason.INVALID_INPUT,
-                f"t: {t!r} not finite",
+                f"t: {_shown(t)} not finite",
             )
-        t = float(t)
-        if self._t is not None and t < self._t:
-            return self._safe(t, CommandReason.INVALID_INPUT, f"t: {t!r} s before {self._t!r} s")
-        dt = 0.0 if self._t is None else t - self._t
+        t = now
+        last = self._t
         self._t = t
+        if last is not None and t < last:  # the clock stepped back: adopt it (module doc)
+            return self._safe(
+                t,
+                CommandReason.INVALID_INPUT,
+                f"t: {t!r} s, {last - t:.6g} s before the last tick: the clock stepped back",
+            )
+        dt = 0.0 if last is None else t - last
         if inputs is None:
             return self._safe(t, CommandReason.NO_INPUT)
-        stamp = inputs.stamp
-        if not (isinstance(stamp, float | int) and math.isfinite(stamp)):
-            return self._safe(t, CommandReason.INVALID_INPUT, f"stamp: {stamp!r} not finite")
-        age = t - stamp
-        if age > c.max_input_age:
-            return self._safe(
-                t, CommandReason.STALE_INPUT, f"inputs {age:.6g} s old (max {c.max_input_age:g})"
-            )
-        if age < -c.max_future:
-            return self._safe(t, CommandReason.INVALID_INPUT, f"stamp {-age:.6g} s in the future")
+        fault = self._watchdog(t, inputs)
+        if fault is not None:
+            return fault
         problem = self._invalid(inputs)
         if problem:
             return self._safe(t, CommandReason.INVALID_INPUT, problem)
@@ -215,6 +287,14 @@ class TeleopController:
         trigger = float(inputs.trigger)
         if trigger <= c.trigger_release:
             return self._safe(t, CommandReason.HOVER)
+        w = inputs.orbital_speed
+        if w is not None and w < c.min_orbital_speed:
+            return self._safe(
+                t,
+                CommandReason.SANDER_STALLED,
+                f"orbital_speed: {float(w):.6g} rad/s below min_orbital_speed "
+                f"{c.min_orbital_speed:g} rad/s",
+            )
 
         case: ContactCase | None = None
         if inputs.mode is Mode.FORCE:
@@ -228,7 +308,6 @@ class TeleopController:
             else:
                 ex, ey = float(d[0]), float(d[1])
             depth = trigger * self._targets.max_depth
-            w = inputs.orbital_speed
             if w is not None:
                 # The law's abrasive speed E * omega_m scales with omega_m, so a measured
                 # orbital speed is the preset's sander with the depth scaled inversely.
@@ -262,7 +341,8 @@ class TeleopController:
                 )
             f = bound
         prev = self._force
-        step = c.slew_rate * dt
+        # A stalled or slow loop does not earn a larger step: a tick counts at most the gap.
+        step = c.slew_rate * min(dt, c.max_slew_gap)
         hi = prev + step if prev > 0.0 else max(c.min_force, step)  # touch-down at min_force
         lo = prev - step
         # The pad model's bound is hard: falling to it at once is the safe direction, as the

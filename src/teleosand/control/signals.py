@@ -7,7 +7,19 @@ from dataclasses import dataclass
 
 from ..removal import ContactCase
 
-__all__ = ["SAFE_REASONS", "CommandReason", "ControlInputs", "ForceCommand", "Mode"]
+__all__ = [
+    "AXIS_TOLERANCE",
+    "SAFE_REASONS",
+    "CommandReason",
+    "ControlInputs",
+    "ForceCommand",
+    "Mode",
+]
+
+#: How far beyond its end a stick (-1..1) or trigger (0..1) reading may lie and still read as
+#: that end: a driver's rounding, such as ``joy_node``'s -32768 / 32767. Farther out the
+#: reading is broken and refused, never clamped to full stick or full trigger.
+AXIS_TOLERANCE = 1e-3
 
 
 class Mode(enum.Enum):
@@ -33,8 +45,12 @@ class CommandReason(enum.Enum):
     NO_INPUT = "no-input"
     #: The inputs are older than the watchdog's age.
     STALE_INPUT = "stale-input"
-    #: An input is NaN, infinite, out of range, or the law rejected it.
+    #: An input is NaN, infinite, out of range, too large for a float, stamped further in
+    #: the future than ``max_future``, the clock stepped back, or the law rejected it.
     INVALID_INPUT = "invalid-input"
+    #: The measured orbital speed is below ``min_orbital_speed``: the sander is stalling,
+    #: and pressing harder would only stall it further.
+    SANDER_STALLED = "sander-stalled"
 
 
 #: Reasons whose command is the safe state, zero force.
@@ -44,6 +60,7 @@ SAFE_REASONS = frozenset(
         CommandReason.NO_INPUT,
         CommandReason.STALE_INPUT,
         CommandReason.INVALID_INPUT,
+        CommandReason.SANDER_STALLED,
     }
 )
 
@@ -71,6 +88,13 @@ class ControlInputs:
         When the oldest of these values was measured, s, on the controller's clock.
     orbital_speed : float or None
         Measured orbital speed of the sander, rad/s; None uses the sander preset's.
+    stick : float or None
+        The operator's stick, -1..1, which moves the sander; None where it is not known.
+        It does not set the force, but a broken reading makes the whole input invalid.
+    stamps : tuple of (str, float)
+        Each source's own stamp by name (``("operator", 12.3)``), s, on the controller's
+        clock. The watchdog judges every one on its own, besides ``stamp``: the oldest
+        cannot hide one stamped in the future.
     """
 
     velocity: tuple[float, float]
@@ -81,6 +105,8 @@ class ControlInputs:
     mode: Mode
     stamp: float
     orbital_speed: float | None = None
+    stick: float | None = None
+    stamps: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
