@@ -72,3 +72,21 @@ def test_validation() -> None:
         OperatorProfile(0.1, 1.0, end_deceleration=math.nan)
     with pytest.raises(InvalidParameterError):
         StickMapping(PROFILES["ch5"], (0.1, -0.1))
+
+
+def test_a_clock_stepped_back_is_adopted_and_the_stick_still_brakes() -> None:
+    m = StickMapping(PROFILES["ch5"], (-1.0, 1.0))
+    m.update(0.0, 0.0)
+    cruising = drive(m, 1.0, 0.5)[-1]  # 0.09 m/s
+    assert cruising == pytest.approx(0.09)
+    back = 0.5 - 5.0  # the clock steps back by 5 s; the stick is released
+    v = np.array([m.update(back + k * 1e-3, 0.0).velocity for k in range(600)])
+    assert v[-1] == 0.0  # braked on the new clock, not held at 0.09 m/s until it caught up
+    assert np.all(np.diff(v) <= 0.0)
+
+
+def test_a_broken_stick_reading_asks_for_a_stop() -> None:
+    m = StickMapping(PROFILES["ch5"], (-1.0, 1.0))
+    assert m.target(1.0005) == pytest.approx(0.18)  # within AXIS_TOLERANCE: full stick
+    for stick in (math.nan, math.inf, -1e30, 1.5):
+        assert m.target(stick) == 0.0

@@ -65,6 +65,8 @@ def to_inputs(d: dict[str, Any] | None) -> ControlInputs | None:
         Mode(d["mode"]),
         d["stamp"],
         d["orbital_speed"],
+        d["stick"],
+        tuple((name, stamp) for name, stamp in d["stamps"]),
     )
 
 

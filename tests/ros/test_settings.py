@@ -178,13 +178,29 @@ def test_joy_follows_joy_node_conventions() -> None:
     assert r.read(axes, [0, 0, 1, 0]) == (-1.0, 1.0, True)
 
 
-def test_joy_clamps_finite_values_and_passes_nan_on() -> None:
+def test_joy_clamps_values_at_the_ends_and_passes_nan_on() -> None:
     r = JoyReader(JoyMapping())
-    stick, trigger, _ = r.read([-1.5, 0, 0, 0, 0, -1.2], [0] * 4)
+    full = -32768 / 32767  # joy_node's scaling of the kernel's most negative value
+    stick, trigger, _ = r.read([full, 0, 0, 0, 0, full], [0] * 4)
     assert (stick, trigger) == (1.0, 1.0)
     stick, trigger, _ = r.read([math.nan, 0, 0, 0, 0, math.inf], [0] * 4)
     assert math.isnan(stick)
     assert math.isnan(trigger)
+
+
+@pytest.mark.parametrize("axis", [1e30, -1e30, 1.5, -1.2])
+def test_joy_axes_beyond_their_range_are_refused_not_clamped(
+    axis: float, curved_pad: Sander, preston: Preston
+) -> None:
+    from teleosand.control import PROFILES, StickMapping
+
+    stick, trigger, _ = JoyReader(JoyMapping()).read([axis, 0, 0, 0, 0, axis], [0] * 4)
+    assert not -1.0 <= stick <= 1.0  # passed on as broken, not as full stick
+    assert not 0.0 <= trigger <= 1.0
+    assert StickMapping(PROFILES["ch5"], (-0.1, 0.1)).target(stick) == 0.0  # asks for a stop
+    ctl = TeleopController(ControllerConfig(curved_pad, preston))
+    cmd = ctl.step(0.0, ControlInputs((0.1, 0.0), 2.0, 1.33, (0.0, 1.0), trigger, Mode.DEPTH, 0.0))
+    assert (cmd.reason, cmd.force) == (CommandReason.INVALID_INPUT, 0.0)
 
 
 def test_a_joy_message_too_short_for_the_mapping_is_malformed() -> None:

@@ -8,7 +8,16 @@ import os
 import numpy as np
 import pytest
 
-from teleosand.control import CommandReason, ControllerConfig, Mode, TriggerScale
+from teleosand.control import (
+    CommandReason,
+    ControlInputs,
+    ControllerConfig,
+    ForceCommand,
+    Mode,
+    TeleopController,
+    TriggerScale,
+)
+from teleosand.devices import Robot, RobotState, SimClock, SimForceUnit
 from teleosand.files.presets import load_preset
 from teleosand.parts import ConstantCurvaturePart
 from teleosand.sim.metrics import centreline_variation, region
@@ -261,3 +270,96 @@ def test_stale_operator_input_is_logged_as_no_stick() -> None:
     assert cmd.force == 0.0
     assert math.isnan(row.stick)  # the motion was not asked for anything
     assert row.command_vx <= loop.log.frames()[-2].command_vx  # braking, not driven on
+
+
+class SkewedOperator:
+    """An operator on a host whose clock runs ``ahead`` s in front; silent from ``until``."""
+
+    def __init__(self, ahead: float, until: float) -> None:
+        self.ahead, self.until = ahead, until
+
+    def read(self, t: float) -> object:
+        from teleosand.errors import GamepadDisconnectedError
+        from teleosand.teleop.operators import OperatorInput
+
+        if t >= self.until:
+            raise GamepadDisconnectedError("the publisher stopped")
+        return OperatorInput(0.0, 1.0, Mode.DEPTH, t + self.ahead)
+
+
+def skewed_run(ahead: float) -> list[CommandReason]:
+    run = run_teleop_sim(PART, cfg(), SkewedOperator(ahead, 0.3),  # type: ignore[arg-type]
+                         sinusoid_motion(0.085, 4.0), plant=PLANTS["ideal"], duration=1.0,
+                         grid=None)  # fmt: skip
+    check_invariants(run.series)
+    return reasons(run.series)
+
+
+def test_an_input_stamped_in_the_future_is_not_hidden_by_fresh_ones() -> None:
+    # The robot's state is fresh at every tick; the operator's stamp is 3 s ahead.
+    r = skewed_run(3.0)
+    assert set(r) == {CommandReason.INVALID_INPUT}  # not the force for 3 s after it stopped
+    r = skewed_run(0.002)  # within max_future: clock jitter, accepted
+    assert r[250] is CommandReason.DEPTH_CONTROL
+    assert r[-1] is CommandReason.STALE_INPUT  # aged on its own stamp once it stopped
+    first = r.index(CommandReason.STALE_INPUT)
+    assert first == pytest.approx(1000 * (0.299 + 0.002 + AGE), abs=1.5)
+
+
+@pytest.mark.parametrize("stick", [math.nan, math.inf, 1e30, -1e30, 1.5])
+def test_a_broken_stick_reading_is_invalid_input_and_the_robot_stops(stick: float) -> None:
+    from teleosand.control import PROFILES, StickMapping
+    from teleosand.teleop.operators import StickMotion
+
+    op = ScriptedOperator(lambda t: (stick if t >= 0.3 else 0.5, 1.0, Mode.DEPTH))
+    motion = StickMotion(StickMapping(PROFILES["ch5"], (-0.09, 0.09), 0.0))
+    run = run_teleop_sim(PART, cfg(), op, motion, plant=PLANTS["ideal"], duration=0.8,
+                         grid=None)  # fmt: skip
+    s = run.series
+    check_invariants(s)
+    r = reasons(s)
+    broken = s["t"] >= 0.3 - 1e-9
+    assert r[100] is CommandReason.DEPTH_CONTROL
+    assert {r[i] for i in np.flatnonzero(broken)} == {CommandReason.INVALID_INPUT}
+    assert np.all(s["force_command"][broken] == 0.0)
+    assert np.all(np.diff(np.abs(s["command_vx"][broken])) <= 0.0)  # braking, not speeding up
+    assert s["command_vx"][-1] == 0.0
+
+
+class SteppingRobot(Robot):
+    """A robot that reports whatever clock it is told, moving at the velocity commanded."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+        self.velocity = (0.0, 0.0)
+
+    def state(self) -> RobotState:
+        return RobotState((0.0, 0.0), self.velocity, self.t)
+
+    def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
+        self.velocity = velocity
+
+
+class FeedRecorder(TeleopController):
+    """The controller, keeping the velocity of every tick's inputs."""
+
+    def __init__(self, config: ControllerConfig) -> None:
+        super().__init__(config)
+        self.fed: list[tuple[float, float] | None] = []
+
+    def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
+        self.fed.append(None if inputs is None else inputs.velocity)
+        return super().step(t, inputs)
+
+
+def test_after_the_clock_steps_back_the_commanded_velocity_feed_recovers() -> None:
+    robot, ctl = SteppingRobot(), FeedRecorder(cfg())
+    unit = SimForceUnit(SimClock(), bandwidth=None, min_force=0.0)
+    operator = ScriptedOperator(constant_trigger(1.0, Mode.DEPTH))
+    loop = TeleopLoop(ctl, robot, unit, operator, lambda t, op: (0.1, 0.0),
+                      part_curvature(PART), velocity_feed=0.0)  # fmt: skip
+    for t in [k * DT for k in range(300)] + [0.299 - 5.0 + k * DT for k in range(300)]:
+        robot.t = t
+        cmd = loop.tick(t)
+    assert ctl.fed[-1] == (0.1, 0.0)  # the newest command on the new clock, not none at all
+    assert cmd.reason is CommandReason.DEPTH_CONTROL

@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import InvalidParameterError, ParameterOutOfRangeError
+from .signals import AXIS_TOLERANCE
 
 __all__ = ["PROFILES", "MotionCommand", "OperatorProfile", "StickMapping"]
 
@@ -130,8 +131,8 @@ class StickMapping:
     def target(self, stick: float) -> float:
         """Velocity (m/s) the stick asks for, before the rate and travel limits."""
         p = self.profile
-        if not math.isfinite(stick):
-            return 0.0  # a broken stick reading asks for a stop
+        if not abs(stick) <= 1.0 + AXIS_TOLERANCE:  # NaN too
+            return 0.0  # a broken stick reading asks for a stop, never for full speed
         s = max(-1.0, min(1.0, stick))
         if abs(s) <= p.deadband:
             return 0.0
@@ -142,7 +143,10 @@ class StickMapping:
     def update(self, t: float, stick: float) -> MotionCommand:
         """Advance to time ``t`` (s) with the stick at ``stick``; return the command."""
         dt = 0.0 if self._t is None or not t > self._t else t - self._t
-        self._t = t if self._t is None else max(self._t, t)
+        if math.isfinite(t):
+            # A clock that steps back is adopted, as the controller adopts it: this update
+            # moves nothing, the next runs on the new clock (held, the velocity would cruise on).
+            self._t = t
         p = self.profile
         lo, hi = self.travel
         want = self.target(stick)

@@ -135,12 +135,17 @@ class RobotState:
     velocity : tuple of float
         Tool velocity ``(vx, vy)`` in the part frame, m/s.
     stamp : float
-        When it was measured, s.
+        When it was measured, s (of a state put together from several measurements, the
+        oldest's).
+    stamps : tuple of (str, float)
+        The stamps of those measurements by name (a ROS robot's ``("twist", s)`` and
+        ``("pose", s)``), s, for the controller to judge each on its own; empty for one.
     """
 
     position: tuple[float, float]
     velocity: tuple[float, float]
     stamp: float
+    stamps: tuple[tuple[str, float], ...] = ()
 
 
 class Robot(Device, ABC):

@@ -261,7 +261,7 @@ class IdealRobot(Robot):
     >>> robot = IdealRobot()
     >>> robot.command_velocity((0.1, 0.0), 0.5)
     >>> robot.state()
-    RobotState(position=(0.05, 0.0), velocity=(0.1, 0.0), stamp=0.5)
+    RobotState(position=(0.05, 0.0), velocity=(0.1, 0.0), stamp=0.5, stamps=())
     """
 
     def __init__(

@@ -152,8 +152,11 @@ class RosRobot(Robot):
             position = (float(p.x), float(p.y))
             pose_stamp = stamp_seconds(pose.header, pose_received)
             stamp = min(stamp, pose_stamp)  # the state is as old as its oldest part
-        self.used_stamps = (stamp_seconds(msg.header, received), pose_stamp)
-        return RobotState(position, (float(v.x), float(v.y)), stamp)
+        twist_stamp = stamp_seconds(msg.header, received)
+        self.used_stamps = (twist_stamp, pose_stamp)
+        # Each judged on its own: the older one must not hide one stamped in the future.
+        parts = () if pose_stamp is None else (("twist", twist_stamp), ("pose", pose_stamp))
+        return RobotState(position, (float(v.x), float(v.y)), stamp, parts)
 
     def command_velocity(self, velocity: tuple[float, float], t: float) -> None:
         self._require_open()

@@ -12,6 +12,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from ..control import AXIS_TOLERANCE
 from ..errors import InvalidParameterError, MalformedMessageError
 
 __all__ = ["JoyMapping", "JoyReader", "MalformedMessageError"]
@@ -93,8 +94,11 @@ class JoyReader:
     def read(self, axes: Sequence[float], buttons: Sequence[int]) -> tuple[float, float, bool]:
         """``(stick, trigger, mode_pressed)``: stick -1..1, trigger 0..1.
 
-        Finite values are clamped into range; a NaN or infinite axis is passed on as NaN,
-        so that the controller's watchdog rejects it in the same tick.
+        Values within :data:`~teleosand.control.AXIS_TOLERANCE` of their range (a driver's
+        rounding) are clamped into it. Farther out, a value is passed on as it is, and a NaN
+        or infinite axis as NaN: a broken reading, never full stick or full trigger, which
+        the controller's watchdog rejects in the same tick and the stick mapping reads as
+        a stop.
 
         Raises
         ------
@@ -116,14 +120,18 @@ class JoyReader:
         raw_stick = float(axes[m.stick_axis])
         raw_trigger = float(axes[m.trigger_axis])
         stick = (-raw_stick if m.invert_stick else raw_stick) + 0.0  # + 0.0: no -0.0 in logs
-        stick = max(-1.0, min(1.0, stick)) if math.isfinite(stick) else math.nan
+        if not math.isfinite(stick):
+            stick = math.nan
+        elif abs(stick) <= 1.0 + AXIS_TOLERANCE:
+            stick = max(-1.0, min(1.0, stick))
         if raw_trigger != 0.0:
             self._trigger_moved = True
         if not self._trigger_moved:
             trigger = 0.0
         elif math.isfinite(raw_trigger):
-            share = (raw_trigger - m.trigger_rest) / (m.trigger_full - m.trigger_rest)
-            trigger = max(0.0, min(1.0, share))
+            trigger = (raw_trigger - m.trigger_rest) / (m.trigger_full - m.trigger_rest)
+            if -AXIS_TOLERANCE <= trigger <= 1.0 + AXIS_TOLERANCE:
+                trigger = max(0.0, min(1.0, trigger))
         else:
             trigger = math.nan
         pressed = m.mode_button is not None and bool(buttons[m.mode_button])

@@ -20,6 +20,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import IO, Any, Protocol
 
@@ -63,7 +64,7 @@ class RosTeleopController(_Controller):
     :class:`~teleosand.teleop.TeleopLoop` builds the inputs from operator, robot and part;
     the orbital speed comes from a topic of its own. Once such a source is given, it is a
     required input like the others: none yet means no input, and its arrival time counts
-    towards the inputs' stamp, so that a silent topic goes stale.
+    as one of the inputs' stamps, so that a silent topic goes stale.
 
     Parameters
     ----------
@@ -90,15 +91,11 @@ class RosTeleopController(_Controller):
             if w is None:
                 inputs = None
             else:
-                inputs = ControlInputs(
-                    inputs.velocity,
-                    inputs.k1,
-                    inputs.k2,
-                    inputs.k2_direction,
-                    inputs.trigger,
-                    inputs.mode,
-                    min(inputs.stamp, w[1]),
-                    w[0],
+                inputs = replace(
+                    inputs,
+                    stamp=min(inputs.stamp, w[1]),
+                    orbital_speed=w[0],
+                    stamps=(*inputs.stamps, ("orbital_speed", w[1])),
                 )
         cmd = super().step(t, inputs)
         if self._on_step is not None:
@@ -139,6 +136,8 @@ def _inputs_record(u: ControlInputs | None) -> dict[str, Any] | None:
         "mode": u.mode.value,
         "stamp": u.stamp,
         "orbital_speed": u.orbital_speed,
+        "stick": u.stick,
+        "stamps": [[name, stamp] for name, stamp in u.stamps],
     }
 
 

@@ -295,6 +295,8 @@ class TeleopLoop:
             self._fault(err)
             v_cmd = (0.0, 0.0)
         if self.velocity_feed != "measured":  # only a commanded feed reads them back
+            if self._commands and t < self._commands[-1][0]:
+                self._commands.clear()  # the clock stepped back: adopt it, as the controller does
             self._commands.append((t, v_cmd))
         try:
             self.robot.command_velocity(v_cmd, t)
@@ -330,6 +332,7 @@ class TeleopLoop:
                 velocity = self._commanded_velocity(t, float(self.velocity_feed))
                 v_stamp = t
             c = curv[0]
+            robot = state.stamps or (("robot", state.stamp),)
             inputs = ControlInputs(
                 velocity,
                 c.k1,
@@ -338,6 +341,8 @@ class TeleopLoop:
                 op.trigger,
                 op.mode,
                 min(op.stamp, state.stamp, curv[1], v_stamp),
+                stick=op.stick,
+                stamps=(("operator", op.stamp), *robot, ("curvature", curv[1])),
             )
         cmd = self.controller.step(t, inputs)
         try:
