@@ -34,12 +34,14 @@ width = "thesis"
 min_force = "2N"
 max_force = "0.05kN"
 slew_rate = "250N/s"
+max_slew_gap = "10ms"
 trigger_release = 0.1
 [watchdog]
 max_input_age = "20ms"
 max_future = "1ms"
 max_speed = "500mm/s"
 max_curvature = "50/m"
+min_orbital_speed = "1000rpm"
 max_orbital_speed = "12000rpm"
 [stationary]
 tau = "80ms"
@@ -52,6 +54,7 @@ detector = "d.json"
     assert (c.min_force, c.max_force, c.slew_rate, c.trigger_release) == (2.0, 50.0, 250.0, 0.1)
     assert (c.max_input_age, c.max_future, c.max_speed) == (0.02, 0.001, 0.5)
     assert c.max_orbital_speed == pytest.approx(1256.637, rel=1e-6)
+    assert (c.max_slew_gap, c.min_orbital_speed) == (0.01, pytest.approx(104.7198, rel=1e-6))
     assert (c.stationary_tau, c.stationary_threshold, c.width) == (0.08, 0.6, "thesis")
     assert c.targets.max_depth == 1.2e-6
 
@@ -68,6 +71,9 @@ detector = "d.json"
         'targets = "ch9"',
         "[limits",
         '[targets]\nmax_depth = "-1um"',
+        '[limits]\nmax_slew_gap = "0s"',
+        '[watchdog]\nmin_orbital_speed = "2kHz"',  # not an angular speed
+        '[watchdog]\nmin_orbital_speed = "3000rad/s"',  # above max_orbital_speed
     ],
 )
 def test_bad_files_name_the_key(text: str) -> None:

@@ -99,8 +99,8 @@ def test_the_configuration_keys_are_the_config_files() -> None:
     params = {
         "preset": "thesis-flat",
         "targets": {"max_depth": "5um"},
-        "limits": {"max_force": "40N", "slew_rate": "200N/s"},
-        "watchdog": {"max_input_age": "50ms"},
+        "limits": {"max_force": "40N", "slew_rate": "200N/s", "max_slew_gap": "5ms"},
+        "watchdog": {"max_input_age": "50ms", "max_future": "2ms", "min_orbital_speed": "50rad/s"},
         "stationary": {"enabled": False},
         "rate": "500Hz",  # the node's own: not the configuration's
     }
@@ -110,13 +110,17 @@ targets = {max_depth = "5um"}
 [limits]
 max_force = "40N"
 slew_rate = "200N/s"
+max_slew_gap = "5ms"
 [watchdog]
 max_input_age = "50ms"
+max_future = "2ms"
+min_orbital_speed = "50rad/s"
 [stationary]
 enabled = false
 """
     assert cfg == parse_controller_config(text)
     assert cfg.max_input_age == pytest.approx(0.05)
+    assert (cfg.max_slew_gap, cfg.max_future, cfg.min_orbital_speed) == (0.005, 0.002, 50.0)
     assert cfg.detector is None
 
 

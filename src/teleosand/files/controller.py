@@ -13,13 +13,15 @@ read by the one reader of :mod:`teleosand.files.reader`::
     min_force = "2N"
     max_force = "60N"
     slew_rate = "500N/s"
+    max_slew_gap = "20ms"             # the longest tick gap the slew limit counts
     trigger_release = 0.05
 
     [watchdog]
     max_input_age = "100ms"
-    max_future = "5ms"
+    max_future = "5ms"                # how far ahead any input's stamp may lie
     max_speed = "1m/s"
     max_curvature = "100/m"
+    min_orbital_speed = "100rad/s"    # slower: the sander is stalling, the safe state
     max_orbital_speed = "12000rpm"
 
     [stationary]
@@ -71,6 +73,7 @@ _SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
         "min_force": ("N", "min_force"),
         "max_force": ("N", "max_force"),
         "slew_rate": ("N/s", "slew_rate"),
+        "max_slew_gap": ("s", "max_slew_gap"),
         "trigger_release": (None, "trigger_release"),
     },
     "watchdog": {
@@ -78,6 +81,7 @@ _SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
         "max_future": ("s", "max_future"),
         "max_speed": ("m/s", "max_speed"),
         "max_curvature": ("1/m", "max_curvature"),
+        "min_orbital_speed": ("rad/s", "min_orbital_speed"),
         "max_orbital_speed": ("rad/s", "max_orbital_speed"),
     },
     "stationary": {
