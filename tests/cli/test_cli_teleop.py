@@ -44,7 +44,11 @@ def test_teleop_strokes_with_a_config_file(
                  "ch7", "--duration", "4s", "--grid", "1mm", "--config", str(toml),
                  "--targets", "ch6-variable", "--out", str(tmp_path / "o")])  # fmt: skip
     assert code == 0
-    assert "stationary" in capsys.readouterr().out
+    # No pause in 4 s: the ch. 7 reversal, slow through zero, is not rest (the thesis's
+    # detector took it for rest, sec. 5.2's limit at 0.12 m/s^2).
+    out = capsys.readouterr().out
+    assert "depth-control" in out
+    assert "stationary" not in out
 
 
 def test_teleop_recorded_operator(tmp_path: Path) -> None:

@@ -77,3 +77,16 @@ def test_bad_files_name_the_key(text: str) -> None:
 
 def test_detection_can_be_disabled() -> None:
     assert parse_controller_config("[stationary]\nenabled = false").detector is None
+
+
+def test_stationary_method_and_command_lead() -> None:
+    c = parse_controller_config(
+        '[stationary]\nmethod = "thesis"\ncommand_lead = "120ms"\nlook_ahead = "0.1s"'
+    )
+    assert c.stationary_method == "thesis"
+    assert (c.cues.command_lead, c.cues.look_ahead) == (0.12, 0.1)
+    assert parse_controller_config("").stationary_method == "cues"
+    with pytest.raises(InvalidParameterError, match=r"stationary\.method"):
+        parse_controller_config('[stationary]\nmethod = "gmm"')
+    with pytest.raises(InvalidParameterError, match=r"stationary\.command_lead"):
+        parse_controller_config('[stationary]\ncommand_lead = "-5ms"')

@@ -8,7 +8,14 @@ import os
 import numpy as np
 import pytest
 
-from teleosand.control import CommandReason, ControllerConfig, Mode, TriggerScale
+from teleosand.control import (
+    CommandReason,
+    ControlInputs,
+    ControllerConfig,
+    ForceCommand,
+    Mode,
+    TriggerScale,
+)
 from teleosand.files.presets import load_preset
 from teleosand.parts import ConstantCurvaturePart
 from teleosand.sim.metrics import centreline_variation, region
@@ -261,3 +268,29 @@ def test_stale_operator_input_is_logged_as_no_stick() -> None:
     assert cmd.force == 0.0
     assert math.isnan(row.stick)  # the motion was not asked for anything
     assert row.command_vx <= loop.log.frames()[-2].command_vx  # braking, not driven on
+
+
+@pytest.mark.parametrize("first", [False, True])
+def test_the_controller_sees_the_newest_motion_command_with_its_time(first: bool) -> None:
+    """The stationary detector's lead on the robot: the command last sent, and when."""
+    loop, op = _ideal_loop(first)
+    seen: list[ControlInputs | None] = []
+    step = loop.controller.step
+
+    def spy(t: float, inputs: ControlInputs | None) -> ForceCommand:
+        seen.append(inputs)
+        return step(t, inputs)
+
+    loop.controller.step = spy  # type: ignore[method-assign]
+    for k in range(1, 20):
+        op.feed(DeviceInput(1.0, None, 1.0, k * DT))
+        loop.tick(k * DT)
+    s = loop.log.arrays()
+    for k, u in enumerate(seen):
+        assert u is not None
+        j = k if first else k - 1  # commanded after the step, the previous tick's
+        if j < 0:
+            assert u.commanded_velocity is None
+            continue
+        assert u.commanded_velocity == (s["command_vx"][j], s["command_vy"][j])
+        assert u.command_stamp == s["t"][j]

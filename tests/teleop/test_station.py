@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from teleosand.control import PROFILES, Mode, TriggerScale
+from teleosand.control import PROFILES, Mode, MotionCueDetector, TriggerScale
 from teleosand.parts import FlatPart, VariableCurvaturePart
 from teleosand.removal import Preston, Sander, depth_for_force
 from teleosand.sim import Samples, Trajectory, simulate
@@ -288,7 +288,13 @@ def test_frames_are_motion_over_the_frame_then_the_force_for_it() -> None:
         st = _station(mode, profile, part)
         mapping = StickMapping(PROFILES[profile], st.travel, 0.0)
         mapping.update(0.0, 0.0)
-        config = ControllerConfig(PAD, KP, targets=TriggerScale(7e-6, 18.5), max_input_age=0.25)
+        config = ControllerConfig(
+            PAD,
+            KP,
+            targets=TriggerScale(7e-6, 18.5),
+            max_input_age=0.25,
+            cues=MotionCueDetector(command_lead=0.0),
+        )
         ctl = TeleopController(config)
         t, x = 0.0, 0.0
         for k in range(320):
@@ -314,6 +320,8 @@ def test_frames_are_motion_over_the_frame_then_the_force_for_it() -> None:
                     u.trigger,
                     mode,
                     u.stamp,
+                    commanded_velocity=(m.velocity, 0.0),  # the station commands first
+                    command_stamp=t,
                 )
             cmd = ctl.step(t, inputs)
             x = m.position

@@ -8,6 +8,7 @@ import json
 import math
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -265,6 +266,8 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         config = ControllerConfig(preset.sander, preset.preston, targets=targets, max_force=80.0)
 
     plant = PLANTS[args.plant]
+    if not args.config:  # the stationary detector's lead is the simulated robot's delay
+        config = replace(config, cues=replace(config.cues, command_lead=plant.delay))
     R = config.sander.pad_radius
     # Keep the whole pad on the part, with room for the robot to brake from an instant stop
     # of the commanded path (0.18 m/s at 2 m/s^2 overshoots by 8 mm).

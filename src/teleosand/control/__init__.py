@@ -4,9 +4,12 @@ Imports :mod:`teleosand.removal`, numpy and scikit-learn (for fitting only); not
 hardware, the CLI or files from people. SI units throughout (m, s, N, rad).
 """
 
-from .config import TRIGGER_SCALES, ControllerConfig, TriggerScale
+from .config import STATIONARY_METHODS, TRIGGER_SCALES, ControllerConfig, TriggerScale
 from .controller import TeleopController, heading_between
 from .detector import (
+    MixtureTracker,
+    MotionCueDetector,
+    MotionCueTracker,
     StationaryDetector,
     StationaryFilter,
     fit_stationary_detector,
@@ -18,13 +21,17 @@ from .signals import SAFE_REASONS, CommandReason, ControlInputs, ForceCommand, M
 __all__ = [
     "PROFILES",
     "SAFE_REASONS",
+    "STATIONARY_METHODS",
     "TRIGGER_SCALES",
     "CommandReason",
     "ControlInputs",
     "ControllerConfig",
     "ForceCommand",
+    "MixtureTracker",
     "Mode",
     "MotionCommand",
+    "MotionCueDetector",
+    "MotionCueTracker",
     "OperatorProfile",
     "StationaryDetector",
     "StationaryFilter",

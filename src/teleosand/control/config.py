@@ -9,9 +9,13 @@ from ..checks import at_least
 from ..errors import InvalidParameterError, ParameterOutOfRangeError
 from ..removal import Preston, Sander
 from ..removal.law import WidthModel
-from .detector import StationaryDetector, load_default_detector
+from .detector import MotionCueDetector, StationaryDetector, load_default_detector
 
-__all__ = ["TRIGGER_SCALES", "ControllerConfig", "TriggerScale"]
+__all__ = ["STATIONARY_METHODS", "TRIGGER_SCALES", "ControllerConfig", "TriggerScale"]
+
+#: The stationary detectors: the operator's commands checked against the measurement
+#: (:class:`~teleosand.control.MotionCueDetector`), or the thesis's mixture (sec. 5.2).
+STATIONARY_METHODS = ("cues", "thesis")
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,9 +86,20 @@ class ControllerConfig:
     stationary_threshold : float
         The sander is stationary while the filtered probability exceeds this.
     detector : StationaryDetector or None
-        The mixture; the package's default; None disables stationary detection.
+        The thesis's mixture: the ``"thesis"`` method, and the ``"cues"`` method's fallback
+        while no operator command is known. The package's default; None disables
+        stationary detection.
     width : {"exact", "thesis"}
         Removal-width model of the law.
+    stationary_method : {"cues", "thesis"}
+        ``"cues"``: the operator's commands, which lead the robot, checked against the
+        measured velocity (``cues``); ``"thesis"``: the mixture on the measured speed alone.
+        On held-out operator sessions the cues reach precision 0.98-0.99 at recall 1.0 and
+        flag no reversal where the mixture reaches precision 0.6-0.7 and flags nearly all
+        (``scripts/detector_study.py``).
+    cues : MotionCueDetector
+        The ``"cues"`` method's parameters; ``cues.command_lead`` must be the robot's delay
+        behind its commands (250 ms by default, App. A).
 
     Examples
     --------
@@ -109,6 +124,8 @@ class ControllerConfig:
     stationary_threshold: float = 0.5
     detector: StationaryDetector | None = field(default_factory=load_default_detector)
     width: WidthModel = "exact"
+    stationary_method: str = "cues"
+    cues: MotionCueDetector = field(default_factory=MotionCueDetector)
 
     def __post_init__(self) -> None:
         if not isinstance(self.sander, Sander):
@@ -146,3 +163,9 @@ class ControllerConfig:
             raise InvalidParameterError("detector", self.detector, "a StationaryDetector or None")
         if self.width not in ("exact", "thesis"):
             raise InvalidParameterError("width", self.width, "'exact' or 'thesis'")
+        if self.stationary_method not in STATIONARY_METHODS:
+            raise InvalidParameterError(
+                "stationary_method", self.stationary_method, "'cues' or 'thesis'"
+            )
+        if not isinstance(self.cues, MotionCueDetector):
+            raise InvalidParameterError("cues", self.cues, "a MotionCueDetector")

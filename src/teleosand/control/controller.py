@@ -7,8 +7,10 @@ Each :meth:`TeleopController.step` runs, in order:
    out of range (invalid) give the safe state at once: zero force, with the reason.
 2. **Hover.** A released trigger gives zero force: the force unit lifts the pad.
 3. **Strategy.** Constant-force mode asks for the trigger's share of ``targets.max_force``.
-   Depth mode feeds the stationary detector (thesis sec. 5.2): while the filtered
-   probability of "stationary" exceeds 0.5 it asks for that same constant force, otherwise
+   Depth mode feeds the stationary detector (thesis sec. 5.2; by default the operator's
+   commands, which lead the robot, checked against the measured velocity, see
+   :class:`~teleosand.control.MotionCueDetector`): while it says "stationary" (its value
+   above ``stationary_threshold``) it asks for that same constant force, otherwise
    for the removal law's force for the trigger's share of ``targets.max_depth`` at the
    measured speed, curvatures and heading (eqs. 3.46-3.49).
 4. **Limits.** Contact commands are clamped to ``[min_force, max_force]``, then below the
@@ -32,7 +34,7 @@ import math
 from ..errors import TeleosandError
 from ..removal import BoundLaw, ContactCase, max_force_within_model
 from .config import ControllerConfig
-from .detector import StationaryFilter
+from .detector import MixtureTracker, MotionCueTracker
 from .signals import CommandReason, ControlInputs, ForceCommand, Mode
 
 __all__ = ["TeleopController", "heading_between"]
@@ -61,6 +63,16 @@ def heading_between(vx: float, vy: float, ex: float, ey: float) -> float:
     return math.atan2(across, along)
 
 
+def _stationary_tracker(c: ControllerConfig) -> MixtureTracker | MotionCueTracker:
+    """The configured stationary detector, with its run-time state."""
+    mixture = None
+    if c.detector is not None:
+        mixture = MixtureTracker(c.detector, c.stationary_tau, c.stationary_threshold)
+    if c.stationary_method == "thesis" and mixture is not None:
+        return mixture
+    return MotionCueTracker(c.cues, mixture)
+
+
 class TeleopController:
     """The per-tick controller of the robot PC.
 
@@ -85,7 +97,7 @@ class TeleopController:
 
     def __init__(self, config: ControllerConfig) -> None:
         self.config = config
-        self._filter = StationaryFilter(config.stationary_tau, config.stationary_threshold)
+        self._filter = _stationary_tracker(config)
         self._force = 0.0  # last command, N
         self._t: float | None = None
         c = config
@@ -211,7 +223,8 @@ class TeleopController:
         speed = math.hypot(vx, vy)
         stationary = 0.0
         if self._detector is not None:
-            stationary = self._filter.update(t, self._detector.probability(speed))
+            u = inputs
+            stationary = self._filter.update(t, vx, vy, u.commanded_velocity, u.command_stamp)
         trigger = float(inputs.trigger)
         if trigger <= c.trigger_release:
             return self._safe(t, CommandReason.HOVER)

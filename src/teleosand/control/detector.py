@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import resources
@@ -24,11 +25,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..checks import at_least
 from ..errors import InvalidParameterError, NonFiniteParameterError, ParameterOutOfRangeError
 from ..extras import optional_imports
 
 __all__ = [
     "DETECTOR_FORMAT",
+    "MixtureTracker",
+    "MotionCueDetector",
+    "MotionCueTracker",
     "StationaryDetector",
     "StationaryFilter",
     "fit_stationary_detector",
@@ -311,3 +316,248 @@ class StationaryFilter:
     def stationary(self) -> bool:
         """Whether the filtered probability exceeds the threshold."""
         return self.value > self.threshold
+
+
+class MixtureTracker:
+    """The thesis's detector at run time: the mixture's posterior, low-pass filtered.
+
+    Parameters
+    ----------
+    detector : StationaryDetector
+    tau : float
+        The filter's time constant, s.
+    threshold : float
+        The decision threshold on the filtered probability.
+
+    Notes
+    -----
+    Same interface as :class:`MotionCueTracker`; the commanded velocity is ignored.
+    """
+
+    __slots__ = ("_filter", "detector")
+
+    def __init__(self, detector: StationaryDetector, tau: float, threshold: float) -> None:
+        self.detector = detector
+        self._filter = StationaryFilter(tau, threshold)
+
+    @property
+    def value(self) -> float:
+        """The filtered probability of "stationary", 0..1."""
+        return self._filter.value
+
+    def reset(self) -> None:
+        """Forget the history."""
+        self._filter.reset()
+
+    def update(
+        self,
+        t: float,
+        vx: float,
+        vy: float,
+        command: tuple[float, float] | None = None,
+        command_stamp: float | None = None,
+    ) -> float:
+        """Feed the measured velocity (m/s) at time ``t`` (s); return the filtered probability."""
+        return self._filter.update(t, self.detector.probability(math.hypot(vx, vy)))
+
+
+@dataclass(frozen=True, slots=True)
+class MotionCueDetector:
+    """Stationary detection from the operator's commands, checked against the measurement.
+
+    The robot follows the operator's velocity commands ``command_lead`` s late, so the
+    controller knows the robot's velocity now and over the next ``command_lead`` s from the
+    commands it has sent. The sander is **stationary** from the moment the commands say the
+    robot is at rest and will stay at rest for ``look_ahead`` s more, and stays stationary
+    until they say it moves. A reversal passes through zero and moves on at once, and a
+    creep is a command that is slow but not zero: neither is rest. The measured velocity
+    vetoes both decisions: a robot whose vector-averaged measured speed exceeds
+    ``moving_speed`` is not stationary, whatever was commanded.
+
+    Without a command (none given, none finite, or none newer than ``command_timeout``)
+    the controller's mixture decides (:class:`MixtureTracker`, the thesis's method), or
+    nothing is stationary if it has none.
+
+    Parameters
+    ----------
+    command_lead : float
+        How long after a command the robot executes it, s (App. A: about 250 ms; 0 for a
+        robot that is where its commands put it).
+    look_ahead : float
+        How long the commands must stay at rest beyond the robot's present before the
+        sander counts as stationary, s. Only ``command_lead`` of it is known: the rest of it
+        the commands must already have been at rest (the time since the last motion).
+    rest_command : float
+        Commanded speeds up to this are rest, m/s (a released stick commands exactly zero).
+    moving_speed : float
+        A vector-averaged measured speed above this is motion, m/s.
+    velocity_tau : float
+        Time constant of the measured velocity's vector average, s.
+    command_timeout : float
+        A command older than this (s) no longer counts.
+
+    Examples
+    --------
+    >>> d = MotionCueDetector()
+    >>> d.command_lead, d.look_ahead
+    (0.25, 0.15)
+    """
+
+    command_lead: float = 0.25
+    look_ahead: float = 0.15
+    rest_command: float = 1e-5
+    moving_speed: float = 0.01
+    velocity_tau: float = 0.02
+    command_timeout: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name, unit in (("command_lead", "s"), ("look_ahead", "s"), ("rest_command", "m/s")):
+            object.__setattr__(self, name, at_least(f"cues.{name}", getattr(self, name), unit))
+        for name, unit in (
+            ("moving_speed", "m/s"),
+            ("velocity_tau", "s"),
+            ("command_timeout", "s"),
+        ):
+            value = at_least(f"cues.{name}", getattr(self, name), unit, strict=True)
+            object.__setattr__(self, name, value)
+
+
+class MotionCueTracker:
+    """A :class:`MotionCueDetector` at run time: its history and its decision.
+
+    Parameters
+    ----------
+    cues : MotionCueDetector
+    fallback : MixtureTracker, optional
+        What decides while there is no usable command; fed every tick, so that it is
+        ready when the commands stop.
+
+    Attributes
+    ----------
+    value : float
+        With a command: 1.0 while the sander is judged stationary, else 0.0. Without: the
+        fallback's filtered probability (0.0 with no fallback).
+
+    Examples
+    --------
+    >>> tr = MotionCueTracker(MotionCueDetector(command_lead=0.1, look_ahead=0.05))
+    >>> for k in range(100):  # the operator commands rest from t = 0 on
+    ...     v = tr.update(k * 0.01, 0.0, 0.0, (0.0, 0.0), k * 0.01)
+    >>> v
+    1.0
+    >>> tr.update(1.0, 0.0, 0.0, (0.1, 0.0), 1.0)  # moves again: the robot, 0.1 s later
+    1.0
+    >>> [tr.update(1.0 + k * 0.01, 0.0, 0.0, (0.1, 0.0), 1.0 + k * 0.01) for k in (9, 10)]
+    [1.0, 0.0]
+    """
+
+    __slots__ = (
+        "_command_at",
+        "_first_command",
+        "_held",
+        "_t",
+        "_transitions",
+        "_vx",
+        "_vy",
+        "cues",
+        "fallback",
+        "value",
+    )
+
+    def __init__(self, cues: MotionCueDetector, fallback: MixtureTracker | None = None) -> None:
+        self.cues = cues
+        self.fallback = fallback
+        self.value = 0.0
+        self._held = False
+        self._transitions: deque[tuple[float, bool]] = deque()  # (stamp, command at rest)
+        self._first_command = math.inf
+        self._command_at = -math.inf
+        self._t: float | None = None
+        self._vx = self._vy = 0.0
+
+    def reset(self) -> None:
+        """Forget the history: not stationary, no commands seen."""
+        self.value = 0.0
+        self._held = False
+        self._transitions.clear()
+        self._first_command = math.inf
+        self._command_at = -math.inf
+        self._t = None
+        self._vx = self._vy = 0.0
+        if self.fallback is not None:
+            self.fallback.reset()
+
+    def _averaged_speed(self, t: float, vx: float, vy: float) -> float:
+        """Update the measured velocity's vector average; return its magnitude, m/s."""
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            return math.inf  # a broken measurement is no evidence of rest
+        if self._t is None:
+            self._vx, self._vy, self._t = vx, vy, t
+        elif t > self._t:
+            k = -math.expm1(-(t - self._t) / self.cues.velocity_tau)
+            self._vx += k * (vx - self._vx)
+            self._vy += k * (vy - self._vy)
+            self._t = t
+        return math.hypot(self._vx, self._vy)
+
+    def _record(self, t: float, command: object, stamp: object) -> None:
+        """Keep a command's rest/motion transition; a broken or future command is none."""
+        if command is None:
+            return
+        try:
+            cx, cy = float(command[0]), float(command[1])  # type: ignore[index]
+            s = t if stamp is None else float(stamp)  # type: ignore[arg-type]
+        except (TypeError, ValueError, IndexError, KeyError, OverflowError):
+            return
+        if not (math.isfinite(cx) and math.isfinite(cy) and self._command_at <= s <= t):
+            return
+        rest = math.hypot(cx, cy) <= self.cues.rest_command
+        if not self._transitions or self._transitions[-1][1] is not rest:
+            self._transitions.append((s, rest))
+        self._command_at = s
+        self._first_command = min(self._first_command, s)
+
+    def update(
+        self,
+        t: float,
+        vx: float,
+        vy: float,
+        command: tuple[float, float] | None = None,
+        command_stamp: float | None = None,
+    ) -> float:
+        """Feed one tick; return 1.0 if the sander is stationary, else 0.0 (see ``value``).
+
+        Parameters
+        ----------
+        t : float
+            Tick time, s.
+        vx, vy : float
+            Measured velocity, m/s.
+        command : tuple of float, optional
+            The operator's newest velocity command to the robot, m/s.
+        command_stamp : float, optional
+            When that command was issued, s; ``t`` if None.
+        """
+        c = self.cues
+        speed = self._averaged_speed(t, vx, vy)
+        p = 0.0 if self.fallback is None else self.fallback.update(t, vx, vy)
+        self._record(t, command, command_stamp)
+        now = t - c.command_lead  # the robot executes now what was commanded then
+        if not (self._first_command <= now and 0.0 <= t - self._command_at <= c.command_timeout):
+            self._held = False
+            self.value = p
+            return p
+        tr = self._transitions
+        while len(tr) > 1 and tr[1][0] <= now:
+            tr.popleft()
+        at_rest = tr[0][1] and speed <= c.moving_speed
+        if at_rest and not self._held:
+            # Entering: the rest must last look_ahead, as far as the commands tell; what
+            # they cannot tell yet (look_ahead beyond command_lead), it must have lasted.
+            known = min(c.look_ahead, c.command_lead)
+            at_rest = (len(tr) == 1 or tr[1][0] > now + known) and (
+                tr[0][0] <= now - (c.look_ahead - known)
+            )
+        self._held = at_rest
+        self.value = 1.0 if at_rest else 0.0
+        return self.value

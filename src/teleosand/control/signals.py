@@ -71,6 +71,14 @@ class ControlInputs:
         When the oldest of these values was measured, s, on the controller's clock.
     orbital_speed : float or None
         Measured orbital speed of the sander, rad/s; None uses the sander preset's.
+    commanded_velocity : tuple of float or None
+        The operator's newest velocity command to the robot ``(vx, vy)``, m/s, which the
+        robot executes some delay later: the stationary detector's lead on the robot
+        (:class:`~teleosand.control.MotionCueDetector`). None when unknown; the detector
+        then falls back to the measured speed.
+    command_stamp : float or None
+        When ``commanded_velocity`` was issued, s, on the controller's clock; None: at the
+        tick.
     """
 
     velocity: tuple[float, float]
@@ -81,6 +89,8 @@ class ControlInputs:
     mode: Mode
     stamp: float
     orbital_speed: float | None = None
+    commanded_velocity: tuple[float, float] | None = None
+    command_stamp: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,7 +107,8 @@ class ForceCommand:
     requested : float
         The strategy's force before the range and slew limits, N (0 in a safe state).
     stationary : float
-        Filtered probability that the sander is stationary, 0..1.
+        The stationary detector's value, 0..1: its decision (1 or 0) from the operator's
+        commands, else the thesis mixture's filtered probability.
     case : ContactCase or None
         Contact case of the law's solution (depth control only).
     saturated : bool

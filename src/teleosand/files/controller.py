@@ -24,7 +24,10 @@ read by the one reader of :mod:`teleosand.files.reader`::
 
     [stationary]
     enabled = true
-    tau = "50ms"
+    method = "cues"                   # or "thesis": the mixture on the measured speed alone
+    command_lead = "250ms"            # the robot's delay behind the operator's commands
+    look_ahead = "150ms"              # how long the commanded rest must last
+    tau = "50ms"                      # the mixture's filter (method "thesis", and fallback)
     threshold = 0.5
     detector = "my-detector.json"     # relative to the file; the package's default if absent
 
@@ -53,7 +56,14 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..control import TRIGGER_SCALES, ControllerConfig, StationaryDetector, TriggerScale
+from ..control import (
+    STATIONARY_METHODS,
+    TRIGGER_SCALES,
+    ControllerConfig,
+    MotionCueDetector,
+    StationaryDetector,
+    TriggerScale,
+)
 from ..errors import InvalidParameterError
 from .presets import DEFAULT_PRESET, load_preset, preset_names
 from .reader import Fields, Style, parse_toml, read_text
@@ -92,6 +102,14 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "targets.max_force": ("targets", "max_force"),
     "width": ("", "width"),
     "detector": ("stationary", "detector"),
+    "stationary_method": ("stationary", "method"),
+    "cues.command_lead": ("stationary", "command_lead"),
+    "cues.look_ahead": ("stationary", "look_ahead"),
+}
+# [stationary] keys of the MotionCueDetector -> (SI unit, its field)
+_CUES: dict[str, tuple[str, str]] = {
+    "command_lead": ("s", "command_lead"),
+    "look_ahead": ("s", "look_ahead"),
 }
 
 
@@ -173,9 +191,14 @@ def _read(top: Fields, base: Path | None) -> ControllerConfig:
             kwargs["detector"] = load_detector(path)
         except InvalidParameterError as err:
             raise stationary.error("detector", str(path), err.allowed) from None
+    if stationary.has("method"):
+        kwargs["stationary_method"] = stationary.text("method", choices=STATIONARY_METHODS)
+    cues = {f: stationary.quantity(k, unit) for k, (unit, f) in _CUES.items() if stationary.has(k)}
     for t in tables.values():
         t.finish()
     try:
+        if cues:
+            kwargs["cues"] = MotionCueDetector(**cues)
         return ControllerConfig(preset.sander, preset.preston, **kwargs)
     except InvalidParameterError as err:  # a value the configuration refuses: name its key
         section, key = _FIELDS.get(err.name, ("", err.name))

@@ -99,6 +99,8 @@ class RosTeleopController(_Controller):
                     inputs.mode,
                     min(inputs.stamp, w[1]),
                     w[0],
+                    inputs.commanded_velocity,
+                    inputs.command_stamp,
                 )
         cmd = super().step(t, inputs)
         if self._on_step is not None:

@@ -268,6 +268,7 @@ class TeleopLoop:
         self._state: RobotState | None = None
         self._curv: tuple[LocalCurvature, float] | None = None
         self._commands: deque[tuple[float, tuple[float, float]]] = deque()
+        self._last_command: tuple[float, tuple[float, float]] | None = None  # (issued at, v)
         self._max_age = controller.config.max_input_age
         self._threshold = controller.config.stationary_threshold
         self._fresh = False
@@ -296,6 +297,7 @@ class TeleopLoop:
             v_cmd = (0.0, 0.0)
         if self.velocity_feed != "measured":  # only a commanded feed reads them back
             self._commands.append((t, v_cmd))
+        self._last_command = (t, v_cmd)  # the stationary detector's lead on the robot
         try:
             self.robot.command_velocity(v_cmd, t)
         except Exception as err:
@@ -330,6 +332,7 @@ class TeleopLoop:
                 velocity = self._commanded_velocity(t, float(self.velocity_feed))
                 v_stamp = t
             c = curv[0]
+            last = self._last_command
             inputs = ControlInputs(
                 velocity,
                 c.k1,
@@ -338,6 +341,8 @@ class TeleopLoop:
                 op.trigger,
                 op.mode,
                 min(op.stamp, state.stamp, curv[1], v_stamp),
+                commanded_velocity=None if last is None else last[1],
+                command_stamp=None if last is None else last[0],
             )
         cmd = self.controller.step(t, inputs)
         try:

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from ..control import (
     ControllerConfig,
     Mode,
+    MotionCueDetector,
     OperatorProfile,
     StickMapping,
     TeleopController,
@@ -191,7 +192,13 @@ class SandingStation:
         mapping.update(0.0, 0.0)  # the commanded path starts at rest at t = 0
         self.loop = TeleopLoop(
             TeleopController(
-                ControllerConfig(sander, preston, targets=targets, max_input_age=input_timeout)
+                ControllerConfig(
+                    sander,
+                    preston,
+                    targets=targets,
+                    max_input_age=input_timeout,
+                    cues=MotionCueDetector(command_lead=0.0),  # the ideal robot: no delay
+                )
             ),
             self.robot,
             self.force_unit,
