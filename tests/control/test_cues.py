@@ -1,6 +1,6 @@
 """The stationary detector on motion cues against the thesis's, on held-out sessions.
 
-The sessions here use seeds from 1000 up; the detector's parameters were chosen on seeds
+The sessions here use seeds from 2000 up; the detector's parameters were chosen on seeds
 0-9 (``scripts/detector_study.py`` keeps the same split), so these are held out.
 """
 
@@ -32,7 +32,7 @@ from teleosand.errors import InvalidParameterError
 
 from .helpers import config, inputs
 
-HELD_OUT = 1000  # first held-out seed
+HELD_OUT = 2000  # first held-out seed
 
 
 def cues() -> MotionCueTracker:
@@ -194,3 +194,22 @@ def test_controller_uses_the_command_to_tell_creep_from_rest() -> None:
     old = config(slew_rate=1e9, stationary_method="thesis")
     assert _run(TeleopController(old), 0.002) is CommandReason.STATIONARY
     assert _run(TeleopController(config(detector=None)), 0.0) is CommandReason.DEPTH_CONTROL
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("noise", [0.5e-3, 1e-3, 2e-3])
+def test_the_detector_table_on_held_out_sessions(noise: float) -> None:
+    """The table of scripts/detector_study.py: every noise level and tick rate."""
+    i = {0.5e-3: 0, 1e-3: 1, 2e-3: 2}[noise]
+    sessions = [operator_session(120.0, noise=noise, seed=HELD_OUT + 100 * i + k) for k in range(4)]
+    for rate in (1000.0, 200.0, 100.0, 50.0, 20.0):
+        c = scores(sessions, cues, rate)
+        assert c.precision >= 0.95, rate
+        assert c.recall >= 0.98, rate
+        assert c.median_onset <= 0.05, rate
+        assert c.creep_flagged == 0, rate
+        if rate >= 100.0:
+            assert c.reversals_flagged == 0, rate
+        old = scores(sessions, thesis, rate, with_command=False)
+        assert old.precision < 0.8, rate
+        assert old.reversals_flagged > 0.9 * old.reversals, rate
