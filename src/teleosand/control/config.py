@@ -94,9 +94,9 @@ class ControllerConfig:
     stationary_method : {"cues", "thesis"}
         ``"cues"``: the operator's commands, which lead the robot, checked against the
         measured velocity (``cues``); ``"thesis"``: the mixture on the measured speed alone.
-        On held-out operator sessions the cues reach precision 0.98-0.99 at recall 1.0 and
-        flag no reversal where the mixture reaches precision 0.6-0.7 and flags nearly all
-        (``scripts/detector_study.py``).
+        On held-out operator sessions the cues reach precision 0.99 at recall 1.0 and flag
+        no reversal, where the mixture reaches precision 0.57-0.73 and flags nearly all
+        (``scripts/detector_study.py``; see the controller's documentation page).
     cues : MotionCueDetector
         The ``"cues"`` method's parameters; ``cues.command_lead`` must be the robot's delay
         behind its commands (250 ms by default, App. A).

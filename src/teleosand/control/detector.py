@@ -10,6 +10,13 @@ exceeds 0.5 the controller applies a constant force instead of the law.
 
 Fitting uses scikit-learn; the per-tick posterior is evaluated in closed form with ``math``
 (about 0.2 us), since ``GaussianMixture.predict_proba`` costs some 100 us a call.
+
+The mixture sees the speed only, and cannot tell rest from creep (slow but moving) or from a
+minimum-jerk reversal, whose speed and deceleration both vanish at the turn. The controller
+knows more: the operator's velocity commands, which the robot executes about 250 ms later.
+:class:`MotionCueDetector` uses them, checked against the measured velocity, and is the
+controller's default; :class:`MixtureTracker` runs the thesis's method with the same
+interface, as the alternative and as the fallback while no command is known.
 """
 
 from __future__ import annotations
