@@ -1,7 +1,8 @@
 """Per-tick latency of the full teleoperation controller against the bare law call.
 
-One tick is ``TeleopController.step``: the watchdog's checks, the stationary detector's
-closed-form posterior and filter, the removal law, the range and slew limits. The inputs
+One tick is ``TeleopController.step``: the watchdog's checks, the stationary detector (the
+operator's commands, 250 ms ahead of the robot, and the mixture's closed-form posterior and
+filter beside them as the fallback), the removal law, the range and slew limits. The inputs
 are the thesis's back-and-forth pass (x = A sin(2 pi t / 4 s), A = 85 mm) at 1 kHz of
 simulated time on one Table 4.1 part, with a pause in the middle so that the stationary
 branch runs too. The baseline, measured in the same run on the same samples, is the bare
@@ -51,10 +52,13 @@ def main() -> None:
     omega = 2.0 * math.pi / 4.0
     v = 0.085 * omega * np.cos(omega * t)
     v[(t % 20.0 > 10.0) & (t % 20.0 < 11.0)] = 0.0  # a one-second pause every 20 s
+    lead = round(config.cues.command_lead / 1e-3)  # the operator's commands lead the robot
+    command = np.concatenate([v[lead:], np.full(lead, v[-1])])
     inputs = [
-        ControlInputs((float(vk), 0.0), k1, k2, (0.0, 1.0), 1.0, Mode.DEPTH, float(tk))
-        for tk, vk in zip(t, v, strict=True)
-    ]
+        ControlInputs((float(vk), 0.0), k1, k2, (0.0, 1.0), 1.0, Mode.DEPTH, float(tk),
+                      commanded_velocity=(float(ck), 0.0), command_stamp=float(tk))
+        for tk, vk, ck in zip(t, v, command, strict=True)
+    ]  # fmt: skip
     ctl = TeleopController(config)
     sander, kp = config.sander, config.preston
     for k in range(2000):  # warm up caches and the compiled kernels

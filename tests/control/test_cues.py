@@ -128,6 +128,32 @@ def test_reversal_through_zero_is_not_rest_but_a_pause_is() -> None:
             assert max(seen[30:]) == 0.0
 
 
+def _sinusoid_flags(tracker: StationaryTracker, rate: float, command: bool) -> int:
+    """Ticks judged stationary on the thesis's pass x = A sin(2 pi t / 4 s), robot 250 ms
+    behind its commands: it never rests, its speed passes zero every 2 s."""
+    w, a = 2.0 * math.pi / 4.0, 0.104 * 2.0 * math.pi / 4.0
+    flagged, prev = 0, None
+    for k in range(round(20.0 * rate)):
+        t = k / rate
+        v = a * math.cos(w * (t - 0.25)) if t > 0.25 else 0.0
+        if command and prev is not None:
+            p = tracker.update(t, v, 0.0, prev, t - 1.0 / rate)
+        else:
+            p = tracker.update(t, v, 0.0)
+        prev = (a * math.cos(w * t), 0.0)
+        flagged += int(t > 1.0 and p > 0.5)
+    return flagged
+
+
+@pytest.mark.parametrize("rate", [100.0, 20.0, 10.0, 5.0])
+def test_the_sinusoid_reversals_are_not_rest_at_any_tick_rate(rate: float) -> None:
+    assert _sinusoid_flags(cues(), rate, command=True) == 0
+
+
+def test_the_thesis_detector_flags_the_sinusoid_at_20_hz() -> None:
+    assert _sinusoid_flags(thesis(), 20.0, command=False) > 0
+
+
 def test_zero_lead_needs_the_rest_to_have_lasted() -> None:
     """With no lead (a robot that is where its commands put it) nothing of the future is
     known: the commanded rest must already have lasted look_ahead."""
