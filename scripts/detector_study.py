@@ -13,7 +13,9 @@ Detectors: ``cues`` (:class:`~teleosand.control.MotionCueDetector`, the default)
 level and tick rate: precision and recall of the "at rest" ticks, the reversals flagged
 (stationary within 0.25 s of the zero crossing), the share of creep ticks flagged, and the
 median onset (robot stops -> detection) and release (robot starts -> release) delays.
-A second table runs the cue detector on robots whose delay is not the 250 ms it assumes.
+A second table runs the cue detector on robots whose delay is not the 250 ms it assumes; a
+third gives the force-time that each detector's false detections add outside the pauses,
+the controller run tick by tick on a flat part in depth mode at full trigger.
 
 Run from the repository root (about a minute)::
 
@@ -33,10 +35,14 @@ from typing import Any
 import numpy as np
 
 from teleosand.control import (
+    ControlInputs,
+    ControllerConfig,
     MixtureTracker,
+    Mode,
     MotionCueDetector,
     MotionCueTracker,
     StationaryDetector,
+    TeleopController,
     fit_stationary_detector,
     load_default_detector,
 )
@@ -48,6 +54,7 @@ from teleosand.control.recording import (
     score_detections,
     stationary_decisions,
 )
+from teleosand.files.presets import load_preset
 
 NOISES = (0.5e-3, 1e-3, 2e-3)  # m/s on each axis
 RATES = (1000.0, 200.0, 100.0, 50.0, 20.0)  # Hz
@@ -104,13 +111,60 @@ def row(c: DetectionScores) -> dict[str, Any]:
     }
 
 
+def forces(session: OperatorSession, config: ControllerConfig) -> np.ndarray:
+    """The controller's force on a flat part, depth mode, full trigger, tick by tick, N."""
+    ctl = TeleopController(config)
+    t, vx, vy, cmd = (a.tolist() for a in (session.t, session.vx, session.vy, session.command))
+    out = np.empty(len(t))
+    for k in range(len(t)):
+        u = ControlInputs(
+            (vx[k], vy[k]),
+            0.0,
+            0.0,
+            (0.0, 1.0),
+            1.0,
+            Mode.DEPTH,
+            t[k],
+            commanded_velocity=(cmd[k - 1], 0.0) if k else None,
+            command_stamp=t[k - 1] if k else None,
+        )
+        out[k] = ctl.step(t[k], u).force
+    return out
+
+
+def extra_force_time(sessions: list[OperatorSession], rate: float) -> dict[str, float]:
+    """Force-time outside the pauses that each detector adds to the law's, in %.
+
+    Outside the pauses the law's force is the right one: what a detector adds there is its
+    false detections' constant force (and the slew back down).
+    """
+    p = load_preset("thesis-flat")
+    base = ControllerConfig(p.sander, p.preston, max_force=80.0)
+    configs = {
+        "cues": base,
+        "thesis": ControllerConfig(p.sander, p.preston, max_force=80.0, stationary_method="thesis"),
+        "none": ControllerConfig(p.sander, p.preston, max_force=80.0, detector=None),
+    }
+    totals = dict.fromkeys(configs, 0.0)
+    for s in sessions:
+        r = s.resampled(rate)
+        moving = ~r.at_rest & (r.t >= r.scored_from)
+        for name, cfg in configs.items():
+            totals[name] += float(forces(r, cfg)[moving].sum())
+    law = totals["none"]
+    return {name: round(100.0 * (totals[name] - law) / law, 2) for name in ("cues", "thesis")}
+
+
 def study(n_sessions: int, duration: float) -> dict[str, Any]:
     refit = refit_mixture(duration)
     dets = detectors(refit)
     rows = []
+    force_time = []
     for i, noise in enumerate(NOISES):
         seeds = [HELD_OUT + 100 * i + k for k in range(n_sessions)]
         sessions = [operator_session(duration, noise=noise, seed=s) for s in seeds]
+        extra = extra_force_time(sessions, 100.0)
+        force_time.append({"noise_mm_s": noise * 1e3, "rate_hz": 100.0, **extra})
         for rate in RATES:
             for name, (make, command) in dets.items():
                 c = score(sessions, make, rate, command)
@@ -132,6 +186,7 @@ def study(n_sessions: int, duration: float) -> dict[str, Any]:
         "refit_mixture": {"weights": refit.weights, "stds": refit.stds},
         "rows": rows,
         "lead_mismatch": lead,
+        "extra_force_time_percent": force_time,
         "targets": targets(rows),
     }
 
@@ -180,6 +235,9 @@ def print_table(result: dict[str, Any]) -> None:
             f"{r['robot_delay_ms']:>8.0f} {r['precision']:>6.3f} {r['recall']:>6.3f} {rev:>9} "
             f"{r['onset_ms']:>7.0f} {r['release_ms']:>7.0f}"
         )
+    print("\nforce-time outside the pauses added to the law's (flat part, depth mode, 100 Hz):")
+    for r in result["extra_force_time_percent"]:
+        print(f"  {r['noise_mm_s']:.1f} mm/s: cues {r['cues']:+.1f} %, thesis {r['thesis']:+.1f} %")
     print("\ntargets (cues):")
     for name, ok in result["targets"].items():
         print(f"  {'met' if ok else 'MISSED':<6} {name}")

@@ -223,8 +223,9 @@ class TeleopController:
         speed = math.hypot(vx, vy)
         stationary = 0.0
         if self._detector is not None:
-            u = inputs
-            stationary = self._filter.update(t, vx, vy, u.commanded_velocity, u.command_stamp)
+            stationary = self._filter.update(
+                t, vx, vy, inputs.commanded_velocity, inputs.command_stamp
+            )
         trigger = float(inputs.trigger)
         if trigger <= c.trigger_release:
             return self._safe(t, CommandReason.HOVER)
