@@ -65,6 +65,8 @@ def to_inputs(d: dict[str, Any] | None) -> ControlInputs | None:
         Mode(d["mode"]),
         d["stamp"],
         d["orbital_speed"],
+        None if d["commanded_velocity"] is None else tuple(d["commanded_velocity"]),
+        d["command_stamp"],
     )
 
 

@@ -131,7 +131,7 @@ def warm_up(config: ControllerConfig, part: Part) -> float:
 def _inputs_record(u: ControlInputs | None) -> dict[str, Any] | None:
     if u is None:
         return None
-    d = u.k2_direction
+    d, c = u.k2_direction, u.commanded_velocity
     return {
         "velocity": [u.velocity[0], u.velocity[1]],
         "k1": u.k1,
@@ -141,6 +141,8 @@ def _inputs_record(u: ControlInputs | None) -> dict[str, Any] | None:
         "mode": u.mode.value,
         "stamp": u.stamp,
         "orbital_speed": u.orbital_speed,
+        "commanded_velocity": None if c is None else [c[0], c[1]],
+        "command_stamp": u.command_stamp,
     }
 
 
