@@ -58,6 +58,23 @@ def scores(
     return DetectionScores.combined(out)
 
 
+def test_session_labels_match_its_motion() -> None:
+    s = operator_session(90.0, noise=0.0, seed=HELD_OUT + 70)
+    lag = round(s.delay * s.rate)
+    np.testing.assert_array_equal(s.velocity[lag:], s.command[:-lag])  # the robot, late
+    assert np.all(s.velocity[s.at_rest] == 0.0)
+    creep = np.abs(s.velocity[s.creep])
+    assert 2e-3 <= creep.max() <= 5e-3
+    for r in s.reversals:
+        k = round(r * s.rate)
+        assert s.velocity[k - 5] * s.velocity[k + 5] < 0.0  # through zero, either way
+    for a, b in s.pauses[1:]:  # after the initial one
+        assert 0.2 - 1e-9 <= b - a <= 3.0 + 1e-9 or b >= s.t[-1]  # the last may be cut
+    assert s.resampled(20.0).t.size == s.t.size // 50
+    with pytest.raises(InvalidParameterError):
+        s.resampled(30.0)
+
+
 @pytest.fixture(scope="module")
 def noisy() -> list[OperatorSession]:
     """Held out, at the noisiest level of the study (2 mm/s on each axis)."""
