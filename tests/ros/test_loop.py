@@ -67,6 +67,8 @@ def to_inputs(d: dict[str, Any] | None) -> ControlInputs | None:
         d["orbital_speed"],
         d["stick"],
         tuple((name, stamp) for name, stamp in d["stamps"]),
+        None if d["commanded_velocity"] is None else tuple(d["commanded_velocity"]),
+        d["command_stamp"],
     )
 
 

@@ -363,3 +363,29 @@ def test_after_the_clock_steps_back_the_commanded_velocity_feed_recovers() -> No
         cmd = loop.tick(t)
     assert ctl.fed[-1] == (0.1, 0.0)  # the newest command on the new clock, not none at all
     assert cmd.reason is CommandReason.DEPTH_CONTROL
+
+
+@pytest.mark.parametrize("first", [False, True])
+def test_the_controller_sees_the_newest_motion_command_with_its_time(first: bool) -> None:
+    """The stationary detector's lead on the robot: the command last sent, and when."""
+    loop, op = _ideal_loop(first)
+    seen: list[ControlInputs | None] = []
+    step = loop.controller.step
+
+    def spy(t: float, inputs: ControlInputs | None) -> ForceCommand:
+        seen.append(inputs)
+        return step(t, inputs)
+
+    loop.controller.step = spy  # type: ignore[method-assign]
+    for k in range(1, 20):
+        op.feed(DeviceInput(1.0, None, 1.0, k * DT))
+        loop.tick(k * DT)
+    s = loop.log.arrays()
+    for k, u in enumerate(seen):
+        assert u is not None
+        j = k if first else k - 1  # commanded after the step, the previous tick's
+        if j < 0:
+            assert u.commanded_velocity is None
+            continue
+        assert u.commanded_velocity == (s["command_vx"][j], s["command_vy"][j])
+        assert u.command_stamp == s["t"][j]

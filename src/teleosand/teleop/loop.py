@@ -268,6 +268,7 @@ class TeleopLoop:
         self._state: RobotState | None = None
         self._curv: tuple[LocalCurvature, float] | None = None
         self._commands: deque[tuple[float, tuple[float, float]]] = deque()
+        self._last_command: tuple[float, tuple[float, float]] | None = None  # (issued at, v)
         self._max_age = controller.config.max_input_age
         self._threshold = controller.config.stationary_threshold
         self._fresh = False
@@ -298,6 +299,7 @@ class TeleopLoop:
             if self._commands and t < self._commands[-1][0]:
                 self._commands.clear()  # the clock stepped back: adopt it, as the controller does
             self._commands.append((t, v_cmd))
+        self._last_command = (t, v_cmd)  # the stationary detector's lead on the robot
         try:
             self.robot.command_velocity(v_cmd, t)
         except Exception as err:
@@ -333,6 +335,7 @@ class TeleopLoop:
                 v_stamp = t
             c = curv[0]
             robot = state.stamps or (("robot", state.stamp),)
+            last = self._last_command
             inputs = ControlInputs(
                 velocity,
                 c.k1,
@@ -343,6 +346,8 @@ class TeleopLoop:
                 min(op.stamp, state.stamp, curv[1], v_stamp),
                 stick=op.stick,
                 stamps=(("operator", op.stamp), *robot, ("curvature", curv[1])),
+                commanded_velocity=None if last is None else last[1],
+                command_stamp=None if last is None else last[0],
             )
         cmd = self.controller.step(t, inputs)
         try:
