@@ -1008,14 +1008,36 @@ def bound_point(
     s: float,
     mode: int,
     floor: float,
-    weights: np.ndarray,
     from_force: bool,
 ) -> tuple[float, float, float, float, int, int]:
     """The bound law's fast path for one depth (m) or, ``from_force``, one force (N), at one
     speed (m/s), with ``kpv`` the Preston coefficient times the abrasive speed: (force,
     depth, width, max compression, case, number of forces), the depth ``inf`` for a
     stationary pad under load; case -1 where the point is outside the fast path's domain.
-    Curvatures within ``floor`` of zero count as zero, as in the general path."""
+    Curvatures within ``floor`` of zero count as zero, as in the general path. For a speed
+    constant over the pad: an array argument would cost a tenth of the call to unbox."""
+    return weighted_bound_point(
+        NO_WEIGHTS, value, speed, k1, k2, heading, kpv, R, s, mode, floor, from_force
+    )
+
+
+@_jit
+def weighted_bound_point(
+    weights: np.ndarray,
+    value: float,
+    speed: float,
+    k1: float,
+    k2: float,
+    heading: float,
+    kpv: float,
+    R: float,
+    s: float,
+    mode: int,
+    floor: float,
+    from_force: bool,
+) -> tuple[float, float, float, float, int, int]:
+    """:func:`bound_point` for a speed that varies over the pad (``weights``, first, so that
+    the bound law can bind it)."""
     if not _in_fast_domain(value, speed, k1, k2, heading, mode):
         return value, math.nan, math.nan, math.nan, -1, 0
     c1 = _snap(k1, floor)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
+from functools import partial
 from typing import Any, Literal, NamedTuple
 
 import numba
@@ -39,14 +40,8 @@ _DEFAULT_SPEED = OrbitSpeed()
 _CASES = tuple(sorted(ContactCase, key=int))
 _FLOOR = CURVATURE_FLOOR
 # value, speed, k1, k2, heading, kp * v, pad radius, stiffness; width mode; curvature floor;
-# the radial polynomial of the abrasive speed; whether the value is a force
-_FAST_TYPES = (
-    *(numba.float64,) * 8,
-    numba.int64,
-    numba.float64,
-    numba.float64[::1],
-    numba.boolean,
-)
+# whether the value is a force
+_FAST_TYPES = (*(numba.float64,) * 8, numba.int64, numba.float64, numba.boolean)
 _PARALLEL_FROM = 20_000  # points; below this the threads' start-up outweighs the gain
 
 
@@ -129,9 +124,13 @@ def _preston(preston: Preston | float) -> float:
 
 
 @functools.cache
-def _fast_path() -> Any:
-    """The compiled fast path, looked up once per process."""
-    return _kernels.entry_point(_kernels.bound_point, *_FAST_TYPES)
+def _fast_paths() -> tuple[Any, Any]:
+    """The compiled fast paths, for a speed constant over the pad and for one that varies,
+    looked up once per process."""
+    return (
+        _kernels.entry_point(_kernels.bound_point, *_FAST_TYPES),
+        _kernels.entry_point(_kernels.weighted_bound_point, numba.float64[::1], *_FAST_TYPES),
+    )
 
 
 def _all_scalar(*values: Any) -> bool:
@@ -227,9 +226,10 @@ class BoundLaw:
         # The fast path, for one point given as numbers, where the abrasive speed does not
         # depend on the travel speed; kp * v is then the same float the general path forms.
         self._kpv = self._kp * (self._centre_speed or 0.0)
-        self._fast = None
+        self._fast: Callable[..., tuple[float, float, float, float, int, int]] | None = None
         if self._centre_speed is not None and self._weights is not None:
-            self._fast = _fast_path()
+            plain, weighted = _fast_paths()
+            self._fast = plain if self._weights.size == 0 else partial(weighted, self._weights)
 
     def __repr__(self) -> str:
         return (
@@ -249,7 +249,7 @@ class BoundLaw:
             try:
                 f, h, w, comp, case, count = fast(
                     depth, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR,
-                    self._weights, False,
+                    False,
                 )  # fmt: skip
             except (TypeError, OverflowError):  # not a number numba converts: the general path
                 case = -1
@@ -272,7 +272,7 @@ class BoundLaw:
             try:
                 f, h, w, comp, case, count = fast(
                     force, speed, k1, k2, heading, self._kpv, self._R, self._s, self._mode, _FLOOR,
-                    self._weights, True,
+                    True,
                 )  # fmt: skip
             except (TypeError, OverflowError):
                 case = -1
