@@ -15,6 +15,14 @@ from ..errors import (
 )
 from .contact import Contact, ContactCase, contact_for_force, contact_for_offset, pressure_field
 from .law import BoundLaw, LawResult, WidthModel, depth_for_force, force_for_depth
+from .overhang import (
+    Edge,
+    contact_at_edge,
+    contact_for_force_at_edge,
+    depth_for_force_at_edge,
+    force_for_depth_at_edge,
+    overhang_share,
+)
 from .sander import Preston, Sander
 from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel, mean_circle_speed
 from .validity import BeyondModel, max_force_within_model
@@ -25,6 +33,7 @@ __all__ = [
     "Contact",
     "ContactCase",
     "CurvatureOrderError",
+    "Edge",
     "EllipticSpeed",
     "InvalidParameterError",
     "LawResult",
@@ -39,11 +48,16 @@ __all__ = [
     "SpeedModel",
     "TeleosandError",
     "WidthModel",
+    "contact_at_edge",
     "contact_for_force",
+    "contact_for_force_at_edge",
     "contact_for_offset",
     "depth_for_force",
+    "depth_for_force_at_edge",
     "force_for_depth",
+    "force_for_depth_at_edge",
     "max_force_within_model",
     "mean_circle_speed",
+    "overhang_share",
     "pressure_field",
 ]
