@@ -1,7 +1,9 @@
 """Parts to be sanded: their size and the principal curvatures at every point.
 
 A part is a rectangle ``length x width`` (m) in its own coordinates, x along the length and
-centred on the origin; the grid of the simulator covers it. What the removal model needs of
+centred on the origin; the grid of the simulator covers it. Its ends, ``x = +-length / 2``,
+are straight edges across the part that a pad may hang over (:meth:`Part.end_distance`); its
+sides are not. What the removal model needs of
 the surface is the local quadric under the pad (thesis eq. 3.17): the principal curvatures
 ``k1 >= k2`` (1/m, positive where convex) and the principal directions at the pad centre.
 Lengths along the surface are taken equal to lengths in the part's (x, y) coordinates: the
@@ -96,13 +98,41 @@ class Part(ABC):
         object.__setattr__(self, "length", positive("part.length", self.length, "m"))
         object.__setattr__(self, "width", positive("part.width", self.width, "m"))
 
-    def contains(self, x: Any, y: Any, margin: float = 0.0) -> NDArray[np.bool_]:
-        """Whether the disk of radius ``margin`` (m) around each ``(x, y)`` is on the part."""
+    def contains(
+        self, x: Any, y: Any, margin: float = 0.0, overhang: float = 0.0
+    ) -> NDArray[np.bool_]:
+        """Whether the disk of radius ``margin`` (m) around each ``(x, y)`` is on the part.
+
+        ``overhang`` is the share of the disk's diameter (0 to 1) that may lie beyond the
+        part's ends, ``x = +-length / 2``; across the part the whole disk must be on it.
+
+        Examples
+        --------
+        >>> part = FlatPart(0.3, 0.06)
+        >>> bool(part.contains(0.135, 0.0, margin=0.0285))  # 13.5 mm over the end
+        False
+        >>> bool(part.contains(0.135, 0.0, margin=0.0285, overhang=0.3))  # 17.1 mm allowed
+        True
+        """
         xa, ya = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         tol = 1e-9 * max(self.length, self.width)  # forgive rounding of "edge-to-edge" paths
-        return (np.abs(xa) + margin <= 0.5 * self.length + tol) & (
+        reach = margin - 2.0 * margin * overhang  # how far past the centre the disk must fit
+        return (np.abs(xa) + reach <= 0.5 * self.length + tol) & (
             np.abs(ya) + margin <= 0.5 * self.width + tol
         )
+
+    def end_distance(self, x: Any) -> NDArray[np.float64]:
+        """Signed distance (m) from ``x`` to the nearer end of the part, positive on it.
+
+        The ends are the straight edges ``x = +-length / 2`` across the part; the outward
+        normal of the nearer one is ``(sign(x), 0)`` (``+x`` at ``x = 0``).
+
+        Examples
+        --------
+        >>> FlatPart(0.3, 0.06).end_distance([-0.16, 0.0, 0.14]).round(3).tolist()
+        [-0.01, 0.15, 0.01]
+        """
+        return np.asarray(0.5 * self.length - np.abs(np.asarray(x, dtype=np.float64)))
 
 
 @dataclass(frozen=True, slots=True)

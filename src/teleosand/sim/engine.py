@@ -30,7 +30,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..checks import curvature_pair, positive
+from ..checks import curvature_pair, non_negative, positive
 from ..errors import FieldError, InvalidParameterError, ModelValidityError
 from ..parts import Part
 from ..removal import (
@@ -40,6 +40,7 @@ from ..removal import (
     Preston,
     Sander,
     SpeedModel,
+    _overhang,
     pressure_field,
 )
 from . import _accumulate
@@ -189,20 +190,43 @@ def _headings(samples: Samples, k2_dir: Array) -> Array:
     return np.where(moving, np.arctan2(across, along), 0.5 * math.pi)
 
 
-def check_on_part(part: Part, samples: Samples, pad_radius: float) -> None:
-    """Raise :class:`FieldError` naming ``trajectory`` if the pad leaves the part."""
-    inside = part.contains(samples.x, samples.y, margin=pad_radius)
+def check_on_part(
+    part: Part, samples: Samples, pad_radius: float, max_overhang: float = 0.0
+) -> None:
+    """Raise :class:`FieldError` naming ``trajectory`` if the pad leaves the part.
+
+    ``max_overhang`` is the share of the pad's diameter (0 to 1) that may hang over the
+    part's ends; across the part the whole pad must stay on it.
+    """
+    inside = part.contains(samples.x, samples.y, margin=pad_radius, overhang=max_overhang)
     if not inside.all():
         k = int(np.argmin(inside))
+        over = f" with {max_overhang:.0%} of it over the ends" if max_overhang > 0.0 else ""
+        reach = pad_radius * (1.0 - 2.0 * max_overhang)
         raise FieldError(
             "trajectory",
             f"pad centre at ({samples.x[k] * 1e3:.6g}, {samples.y[k] * 1e3:.6g}) mm "
             f"at t = {samples.t[k]:.6g} s",
             f"a path that keeps the {2e3 * pad_radius:g} mm pad on the "
-            f"{part.length * 1e3:g} x {part.width * 1e3:g} mm part "
-            f"(|x| <= {(0.5 * part.length - pad_radius) * 1e3:.6g} mm, "
+            f"{part.length * 1e3:g} x {part.width * 1e3:g} mm part{over} "
+            f"(|x| <= {(0.5 * part.length - reach) * 1e3:.6g} mm, "
             f"|y| <= {(0.5 * part.width - pad_radius) * 1e3:.6g} mm)",
         )
+
+
+def _edge_angles(samples: Samples, k2_dir: Array, heading: Array) -> Array:
+    """Angle from the k2 direction to the outward normal of the nearer end, rad, in the
+    frame in which :func:`_headings` folded travel into [0, pi/2] (the contact is symmetric
+    about both principal axes, so the same reflections leave the cut contact unchanged)."""
+    normal_x = np.where(samples.x < 0.0, -1.0, 1.0)  # the end's normal is (+-1, 0)
+    along = samples.vx * k2_dir[:, 0] + samples.vy * k2_dir[:, 1]
+    across = -samples.vx * k2_dir[:, 1] + samples.vy * k2_dir[:, 0]
+    moving = (along != 0.0) | (across != 0.0)
+    sign_along = np.where((along < 0.0) & moving, -1.0, 1.0)
+    sign_across = np.where((across < 0.0) & moving, -1.0, 1.0)
+    n_along = sign_along * normal_x * k2_dir[:, 0]
+    n_across = sign_across * (-normal_x * k2_dir[:, 1])
+    return np.asarray(np.arctan2(n_across, n_along))
 
 
 def _contact_bounds(
@@ -242,6 +266,7 @@ def simulate(
     centreline_only: bool = False,
     progress: ProgressCallback | None = None,
     info: Mapping[str, str] | None = None,
+    max_overhang: float = 0.0,
 ) -> SimulationResult:
     """Simulate sanding ``part`` along ``trajectory`` with forces chosen by ``strategy``.
 
@@ -270,6 +295,12 @@ def simulate(
         Called as ``progress(samples_done, samples_total)`` while accumulating.
     info : mapping, optional
         Extra descriptions stored in the result.
+    max_overhang : float
+        Share of the pad's diameter, 0 to 1, that may hang over the part's ends
+        (``x = +-length / 2``); 0 (the default) keeps the whole pad on the part. The thesis's
+        ch. 5 allows 0.3. Over an end the contact is cut by it
+        (:mod:`teleosand.removal.overhang`): the force presses on the part of the pad that is
+        on the part, whose offset for the force rises, and nothing beyond the end is sanded.
 
     Returns
     -------
@@ -300,7 +331,10 @@ def simulate(
     kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
     model = OrbitSpeed() if speed_model is None else speed_model
     act = Actuation() if actuation is None else actuation
-    plan = _plan(part, trajectory, strategy, sander, kp, model, act)
+    overhang = float(non_negative("max_overhang", max_overhang, ""))
+    if overhang >= 1.0:
+        raise FieldError("max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)")
+    plan = _plan(part, trajectory, strategy, sander, kp, model, act, overhang)
 
     x = grid_axis(part.length, spacing)
     y = np.zeros(1) if centreline_only else grid_axis(part.width, spacing)
@@ -369,10 +403,11 @@ def _plan(
     kp: float,
     model: SpeedModel,
     act: Actuation,
+    max_overhang: float,
 ) -> _Plan:
     R = sander.pad_radius
     samples = trajectory.samples()
-    check_on_part(part, samples, R)
+    check_on_part(part, samples, R, max_overhang)
     curv = part.curvature(samples.x, samples.y)
     try:
         # The law's own normalisation (a curvature below 1e-9 1/m is zero), so that the
@@ -385,7 +420,15 @@ def _plan(
     k2_dir = np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
     heading = _headings(samples, k2_dir)
 
-    state = ToolState(samples.speed, k1, k2, heading)
+    edge = np.ascontiguousarray(part.end_distance(samples.x), dtype=np.float64)
+    # samples whose pad reaches over an end (with the slack of Part.contains, so that a path
+    # that keeps the pad on the part exactly keeps the uncut contact)
+    over = edge < R - 1e-9 * max(part.length, part.width)
+    edge_angle = np.ascontiguousarray(_edge_angles(samples, k2_dir, heading))
+    if over.any():
+        state = ToolState(samples.speed, k1, k2, heading, edge, edge_angle)
+    else:
+        state = ToolState(samples.speed, k1, k2, heading)
     command = np.asarray(
         strategy.forces(state, sander=sander, preston=Preston(kp), speed_model=model),
         dtype=np.float64,
@@ -401,6 +444,12 @@ def _plan(
         )
     offset, case = _accumulate.contacts_for_forces(force, k1, k2, R, sander.stiffness)
     compression = offset - np.minimum(k2, 0.0) * (R * R / 2.0)
+    if over.any():
+        # the pressure redistributes over the part of the pad left on the part
+        cut_offset, cut_case, cut_comp = _overhang.offsets_for_forces(
+            force[over], k1[over], k2[over], R, sander.stiffness, edge_angle[over], edge[over]
+        )
+        offset[over], case[over], compression[over] = cut_offset, cut_case, cut_comp
     beyond = compression > sander.max_compression * (1.0 + 1e-9)
     if beyond.any():
         k = int(np.argmax(beyond))

@@ -18,12 +18,14 @@ from scipy.optimize import brentq
 from ..checks import at_least, positive
 from ..errors import FieldError
 from ..removal import (
+    Edge,
     Preston,
     Sander,
     SpeedModel,
     WidthModel,
     contact_for_offset,
     force_for_depth,
+    force_for_depth_at_edge,
 )
 
 __all__ = [
@@ -51,12 +53,20 @@ class ToolState:
     heading : ndarray
         Angle between the direction of travel and the ``k2`` principal direction, rad, in
         [0, pi/2] (the removal is the same travelling either way along a line).
+    edge_distance : ndarray or None
+        Signed distance from the pad centre to the nearer end of the part, m (positive on the
+        part); None where no sample's pad reaches over an end.
+    edge_angle : ndarray or None
+        Angle from the ``k2`` principal direction to that end's outward normal, rad, in the
+        frame in which ``heading`` is folded into [0, pi/2].
     """
 
     speed: Array
     k1: Array
     k2: Array
     heading: Array
+    edge_distance: Array | None = None
+    edge_angle: Array | None = None
 
 
 class Strategy(ABC):
@@ -155,7 +165,9 @@ class DepthControl(Strategy):
     -----
     The law's speed model is the simulator's, so the depth promised and the depth
     simulated use the same abrasive speed. At zero travel speed the law asks for zero force
-    (the turning points of a sinusoid).
+    (the turning points of a sinusoid). Where the pad hangs over an end of the part the
+    force is that of the law for the cut contact
+    (:func:`~teleosand.removal.force_for_depth_at_edge`, exact width only).
     """
 
     depth: float
@@ -186,7 +198,28 @@ class DepthControl(Strategy):
             width=self.width,
             beyond_model="flag",  # the simulator refuses it, naming the sample
         )
-        return np.asarray(r.force, dtype=np.float64)
+        force = np.array(r.force, dtype=np.float64)
+        if state.edge_distance is None or state.edge_angle is None:
+            return force
+        over = state.edge_distance < sander.pad_radius
+        if over.any() and self.width != "exact":
+            raise FieldError(
+                "strategy.width", self.width, "'exact' where the pad hangs over an end"
+            )
+        for i in zip(*np.nonzero(over), strict=True):
+            force[i] = force_for_depth_at_edge(
+                self.depth,
+                float(state.speed[i]),
+                float(state.k1[i]),
+                float(state.k2[i]),
+                float(state.heading[i]),
+                Edge(float(state.edge_distance[i]), float(state.edge_angle[i])),
+                sander=sander,
+                preston=preston,
+                speed_model=speed_model,
+                beyond_model="flag",
+            ).force
+        return force
 
 
 @dataclass(frozen=True, slots=True)
