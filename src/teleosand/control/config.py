@@ -84,7 +84,12 @@ class ControllerConfig:
     detector : StationaryDetector or None
         The mixture; the package's default; None disables stationary detection.
     width : {"exact", "thesis"}
-        Removal-width model of the law.
+        Removal-width model of the law (where the pad hangs over an end, the exact width of
+        the cut contact is used whatever this says).
+    max_overhang : float
+        Share of the pad's diameter, 0 to 1, that may hang over the part's end; beyond it the
+        controller commands the safe state (:attr:`CommandReason.OFF_PART
+        <teleosand.control.CommandReason.OFF_PART>`). The thesis allows 30 % (ch. 5).
 
     Examples
     --------
@@ -109,6 +114,7 @@ class ControllerConfig:
     stationary_threshold: float = 0.5
     detector: StationaryDetector | None = field(default_factory=load_default_detector)
     width: WidthModel = "exact"
+    max_overhang: float = 0.3
 
     def __post_init__(self) -> None:
         if not isinstance(self.sander, Sander):
@@ -146,3 +152,9 @@ class ControllerConfig:
             raise InvalidParameterError("detector", self.detector, "a StationaryDetector or None")
         if self.width not in ("exact", "thesis"):
             raise InvalidParameterError("width", self.width, "'exact' or 'thesis'")
+        overhang = at_least("max_overhang", self.max_overhang, "")
+        if overhang >= 1.0:
+            raise ParameterOutOfRangeError(
+                "max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)"
+            )
+        object.__setattr__(self, "max_overhang", overhang)

@@ -11,6 +11,10 @@ Each :meth:`TeleopController.step` runs, in order:
    probability of "stationary" exceeds 0.5 it asks for that same constant force, otherwise
    for the removal law's force for the trigger's share of ``targets.max_depth`` at the
    measured speed, curvatures and heading (eqs. 3.46-3.49).
+   Where the pad hangs over the part's end (``inputs.edge_distance`` below the pad
+   radius) the law is that of the contact cut by the end
+   (:func:`~teleosand.removal.force_for_depth_at_edge`), and beyond ``max_overhang`` of the
+   pad's diameter every mode gives the safe state (``OFF_PART``).
 4. **Limits.** Contact commands are clamped to ``[min_force, max_force]``, then below the
    largest force the pad model is valid for at the measured curvature
    (:func:`~teleosand.removal.max_force_within_model`, reported as ``model_limited``), and
@@ -30,7 +34,15 @@ from __future__ import annotations
 import math
 
 from ..errors import TeleosandError
-from ..removal import BoundLaw, ContactCase, max_force_within_model
+from ..removal import (
+    BoundLaw,
+    ContactCase,
+    Edge,
+    force_for_depth_at_edge,
+    max_force_at_edge,
+    max_force_within_model,
+    overhang_share,
+)
 from .config import ControllerConfig
 from .detector import StationaryFilter
 from .signals import CommandReason, ControlInputs, ForceCommand, Mode
@@ -162,7 +174,21 @@ class TeleopController:
         w = inputs.orbital_speed
         if w is not None and not (isinstance(w, float | int) and 0.0 < w <= c.max_orbital_speed):
             return f"orbital_speed: {w!r} outside (0, {c.max_orbital_speed:g}] rad/s"
-        return ""
+        return _invalid_edge(inputs)
+
+    def _edge(self, inputs: ControlInputs, vx: float, vy: float) -> Edge | None:
+        """The part's end in the pad's principal frame, if it reaches under the pad."""
+        e = inputs.edge_distance
+        if e is None or float(e) >= self.config.sander.pad_radius:
+            return None
+        d = inputs.k2_direction
+        ex, ey = (math.cos(d), math.sin(d)) if isinstance(d, float | int) else (d[0], d[1])
+        n = inputs.edge_normal
+        nx, ny = (vx, vy) if n is None else (float(n[0]), float(n[1]))
+        if nx == 0.0 and ny == 0.0:  # at rest with no normal: the law gives no force anyway
+            nx, ny = -ey, ex
+        # the angle from the k2 direction (ex, ey) to the normal
+        return Edge(float(e), math.atan2(ex * ny - ey * nx, ex * nx + ey * ny))
 
     def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
         """One tick at time ``t`` (s): the force command for ``inputs``.
@@ -216,6 +242,16 @@ class TeleopController:
         if trigger <= c.trigger_release:
             return self._safe(t, CommandReason.HOVER)
 
+        edge = self._edge(inputs, vx, vy)
+        if edge is not None:
+            share = overhang_share(edge.distance, c.sander.pad_radius)
+            if share > c.max_overhang:
+                return self._safe(
+                    t,
+                    CommandReason.OFF_PART,
+                    f"{share:.0%} of the pad over the end (max {c.max_overhang:.0%})",
+                )
+
         case: ContactCase | None = None
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
@@ -234,13 +270,26 @@ class TeleopController:
                 # orbital speed is the preset's sander with the depth scaled inversely.
                 depth *= self._omega0 / float(w)
             try:
-                r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
-                    depth,
-                    speed,
-                    float(inputs.k1),
-                    float(inputs.k2),
-                    heading_between(vx, vy, ex, ey),
-                )
+                if edge is None:
+                    r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
+                        depth,
+                        speed,
+                        float(inputs.k1),
+                        float(inputs.k2),
+                        heading_between(vx, vy, ex, ey),
+                    )
+                else:
+                    r = force_for_depth_at_edge(
+                        depth,
+                        speed,
+                        float(inputs.k1),
+                        float(inputs.k2),
+                        math.atan2(ex * vy - ey * vx, ex * vx + ey * vy) if speed > 0.0 else 0.0,
+                        edge,
+                        sander=c.sander,
+                        preston=c.preston,
+                        beyond_model="flag",
+                    )
             except TeleosandError as err:
                 return self._safe(t, CommandReason.INVALID_INPUT, f"law: {err}")
             requested = float(r.force)
@@ -252,6 +301,10 @@ class TeleopController:
         f = min(max(requested, c.min_force), c.max_force)
         saturated = f != requested
         bound = self._model_bound(float(inputs.k1), float(inputs.k2))
+        if edge is not None:  # less of the pad carries the force
+            bound = min(
+                bound, max_force_at_edge(float(inputs.k1), float(inputs.k2), edge, c.sander)
+            )
         model_limited = f > bound
         if model_limited:
             if bound < c.min_force:  # the force unit cannot press this lightly
@@ -280,3 +333,20 @@ class TeleopController:
             limited != f,
             model_limited=model_limited,
         )
+
+
+def _invalid_edge(inputs: ControlInputs) -> str:
+    """What is wrong with the part's end in the inputs, or "" if nothing is."""
+    e = inputs.edge_distance
+    if e is not None and not (isinstance(e, float | int) and math.isfinite(e)):
+        return f"edge_distance: {e!r} not a finite number of m"
+    n = inputs.edge_normal
+    if n is not None:
+        try:
+            nx, ny = float(n[0]), float(n[1])
+        except (TypeError, ValueError, IndexError):
+            return "edge_normal: not a unit vector"
+        norm = math.hypot(nx, ny)
+        if not (math.isfinite(norm) and abs(norm - 1.0) <= _UNIT_TOLERANCE):
+            return f"edge_normal: ({nx!r}, {ny!r}) is not a unit vector"
+    return ""

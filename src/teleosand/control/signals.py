@@ -35,6 +35,8 @@ class CommandReason(enum.Enum):
     STALE_INPUT = "stale-input"
     #: An input is NaN, infinite, out of range, or the law rejected it.
     INVALID_INPUT = "invalid-input"
+    #: The pad hangs over the part's end beyond ``max_overhang``: zero force, the pad lifts.
+    OFF_PART = "off-part"
 
 
 #: Reasons whose command is the safe state, zero force.
@@ -44,6 +46,7 @@ SAFE_REASONS = frozenset(
         CommandReason.NO_INPUT,
         CommandReason.STALE_INPUT,
         CommandReason.INVALID_INPUT,
+        CommandReason.OFF_PART,
     }
 )
 
@@ -71,6 +74,13 @@ class ControlInputs:
         When the oldest of these values was measured, s, on the controller's clock.
     orbital_speed : float or None
         Measured orbital speed of the sander, rad/s; None uses the sander preset's.
+    edge_distance : float or None
+        Signed distance from the pad centre to the nearer end of the part, m, positive while
+        the centre is on the part (:meth:`~teleosand.parts.Part.end_distance` at the tool);
+        None where no edge is known (the part is taken to go on under the whole pad).
+    edge_normal : tuple of float or None
+        That end's outward unit normal in the part frame; None takes it along the
+        direction of travel (an end met head on).
     """
 
     velocity: tuple[float, float]
@@ -81,6 +91,8 @@ class ControlInputs:
     mode: Mode
     stamp: float
     orbital_speed: float | None = None
+    edge_distance: float | None = None
+    edge_normal: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)

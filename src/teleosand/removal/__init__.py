@@ -21,6 +21,7 @@ from .overhang import (
     contact_for_force_at_edge,
     depth_for_force_at_edge,
     force_for_depth_at_edge,
+    max_force_at_edge,
     overhang_share,
 )
 from .sander import Preston, Sander
@@ -56,6 +57,7 @@ __all__ = [
     "depth_for_force_at_edge",
     "force_for_depth",
     "force_for_depth_at_edge",
+    "max_force_at_edge",
     "max_force_within_model",
     "mean_circle_speed",
     "overhang_share",

@@ -48,6 +48,7 @@ __all__ = [
     "contact_for_force_at_edge",
     "depth_for_force_at_edge",
     "force_for_depth_at_edge",
+    "max_force_at_edge",
     "overhang_share",
 ]
 
@@ -157,6 +158,25 @@ def contact_for_force_at_edge(
         )
     d = _overhang.offset_for_force(f, c1, c2, R, sander.stiffness, e.angle, e.distance)
     return contact_at_edge(d, c1, c2, e, sander=sander)
+
+
+def max_force_at_edge(k1: float, k2: float, edge: Edge, sander: Sander) -> float:
+    """Largest force (N) whose cut contact stays within ``sander.max_compression``.
+
+    The counterpart at an edge of :func:`~teleosand.removal.max_force_within_model`: less of
+    the pad carries the force, so the bound falls as the pad leaves the part.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> on, half = (max_force_at_edge(0.0, 0.0, Edge(e), pad) for e in (1.0, 0.0))
+    >>> round(half / on, 12)
+    0.5
+    """
+    c1, c2, e = _scalars(k1, k2, edge)
+    R = sander.pad_radius
+    d = sander.max_compression + _overhang.min_height(c1, c2, R, e.angle, e.distance)
+    return _overhang.force_and_area(d, c1, c2, R, sander.stiffness, e.angle, e.distance)[0]
 
 
 def _check_law(k2: float, edge: Edge, sander: Sander, speed_model: SpeedModel) -> None:

@@ -150,7 +150,7 @@ class ControllerNode:
     settings : ControllerNodeSettings
     config : ControllerConfig
     part : Part
-        The part model, for the curvature under the tool.
+        The part model, for the curvature under the tool and the distance to its ends.
 
     Notes
     -----
@@ -195,6 +195,7 @@ class ControllerNode:
             part_curvature(part),
             velocity_feed=s.velocity_feed,
             log_limit=1,  # the loop's log is for offline runs; close() reads the last row
+            part=part,
         )
         self.status_publisher = rospy.Publisher(topics.status, String, queue_size=10)
         self.warm_up_time = warm_up(config, part)

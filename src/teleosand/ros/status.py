@@ -10,7 +10,7 @@ flat object is what ``rostopic echo`` and a few lines of Python want to read. Th
     Commanded and strategy-requested force, N.
 ``reason``
     :class:`~teleosand.control.CommandReason` value: ``depth-control``, ``constant-force``,
-    ``stationary``, ``hover``, ``no-input``, ``stale-input``, ``invalid-input``.
+    ``stationary``, ``hover``, ``no-input``, ``stale-input``, ``invalid-input``, ``off-part``.
 ``safe``, ``fault``
     Whether the command is the safe state (zero force), and whether the watchdog forced it.
 ``case``

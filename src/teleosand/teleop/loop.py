@@ -33,6 +33,7 @@ from ..control import (
 )
 from ..devices.base import ForceUnit, Robot, RobotState
 from ..errors import InvalidParameterError
+from ..parts import Part
 from ..removal import ContactCase
 from .operators import Motion, OperatorInput, OperatorSource
 
@@ -227,6 +228,11 @@ class TeleopLoop:
         exactly where its commands put it (:class:`~teleosand.devices.IdealRobot`, the
         virtual station's) read after the tick's command gives the controller the motion
         the operator has just asked for.
+    part : Part, optional
+        The part under the tool, whose ends the controller must know: from the robot's
+        position the loop hands it the distance to the nearer end and that end's normal
+        (:meth:`~teleosand.parts.Part.end_distance`), so that the law accounts for a pad
+        hanging over the end and the pad lifts beyond the overhang limit. None: no edge.
 
     Attributes
     ----------
@@ -246,6 +252,7 @@ class TeleopLoop:
         velocity_feed: str | float = "measured",
         log_limit: int | None = None,
         motion_first: bool = False,
+        part: Part | None = None,
     ) -> None:
         self.controller = controller
         self.robot = robot
@@ -262,6 +269,7 @@ class TeleopLoop:
         self.velocity_feed = velocity_feed
         self.log = TeleopLog(log_limit)
         self.motion_first = bool(motion_first)
+        self.part = part
         self.faults = 0
         self.last_error: BaseException | None = None
         self._op: OperatorInput | None = None
@@ -302,6 +310,16 @@ class TeleopLoop:
             self._fault(err)
         return v_cmd
 
+    def _end(self, x: float) -> tuple[float | None, tuple[float, float] | None]:
+        """Distance (m) to the part's nearer end from the tool at ``x``, and its normal."""
+        if self.part is None:
+            return None, None
+        try:
+            return float(self.part.end_distance(x)), (-1.0 if x < 0.0 else 1.0, 0.0)
+        except Exception as err:  # a position the part cannot place: the watchdog judges it
+            self._fault(err)
+            return math.nan, None
+
     def tick(self, t: float) -> ForceCommand:
         """Run one tick at time ``t`` (s) and return the controller's command."""
         try:
@@ -330,6 +348,7 @@ class TeleopLoop:
                 velocity = self._commanded_velocity(t, float(self.velocity_feed))
                 v_stamp = t
             c = curv[0]
+            edge_distance, edge_normal = self._end(state.position[0])
             inputs = ControlInputs(
                 velocity,
                 c.k1,
@@ -338,6 +357,8 @@ class TeleopLoop:
                 op.trigger,
                 op.mode,
                 min(op.stamp, state.stamp, curv[1], v_stamp),
+                edge_distance=edge_distance,
+                edge_normal=edge_normal,
             )
         cmd = self.controller.step(t, inputs)
         try:

@@ -157,6 +157,7 @@ def run_teleop_sim(
         motion,
         part_curvature(part),
         velocity_feed=velocity_feed,
+        part=part,
     )
     n = round(duration * rate)
     x_true = np.empty(n + 1)
