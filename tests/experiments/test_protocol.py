@@ -68,6 +68,24 @@ def test_ch5_compares_oversanding_shown_and_hidden() -> None:
     assert set(p.comparisons()) == {"flat", "flat / over-sanding hidden"}
 
 
+def test_ch5_uses_the_thesis_part_and_overhang() -> None:
+    """Thesis ch. 5: "a flat part 0.3 m long and that 30% of the sander is allowed to hang
+    over the end of the part"."""
+    spec = load_builtin_protocol("ch5-virtual").parts["flat"]
+    assert spec.length == pytest.approx(0.3)
+    assert spec.max_overhang == 0.3
+    assert spec.to_dict()["max_overhang"] == 0.3
+    assert "max_overhang" not in load_builtin_protocol("ch7-virtual").parts["flat"].to_dict()
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.0, "30%"])
+def test_max_overhang_is_a_share_below_one(bad: object) -> None:
+    data = _data("ch5-virtual")
+    data["parts"]["flat"]["max_overhang"] = bad
+    with pytest.raises(FieldError, match=r"parts\.flat\.max_overhang"):
+        parse_protocol(data)
+
+
 def test_order_is_random_per_participant_and_reproducible() -> None:
     p = load_builtin_protocol()
     orders = [p.order_for(n) for n in range(1, 41)]

@@ -320,3 +320,26 @@ def test_frames_are_motion_over_the_frame_then_the_force_for_it() -> None:
             assert (frame.t, frame.x, frame.vx) == (t, m.position, m.velocity)
             assert (frame.force_command, frame.reason) == (cmd.force, cmd.reason.value)
             assert frame.stationary_p == cmd.stationary
+
+
+def test_station_lets_the_stated_share_of_the_pad_over_the_ends() -> None:
+    """Thesis ch. 5: a 0.3 m part with 30 % of the sander allowed over its ends."""
+    R = PAD.pad_radius
+    st = _station(Mode.DEPTH, profile="ch5", part=FlatPart(0.3, 0.06), max_overhang=0.3)
+    assert st.travel[1] == pytest.approx(0.15 - 0.4 * R)
+    s = _drive(st, [(2.0, 1.0, None, 1.0), (0.5, 0.0, None, 1.0)])
+    assert s["x"][-1] == pytest.approx(st.travel[1])
+    at_end = s["x"] > 0.15 - R
+    assert at_end.any()
+    assert set(s["reason"][at_end]) <= {"depth-control", "stationary"}
+    assert np.all(s["force_command"][at_end] > 0.0)  # 30 % over: still pressing
+    # the removal reaches the part's end, and the grid stops there
+    assert st.x[-1] <= 0.15
+    assert st.centreline[-1] > 0.0
+
+
+def test_station_without_overhang_keeps_the_pad_on_the_part() -> None:
+    st = _station(part=FlatPart(0.3, 0.06))
+    assert st.travel[1] == pytest.approx(0.15 - PAD.pad_radius)
+    s = _drive(st, [(3.0, 1.0, None, 1.0)])
+    assert s["x"].max() <= st.travel[1] + 1e-12

@@ -107,6 +107,10 @@ class PartSpec:
         Depth at which the goal colour shows, m.
     oversanded_depth : float
         Depth beyond which the over-sanded colour shows, m.
+    max_overhang : float
+        Share of the pad's diameter, 0 to 1, that may hang over the part's ends (the table's
+        ``max_overhang``, a plain number; 0 by default: the pad stays on the part). The
+        thesis's ch. 5 lets 30 % of the sander hang over the ends.
     """
 
     name: str
@@ -115,6 +119,7 @@ class PartSpec:
     max_depth: float
     goal_depth: float
     oversanded_depth: float
+    max_overhang: float = 0.0
 
     @property
     def kind(self) -> str:
@@ -149,6 +154,8 @@ class PartSpec:
             "max_depth": self.max_depth,
             "goal_depth": self.goal_depth,
             "oversanded_depth": self.oversanded_depth,
+            # only where set, so that the records of parts without it keep their fingerprint
+            **({"max_overhang": self.max_overhang} if self.max_overhang else {}),
         }
 
 
@@ -342,8 +349,13 @@ def _part(name: str, r: Fields, pad_radius: float) -> PartSpec:
         max_depth=_positive(r, "max_depth", "m"),
         goal_depth=_positive(r, "goal_depth", "m"),
         oversanded_depth=_positive(r, "oversanded_depth", "m"),
+        max_overhang=r.number("max_overhang", 0.0, low=0.0),
     )
     r.finish()
+    if spec.max_overhang >= 1.0:
+        raise r.error(
+            "max_overhang", spec.max_overhang, ">= 0 and < 1 (a share of the pad's diameter)"
+        )
     if spec.oversanded_depth <= spec.goal_depth:
         raise r.error("oversanded_depth", r.raw("oversanded_depth"), "> goal_depth")
     if part.width < 2.0 * pad_radius:

@@ -294,6 +294,7 @@ class ParticipantSession:
             grid=p.grid,
             input_timeout=p.input_timeout,
             band=p.window_band,
+            max_overhang=spec.max_overhang,
         )
         self._input = None
         self._started_at = self._clock()

@@ -26,12 +26,15 @@ browser page of :mod:`teleosand.virtual`, a scripted participant). Each
    the whole trial.
 
 Every frame is one row of the loop's log (:class:`~teleosand.teleop.loop.Frame`), its
-contact case that of the simulated removal. The pad stays on the part: the contact model has no
-part edge, so the overhang of ch. 5 is not simulated.
+contact case that of the simulated removal. The sander's travel ends where ``max_overhang`` of
+the pad's diameter hangs over the part's ends (0 by default: the pad stays on the part; ch. 5
+lets 30 % hang over): there the contact is cut by the end, in the controller's law and in the
+simulated removal (:mod:`teleosand.removal.overhang`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -134,6 +137,9 @@ class SandingStation:
         Half-height of the visible window across the part, m; half a pad radius by default.
     engine : {"fast", "window", "reference"}
         The simulator's engine; all give the same depth map.
+    max_overhang : float
+        Share of the pad's diameter, 0 to 1, that hangs over the part's ends at the ends of
+        travel (0: the pad stays on the part).
 
     Attributes
     ----------
@@ -171,6 +177,7 @@ class SandingStation:
         input_timeout: float = 0.25,
         band: float | None = None,
         engine: Engine = "fast",
+        max_overhang: float = 0.0,
     ) -> None:
         self.part = part
         self.sander = sander
@@ -181,7 +188,8 @@ class SandingStation:
         self.engine: Engine = engine
         self.dt = 1.0 / float(frame_rate)
         R = sander.pad_radius
-        half = 0.5 * part.length - R
+        self.max_overhang = float(max_overhang)
+        half = 0.5 * part.length - R * (1.0 - 2.0 * self.max_overhang)
         self.travel = (-half, half)
         self.clock = SimClock()
         self.robot = IdealRobot(bounds=(self.travel, (-math.inf, math.inf)))
@@ -189,10 +197,11 @@ class SandingStation:
         self.operator = FedOperator(mode, profile, self.travel, lambda: self.robot.position[0])
         mapping = StickMapping(profile, self.travel, 0.0)
         mapping.update(0.0, 0.0)  # the commanded path starts at rest at t = 0
+        config = ControllerConfig(sander, preston, targets=targets, max_input_age=input_timeout)
+        if self.max_overhang > 0.0:  # the travel ends there; the controller lifts beyond
+            config = dataclasses.replace(config, max_overhang=self.max_overhang)
         self.loop = TeleopLoop(
-            TeleopController(
-                ControllerConfig(sander, preston, targets=targets, max_input_age=input_timeout)
-            ),
+            TeleopController(config),
             self.robot,
             self.force_unit,
             self.operator,
@@ -200,6 +209,7 @@ class SandingStation:
             part_curvature(part),
             log_limit=1,  # the station keeps its frames
             motion_first=True,
+            part=part,
         )
         self.x = grid_axis(part.length, self.grid)
         self.y = grid_axis(part.width, self.grid)
@@ -253,6 +263,7 @@ class SandingStation:
                 preston=self.preston,
                 grid=self.grid,
                 engine=self.engine,
+                max_overhang=self.max_overhang,
             )
             self.depth += r.depth
             if f1 > 0.0:
