@@ -34,8 +34,7 @@ _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(24)
 _SIN_NODES = np.sin(0.5 * np.pi * _NODES)
 _SIN_WEIGHTS = _WEIGHTS * 0.5 * np.pi * np.cos(0.5 * np.pi * _NODES)
 _GOLDEN = 0.5 * (math.sqrt(5.0) - 1.0)
-_BISECTIONS = 64
-_GOLDEN_STEPS = 90
+_GOLDEN_STEPS = 64
 
 
 @_jit
@@ -174,30 +173,6 @@ def force_and_area(
 
 
 @_jit
-def _touches(a: float, d: float, k1: float, k2: float, R: float, cb: float, sb: float) -> bool:
-    return _line(a, d, k1, k2, R, cb, sb)[4] > 0.0
-
-
-@_jit
-def _domain_end(
-    inside: float, outside: float, d: float, k1: float, k2: float, R: float, cb: float, sb: float
-) -> float:
-    """The offset between a touching line at ``inside`` and a line at ``outside`` where the
-    contact ends, by bisection (convex contact: the touching lines form one interval)."""
-    if _touches(outside, d, k1, k2, R, cb, sb):
-        return outside
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (inside + outside)
-        if mid == inside or mid == outside:  # noqa: SIM109 (plain compares for numba)
-            break
-        if _touches(mid, d, k1, k2, R, cb, sb):
-            inside = mid
-        else:
-            outside = mid
-    return inside
-
-
-@_jit
 def _support(
     a: float,
     sign: float,
@@ -277,9 +252,11 @@ def convex_width(
     my = math.cos(heading)
     mu = cb * mx + sb * my  # m . n
     nu = -sb * mx + cb * my  # m . n_perp
-    # The centre touches (d > 0); the touching lines are one interval around a = 0.
-    lo = _domain_end(0.0, -R, d, k1, k2, R, cb, sb)
-    hi_uncut = _domain_end(0.0, R, d, k1, k2, R, cb, sb)
+    # The uncut contact is convex and centrally symmetric: the lines parallel to the edge that
+    # touch it are those within half its width along the edge's normal.
+    half = 0.5 * _kernels.exact_width(d, k1, k2, R, 0.5 * math.pi - edge_angle)
+    lo = -half
+    hi_uncut = half
     if e <= lo:
         return 0.0
     hi = min(hi_uncut, e)
@@ -363,14 +340,16 @@ def offset_for_ratio(
 ) -> float:
     """Offset at which force per removal width is ``g`` (N/m), convex parts (``k2 >= 0``).
 
-    The ratio rises with the offset; the root is bracketed by doubling and found by the
-    Illinois variant of regula falsi, to about 1e-14 relative.
+    The ratio rises with the offset; the root is bracketed by doubling from the uncut pad's
+    offset and found by the Illinois variant of regula falsi, to about 1e-14 relative.
     """
     if g <= 0.0:
         return 0.0
     lo = 0.0
     f_lo = -g
-    hi = max(0.5 * R * R * max(k1, 0.0), 1e-7)
+    # from the uncut pad's offset, a little below the answer as a rule (less force at an
+    # offset, a width no wider), so that the bracket takes a step or two
+    hi = max(_kernels.offset_for_ratio(g, k1, k2, R, s, heading, _kernels.WIDTH_EXACT), 1e-12)
     f_hi = ratio(hi, k1, k2, R, s, heading, edge_angle, e) - g
     for _ in range(200):
         if f_hi >= 0.0:
@@ -385,7 +364,7 @@ def offset_for_ratio(
         if not (lo < x < hi):
             x = 0.5 * (lo + hi)
         fx = ratio(x, k1, k2, R, s, heading, edge_angle, e) - g
-        if fx == 0.0 or hi - lo <= 1e-14 * hi:
+        if abs(fx) <= 1e-14 * g or hi - lo <= 1e-14 * hi:
             return x
         if fx > 0.0:
             hi, f_hi = x, fx
