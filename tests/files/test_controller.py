@@ -77,3 +77,11 @@ def test_bad_files_name_the_key(text: str) -> None:
 
 def test_detection_can_be_disabled() -> None:
     assert parse_controller_config("[stationary]\nenabled = false").detector is None
+
+
+def test_the_overhang_limit_is_a_plain_share() -> None:
+    assert parse_controller_config("").max_overhang == 0.3
+    assert parse_controller_config("[limits]\nmax_overhang = 0.1").max_overhang == 0.1
+    for bad in ("1.0", "-0.1", '"30%"'):
+        with pytest.raises(InvalidParameterError, match=r"limits\.max_overhang"):
+            parse_controller_config(f"[limits]\nmax_overhang = {bad}")

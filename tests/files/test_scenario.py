@@ -180,3 +180,18 @@ def test_an_unreadable_recorded_trajectory_is_a_field_error(
     err = _error(tmp_path, text)
     assert err.name == "trajectory.file"
     assert fragment in str(err)
+
+
+def test_a_scenario_may_let_the_pad_over_the_ends(tmp_path: Path) -> None:
+    # amplitude 106 mm on the 250 mm part: 8.5 mm of the 57 mm pad over the end (15 %)
+    over = ["trajectory.amplitude=106mm"]
+    err = _error(tmp_path, GOOD, *over)
+    assert err.name == "trajectory"
+    force = ["strategy.kind=constant-force", "strategy.depth=", "strategy.force=18.5N"]
+    flat = ["part.kind=flat", "part.kx=", "part.ky="]
+    s = load_scenario(_write(tmp_path, GOOD), [*over, *force, *flat, "part.max_overhang=0.3"])
+    assert s.max_overhang == 0.3
+    r = s.run()
+    # over the end the same force presses on less of the pad: 15 % over, 9 % less area
+    assert r.offset.max() > 1.08 * r.offset.min()
+    assert _error(tmp_path, GOOD, "part.max_overhang=1.5").name == "part.max_overhang"

@@ -2,8 +2,8 @@
 
 Every key is optional; what is left out keeps the default of
 :class:`~teleosand.control.ControllerConfig` (the thesis's values). Dimensional values are
-strings with their unit, unitless ones (``trigger_release``, ``threshold``) plain numbers,
-read by the one reader of :mod:`teleosand.files.reader`::
+strings with their unit, unitless ones (``trigger_release``, ``max_overhang``, ``threshold``)
+plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
 
     preset = "thesis-curved"          # sander and Preston coefficient
     targets = "ch6-constant"          # or a table: [targets] max_depth = "10um" ...
@@ -14,6 +14,7 @@ read by the one reader of :mod:`teleosand.files.reader`::
     max_force = "60N"
     slew_rate = "500N/s"
     trigger_release = 0.05
+    max_overhang = 0.3                # share of the pad diameter allowed over the part's end
 
     [watchdog]
     max_input_age = "100ms"
@@ -72,6 +73,7 @@ _SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
         "max_force": ("N", "max_force"),
         "slew_rate": ("N/s", "slew_rate"),
         "trigger_release": (None, "trigger_release"),
+        "max_overhang": (None, "max_overhang"),
     },
     "watchdog": {
         "max_input_age": ("s", "max_input_age"),

@@ -6,7 +6,9 @@ result. Every dimensional value is a string with its unit (``"104mm"``, ``"4s"``
 ``"18.5N"``, ``"10um"``, ``"2/m"``), parsed here, at the edge, by the one reader of
 :mod:`teleosand.files.reader`; the simulator sees SI floats only. The ``[part]`` table is a
 part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"`` or
-``"variable"``), read as protocols and the ROS ``~part`` file read theirs. Unknown keys, bare
+``"variable"``), read as protocols and the ROS ``~part`` file read theirs, plus
+``max_overhang``: the share of the pad's diameter (a plain number, 0 by default) that may hang
+over the part's ends (see :func:`teleosand.sim.simulate`). Unknown keys, bare
 numbers and wrong units, non-finite values and a trajectory that takes the pad off the part
 raise :class:`~teleosand.errors.FieldError` naming the field (``part.length``) and the file.
 
@@ -98,6 +100,7 @@ class Scenario:
     band: float | None
     reference: Reference | None
     source: str | None
+    max_overhang: float = 0.0
 
     def run(
         self,
@@ -120,6 +123,7 @@ class Scenario:
             centreline_only=centreline_only,
             progress=progress,
             info={"scenario": self.name, "preset": self.preset.name},
+            max_overhang=self.max_overhang,
         )
 
 
@@ -225,6 +229,11 @@ def parse_scenario(
         speed_model = _speed_model(top)
         part_table = top.sub("part")
         part = read_part(part_table)
+        overhang = part_table.number("max_overhang", 0.0, low=0.0)
+        if overhang >= 1.0:
+            raise part_table.error(
+                "max_overhang", overhang, ">= 0 and < 1 (a share of the pad's diameter)"
+            )
         part_table.finish()
         trajectory = _trajectory(top.sub("trajectory"), base)
         strategy = _strategy(top.sub("strategy"))
@@ -241,7 +250,7 @@ def parse_scenario(
             reference = Reference(ref.number("rms"), ref.text("source", ""))
             ref.finish()
         top.finish()
-        check_on_part(part, trajectory.samples(), preset.sander.pad_radius)
+        check_on_part(part, trajectory.samples(), preset.sander.pad_radius, overhang)
     except FieldError as err:
         if err.source is None and source is not None:
             raise FieldError(err.name, err.value, err.allowed, source=source) from None
@@ -262,6 +271,7 @@ def parse_scenario(
         band=band,
         reference=reference,
         source=source,
+        max_overhang=overhang,
     )
 
 
