@@ -161,3 +161,20 @@ def test_law_at_edge_refuses_what_it_does_not_model() -> None:
         depth_for_force_at_edge(
             50 * big, 0.1, 0.0, 0.0, 0.0, Edge(-0.5 * R), sander=PAD, preston=KP
         )
+
+
+@pytest.mark.parametrize(("name", "k1", "k2", "heading", "force"), SURFACES)
+def test_the_law_is_continuous_as_the_pad_leaves_the_part(
+    name: str, k1: float, k2: float, heading: float, force: float
+) -> None:
+    """No jump where the edge meets the pressure region's boundary or the rim."""
+    distances = np.linspace(1.05 * R, -0.5 * R, 311)
+    depth = 4e-6
+    forces = np.array([
+        force_for_depth_at_edge(depth, 0.1, k1, k2, heading, Edge(float(e), heading),
+                                sander=PAD, preston=KP, beyond_model="flag").force
+        for e in distances
+    ])  # fmt: skip
+    steps = np.abs(np.diff(forces)) / forces[:-1]
+    assert steps.max() < 0.02, name  # 0.5 % of R a step: smooth changes only
+    assert np.all(np.isfinite(forces))

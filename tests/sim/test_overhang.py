@@ -156,3 +156,23 @@ def test_overhang_beyond_the_limit_is_refused() -> None:
     for bad in (-0.1, 1.0, math.nan):
         with pytest.raises(FieldError if bad == 1.0 else Exception, match="max_overhang"):
             simulate(part, path, ConstantForce(10.0), sander=PAD, preston=KP, max_overhang=bad)
+
+
+@pytest.mark.parametrize("name", PARTS)
+def test_every_engine_gives_the_same_depth_over_the_end(name: str) -> None:
+    part, path = PARTS[name], outward_pass(400)
+    maps = [
+        simulate(
+            part,
+            path,
+            ConstantForce(18.5),
+            sander=PAD,
+            preston=KP,
+            grid=0.5e-3,
+            max_overhang=0.3,
+            engine=engine,
+        ).depth
+        for engine in ("fast", "window", "reference")
+    ]
+    np.testing.assert_array_equal(maps[0], maps[1])
+    np.testing.assert_array_equal(maps[0], maps[2])

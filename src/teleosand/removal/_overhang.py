@@ -40,16 +40,16 @@ _GOLDEN_STEPS = 64
 @_jit
 def _line(
     a: float, d: float, k1: float, k2: float, R: float, cb: float, sb: float
-) -> tuple[float, float, float, float, float, float]:
+) -> tuple[float, float, float, float, float]:
     """Contact of the line ``a n + b n_perp`` with the pad: (integral of d - q over b,
-    length in contact, lowest b in contact, highest b in contact, number of intervals, 0).
+    length in contact, lowest b in contact, highest b in contact, number of intervals).
 
     At most two intervals (``A < 0`` on saddles and concave parts); ``b_lo > b_hi`` when the
     line carries no pressure.
     """
     h2 = R * R - a * a
     if h2 <= 0.0:
-        return 0.0, 0.0, 1.0, -1.0, 0.0, 0.0
+        return 0.0, 0.0, 1.0, -1.0, 0.0
     h = math.sqrt(h2)
     A = 0.5 * (k2 * sb * sb + k1 * cb * cb)
     B = a * (k1 - k2) * sb * cb
@@ -64,8 +64,8 @@ def _line(
         # d - q = (d - C) - B b: linear (a line parallel to an asymptote or a cylinder's axis)
         if abs(B) <= 1e-14 * scale * R:
             if d - C > 0.0:
-                return (d - C) * 2.0 * h, 2.0 * h, -h, h, 1.0, 0.0
-            return 0.0, 0.0, 1.0, -1.0, 0.0, 0.0
+                return (d - C) * 2.0 * h, 2.0 * h, -h, h, 1.0
+            return 0.0, 0.0, 1.0, -1.0, 0.0
         root = (d - C) / B
         if B > 0.0:
             b0, b1 = -h, min(h, root)
@@ -73,23 +73,23 @@ def _line(
             b0, b1 = max(-h, root), h
         if b1 > b0:
             integral = (d - C) * (b1 - b0) - 0.5 * B * (b1 * b1 - b0 * b0)
-            return integral, b1 - b0, b0, b1, 1.0, 0.0
-        return 0.0, 0.0, 1.0, -1.0, 0.0, 0.0
+            return integral, b1 - b0, b0, b1, 1.0
+        return 0.0, 0.0, 1.0, -1.0, 0.0
     # d - q = D - A t^2 with t = b - bv, about the vertex bv
     bv = -B / (2.0 * A)
     D = d - C + A * bv * bv
     if A > 0.0:
         if D <= 0.0:
-            return 0.0, 0.0, 1.0, -1.0, 0.0, 0.0
+            return 0.0, 0.0, 1.0, -1.0, 0.0
         r = math.sqrt(D / A)
         b0 = max(-h, bv - r)
         b1 = min(h, bv + r)
         if b1 <= b0:
-            return 0.0, 0.0, 1.0, -1.0, 0.0, 0.0
+            return 0.0, 0.0, 1.0, -1.0, 0.0
         t0 = b0 - bv
         t1 = b1 - bv
         integral = D * (t1 - t0) - A * (t1 * t1 * t1 - t0 * t0 * t0) / 3.0
-        return integral, b1 - b0, b0, b1, 1.0, 0.0
+        return integral, b1 - b0, b0, b1, 1.0
     # A < 0: d - q = D + |A| t^2 presses outside the roots bv +- r, or everywhere if D >= 0
     if D >= 0.0:
         intervals = ((-h, h), (1.0, -1.0))
@@ -105,7 +105,7 @@ def _line(
             lo = min(lo, b0) if count > 0.0 else b0
             hi = max(hi, b1) if count > 0.0 else b1
             count += 1.0
-    return total, length, lo, hi, count, 0.0
+    return total, length, lo, hi, count
 
 
 @_jit
@@ -166,7 +166,7 @@ def force_and_area(
         half = 0.5 * (hi - lo)
         for j in range(_SIN_NODES.size):
             a = m + half * _SIN_NODES[j]
-            integral, length, _, _, _, _ = _line(a, d, k1, k2, R, cb, sb)
+            integral, length, _, _, _ = _line(a, d, k1, k2, R, cb, sb)
             force += half * _SIN_WEIGHTS[j] * integral
             area += half * _SIN_WEIGHTS[j] * length
     return s * max(force, 0.0), max(area, 0.0)
