@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 from teleosand.errors import FieldError
 from teleosand.parts import ConstantCurvaturePart, FlatPart, Part
-from teleosand.removal import Sander
+from teleosand.removal import Edge, Sander, force_for_depth, force_for_depth_at_edge
 from teleosand.sim import ConstantForce, DepthControl, Recorded, SimulationResult, simulate
 from tests.removal.edgecheck import EdgeGrid
 from tests.sim.simhelpers import KP
@@ -37,6 +37,7 @@ PARTS = {
     "curved": ConstantCurvaturePart(LENGTH, 0.06, kx=2.0, ky=1.33),
 }
 CELLS = 1000
+HALF_PI = 0.5 * math.pi
 
 
 def outward_pass(samples: int = 2241) -> Recorded:
@@ -176,3 +177,21 @@ def test_every_engine_gives_the_same_depth_over_the_end(name: str) -> None:
     ]
     np.testing.assert_array_equal(maps[0], maps[1])
     np.testing.assert_array_equal(maps[0], maps[2])
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+@pytest.mark.parametrize("end", [1.0, -1.0])
+def test_a_pass_along_the_end_cuts_the_width_across_travel(direction: float, end: float) -> None:
+    """Travel along y beside an end: the end's normal is across travel, the width is cut."""
+    part = FlatPart(LENGTH, 0.12)
+    x = end * (0.5 * LENGTH - 0.5 * R)  # half a radius inside either end
+    y = direction * np.linspace(-0.02, 0.02, 201)
+    path = Recorded(np.abs(y - y[0]) / SPEED, np.full(y.size, x), y)
+    r = simulate(part, path, DepthControl(5e-6), sander=PAD, preston=KP, grid=0.5e-3,
+                 max_overhang=0.3)  # fmt: skip
+    # flat: k2 along x; travel along y is heading pi/2, the end's normal along k2: angle 0
+    cut = force_for_depth_at_edge(5e-6, SPEED, 0.0, 0.0, HALF_PI, Edge(0.5 * R, 0.0),
+                                  sander=PAD, preston=KP).force  # fmt: skip
+    uncut = force_for_depth(5e-6, SPEED, 0.0, 0.0, sander=PAD, preston=KP).force
+    np.testing.assert_allclose(r.force[1:-1], cut, rtol=1e-9)
+    assert cut == pytest.approx(0.75 * uncut, rel=1e-9)  # the width: R + R/2 of 2R
