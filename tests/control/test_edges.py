@@ -111,6 +111,9 @@ def test_the_pad_model_bound_falls_over_the_end() -> None:
     [
         ("edge_distance", math.nan),
         ("edge_distance", "near"),
+        ("edge_distance", 10**400),
+        ("edge_distance", True),
+        ("edge_normal", (10**400, 0)),
         ("edge_normal", (1.0, 1.0)),
         ("edge_normal", (math.nan, 0.0)),
         ("edge_normal", "x"),

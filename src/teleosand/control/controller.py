@@ -338,13 +338,18 @@ class TeleopController:
 def _invalid_edge(inputs: ControlInputs) -> str:
     """What is wrong with the part's end in the inputs, or "" if nothing is."""
     e = inputs.edge_distance
-    if e is not None and not (isinstance(e, float | int) and math.isfinite(e)):
-        return f"edge_distance: {e!r} not a finite number of m"
+    if e is not None:
+        try:  # an int too large for a float overflows: refuse it, never raise
+            ok = isinstance(e, float | int) and not isinstance(e, bool) and math.isfinite(e)
+        except OverflowError:
+            ok = False
+        if not ok:
+            return f"edge_distance: {e!r} not a finite number of m"
     n = inputs.edge_normal
     if n is not None:
         try:
             nx, ny = float(n[0]), float(n[1])
-        except (TypeError, ValueError, IndexError):
+        except (TypeError, ValueError, IndexError, OverflowError):
             return "edge_normal: not a unit vector"
         norm = math.hypot(nx, ny)
         if not (math.isfinite(norm) and abs(norm - 1.0) <= _UNIT_TOLERANCE):
