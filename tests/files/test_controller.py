@@ -96,3 +96,11 @@ def test_stationary_method_and_command_lead() -> None:
         parse_controller_config('[stationary]\nmethod = "gmm"')
     with pytest.raises(InvalidParameterError, match=r"stationary\.command_lead"):
         parse_controller_config('[stationary]\ncommand_lead = "-5ms"')
+
+
+def test_the_overhang_limit_is_a_plain_share() -> None:
+    assert parse_controller_config("").max_overhang == 0.3
+    assert parse_controller_config("[limits]\nmax_overhang = 0.1").max_overhang == 0.1
+    for bad in ("1.0", "-0.1", '"30%"'):
+        with pytest.raises(InvalidParameterError, match=r"limits\.max_overhang"):
+            parse_controller_config(f"[limits]\nmax_overhang = {bad}")

@@ -92,7 +92,8 @@ class ControllerConfig:
         while no operator command is known. The package's default; None disables
         stationary detection.
     width : {"exact", "thesis"}
-        Removal-width model of the law.
+        Removal-width model of the law (where the pad hangs over an end, the exact width of
+        the cut contact is used whatever this says).
     max_slew_gap : float
         The longest gap between ticks that the slew limit counts, s: after a longer one (a
         stalled loop, a slow loop) a command changes by at most ``slew_rate *
@@ -111,6 +112,10 @@ class ControllerConfig:
     cues : MotionCueDetector
         The ``"cues"`` method's parameters; ``cues.command_lead`` must be the robot's delay
         behind its commands (250 ms by default, App. A).
+    max_overhang : float
+        Share of the pad's diameter, 0 to 1, that may hang over the part's end; beyond it the
+        controller commands the safe state (:attr:`CommandReason.OFF_PART
+        <teleosand.control.CommandReason.OFF_PART>`). The thesis allows 30 % (ch. 5).
 
     Examples
     --------
@@ -141,6 +146,7 @@ class ControllerConfig:
     min_orbital_speed: float = 100.0
     stationary_method: str = "cues"
     cues: MotionCueDetector = field(default_factory=MotionCueDetector)
+    max_overhang: float = 0.3
 
     def __post_init__(self) -> None:
         if not isinstance(self.sander, Sander):
@@ -192,3 +198,9 @@ class ControllerConfig:
             )
         if not isinstance(self.cues, MotionCueDetector):
             raise InvalidParameterError("cues", self.cues, "a MotionCueDetector")
+        overhang = at_least("max_overhang", self.max_overhang, "")
+        if overhang >= 1.0:
+            raise ParameterOutOfRangeError(
+                "max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)"
+            )
+        object.__setattr__(self, "max_overhang", overhang)

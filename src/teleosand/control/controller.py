@@ -17,6 +17,10 @@ Each :meth:`TeleopController.step` runs, in order:
    above ``stationary_threshold``) it asks for that same constant force, otherwise
    for the removal law's force for the trigger's share of ``targets.max_depth`` at the
    measured speed, curvatures and heading (eqs. 3.46-3.49).
+   Where the pad hangs over the part's end (``inputs.edge_distance`` below the pad
+   radius) the law is that of the contact cut by the end
+   (:func:`~teleosand.removal.force_for_depth_at_edge`), and beyond ``max_overhang`` of the
+   pad's diameter every mode gives the safe state (``OFF_PART``).
 4. **Limits.** Contact commands are clamped to ``[min_force, max_force]``, then below the
    largest force the pad model is valid for at the measured curvature
    (:func:`~teleosand.removal.max_force_within_model`, reported as ``model_limited``), and
@@ -43,7 +47,15 @@ from __future__ import annotations
 import math
 
 from ..errors import TeleosandError
-from ..removal import BoundLaw, ContactCase, max_force_within_model
+from ..removal import (
+    BoundLaw,
+    ContactCase,
+    Edge,
+    force_for_depth_at_edge,
+    max_force_at_edge,
+    max_force_within_model,
+    overhang_share,
+)
 from .config import ControllerConfig
 from .detector import MixtureTracker, MotionCueTracker
 from .signals import AXIS_TOLERANCE, CommandReason, ControlInputs, ForceCommand, Mode
@@ -215,7 +227,21 @@ class TeleopController:
         w = inputs.orbital_speed
         if w is not None and not (isinstance(w, float | int) and 0.0 <= w <= c.max_orbital_speed):
             return f"orbital_speed: {_shown(w)} outside [0, {c.max_orbital_speed:g}] rad/s"
-        return ""
+        return _invalid_edge(inputs)
+
+    def _edge(self, inputs: ControlInputs, vx: float, vy: float) -> Edge | None:
+        """The part's end in the pad's principal frame, if it reaches under the pad."""
+        e = inputs.edge_distance
+        if e is None or float(e) >= self.config.sander.pad_radius:
+            return None
+        d = inputs.k2_direction
+        ex, ey = (math.cos(d), math.sin(d)) if isinstance(d, float | int) else (d[0], d[1])
+        n = inputs.edge_normal
+        nx, ny = (vx, vy) if n is None else (float(n[0]), float(n[1]))
+        if nx == 0.0 and ny == 0.0:  # at rest with no normal: the law gives no force anyway
+            nx, ny = -ey, ex
+        # the angle from the k2 direction (ex, ey) to the normal
+        return Edge(float(e), math.atan2(ex * ny - ey * nx, ex * nx + ey * ny))
 
     def _watchdog(self, t: float, inputs: ControlInputs) -> ForceCommand | None:
         """The safe state if any input is stale or stamped in the future, else None."""
@@ -310,6 +336,16 @@ class TeleopController:
                 f"{c.min_orbital_speed:g} rad/s",
             )
 
+        edge = self._edge(inputs, vx, vy)
+        if edge is not None:
+            share = overhang_share(edge.distance, c.sander.pad_radius)
+            if share > c.max_overhang:
+                return self._safe(
+                    t,
+                    CommandReason.OFF_PART,
+                    f"{share:.0%} of the pad over the end (max {c.max_overhang:.0%})",
+                )
+
         case: ContactCase | None = None
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
@@ -327,13 +363,26 @@ class TeleopController:
                 # orbital speed is the preset's sander with the depth scaled inversely.
                 depth *= self._omega0 / float(w)
             try:
-                r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
-                    depth,
-                    speed,
-                    float(inputs.k1),
-                    float(inputs.k2),
-                    heading_between(vx, vy, ex, ey),
-                )
+                if edge is None:
+                    r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
+                        depth,
+                        speed,
+                        float(inputs.k1),
+                        float(inputs.k2),
+                        heading_between(vx, vy, ex, ey),
+                    )
+                else:
+                    r = force_for_depth_at_edge(
+                        depth,
+                        speed,
+                        float(inputs.k1),
+                        float(inputs.k2),
+                        math.atan2(ex * vy - ey * vx, ex * vx + ey * vy) if speed > 0.0 else 0.0,
+                        edge,
+                        sander=c.sander,
+                        preston=c.preston,
+                        beyond_model="flag",
+                    )
             except TeleosandError as err:
                 return self._safe(t, CommandReason.INVALID_INPUT, f"law: {err}")
             requested = float(r.force)
@@ -345,6 +394,10 @@ class TeleopController:
         f = min(max(requested, c.min_force), c.max_force)
         saturated = f != requested
         bound = self._model_bound(float(inputs.k1), float(inputs.k2))
+        if edge is not None:  # less of the pad carries the force
+            bound = min(
+                bound, max_force_at_edge(float(inputs.k1), float(inputs.k2), edge, c.sander)
+            )
         model_limited = f > bound
         if model_limited:
             if bound < c.min_force:  # the force unit cannot press this lightly
@@ -374,3 +427,25 @@ class TeleopController:
             limited != f,
             model_limited=model_limited,
         )
+
+
+def _invalid_edge(inputs: ControlInputs) -> str:
+    """What is wrong with the part's end in the inputs, or "" if nothing is."""
+    e = inputs.edge_distance
+    if e is not None:
+        try:  # an int too large for a float overflows: refuse it, never raise
+            ok = isinstance(e, float | int) and not isinstance(e, bool) and math.isfinite(e)
+        except OverflowError:
+            ok = False
+        if not ok:
+            return f"edge_distance: {e!r} not a finite number of m"
+    n = inputs.edge_normal
+    if n is not None:
+        try:
+            nx, ny = float(n[0]), float(n[1])
+        except (TypeError, ValueError, IndexError, OverflowError):
+            return "edge_normal: not a unit vector"
+        norm = math.hypot(nx, ny)
+        if not (math.isfinite(norm) and abs(norm - 1.0) <= _UNIT_TOLERANCE):
+            return f"edge_normal: ({nx!r}, {ny!r}) is not a unit vector"
+    return ""

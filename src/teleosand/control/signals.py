@@ -51,6 +51,8 @@ class CommandReason(enum.Enum):
     #: The measured orbital speed is below ``min_orbital_speed``: the sander is stalling,
     #: and pressing harder would only stall it further.
     SANDER_STALLED = "sander-stalled"
+    #: The pad hangs over the part's end beyond ``max_overhang``: zero force, the pad lifts.
+    OFF_PART = "off-part"
 
 
 #: Reasons whose command is the safe state, zero force.
@@ -61,6 +63,7 @@ SAFE_REASONS = frozenset(
         CommandReason.STALE_INPUT,
         CommandReason.INVALID_INPUT,
         CommandReason.SANDER_STALLED,
+        CommandReason.OFF_PART,
     }
 )
 
@@ -103,6 +106,13 @@ class ControlInputs:
     command_stamp : float or None
         When ``commanded_velocity`` was issued, s, on the controller's clock; None: at the
         tick.
+    edge_distance : float or None
+        Signed distance from the pad centre to the nearer end of the part, m, positive while
+        the centre is on the part (:meth:`~teleosand.parts.Part.end_distance` at the tool);
+        None where no edge is known (the part is taken to go on under the whole pad).
+    edge_normal : tuple of float or None
+        That end's outward unit normal in the part frame; None takes it along the
+        direction of travel (an end met head on).
     """
 
     velocity: tuple[float, float]
@@ -117,6 +127,8 @@ class ControlInputs:
     stamps: tuple[tuple[str, float], ...] = ()
     commanded_velocity: tuple[float, float] | None = None
     command_stamp: float | None = None
+    edge_distance: float | None = None
+    edge_normal: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)

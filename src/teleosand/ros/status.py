@@ -11,7 +11,7 @@ flat object is what ``rostopic echo`` and a few lines of Python want to read. Th
 ``reason``
     :class:`~teleosand.control.CommandReason` value: ``depth-control``, ``constant-force``,
     ``stationary``, ``hover``, ``no-input``, ``stale-input``, ``invalid-input``,
-    ``sander-stalled``.
+    ``sander-stalled``, ``off-part``.
 ``safe``, ``fault``
     Whether the command is the safe state (zero force), and whether the watchdog forced it.
 ``case``
