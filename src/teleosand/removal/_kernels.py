@@ -38,7 +38,7 @@ FULL = 3
 
 WIDTH_EXACT = 0
 WIDTH_THESIS = 1
-_STRIDES = 256  # interleaved work units of the parallel batch
+_CHUNK_BITS = 8  # the parallel batch is cut into 2^8 contiguous chunks
 
 _HALF_PI = 0.5 * math.pi
 _jit = numba.njit(cache=True, fastmath=False, nogil=True)
@@ -1084,6 +1084,29 @@ def _law_point(
 
 
 @numba.njit(cache=True, nogil=True)
+def checked_curvatures(
+    value: np.ndarray,
+    speed: np.ndarray,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    heading: np.ndarray,
+    floor: float,
+) -> tuple[bool, np.ndarray, np.ndarray]:
+    """One pass over a batch's 1-D inputs: (whether every point is in range, as
+    :func:`_in_fast_domain` with the exact width; the curvatures snapped to zero within
+    ``floor``). Where a point is out of range the law's checks then say which and why."""
+    n = value.size
+    c1 = np.empty(n)
+    c2 = np.empty(n)
+    for i in range(n):
+        if not _in_fast_domain(value[i], speed[i], k1[i], k2[i], heading[i], WIDTH_EXACT):
+            return False, c1, c2
+        c1[i] = _snap(k1[i], floor)
+        c2[i] = _snap(k2[i], floor)
+    return True, c1, c2
+
+
+@numba.njit(cache=True, nogil=True)
 def law_many(
     value: np.ndarray,
     k1: np.ndarray,
@@ -1130,13 +1153,26 @@ def law_many_parallel(
     comp = np.empty(n)
     case = np.empty(n, dtype=np.int8)
     count = np.empty(n, dtype=np.int32)
-    # Threads take whole strides of the array rather than contiguous blocks: the cost per
-    # point varies tenfold between cases, and a batch sorted by case would load one thread.
-    stride = min(n, _STRIDES)
-    for start in numba.prange(stride):
-        for i in range(start, n, stride):
-            a, b, c, e, g = _law_point(
+    # The cost per point varies tenfold between cases, and a batch sorted by case would load
+    # one thread if each took a contiguous share. So the array is cut into contiguous chunks
+    # (whole cache lines, one pass over memory) and the threads' consecutive shares of the
+    # chunk numbers are spread over the array by reversing the number's bits.
+    chunks = 1 << _CHUNK_BITS
+    for j in numba.prange(chunks):
+        c = _bit_reversed(j, _CHUNK_BITS)
+        for i in range(c * n // chunks, (c + 1) * n // chunks):
+            a, b, f, e, g = _law_point(
                 value[i], k1[i], k2[i], heading[i], R, s, mode, weights, from_force
             )
-            first[i], w[i], comp[i], case[i], count[i] = a, b, c, e, g
+            first[i], w[i], comp[i], case[i], count[i] = a, b, f, e, g
     return first, w, comp, case, count
+
+
+@_jit
+def _bit_reversed(j: int, bits: int) -> int:
+    """``j`` with its lowest ``bits`` bits in reverse order."""
+    out = 0
+    for _ in range(bits):
+        out = (out << 1) | (j & 1)
+        j >>= 1
+    return out

@@ -13,6 +13,7 @@ shape and every heading, and the one case without a closed form is solved by a b
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 from collections.abc import Callable
@@ -512,6 +513,28 @@ def _scalar_inputs(
 
 
 def _broadcast_inputs(
+    value: Any, speed: Any, k1: Any, k2: Any, heading: Any, *, name: str, unit: str
+) -> tuple[NDArray[np.float64], ...]:
+    """The inputs as float arrays of one shape, checked, the curvatures snapped to zero below
+    the floor. Valid arrays are checked in one compiled pass; anything else by the checks
+    that name what is wrong."""
+    arrays: tuple[NDArray[np.float64], ...] = ()
+    # not numbers, or shapes that do not broadcast: the checks below say so
+    with contextlib.suppress(TypeError, ValueError):
+        arrays = np.broadcast_arrays(
+            *(np.asarray(a, dtype=np.float64) for a in (value, speed, k1, k2, heading))
+        )
+    if arrays and arrays[0].ndim:
+        x, v_l, c1, c2, psi = (np.ascontiguousarray(a) for a in arrays)
+        ok, s1, s2 = _kernels.checked_curvatures(
+            x.ravel(), v_l.ravel(), c1.ravel(), c2.ravel(), psi.ravel(), CURVATURE_FLOOR
+        )
+        if ok:
+            return x, v_l, s1.reshape(x.shape), s2.reshape(x.shape), psi
+    return _checked_inputs(value, speed, k1, k2, heading, name=name, unit=unit)
+
+
+def _checked_inputs(
     value: Any, speed: Any, k1: Any, k2: Any, heading: Any, *, name: str, unit: str
 ) -> tuple[NDArray[np.float64], ...]:
     arrays = (
