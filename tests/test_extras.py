@@ -33,6 +33,8 @@ OPTIONAL = {
     "pypcd4": "scan",
     "charset_normalizer": "scan",
     "sklearn": "fit",
+    "cyclonedds": "ros2",
+    "rosbags": "bags",
 }
 
 

@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Distributions that only an extra may bring (their PyPI names, normalised).
 OPTIONAL = {
     "matplotlib", "fastapi", "uvicorn", "websockets", "pydantic", "starlette", "pygame",
-    "trimesh", "pypcd4", "charset-normalizer", "scikit-learn",
+    "trimesh", "pypcd4", "charset-normalizer", "scikit-learn", "cyclonedds", "rosbags",
 }  # fmt: skip
 
 pytestmark = pytest.mark.slow
