@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: setup test test-slow test-all test-ros test-browser lint docs bench clean
+.PHONY: setup test test-slow test-all test-ros test-ros2 test-browser lint docs bench clean
 
 # Debian's ROS 1 is no pip package: when it is installed, a .pth file puts its dist-packages on
 # the venv's path. Lines of a .pth are appended after site-packages, so the venv's own packages
@@ -32,17 +32,20 @@ $(BIN)/teleosand: pyproject.toml
 	$(BIN)/pip install -e '.[all,dev,docs]'
 	@touch $@
 
-test: setup            ## the default suite (no `slow`, `ros` or `browser` tests)
-	$(BIN)/pytest -m "not slow and not ros and not browser"
+test: setup            ## the default suite (no `slow`, `ros`, `ros2` or `browser` tests)
+	$(BIN)/pytest -m "not slow and not ros and not ros2 and not browser"
 
 test-slow: setup       ## the long randomised sweeps, and a clean install without extras
-	$(BIN)/pytest -m "slow and not ros and not browser"
+	$(BIN)/pytest -m "slow and not ros and not ros2 and not browser"
 
 test-all: setup        ## everything, including the long randomised sweeps
 	$(BIN)/pytest
 
 test-ros: setup        ## the ROS 1 tests: real roscore, controller and plant nodes on loopback
 	$(BIN)/pytest -m ros
+
+test-ros2: setup       ## ROS 2 over Cyclone DDS: controller, plant and probes on loopback, bags
+	$(BIN)/pytest -m ros2
 
 test-browser: setup    ## the page in Debian's Chromium via Playwright (needs apt's chromium)
 	$(BIN)/pytest -m browser
