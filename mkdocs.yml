@@ -74,6 +74,7 @@ nav:
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
       - ROS integration: ros.md
+      - ROS 2 over DDS: ros2.md
       - Virtual environment and experiments: virtual.md
       - Scans and curvature: scans.md
       - Files and parameters: files.md
@@ -93,6 +94,7 @@ nav:
       - teleosand.experiments: api/experiments.md
       - teleosand.virtual: api/virtual.md
       - teleosand.ros: api/ros.md
+      - teleosand.ros2: api/ros2.md
       - teleosand.errors: api/errors.md
       - teleosand.cli: api/cli.md
   - Changelog: changelog.md
