@@ -96,8 +96,8 @@ def test_closed_loop_over_dds_matches_the_controller_offline(dds: Dds) -> None:
         {
             "duration": 4.5,
             "joy": {"topic": "/joy", "rate": 50, "script": script},
-            "record": WIRE,
-            "wait_for": ["/force_setpoint", "/status"],
+            "record": {**WIRE, "/tool_twist": "TwistStamped"},
+            "wait_for": ["/force_setpoint", "/status", "/tool_twist"],
         }
     )
     dds.wait_line(probe, "started")
@@ -219,8 +219,12 @@ def test_the_watchdog_lifts_the_pad_when_the_plant_dies(dds: Dds) -> None:
         {
             "duration": 7.0,
             "joy": {"topic": "/operator/joy", "rate": 50, "script": [[0.0, *joy(trigger=1.0)]]},
-            "record": {"/cell1/force_setpoint": "WrenchStamped"},
-            "wait_for": ["/cell1/force_setpoint"],
+            # started once the plant publishes too: the loop is closed before the clock runs
+            "record": {
+                "/cell1/force_setpoint": "WrenchStamped",
+                "/cell1/tool_twist": "TwistStamped",
+            },
+            "wait_for": ["/cell1/force_setpoint", "/cell1/tool_twist"],
         }
     )
     dds.wait_line(probe, "started")

@@ -168,3 +168,57 @@ def test_a_message_round_trips_through_xcdr1() -> None:
     data = joy.serialize()
     assert data[:2] == b"\x00\x01"  # CDR_LE: XCDR1, as rmw_cyclonedds_cpp writes it
     assert msgs.Joy.deserialize(data) == joy
+
+
+def _sample(cls: type, seed: list[int]) -> Any:
+    """An instance of an IDL struct with a distinct value in every field (sequences of two)."""
+
+    def value(hint: Any) -> Any:
+        if isinstance(hint, sequence):
+            return [value(hint.subtype), value(hint.subtype)]
+        if isinstance(hint, type) and issubclass(hint, IdlStruct):
+            return _sample(hint, seed)
+        seed[0] += 1
+        kind = idl_base(hint)
+        if kind == "string":
+            return f"s{seed[0]}"
+        if kind.startswith("float"):
+            return seed[0] + 0.5
+        return seed[0] % 100
+
+    hints = get_extended_type_hints(cls)
+    return cls(**{name: value(hint) for name, hint in hints.items()})
+
+
+def _tree(msg: Any) -> Any:
+    """A message (cyclonedds or rosbags) as nested plain values, for comparison."""
+    if hasattr(msg, "__dataclass_fields__"):
+        # rosbags keeps a .msg's constants (OK, WARN, ...) beside the fields: not on the wire
+        names = [k for k in msg.__dataclass_fields__ if k != "__msgtype__" and not k.isupper()]
+        return {k: _tree(getattr(msg, k)) for k in names}
+    if hasattr(msg, "tolist"):
+        return msg.tolist()
+    if isinstance(msg, list | tuple):
+        return [_tree(m) for m in msg]
+    return msg
+
+
+@pytest.mark.parametrize("ros_name", sorted(definitions()))
+def test_the_bytes_are_what_an_independent_ros2_cdr_implementation_writes(ros_name: str) -> None:
+    """rosbags' CDR serialiser (written from the ROS 2 definitions, not from these classes)
+    reads what cyclonedds writes, and writes the same bytes back."""
+    rosbags = pytest.importorskip("rosbags.typesys", reason="the bags extra is not installed")
+    store = rosbags.get_typestore(rosbags.Stores.ROS2_HUMBLE)
+    msg = _sample(msgs.MESSAGE_TYPES[ros_name], [0])
+    data = bytes(msg.serialize())
+    theirs = store.deserialize_cdr(data, ros_name)
+    assert _tree(theirs) == _tree(msg)
+    assert bytes(store.serialize_cdr(theirs, ros_name)) == data
+
+
+def test_the_diagnostic_levels_are_the_msg_constants() -> None:
+    text = (INTERFACES / "diagnostic_msgs/msg/DiagnosticStatus.msg").read_text(encoding="utf-8")
+    constants = dict(re.findall(r"^byte (\w+)=(\d+)", text, flags=re.MULTILINE))
+    assert constants == {"OK": "0", "WARN": "1", "ERROR": "2", "STALE": "3"}
+    for name, value in constants.items():
+        assert getattr(msgs, name) == int(value)

@@ -31,7 +31,11 @@ with optional_imports("ros2"):
     from cyclonedds.idl.types import byte, float32, float64, int32, sequence, uint32
 
 __all__ = [
+    "ERROR",
     "MESSAGE_TYPES",
+    "OK",
+    "STALE",
+    "WARN",
     "DiagnosticArray",
     "DiagnosticStatus",
     "Duration",
@@ -216,6 +220,7 @@ class DiagnosticStatus(IdlStruct, typename=_dds("diagnostic_msgs/msg/DiagnosticS
     values: sequence[KeyValue] = field(default_factory=list)
 
 
+#: ``DiagnosticStatus.level`` values, the ``.msg`` file's constants.
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
 
 

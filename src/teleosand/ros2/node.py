@@ -29,7 +29,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from ..devices import SimClock
-from ..errors import DeviceError, InvalidParameterError
+from ..errors import DeviceError
 from ..ros.node import warm_up
 from ..ros.pacing import Pacer
 from ..ros.settings import (
@@ -347,13 +347,6 @@ def _run(build: Callable[[], ControllerNode | PlantNode]) -> int:
     return 0
 
 
-def _params(args: RosArgs, defaults: Mapping[str, Any]) -> dict[str, Any]:
-    params = merged_params(defaults, args.params)
-    if not isinstance(params, dict):  # pragma: no cover - merged_params returns a dict
-        raise InvalidParameterError("--ros-args", params, "parameters")
-    return params
-
-
 def run_controller_node(argv: Sequence[str], defaults: Mapping[str, Any]) -> int:
     """Start the controller node and spin until SIGINT or SIGTERM; 0 on a clean exit.
 
@@ -366,10 +359,12 @@ def run_controller_node(argv: Sequence[str], defaults: Mapping[str, Any]) -> int
         Parameters used where the command line has none (the CLI's options).
     """
     args = RosArgs.parse(argv)
-    return _run(lambda: ControllerNode(args.names(CONTROLLER_NAME), _params(args, defaults)))
+    return _run(
+        lambda: ControllerNode(args.names(CONTROLLER_NAME), merged_params(defaults, args.params))
+    )
 
 
 def run_plant_node(argv: Sequence[str], defaults: Mapping[str, Any]) -> int:
     """Start the simulated plant node; see :func:`run_controller_node`."""
     args = RosArgs.parse(argv)
-    return _run(lambda: PlantNode(args.names(PLANT_NAME), _params(args, defaults)))
+    return _run(lambda: PlantNode(args.names(PLANT_NAME), merged_params(defaults, args.params)))
