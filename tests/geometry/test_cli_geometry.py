@@ -141,3 +141,49 @@ def test_a_radius_in_metres_is_metres(scan_mm: Path, capsys: pytest.CaptureFixtu
     assert run("curvature", str(scan_mm), "--at", "0mm,0mm", "--radius", "60m",
                "--file-unit", "mm", "--json") == 1  # fmt: skip
     assert json.loads(capsys.readouterr().out)["reason"] == "the quadric fit is ill-conditioned"
+
+
+def test_a_bare_number_is_an_error_that_shows_the_unit(
+    scan_mm: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit):
+        run("curvature", str(scan_mm), "--at", "0mm,0mm", "--radius", "60")
+    assert "the unit is missing: write 60 with one, e.g. '60mm'" in capsys.readouterr().err
+
+
+def test_a_millimetre_scan_read_as_metres_names_the_unit(
+    scan_mm: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # It used to be refused as "too few neighbours within the radius", with no hint.
+    assert run("curvature", str(scan_mm), "--at", "0mm,0mm") == 2
+    err = capsys.readouterr().err
+    assert "it looks like mm" in err
+    assert "--file-unit mm" in err
+    assert err.count("\n") == 1
+
+
+def test_a_metre_scan_read_as_millimetres_names_the_unit(
+    scan_mm: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    metres = tmp_path / "part_m.ply"
+    trimesh.PointCloud(np.asarray(trimesh.load(scan_mm).vertices) * 1e-3).export(metres)
+    assert run("curvature", str(metres), "--at", "0mm,0mm", "--file-unit", "mm") == 2
+    assert "it looks like m:" in capsys.readouterr().err
+    assert run("curvature", str(metres), "--at", "0mm,0mm") == 0
+
+
+def test_drop_invalid_applies_to_a_mesh_ply(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    ball = trimesh.creation.icosphere(subdivisions=5, radius=0.5)
+    v = np.array(ball.vertices)
+    v[np.argmin(v[:, 2])] = np.nan  # one vertex without a return, far from the query
+    path = tmp_path / "ball.ply"
+    trimesh.Trimesh(v, ball.faces, process=False).export(path)
+    assert run("curvature", str(path), "--at", "0m,0m,0.5m") == 2
+    assert "drop_invalid" in capsys.readouterr().err
+    assert run("curvature", str(path), "--at", "0m,0m,0.5m", "--drop-invalid", "--json") == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["kind"] == "mesh"
+    assert rec["points"] == v.shape[0] - 1
+    assert rec["k1_per_m"] == pytest.approx(2.0, rel=0.01)

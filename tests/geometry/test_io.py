@@ -131,3 +131,36 @@ def test_nan_returns_raise_or_are_dropped(tmp_path: Path, cloud: np.ndarray) -> 
     PointCloud.from_xyz_points(np.full((4, 3), np.nan, np.float32)).save(nothing)
     with pytest.raises(ScanError, match="no finite point"):
         read_points(nothing, drop_invalid=True)
+
+
+def test_an_ascii_stl_with_a_byte_that_is_not_utf8_reads(tmp_path: Path) -> None:
+    # trimesh decodes such a file with charset-normalizer, which the `scan` extra declares.
+    box = trimesh.creation.box(extents=(0.1, 0.05, 0.01))
+    text = trimesh.exchange.stl.export_stl_ascii(box).replace("solid", "solid caf\xe9", 1)
+    path = tmp_path / "latin1.stl"
+    path.write_bytes(text.encode("latin-1"))
+    with pytest.raises(UnicodeDecodeError):
+        path.read_bytes().decode("utf-8")
+    mesh = read_mesh(path)
+    assert mesh.faces.shape == (12, 3)
+    assert np.ptp(mesh.vertices, axis=0) == pytest.approx([0.1, 0.05, 0.01])
+
+
+def test_drop_invalid_drops_a_meshs_invalid_vertices_and_their_triangles(
+    tmp_path: Path,
+) -> None:
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.3)
+    v = np.array(ball.vertices)
+    v[[0, 7]] = np.nan
+    path = tmp_path / "holes.ply"
+    trimesh.Trimesh(v, ball.faces, process=False).export(path)
+    with pytest.raises(ScanError, match="2 non-finite vertices of 162"):
+        read_mesh(path)
+    mesh = read_mesh(path, drop_invalid=True)
+    assert mesh.vertices.shape == (160, 3)
+    assert np.isfinite(mesh.vertices).all()
+    used = np.isin(np.arange(ball.faces.shape[0]), np.nonzero(np.isin(ball.faces, [0, 7]))[0])
+    assert mesh.faces.shape == (int((~used).sum()), 3)
+    # The kept triangles are the same triangles as before, vertex for vertex.
+    assert mesh.vertices[mesh.faces] == pytest.approx(ball.vertices[ball.faces[~used]])
+    assert read_points(path, drop_invalid=True).shape == (160, 3)

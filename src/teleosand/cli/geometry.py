@@ -111,42 +111,33 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
     directions and the normal of a scan (PLY/PCD point cloud, or a PLY/STL/OBJ mesh) at --at,
     with the fit's quality. A point cloud is oriented towards --viewpoint (default: up the z
     axis), a mesh by its vertex normals. Exits 1 if the estimate is rejected, 2 on an
-    unreadable file or bad input.
+    unreadable file, a scan whose size says its unit is not --file-unit, or bad input.
     """
     from ..geometry import (
         DEFAULT_RADIUS,
         DEFAULT_SPACING,
+        Mesh,
         MeshCurvature,
         PointCloudCurvature,
-        ScanFormatError,
+        check_scale,
         curvature_grid,
-        read_mesh,
-        read_points,
+        read_scan,
     )
 
     path = Path(args.scan)
     scale = parse_quantity(f"1{args.file_unit}", "m")
     radius = DEFAULT_RADIUS if args.radius is None else args.radius
-    kind = "point cloud"
+    scan = read_scan(path, scale=scale, drop_invalid=args.drop_invalid)
     estimator: PointCloudCurvature
-    if path.suffix.lower() in (".stl", ".obj"):
-        estimator = MeshCurvature(read_mesh(path, scale=scale), radius)
+    if isinstance(scan, Mesh):
+        check_scale(scan.vertices, radius, unit=args.file_unit)
+        estimator = MeshCurvature(scan, radius)
         kind = "mesh"
     else:
-        mesh = None
-        if path.suffix.lower() == ".ply":
-            try:
-                mesh = read_mesh(path, scale=scale)
-            except ScanFormatError as err:
-                if "no triangles" not in str(err):
-                    raise
-        if mesh is not None:
-            estimator = MeshCurvature(mesh, radius)
-            kind = "mesh"
-        else:
-            points = read_points(path, scale=scale, drop_invalid=args.drop_invalid)
-            options = {} if args.viewpoint is None else {"viewpoint": args.viewpoint}
-            estimator = PointCloudCurvature(points, radius, **options)
+        check_scale(scan, radius, unit=args.file_unit)
+        options = {} if args.viewpoint is None else {"viewpoint": args.viewpoint}
+        estimator = PointCloudCurvature(scan, radius, **options)
+        kind = "point cloud"
     pts = estimator.points
     if len(args.at) == 2:
         z = float(estimator.heights([args.at])[0])

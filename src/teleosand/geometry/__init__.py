@@ -15,7 +15,7 @@ from .curvature import (
     curvature_at,
     mesh_curvature_at,
 )
-from .io import Mesh, read_mesh, read_points
+from .io import Mesh, check_scale, read_mesh, read_points, read_scan
 from .scanned import DEFAULT_SPACING, CurvatureGrid, ScannedPart, curvature_grid
 
 __all__ = [
@@ -30,9 +30,11 @@ __all__ = [
     "ScanError",
     "ScanFormatError",
     "ScannedPart",
+    "check_scale",
     "curvature_at",
     "curvature_grid",
     "mesh_curvature_at",
     "read_mesh",
     "read_points",
+    "read_scan",
 ]

@@ -7,7 +7,13 @@ compressed and ASCII) through pypcd4. Every reader returns float64 arrays in met
 A file that does not exist, is empty, has an unsupported suffix, does not parse, or holds no
 points raises :class:`~teleosand.geometry.ScanFormatError` naming the file. Non-finite
 points (the NaN returns of organised depth clouds) raise
-:class:`~teleosand.geometry.ScanError` unless ``drop_invalid`` is set.
+:class:`~teleosand.geometry.ScanError` unless ``drop_invalid`` is set; a mesh then loses its
+non-finite vertices and the triangles that use them.
+
+:func:`read_scan` is what the command line and :meth:`ScannedPart.from_file
+<teleosand.geometry.ScannedPart.from_file>` read: a mesh where the file holds triangles (their
+normals tell the part's sides apart), the points otherwise. :func:`check_scale` refuses a scan
+whose size and spacing say it was read in the wrong unit, and names the likely one.
 """
 
 from __future__ import annotations
@@ -22,7 +28,15 @@ from numpy.typing import NDArray
 from ..errors import ScanError, ScanFormatError
 from ..extras import optional_imports
 
-__all__ = ["MESH_FORMATS", "POINT_FORMATS", "Mesh", "read_mesh", "read_points"]
+__all__ = [
+    "MESH_FORMATS",
+    "POINT_FORMATS",
+    "Mesh",
+    "check_scale",
+    "read_mesh",
+    "read_points",
+    "read_scan",
+]
 
 POINT_FORMATS = (".ply", ".pcd", ".stl", ".obj")
 MESH_FORMATS = (".ply", ".stl", ".obj")
@@ -145,9 +159,20 @@ def read_points(
     return _finite(pts, p, drop_invalid) * scale
 
 
-def read_mesh(path: str | Path, *, scale: float = 1.0) -> Mesh:
+def read_mesh(path: str | Path, *, scale: float = 1.0, drop_invalid: bool = False) -> Mesh:
     """A triangle mesh from PLY, STL or OBJ, vertices in m (``scale`` as for
-    :func:`read_points`)."""
+    :func:`read_points`); ``drop_invalid`` drops non-finite vertices and their triangles.
+
+    Examples
+    --------
+    >>> import tempfile, trimesh
+    >>> box = trimesh.creation.box(extents=(100.0, 50.0, 10.0))
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     _ = box.export(f"{d}/box.stl")
+    ...     mesh = read_mesh(f"{d}/box.stl", scale=1e-3)
+    >>> np.ptp(mesh.vertices, axis=0).round(6).tolist(), mesh.faces.shape
+    ([0.1, 0.05, 0.01], (12, 3))
+    """
     p = Path(path)
     _suffix(p, MESH_FORMATS)
     loaded = _load_trimesh(p, "mesh")
@@ -155,6 +180,95 @@ def read_mesh(path: str | Path, *, scale: float = 1.0) -> Mesh:
     if faces is None or len(faces) == 0:
         raise ScanFormatError(f"{p}: holds no triangles (use read_points for a point cloud)")
     vertices = np.asarray(loaded.vertices, dtype=np.float64)
-    if not np.isfinite(vertices).all():
-        raise ScanError("mesh.vertices", f"{p} with non-finite vertices", "finite coordinates")
-    return Mesh(vertices * scale, np.asarray(faces, dtype=np.int64))
+    f = np.asarray(faces, dtype=np.int64)
+    bad = np.asarray(~np.isfinite(vertices).all(axis=1), dtype=bool)
+    if bad.any():
+        if not drop_invalid:
+            raise ScanError(
+                "mesh.vertices",
+                f"{p} with {int(bad.sum())} non-finite vertices of {vertices.shape[0]}",
+                "finite coordinates (drop_invalid=True drops them and their triangles)",
+            )
+        f = f[~bad[f].any(axis=1)]
+        if f.shape[0] == 0:
+            raise ScanError("mesh.vertices", f"{p} with no triangle of finite vertices",
+                            "at least one triangle of finite vertices")  # fmt: skip
+        new_index = np.cumsum(~bad) - 1
+        vertices, f = vertices[~bad], new_index[f]
+    return Mesh(vertices * scale, f)
+
+
+def read_scan(
+    path: str | Path, *, scale: float = 1.0, drop_invalid: bool = False
+) -> Mesh | NDArray[np.float64]:
+    """A scan file as a :class:`Mesh` where it holds triangles (STL, OBJ, a PLY with faces),
+    else as its points (N, 3); ``scale`` and ``drop_invalid`` as for :func:`read_points`."""
+    p = Path(path)
+    suffix = _suffix(p, POINT_FORMATS)
+    if suffix in (".stl", ".obj"):
+        return read_mesh(p, scale=scale, drop_invalid=drop_invalid)
+    if suffix == ".ply":
+        try:
+            return read_mesh(p, scale=scale, drop_invalid=drop_invalid)
+        except ScanFormatError as err:
+            if "no triangles" not in str(err):
+                raise
+    return read_points(p, scale=scale, drop_invalid=drop_invalid)
+
+
+# Units a scan may be written in, m per unit, and the sizes a part scanned in metres has.
+_UNITS = {"mm": 1e-3, "cm": 1e-2, "in": 0.0254, "m": 1.0}
+_PART_SIZE = (0.01, 10.0)  # m: across its largest extent
+
+
+def check_scale(points: NDArray[np.float64], radius: float, *, unit: str = "m") -> None:
+    """Refuse points whose size and spacing say they are in another unit than the one they
+    were read in (``unit``), with ``radius`` (m) the neighbourhood a fit will use.
+
+    A part measures between 1 cm and 10 m across, and a ``radius`` ball on its scan holds
+    dozens of points. A scan in millimetres read as metres is 1000 times too large, with its
+    points metres apart, and no fit finds neighbours; this says so, with the likely unit.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> scan_mm = rng.uniform(-150.0, 150.0, (5000, 3)) * [1, 1, 0.1]  # a 300 mm part in mm
+    >>> try:
+    ...     check_scale(scan_mm, 0.06)
+    ... except ScanError as err:
+    ...     print(str(err).split("; ")[-1])
+    it looks like mm: read it in mm (scale=0.001, --file-unit mm)
+    >>> check_scale(scan_mm * 1e-3, 0.06)   # the same scan in m
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=np.float64)
+    size = float(np.linalg.norm(np.ptp(pts, axis=0))) if pts.shape[0] else 0.0
+    sample = pts[:: max(1, pts.shape[0] // 2000)]
+    spacing = 0.0
+    if sample.shape[0] >= 2:
+        spacing = float(np.median(cKDTree(pts).query(sample, k=2)[0][:, 1]))
+    if _PART_SIZE[0] <= size <= _PART_SIZE[1] and spacing <= 0.5 * radius:
+        return
+    if size == 0.0:
+        return  # a single point or a heap of one: the fit says why it cannot use it
+    here = _UNITS.get(unit, 1.0)
+    likely = [
+        name
+        for name, factor in _UNITS.items()
+        if name != unit
+        and _PART_SIZE[0] <= size * factor / here <= _PART_SIZE[1]
+        and spacing * factor / here <= 0.5 * radius
+    ]
+    hint = (
+        f"; it looks like {likely[0]}: read it in {likely[0]} "
+        f"(scale={_UNITS[likely[0]]:g}, --file-unit {likely[0]})"
+        if likely
+        else "; check the file's unit and the radius"
+    )
+    raise ScanError(
+        "points",
+        f"a scan {size:.3g} m across, its points {spacing:.2g} m apart (read in {unit})",
+        f"a part {_PART_SIZE[0]:g}-{_PART_SIZE[1]:g} m across, sampled finer than half the "
+        f"{radius * 1e3:g} mm radius{hint}",
+    )
