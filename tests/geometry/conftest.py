@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import trimesh
 
 from teleosand.geometry.synthetic import Surface
 
@@ -28,3 +29,14 @@ def axis_angle_deg(a: np.ndarray, b: np.ndarray) -> float:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+def closed_slab(surface: Surface, thickness: float, size: tuple[float, float] = (0.3, 0.2),
+                spacing: float = 4e-3) -> trimesh.Trimesh:  # fmt: skip
+    """A closed, outward-wound slab whose top is ``surface`` and whose bottom is the top
+    moved ``thickness`` (m) down: a thin part's two sides, as a CAD export or a merged scan
+    holds them."""
+    box = trimesh.creation.box(extents=(*size, thickness)).subdivide_to_size(spacing, 20)
+    v = np.array(box.vertices)
+    v[:, 2] += surface.height(v[:, 0], v[:, 1]) - 0.5 * thickness
+    return trimesh.Trimesh(v, box.faces, process=True)

@@ -110,8 +110,10 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
     Estimate k1 >= k2 (1/m, positive where the part bulges towards the tool), the principal
     directions and the normal of a scan (PLY/PCD point cloud, or a PLY/STL/OBJ mesh) at --at,
     with the fit's quality. A point cloud is oriented towards --viewpoint (default: up the z
-    axis), a mesh by its vertex normals. Exits 1 if the estimate is rejected, 2 on an
-    unreadable file, a scan whose size says its unit is not --file-unit, or bad input.
+    axis), a mesh by its vertex normals; without Z, --at is placed on the sheet that faces the
+    tool, up the z axis. Outliers and the far side of a thin part are left out of the fit and
+    counted. Exits 1 if the estimate is rejected, 2 on an unreadable file, a scan whose size
+    says its unit is not --file-unit, or bad input.
     """
     from ..geometry import (
         DEFAULT_RADIUS,
@@ -165,6 +167,7 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
             "k1_std_per_m": e.k1_std if math.isfinite(e.k1_std) else None,
             "k2_std_per_m": e.k2_std if math.isfinite(e.k2_std) else None,
             "offset_of_radius": e.offset if math.isfinite(e.offset) else None,
+            "excluded": e.excluded,
         },
     }
     if args.figure:
@@ -206,6 +209,8 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
         f"quality      {e.neighbours} neighbours within {radius * 1e3:g} mm, residual "
         f"{e.residual * 1e3:.3g} mm, centroid offset {e.offset:.2f} of the radius"
     )
+    if e.excluded:
+        print(f"excluded     {e.excluded} points: outliers, or the far side of a thin part")
     if args.figure:
         print(f"figure       {record['figure']}")
     return 0 if e.ok else 1

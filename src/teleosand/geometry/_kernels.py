@@ -21,6 +21,16 @@ cell, CSR offsets): a query visits, for each column of cells it overlaps, one co
 of points. The ball test itself is in 3-D, so a cloud that folds over itself in x-y is handled
 correctly, only more slowly.
 
+**One sheet, no outliers.** A ball around a point of a thin or closed part also holds the
+part's far side, and a scan holds stray returns. Where the points carry normals (a mesh's),
+only neighbours that face the way the query's nearest point faces (within 60 deg) enter the
+fit. Then the residuals of the neighbours from the fitted quadric are looked at once more: if
+those near the query's axis form two sheets, one behind the other (a cloud of a thin part),
+the sheet on the tool's side is kept; and points further from the fit than ``outlier_cut``
+robust standard deviations (1.4826 times the median absolute residual) and than a floor are
+dropped, and the fit repeated until no more go (at most four times). The count of dropped
+points is reported with the fit.
+
 Everything is in the scaled coordinates ``s`` (the ball is the unit ball) so that the
 algebra is well conditioned for any radius; lengths are scaled back by the callers.
 """
@@ -56,7 +66,24 @@ N_ACC = 39
 R_K1, R_K2 = 0, 1
 R_D1, R_D2, R_NORMAL, R_POINT = 2, 5, 8, 11
 R_RESIDUAL, R_K1_STD, R_K2_STD, R_OFFSET, R_STATUS, R_COUNT = 14, 15, 16, 17, 18, 19
-N_RESULT = 20
+R_EXCLUDED = 20
+N_RESULT = 21
+
+# Layout of the quality limits (see ``fit`` and ``_fit_query``).
+L_COUNT, L_SPREAD, L_CONDITION, L_OFFSET, L_RESIDUAL, L_STD, L_SIDE = 0, 1, 2, 3, 4, 5, 6
+L_OUTLIER_CUT, L_OUTLIER_FLOOR = 7, 8
+N_LIMITS = 9
+
+#: Neighbours whose normal is further than 60 deg from the query's are on another sheet.
+MIN_FACING = 0.5
+# Two sheets are looked for among the neighbours within this fraction of the radius of the
+# query's axis; each must hold a fifth of them and have its centroid near the axis (a step
+# in one sheet splits the axis region too, but side by side).
+_AXIS = 0.25
+_SHEET_SHARE = 0.2
+_SHEET_CENTRE = 0.4
+_ROBUST_ITERATIONS = 4
+_MEDIAN_SAMPLE = 1024
 
 
 def _monomial_table() -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
@@ -82,7 +109,7 @@ _jit = numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 
 
 @_jit
-def accumulate(
+def gather(
     px: NDArray[np.float64],
     py: NDArray[np.float64],
     pz: NDArray[np.float64],
@@ -94,28 +121,29 @@ def accumulate(
     cell: float,
     nx: int,
     ny: int,
-    qx: float,
-    qy: float,
-    qz: float,
+    q: NDArray[np.float64],
     radius: float,
-    acc: NDArray[np.float64],
+    ref: NDArray[np.float64],
+    pts: NDArray[np.float64],
+    weight: NDArray[np.float64],
+    normal_sum: NDArray[np.float64],
 ) -> int:
-    """Weighted moments of the neighbours of ``q`` into ``acc`` (N_ACC,); returns their count.
+    """The neighbours of ``q``, scaled (``(p - q) / radius``) into ``pts`` (3, m), their
+    weights into ``weight`` (m,); returns ``m``.
 
     ``px, py, pz, mass`` (and ``normals`` (N, 3), or (0, 3) for none) are sorted by cell;
     the points of cell ``(ix, iy)`` are ``start[ix * ny + iy] : start[ix * ny + iy + 1]``.
+    With normals, only points whose normal is within 60 deg of ``ref`` are taken, and their
+    weighted normals are summed into ``normal_sum`` (3,). The buffers must hold every point
+    of the cells the ball overlaps.
     """
-    for k in range(N_ACC):
-        acc[k] = 0.0
+    qx, qy, qz = q[0], q[1], q[2]
     inv = 1.0 / radius
     ix0 = max(math.floor((qx - radius - ox) / cell), 0)
     ix1 = min(math.floor((qx + radius - ox) / cell), nx - 1)
     use_normals = normals.shape[0] > 0
-    count = 0
-    m0 = m1 = m2 = m3 = m4 = m5 = m6 = m7 = m8 = m9 = 0.0
-    m10 = m11 = m12 = m13 = m14 = m15 = m16 = m17 = m18 = m19 = 0.0
-    m20 = m21 = m22 = m23 = m24 = m25 = m26 = m27 = m28 = m29 = 0.0
-    m30 = m31 = m32 = m33 = m34 = sw2 = 0.0
+    normal_sum[:] = 0.0
+    m = 0
     for ix in range(ix0, ix1 + 1):
         # The disk's extent in y over this column of cells, from its x-closest edge.
         left = ox + ix * cell
@@ -131,60 +159,109 @@ def accumulate(
             x = (px[n] - qx) * inv
             y = (py[n] - qy) * inv
             z = (pz[n] - qz) * inv
-            t = max(1.0 - (x * x + y * y + z * z), 0.0)
+            t = 1.0 - (x * x + y * y + z * z)
+            if not t > 0.0:
+                continue
             w = t * mass[n]
-            count += t > 0.0
-            sw2 += w * w
-            # Each moment is the one whose index tuple is its prefix, times the last axis.
-            ax, ay, az = w * x, w * y, w * z
-            axx, axy, axz, ayy, ayz, azz = ax * x, ax * y, ax * z, ay * y, ay * z, az * z
-            axxx, axxy, axxz = axx * x, axx * y, axx * z
-            axyy, axyz, axzz = axy * y, axy * z, axz * z
-            ayyy, ayyz, ayzz, azzz = ayy * y, ayy * z, ayz * z, azz * z
-            m0 += w
-            m1 += ax
-            m2 += ay
-            m3 += az
-            m4 += axx
-            m5 += axy
-            m6 += axz
-            m7 += ayy
-            m8 += ayz
-            m9 += azz
-            m10 += axxx
-            m11 += axxy
-            m12 += axxz
-            m13 += axyy
-            m14 += axyz
-            m15 += axzz
-            m16 += ayyy
-            m17 += ayyz
-            m18 += ayzz
-            m19 += azzz
-            m20 += axxx * x
-            m21 += axxx * y
-            m22 += axxx * z
-            m23 += axxy * y
-            m24 += axxy * z
-            m25 += axxz * z
-            m26 += axyy * y
-            m27 += axyy * z
-            m28 += axyz * z
-            m29 += axzz * z
-            m30 += ayyy * y
-            m31 += ayyy * z
-            m32 += ayyz * z
-            m33 += ayzz * z
-            m34 += azzz * z
-        if use_normals:  # a second, rarer loop: keeps the main one free to vectorise
-            for n in range(start[ix * ny + iy0], start[ix * ny + iy1 + 1]):
-                x = (px[n] - qx) * inv
-                y = (py[n] - qy) * inv
-                z = (pz[n] - qz) * inv
-                w = max(1.0 - (x * x + y * y + z * z), 0.0) * mass[n]
-                acc[SUM_WN] += w * normals[n, 0]
-                acc[SUM_WN + 1] += w * normals[n, 1]
-                acc[SUM_WN + 2] += w * normals[n, 2]
+            if use_normals:
+                nn = normals[n]
+                if nn[0] * ref[0] + nn[1] * ref[1] + nn[2] * ref[2] < MIN_FACING:
+                    continue
+                normal_sum[0] += w * nn[0]
+                normal_sum[1] += w * nn[1]
+                normal_sum[2] += w * nn[2]
+            pts[0, m] = x
+            pts[1, m] = y
+            pts[2, m] = z
+            weight[m] = w
+            m += 1
+    return m
+
+
+@_jit
+def candidates(
+    start: NDArray[np.int64],
+    ox: float,
+    oy: float,
+    cell: float,
+    nx: int,
+    ny: int,
+    q: NDArray[np.float64],
+    radius: float,
+) -> int:
+    """How many points the cells overlapped by the ball around ``q`` hold (a buffer size)."""
+    ix0 = max(math.floor((q[0] - radius - ox) / cell), 0)
+    ix1 = min(math.floor((q[0] + radius - ox) / cell), nx - 1)
+    iy0 = max(math.floor((q[1] - radius - oy) / cell), 0)
+    iy1 = min(math.floor((q[1] + radius - oy) / cell), ny - 1)
+    total = 0
+    if iy1 < iy0:
+        return 0
+    for ix in range(ix0, ix1 + 1):
+        total += start[ix * ny + iy1 + 1] - start[ix * ny + iy0]
+    return total
+
+
+@_jit
+def accumulate(
+    pts: NDArray[np.float64],
+    weight: NDArray[np.float64],
+    m: int,
+    normal_sum: NDArray[np.float64],
+    acc: NDArray[np.float64],
+) -> int:
+    """Weighted moments of the first ``m`` gathered points into ``acc`` (N_ACC,); returns
+    how many have a positive weight (a weight of zero leaves a point out)."""
+    count = 0
+    m0 = m1 = m2 = m3 = m4 = m5 = m6 = m7 = m8 = m9 = 0.0
+    m10 = m11 = m12 = m13 = m14 = m15 = m16 = m17 = m18 = m19 = 0.0
+    m20 = m21 = m22 = m23 = m24 = m25 = m26 = m27 = m28 = m29 = 0.0
+    m30 = m31 = m32 = m33 = m34 = sw2 = 0.0
+    for n in range(m):
+        x, y, z, w = pts[0, n], pts[1, n], pts[2, n], weight[n]
+        count += w > 0.0
+        sw2 += w * w
+        # Each moment is the one whose index tuple is its prefix, times the last axis.
+        ax, ay, az = w * x, w * y, w * z
+        axx, axy, axz, ayy, ayz, azz = ax * x, ax * y, ax * z, ay * y, ay * z, az * z
+        axxx, axxy, axxz = axx * x, axx * y, axx * z
+        axyy, axyz, axzz = axy * y, axy * z, axz * z
+        ayyy, ayyz, ayzz, azzz = ayy * y, ayy * z, ayz * z, azz * z
+        m0 += w
+        m1 += ax
+        m2 += ay
+        m3 += az
+        m4 += axx
+        m5 += axy
+        m6 += axz
+        m7 += ayy
+        m8 += ayz
+        m9 += azz
+        m10 += axxx
+        m11 += axxy
+        m12 += axxz
+        m13 += axyy
+        m14 += axyz
+        m15 += axzz
+        m16 += ayyy
+        m17 += ayyz
+        m18 += ayzz
+        m19 += azzz
+        m20 += axxx * x
+        m21 += axxx * y
+        m22 += axxx * z
+        m23 += axxy * y
+        m24 += axxy * z
+        m25 += axxz * z
+        m26 += axyy * y
+        m27 += axyy * z
+        m28 += axyz * z
+        m29 += axzz * z
+        m30 += ayyy * y
+        m31 += ayyy * z
+        m32 += ayyz * z
+        m33 += ayzz * z
+        m34 += azzz * z
     acc[0], acc[1], acc[2], acc[3], acc[4] = m0, m1, m2, m3, m4
     acc[5], acc[6], acc[7], acc[8], acc[9] = m5, m6, m7, m8, m9
     acc[10], acc[11], acc[12], acc[13], acc[14] = m10, m11, m12, m13, m14
@@ -193,7 +270,110 @@ def accumulate(
     acc[25], acc[26], acc[27], acc[28], acc[29] = m25, m26, m27, m28, m29
     acc[30], acc[31], acc[32], acc[33], acc[34] = m30, m31, m32, m33, m34
     acc[SUM_W2] = sw2
+    acc[SUM_WN], acc[SUM_WN + 1], acc[SUM_WN + 2] = normal_sum[0], normal_sum[1], normal_sum[2]
     return count
+
+
+@_jit
+def residuals(
+    pts: NDArray[np.float64],
+    m: int,
+    Q: NDArray[np.float64],
+    coef: NDArray[np.float64],
+    res: NDArray[np.float64],
+    uv: NDArray[np.float64],
+) -> None:
+    """Heights (scaled) of the first ``m`` gathered points above the quadric ``coef`` in the
+    frame ``Q`` into ``res`` (m,), their tangent coordinates into ``uv`` (m, 2)."""
+    for n in range(m):
+        x, y, z = pts[0, n], pts[1, n], pts[2, n]
+        u = Q[0, 0] * x + Q[0, 1] * y + Q[0, 2] * z
+        v = Q[1, 0] * x + Q[1, 1] * y + Q[1, 2] * z
+        h = Q[2, 0] * x + Q[2, 1] * y + Q[2, 2] * z
+        fitted = coef[0] * u * u + coef[1] * u * v + coef[2] * v * v + coef[3] * u + coef[4] * v
+        res[n] = h - fitted - coef[5]
+        uv[n, 0] = u
+        uv[n, 1] = v
+
+
+@_jit
+def nearest(
+    px: NDArray[np.float64],
+    py: NDArray[np.float64],
+    pz: NDArray[np.float64],
+    start: NDArray[np.int64],
+    ox: float,
+    oy: float,
+    cell: float,
+    nx: int,
+    ny: int,
+    q: NDArray[np.float64],
+    radius: float,
+) -> int:
+    """Index of the point nearest to ``q`` within ``radius`` (-1 if none)."""
+    best, best_d = -1, radius * radius
+    ix0 = max(math.floor((q[0] - radius - ox) / cell), 0)
+    ix1 = min(math.floor((q[0] + radius - ox) / cell), nx - 1)
+    iy0 = max(math.floor((q[1] - radius - oy) / cell), 0)
+    iy1 = min(math.floor((q[1] + radius - oy) / cell), ny - 1)
+    if iy1 < iy0:
+        return best
+    for ix in range(ix0, ix1 + 1):
+        for n in range(start[ix * ny + iy0], start[ix * ny + iy1 + 1]):
+            d = (px[n] - q[0]) ** 2 + (py[n] - q[1]) ** 2 + (pz[n] - q[2]) ** 2
+            if d < best_d:
+                best, best_d = n, d
+    return best
+
+
+@_jit
+def far_sheet_cut(res: NDArray[np.float64], uv: NDArray[np.float64], floor: float) -> float:
+    """The residual that parts two sheets of the neighbours near the query's axis, one
+    behind the other, or -inf if they are one sheet.
+
+    Two sheets: the sorted residuals of the points within ``_AXIS`` of the axis split into
+    two groups, each a fifth of them or more and centred near the axis, with a gap wider
+    than ``floor`` and than either group's spread (its 5-95 % range).
+    """
+    m = res.shape[0]
+    k = 0
+    for i in range(m):
+        k += uv[i, 0] * uv[i, 0] + uv[i, 1] * uv[i, 1] < _AXIS * _AXIS
+    if k < 10:
+        return -math.inf
+    r = np.empty(k)
+    k = 0
+    for i in range(m):
+        if uv[i, 0] * uv[i, 0] + uv[i, 1] * uv[i, 1] < _AXIS * _AXIS:
+            r[k] = res[i]
+            k += 1
+    r.sort()
+    least = max(math.ceil(_SHEET_SHARE * k), 2)
+    best, cut = floor, -math.inf
+    for i in range(least, k - least + 1):
+        gap = r[i] - r[i - 1]
+        if gap <= best:
+            continue
+        back = r[int(0.95 * (i - 1))] - r[int(0.05 * (i - 1))]
+        front = r[i + int(0.95 * (k - 1 - i))] - r[i + int(0.05 * (k - 1 - i))]
+        if gap > back and gap > front:
+            best, cut = gap, 0.5 * (r[i] + r[i - 1])
+    if cut == -math.inf:
+        return cut
+    # Side by side (a step) is not one behind the other: both groups must cover the axis.
+    su = np.zeros(2)
+    sv = np.zeros(2)
+    count = np.zeros(2)
+    for i in range(m):
+        if uv[i, 0] * uv[i, 0] + uv[i, 1] * uv[i, 1] < _AXIS * _AXIS:
+            side = 1 if res[i] > cut else 0
+            su[side] += uv[i, 0]
+            sv[side] += uv[i, 1]
+            count[side] += 1.0
+    for side in range(2):
+        if math.hypot(su[side] / count[side], sv[side] / count[side]) > _SHEET_CENTRE * _AXIS:
+            return -math.inf
+    return cut
 
 
 @_jit
@@ -366,29 +546,31 @@ def fit(
     q: NDArray[np.float64],
     radius: float,
     orient: NDArray[np.float64],
-    min_count: int,
-    min_spread: float,
-    max_condition: float,
-    max_offset: float,
-    max_residual: float,
-    max_std: float,
-    limits_side: float,
+    limits: NDArray[np.float64],
     out: NDArray[np.float64],
-) -> None:
+    Q_out: NDArray[np.float64],
+    coef_out: NDArray[np.float64],
+) -> bool:
     """Principal curvatures and directions from the moments ``acc`` of the neighbours of ``q``.
 
     ``orient`` points to the tool's side of the surface; its length is how sure that side is
-    (1 for a clear view or agreeing normals), and below ``limits_side`` the fit is rejected.
-    Fills ``out`` (N_RESULT,); the status is the first quality check that failed, later
-    fields may be NaN.
+    (1 for a clear view or agreeing normals), and below ``limits[L_SIDE]`` the fit is
+    rejected. Fills ``out`` (N_RESULT,); the status is the first quality check that failed,
+    later fields may be NaN. Returns whether a quadric was fitted, and then puts its frame
+    (3, 3) and coefficients (6,) in ``Q_out`` and ``coef_out``.
     """
+    min_count = int(limits[L_COUNT])
+    min_spread, max_condition = limits[L_SPREAD], limits[L_CONDITION]
+    max_offset, max_residual, max_std = limits[L_OFFSET], limits[L_RESIDUAL], limits[L_STD]
+    limits_side = limits[L_SIDE]
     out[:] = np.nan
     out[R_COUNT] = count
     out[R_STATUS] = OK
+    out[R_EXCLUDED] = 0
     w0 = acc[0]
     if count < min_count or not w0 > 0.0:
         out[R_STATUS] = TOO_FEW
-        return
+        return False
     t1, t2, _t3, _t4 = _tensors(acc)
     mean = t1 / w0
     cov = t2 / w0 - np.outer(mean, mean)
@@ -397,22 +579,22 @@ def fit(
     # and its quadric would be fitted across a direction it never saw.
     if not lam[2] > 0.0 or lam[1] < min_spread * lam[2]:
         out[R_STATUS] = NOT_A_SURFACE
-        return
+        return False
     normal = np.ascontiguousarray(vec[:, 0])
     side = normal @ orient
     if abs(side) < limits_side:
         out[R_STATUS] = SIDE
-        return
+        return False
     if side < 0.0:
         normal = -normal
     Q = _frame(normal, np.ascontiguousarray(vec[:, 2]))
     coef, cond, rss, inverse = _quadric(acc, Q)
     if cond > max_condition:
         out[R_STATUS] = ILL_CONDITIONED
-        return
+        return False
     if not np.all(np.isfinite(coef)):
         out[R_STATUS] = NON_FINITE
-        return
+        return False
     # PCA's plane is tilted by the curvature and the sampling, and a height over a tilted
     # plane is not a quadric: refit once over the plane tangent to the first fit.
     tilted = Q[2] - coef[3] * Q[0] - coef[4] * Q[1]
@@ -421,10 +603,10 @@ def fit(
     coef, cond, rss, inverse = _quadric(acc, Q)
     if cond > max_condition:
         out[R_STATUS] = ILL_CONDITIONED
-        return
+        return False
     if not np.all(np.isfinite(coef)):
         out[R_STATUS] = NON_FINITE
-        return
+        return False
     a, b, c, du, dv, f = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5]
     # Shape operator of the graph w(u, v) at its point above the query, (u, v) = (0, 0).
     E, F, G = 1.0 + du * du, du * dv, 1.0 + dv * dv
@@ -481,6 +663,9 @@ def fit(
         out[R_STATUS] = RESIDUAL
     elif max(out[R_K1_STD], out[R_K2_STD]) > max_std:
         out[R_STATUS] = UNCERTAIN
+    Q_out[:, :] = Q
+    coef_out[:] = coef
+    return True
 
 
 @_jit
@@ -499,21 +684,68 @@ def _fit_query(
     limits: NDArray[np.float64],
     out: NDArray[np.float64],
 ) -> None:
+    ox, oy, cell, nx, ny = grid[0], grid[1], grid[2], shape[0], shape[1]
     acc = np.empty(N_ACC)
-    count = accumulate(
-        px, py, pz, mass, normals, start, grid[0], grid[1], grid[2], shape[0], shape[1],
-        q[0], q[1], q[2], radius, acc,
-    )  # fmt: skip
+    Q = np.eye(3)
+    coef = np.zeros(6)
+    # A mesh's neighbours are those facing as the point nearest to the query faces.
+    ref = np.zeros(3)
+    if normals.shape[0] > 0:
+        j = nearest(px, py, pz, start, ox, oy, cell, nx, ny, q, radius)
+        if j >= 0:
+            ref[:] = normals[j]
+    size = candidates(start, ox, oy, cell, nx, ny, q, radius)
+    pts = np.empty((3, size))
+    weight = np.empty(size)
+    normal_sum = np.zeros(3)
+    m = gather(px, py, pz, mass, normals, start, ox, oy, cell, nx, ny, q, radius, ref, pts,
+               weight, normal_sum)  # fmt: skip
+    count = accumulate(pts, weight, m, normal_sum, acc)
     # A mesh orients the fit by its vertex normals; a cloud by the camera's position.
     if normals.shape[0] > 0:
         orient = acc[SUM_WN : SUM_WN + 3] / max(acc[0], 1e-300)  # mean normal, |.| <= 1
     else:
         orient = viewpoint - q
         orient = orient / max(math.sqrt(orient @ orient), 1e-300)
-    fit(
-        acc, count, q, radius, orient, int(limits[0]), limits[1], limits[2], limits[3],
-        limits[4], limits[5], limits[6], out,
-    )  # fmt: skip
+    if not fit(acc, count, q, radius, orient, limits, out, Q, coef):
+        return
+    cut = limits[L_OUTLIER_CUT]
+    floor = limits[L_OUTLIER_FLOOR] / radius
+    res = np.empty(m)
+    uv = np.empty((m, 2))
+    kept_weight = np.empty(m)
+    excluded = 0
+    behind = -math.inf  # where the far sheet begins, below the current fit (scaled)
+    for iteration in range(_ROBUST_ITERATIONS):
+        residuals(pts, m, Q, coef, res, uv)
+        if m == 0 or res.max() - res.min() <= floor:
+            break  # nothing can stand out
+        lo, hi = behind, math.inf
+        if iteration == 0:
+            # The far side of a thin part: keep the sheet on the tool's side (+w). Once the
+            # fit is on that sheet, the far one lies a sheet's distance below it.
+            lo = far_sheet_cut(res, uv, floor)
+            if lo > -math.inf:
+                behind = -0.5 * (np.median(res[res > lo]) - np.median(res[res <= lo]))
+        if math.isfinite(cut):
+            kept = res[res >= lo]
+            step = max(1, kept.size // _MEDIAN_SAMPLE)
+            half = max(cut * 1.4826 * np.median(np.abs(kept[::step])), floor)
+            lo, hi = max(lo, -half), half
+        now = 0
+        for n in range(m):
+            inside = lo <= res[n] <= hi
+            kept_weight[n] = weight[n] if inside else 0.0
+            now += not inside
+        if now == excluded:
+            break
+        excluded = now
+        # The normals' sum keeps the first orientation: the side does not change.
+        count = accumulate(pts, kept_weight, m, normal_sum, acc)
+        ok = fit(acc, count, q, radius, orient, limits, out, Q, coef)
+        out[R_EXCLUDED] = excluded
+        if not ok:
+            return
 
 
 @_jit
@@ -535,8 +767,9 @@ def fit_serial(
     """Fits at every row of ``queries`` (n, 3), one after the other, into ``out`` (n, N_RESULT).
 
     ``grid`` is (x origin, y origin, cell size), ``shape`` the cell counts (nx, ny);
-    ``limits`` the quality thresholds (min count, min spread, max condition, max offset,
-    max residual in m, max curvature standard error in 1/m).
+    ``limits`` the quality thresholds, laid out as the ``L_*`` constants say (min count, min
+    spread, max condition, max offset, max residual in m, max curvature standard error in
+    1/m, least side certainty, outlier cut in robust standard deviations, its floor in m).
     """
     for i in range(queries.shape[0]):
         _fit_query(

@@ -30,6 +30,19 @@ more noise through (5-7.5 % at 1 mm); 80 mm halves the noise again but nearly do
 bias and needs 80 mm of scan around every point asked. For a camera noisier than 1 mm at the
 part's range, pass ``radius=0.08``.
 
+**One sheet, no outliers.** A ball around a point of a thin or closed part also holds its far
+side, and real scans hold stray returns. A mesh's neighbours are only those whose normals
+face as the query's nearest vertex faces (within 60 deg), so the far side of a slab never
+enters its top's fit. In a cloud, which has no normals, two sheets one behind the other near
+the query's axis are told apart by the gap between their residuals, and the sheet on the
+viewpoint's side is kept. Then points further from the fit than ``outlier_cut`` (5) robust
+standard deviations (1.4826 times the median absolute residual) and than
+``min_outlier_distance`` (1 mm) are dropped and the fit is repeated; ``excluded`` says how many
+points went. Gaussian noise puts 6e-7 of its points beyond five standard deviations, so a
+clean or merely noisy scan is fitted as before; stray returns 5-20 mm off a scan with 0.5 mm
+of noise, 1 % of it, gave errors of 0.05-0.09 1/m and 3.5 deg when kept, 0.03 1/m and 2 deg
+dropped (``tests/geometry/test_outliers.py``).
+
 **Quality.** Every estimate carries its neighbour count, the weighted RMS residual, standard
 errors of ``k1`` and ``k2`` from the fit's covariance, and ``ok``; an estimate that fails a
 check (too few neighbours, neighbours along a line, an ill-conditioned fit, a query at the
@@ -115,6 +128,9 @@ class CurvatureEstimate:
         curvatures and directions are NaN.
     reason : str
         Empty when ``ok``.
+    excluded : int
+        Points within the radius left out of the fit as outliers or as the far sheet of a
+        thin part (see the module notes); ``neighbours`` counts those that were used.
     """
 
     k1: float
@@ -130,6 +146,7 @@ class CurvatureEstimate:
     offset: float
     ok: bool
     reason: str = ""
+    excluded: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,6 +169,7 @@ class CurvatureEstimates:
     neighbours: NDArray[np.int64]
     offset: Array
     status: NDArray[np.int64]
+    excluded: NDArray[np.int64] | None = None
 
     @property
     def ok(self) -> NDArray[np.bool_]:
@@ -175,6 +193,7 @@ class CurvatureEstimates:
                     self.point[i],
                     [self.residual[i], self.k1_std[i], self.k2_std[i], self.offset[i]],
                     [self.status[i], self.neighbours[i]],
+                    [0 if self.excluded is None else self.excluded[i]],
                 ]
             )
         )
@@ -202,6 +221,7 @@ def _estimate(row: Array) -> CurvatureEstimate:
         offset=float(row[kn.R_OFFSET]),
         ok=ok,
         reason=_REASONS.get(status, ""),
+        excluded=int(row[kn.R_EXCLUDED]),
     )
 
 
@@ -224,6 +244,7 @@ def _estimates(rows: Array) -> CurvatureEstimates:
         neighbours=rows[:, kn.R_COUNT].astype(np.int64),
         offset=masked[:, kn.R_OFFSET],
         status=status,
+        excluded=rows[:, kn.R_EXCLUDED].astype(np.int64),
     )
 
 
@@ -276,6 +297,13 @@ class PointCloudCurvature:
     max_curvature_std : float
         Estimates whose ``k1_std`` or ``k2_std`` exceeds this, 1/m, are rejected (default:
         no limit; set it to what the caller can tolerate).
+    outlier_cut : float
+        Points further from the fit than this many robust standard deviations of the
+        residuals (1.4826 times their median absolute value) are dropped and the fit is
+        repeated (default 5; ``math.inf`` keeps every point).
+    min_outlier_distance : float
+        No point within this distance of the fit, m, is an outlier, and two sheets closer
+        than this are one (default 1 mm).
     max_offset : float
         Estimates whose neighbours' centroid lies further than this fraction of the radius
         from the query, along the surface, are rejected as extrapolated past the scan's edge
@@ -320,6 +348,8 @@ class PointCloudCurvature:
         min_spread: float = 0.01,
         normals: Any = None,
         weights: Any = None,
+        outlier_cut: float = 5.0,
+        min_outlier_distance: float = 1e-3,
     ) -> None:
         pts = _check_points(points)
         self.radius = at_least("radius", radius, "m", strict=True, error=ScanError)
@@ -342,6 +372,13 @@ class PointCloudCurvature:
         self.min_spread = at_least(
             "min_spread", min_spread, "(a variance ratio)", strict=True, error=ScanError
         )
+        self.outlier_cut = at_least(
+            "outlier_cut", outlier_cut, "(robust standard deviations)", infinite=True,
+            strict=True, error=ScanError,
+        )  # fmt: skip
+        self.min_outlier_distance = at_least(
+            "min_outlier_distance", min_outlier_distance, "m", strict=True, error=ScanError
+        )
         n = pts.shape[0]
         nrm = np.zeros((0, 3))
         if normals is not None:
@@ -354,18 +391,21 @@ class PointCloudCurvature:
             if mass.shape != (n,) or not np.all(np.isfinite(mass)) or np.any(mass < 0.0):
                 raise ScanError("weights", f"shape {mass.shape}", f"{n} finite weights >= 0")
         self.points = pts
+        self.normals: Array | None = nrm if nrm.shape[0] else None
         self._flat_tree: Any = None
-        self._limits = np.array(
-            [
-                self.min_neighbours,
-                self.min_spread,
-                1e10,  # normal equations in radius units: a healthy patch is below 1e4
-                self.max_offset,
-                self.max_residual,
-                self.max_curvature_std,
-                0.1,  # |cos| between normal and the tool's side: beyond 84 deg is edge-on
-            ]
-        )
+        self._flat_z: Array = np.empty(0)
+        self._limits = np.empty(kn.N_LIMITS)
+        self._limits[kn.L_COUNT] = self.min_neighbours
+        self._limits[kn.L_SPREAD] = self.min_spread
+        # Normal equations in radius units: a healthy patch is below 1e4.
+        self._limits[kn.L_CONDITION] = 1e10
+        self._limits[kn.L_OFFSET] = self.max_offset
+        self._limits[kn.L_RESIDUAL] = self.max_residual
+        self._limits[kn.L_STD] = self.max_curvature_std
+        # |cos| between normal and the tool's side: beyond 84 deg is edge-on.
+        self._limits[kn.L_SIDE] = 0.1
+        self._limits[kn.L_OUTLIER_CUT] = self.outlier_cut
+        self._limits[kn.L_OUTLIER_FLOOR] = self.min_outlier_distance
         self._index(pts, mass, nrm)
 
     def _index(self, pts: Array, mass: Array, normals: Array) -> None:
@@ -394,19 +434,38 @@ class PointCloudCurvature:
         self._shape = np.array([nx, ny], dtype=np.int64)
 
     def heights(self, xy: Any) -> Array:
-        """The scan's height under each point ``xy`` (n, 2), m: the median z of its eight
-        nearest points in x-y (a place on the scan to ask for a curvature)."""
+        """The height of the scan's sheet that faces the tool (up the z axis) above each point
+        ``xy`` (n, 2), m: a place on the scan to ask for a curvature.
+
+        Of the 16 points nearest in x-y (a mesh's: those facing up), the front group is kept
+        when a gap wider than ``min_outlier_distance`` and than the group's own spread parts
+        it, with a quarter of them or more, from those below (the far side of a thin or
+        closed part); the height is the median z of that group, or of all 16.
+        """
         from scipy.spatial import cKDTree
 
         q = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         if not np.all(np.isfinite(q)):
             raise ScanError("xy", "non-finite", "finite x, y in m")
         if self._flat_tree is None:
-            self._flat_tree = cKDTree(self.points[:, :2])
-        k = min(8, self.points.shape[0])
+            up = np.ones(self.points.shape[0], dtype=bool)
+            if self.normals is not None and np.any(self.normals[:, 2] > 0.0):
+                up = self.normals[:, 2] > 0.0
+            self._flat_z = self.points[up, 2]
+            self._flat_tree = cKDTree(self.points[up, :2])
+        k = min(16, self._flat_z.size)
         _, near = self._flat_tree.query(q, k=k)
-        near = np.asarray(near).reshape(q.shape[0], k)
-        return np.asarray(np.median(self.points[near, 2], axis=1))
+        z = -np.sort(-self._flat_z[np.asarray(near).reshape(q.shape[0], k)], axis=1)
+        # Row i, split j: the front group is z[i, :j + 1], the gap below it z[i, j] - z[i, j + 1].
+        gap = z[:, :-1] - z[:, 1:]
+        spread = z[:, :1] - z[:, :-1]
+        least = max(k // 4, 1)
+        split = (gap > np.maximum(spread, self.min_outlier_distance)) & (
+            np.arange(k - 1) >= least - 1
+        )
+        j = np.where(split.any(axis=1), np.argmax(split, axis=1), k - 1)
+        front = np.where(np.arange(k) <= j[:, None], z, np.nan)
+        return np.asarray(np.nanmedian(front, axis=1))
 
     def _rows(self, queries: Array, parallel: bool) -> Array:
         out = np.empty((queries.shape[0], kn.N_RESULT))

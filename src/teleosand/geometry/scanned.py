@@ -41,8 +41,9 @@ from .curvature import (
     DEFAULT_RADIUS,
     CurvatureEstimate,
     PointCloudCurvature,
+    _mesh_arrays,
 )
-from .io import read_points
+from .io import _UNITS, Mesh, check_scale, read_scan
 
 __all__ = ["DEFAULT_SPACING", "CurvatureGrid", "ScannedPart", "curvature_grid"]
 
@@ -124,13 +125,13 @@ def curvature_grid(
 ) -> CurvatureGrid:
     """Estimates of ``estimator`` at the nodes of the grid ``x`` (nx,) by ``y`` (ny,), m.
 
-    Each node is placed on the scan (at the median height of its eight nearest points in x-y)
-    and fitted there. Besides the estimator's own checks, a node is rejected if its
-    surface is steeper than 60 deg to the x-y plane, or if its residual exceeds
-    ``rough_ratio`` times the median residual of the grid (and 0.1 mm): a quadric fitted
-    across an edge or a step of the part leaves a residual comparable to the noise of a
-    single scan, so the absolute limit cannot see it, but it stands out against the rest of
-    the same scan. ``progress`` draws a tqdm bar on stderr.
+    Each node is placed on the scan's sheet that faces the tool, up the z axis (see
+    :meth:`PointCloudCurvature.heights`), and fitted there. Besides the estimator's own
+    checks, a node is rejected if its surface is steeper than 60 deg to the x-y plane, or if
+    its residual exceeds ``rough_ratio`` times the median residual of the grid (and 0.1 mm):
+    a quadric fitted across an edge or a step of the part leaves a residual comparable to the
+    noise of a single scan, so the absolute limit cannot see it, but it stands out against
+    the rest of the same scan. ``progress`` draws a tqdm bar on stderr.
     """
     xa, ya = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     X, Y = np.meshgrid(xa, ya)
@@ -284,10 +285,25 @@ class ScannedPart(Part):
         drop_invalid: bool = False,
         **options: Any,
     ) -> ScannedPart:
-        """A scanned part from a PLY/PCD point cloud (or a mesh's vertices) in part
-        coordinates; ``scale`` converts the file's unit to m (0.001 for mm)."""
-        return cls(read_points(path, scale=scale, drop_invalid=drop_invalid), length, width,
-                   **options)  # fmt: skip
+        """A scanned part from a PLY/PCD point cloud or a PLY/STL/OBJ mesh in part
+        coordinates; ``scale`` converts the file's unit to m (0.001 for mm).
+
+        A mesh keeps its vertex normals and areas (as :class:`~teleosand.geometry.
+        MeshCurvature` does), so the far side of a thin or closed part stays out of the
+        fits. Raises :class:`~teleosand.geometry.ScanError` naming the likely unit when the
+        scan's size and spacing do not fit ``scale`` (see
+        :func:`~teleosand.geometry.check_scale`).
+        """
+        scan = read_scan(path, scale=scale, drop_invalid=drop_invalid)
+        unit = next((u for u, f in _UNITS.items() if math.isclose(f, scale)), f"{scale:g} m")
+        if isinstance(scan, Mesh):
+            points, normals, area = _mesh_arrays(scan)
+            check_scale(points, options.get("radius", DEFAULT_RADIUS), unit=unit)
+            options = {"normals": normals, "weights": area, **options}
+        else:
+            points = scan
+            check_scale(points, options.get("radius", DEFAULT_RADIUS), unit=unit)
+        return cls(points, length, width, **options)
 
     @property
     def constant_curvature(self) -> bool:
