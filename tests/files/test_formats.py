@@ -224,7 +224,9 @@ def test_a_bad_part_table_is_refused_with_the_same_words_everywhere(
     }
     assert len(allowed) == 1, allowed
     if key == "kind":
-        assert allowed == {"one of 'flat', 'constant', 'variable' (did you mean 'constant'?)"}
+        assert allowed == {
+            "one of 'flat', 'constant', 'variable', 'scan' (did you mean 'constant'?)"
+        }
 
 
 # ------------------------------------------------------------------ ROS names and sources

@@ -49,9 +49,11 @@ def add_parsers(sub: Any) -> None:
     )
     p.add_argument(
         "--part",
-        choices=_PARTS,
         default="unconstrained",
-        help="Table 4.1 part, or ch. 6's variable curvature (default unconstrained)",
+        metavar="PART",
+        help=f"Table 4.1 part or ch. 6's variable curvature ({', '.join(_PARTS)}; default "
+        "unconstrained), or a TOML file: a scenario, or a [part] table of any kind, a scan "
+        "included",
     )
     p.add_argument(
         "--mode",
@@ -216,11 +218,34 @@ def _table41_part(name: str) -> tuple[Part, TriggerScale, Preset, tuple[float, f
     """The part, full-trigger targets, preset and sinusoid (amplitude m, period s) of ``name``.
 
     They come from the built-in scenarios: a Table 4.1 part's depth-control and constant-force
-    cells give the depth and the force; the variable-curvature part takes ch. 6's targets.
+    cells give the depth and the force; the variable-curvature part takes ch. 6's targets. A
+    TOML file (a scenario, or a ``[part]`` table) gives its part; a scenario also its preset,
+    its sinusoid and its depth-control depth; the rest are ch. 6's constant-curvature targets,
+    the thesis's curved-part preset and the 4 s sinusoid, its amplitude at most 85 mm.
     """
-    from ..files.scenario import load_builtin
+    from ..files.presets import load_preset
+    from ..files.scenario import load_builtin, load_part_file
     from ..sim import ConstantForce, DepthControl, Sinusoid
 
+    if name not in _PARTS:
+        if not Path(name).is_file():
+            raise InvalidParameterError(
+                "--part", name, f"one of {', '.join(_PARTS)}, or a TOML file that exists"
+            )
+        part, scenario = load_part_file(name, "--part")
+        preset = scenario.preset if scenario is not None else load_preset("thesis-curved")
+        targets = TRIGGER_SCALES["ch6-constant"]
+        if scenario is not None and isinstance(scenario.strategy, DepthControl):
+            targets = TriggerScale(scenario.strategy.depth, targets.max_force)
+        R = preset.sander.pad_radius
+        amplitude, period = min(0.085, 0.5 * part.length - R - 10e-3), 4.0
+        if scenario is not None and isinstance(scenario.trajectory, Sinusoid):
+            amplitude, period = scenario.trajectory.amplitude, scenario.trajectory.period
+        if amplitude <= 0.0:
+            raise InvalidParameterError(
+                "--part", name, f"a part longer than the pad and 10 mm each side ({part.label})"
+            )
+        return part, targets, preset, (amplitude, period)
     if name == "variable":
         depth = load_builtin("variable-curvature-depth")
         targets = TRIGGER_SCALES["ch6-variable"]

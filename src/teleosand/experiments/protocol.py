@@ -7,9 +7,10 @@ one the participant did first). Dimensional values are strings with their unit (
 ``"18.5N"``, ``"10um"``, ``"90s"``, ``"60Hz"``; a bare number is refused), unitless ones
 (``seed``, ``time_scale``) plain numbers, read at this edge by the one reader of
 :mod:`teleosand.files.reader`; everything the protocol hands on is SI. Each ``[parts.NAME]``
-table is a part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"`` or
-``"variable"``, as in a scenario) plus the trigger's scale and the colours' depths
-(``max_force``, ``max_depth``, ``goal_depth``, ``oversanded_depth``). Unknown keys and bad
+table is a part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"``,
+``"variable"`` or ``"scan"``, as in a scenario, a scan's file relative to the protocol's)
+plus the trigger's scale and the colours' depths (``max_force``, ``max_depth``,
+``goal_depth``, ``oversanded_depth``). Unknown keys and bad
 values raise :class:`FieldError` naming the field (``parts.flat.length``,
 ``conditions[2].method``) and the file.
 
@@ -98,7 +99,7 @@ class PartSpec:
         The key in the protocol (``"flat"``), used in labels.
     part : Part
         The part, read from the table's part keys (:mod:`teleosand.files.part`: ``kind``
-        ``flat``, ``constant`` or ``variable``, ``length``, ``width``, the curvatures).
+        ``flat``, ``constant``, ``variable`` or ``scan``, ``length``, ``width``, the curvatures).
     max_force : float
         Force at full trigger in constant-force mode and while stationary, N.
     max_depth : float
@@ -333,8 +334,8 @@ def _positive(r: Fields, key: str, unit: str, default: str | None = None) -> flo
     return r.quantity(key, unit, default, low=0.0, strict=True)
 
 
-def _part(name: str, r: Fields, pad_radius: float) -> PartSpec:
-    part = read_part(r)
+def _part(name: str, r: Fields, pad_radius: float, base: Path | None) -> PartSpec:
+    part = read_part(r, base)
     spec = PartSpec(
         name=name,
         part=part,
@@ -387,8 +388,11 @@ def _operator(r: Fields) -> OperatorProfile:
     return profile
 
 
-def parse_protocol(data: Mapping[str, Any], source: str | None = None) -> Protocol:
-    """Build a :class:`Protocol` from a parsed TOML table (``source`` names it in errors)."""
+def parse_protocol(
+    data: Mapping[str, Any], source: str | None = None, base: Path | None = None
+) -> Protocol:
+    """Build a :class:`Protocol` from a parsed TOML table (``source`` names it in errors;
+    ``base`` is the folder a ``kind = "scan"`` part's relative paths start from)."""
     r = Fields(data, source=source)
     preset = r.text("preset", "thesis-curved", choices=preset_names())
     seed = r.integer("seed", 0)
@@ -412,7 +416,7 @@ def parse_protocol(data: Mapping[str, Any], source: str | None = None) -> Protoc
 
     pad_radius = load_preset(preset).sander.pad_radius
     p = r.sub("parts")
-    parts = {name: _part(name, p.sub(name), pad_radius) for name in p.all_keys()}
+    parts = {name: _part(name, p.sub(name), pad_radius, base) for name in p.all_keys()}
     if not parts:
         raise r.error("parts", {}, "at least one part")
 
@@ -481,7 +485,7 @@ def _check_comparisons(protocol: Protocol, r: Fields) -> None:
 
 def load_protocol(path: str | Path) -> Protocol:
     """Read a protocol file (TOML)."""
-    return parse_protocol(read_toml(path, "protocol"), str(path))
+    return parse_protocol(read_toml(path, "protocol"), str(path), Path(path).parent)
 
 
 def builtin_protocol_names() -> list[str]:

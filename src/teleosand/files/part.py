@@ -6,6 +6,8 @@ describe a part with the same keys, read here by :func:`read_part`::
     kind = "flat"          # length, width
     kind = "constant"      # length, width, kx, ky; axis_angle (default "0deg")
     kind = "variable"      # length, width; kx_left, ky_left, kx_right, ky_right
+    kind = "scan"          # length, width, file, unit, transform or fiducials, radius, grid
+                           # (see teleosand.files.scan)
 
 Lengths are ``> 0`` and written with their unit (``"250mm"``); the curvatures are the normal
 curvatures along the part's axes (positive convex, ``"2/m"``), see
@@ -23,11 +25,13 @@ Examples
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from ..errors import FieldError, InvalidParameterError
 from ..parts import ConstantCurvaturePart, FlatPart, Part, VariableCurvaturePart
 from .reader import Fields, Style
+from .scan import ScanPart, read_scan_part
 
 __all__ = ["PART_KINDS", "parse_part", "part_kind", "part_table", "read_part"]
 
@@ -36,6 +40,7 @@ PART_KINDS: dict[str, type[Part]] = {
     "flat": FlatPart,
     "constant": ConstantCurvaturePart,
     "variable": VariableCurvaturePart,
+    "scan": ScanPart,
 }
 _CURVATURES: dict[str, tuple[str, ...]] = {
     "flat": (),
@@ -44,7 +49,7 @@ _CURVATURES: dict[str, tuple[str, ...]] = {
 }
 
 
-def read_part(t: Fields) -> Part:
+def read_part(t: Fields, base: Path | None = None) -> Part:
     """The part described by the keys of ``t`` (see the module's docstring).
 
     Reads ``kind``, the lengths and the kind's curvatures; leaves :meth:`Fields.finish` to the
@@ -54,6 +59,9 @@ def read_part(t: Fields) -> Part:
     ----------
     t : Fields
         The part table being read.
+    base : Path, optional
+        The folder that relative paths (a scan's ``file``) start from: the folder of the file
+        holding the table.
 
     Returns
     -------
@@ -65,6 +73,8 @@ def read_part(t: Fields) -> Part:
     try:
         if kind == "flat":
             return FlatPart(length, width)
+        if kind == "scan":
+            return read_scan_part(t, length, width, base)
         if kind == "constant":
             return ConstantCurvaturePart(
                 length,
@@ -87,7 +97,12 @@ def read_part(t: Fields) -> Part:
 
 
 def parse_part(
-    data: Any, *, source: str | None = None, path: str = "part", style: Style = "toml"
+    data: Any,
+    *,
+    source: str | None = None,
+    path: str = "part",
+    style: Style = "toml",
+    base: Path | None = None,
 ) -> Part:
     """The part of a part table (already parsed), every key checked.
 
@@ -99,6 +114,8 @@ def parse_part(
         The file (or parameter set) named in error messages.
     path, style
         Where the table sits, as for :class:`~teleosand.files.reader.Fields`.
+    base : Path, optional
+        The folder relative paths start from (see :func:`read_part`).
 
     Returns
     -------
@@ -110,7 +127,7 @@ def parse_part(
     'flat 300 x 90 mm'
     """
     t = Fields(data, source=source, path=path, style=style)
-    part = read_part(t)
+    part = read_part(t, base)
     t.finish()
     return part
 
@@ -138,5 +155,7 @@ def part_table(part: Part) -> dict[str, Any]:
     {'kind': 'constant', 'length': 0.25, 'width': 0.06, 'kx': 2.0, 'ky': 1.33, 'axis_angle': 0.0}
     """
     kind = part_kind(part)
+    if isinstance(part, ScanPart):
+        return dict(part.table)
     keys = ("length", "width", *_CURVATURES[kind])
     return {"kind": kind, **{k: float(getattr(part, k)) for k in keys}}

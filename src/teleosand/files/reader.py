@@ -348,6 +348,31 @@ below 40 N"
             )
         return x, y
 
+    def vector(self, key: str, unit: str | None, size: int = 3) -> tuple[float, ...]:
+        """A list of ``size`` quantities in the SI ``unit`` (plain numbers if None), required:
+        ``["12mm", "-3mm", "410mm"]``.
+
+        Examples
+        --------
+        >>> Fields({"at": ["1mm", "2mm", "3m"]}).vector("at", "m")
+        (0.001, 0.002, 3.0)
+        """
+        value = self.raw(key)
+        source = self.source_of(key)
+        if not isinstance(value, list | tuple) or len(value) != size:
+            what = "plain numbers" if unit is None else _QUANTITIES[unit][0] + " each"
+            example = _QUANTITIES[unit][1] if unit is not None else "1"
+            shown = ", ".join([repr(example)] * size)
+            raise self.error(key, value, f"a list of {size} {what}, e.g. [{shown}]")
+        names = [f"{self.name(key)}[{i}]" for i in range(size)]
+        if unit is None:
+            return tuple(
+                _number(n, v, None, False, source) for n, v in zip(names, value, strict=True)
+            )
+        return tuple(
+            _quantity(n, v, unit, None, False, source) for n, v in zip(names, value, strict=True)
+        )
+
     # -- tables ----------------------------------------------------------------------------
 
     def sub(self, key: str, default: Mapping[str, Any] | None = None) -> Fields:

@@ -6,7 +6,8 @@ result. Every dimensional value is a string with its unit (``"104mm"``, ``"4s"``
 ``"18.5N"``, ``"10um"``, ``"2/m"``), parsed here, at the edge, by the one reader of
 :mod:`teleosand.files.reader`; the simulator sees SI floats only. The ``[part]`` table is a
 part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"`` or
-``"variable"``), read as protocols and the ROS ``~part`` file read theirs. Unknown keys, bare
+``"variable"``, or ``"scan"`` for a scan file, its path relative to the scenario's), read as
+protocols and the ROS ``~part`` file read theirs. Unknown keys, bare
 numbers and wrong units, non-finite values and a trajectory that takes the pad off the part
 raise :class:`~teleosand.errors.FieldError` naming the field (``part.length``) and the file.
 
@@ -50,7 +51,7 @@ from ..sim.engine import Engine, check_on_part
 from ..sim.metrics import REGION_NAMES
 from .part import parse_part, read_part
 from .presets import Preset, load_preset, preset_names
-from .reader import Fields, parse_toml, read_text
+from .reader import Fields, parse_toml, read_text, read_toml
 from .units import parse_quantity
 
 __all__ = [
@@ -59,6 +60,7 @@ __all__ = [
     "Scenario",
     "builtin_names",
     "load_builtin",
+    "load_part_file",
     "load_scenario",
     "parse_part",
     "parse_scenario",
@@ -224,7 +226,7 @@ def parse_scenario(
         grid = top.quantity("grid", "m", "0.25mm")
         speed_model = _speed_model(top)
         part_table = top.sub("part")
-        part = read_part(part_table)
+        part = read_part(part_table, base)
         part_table.finish()
         trajectory = _trajectory(top.sub("trajectory"), base)
         strategy = _strategy(top.sub("strategy"))
@@ -314,3 +316,39 @@ def load_builtin(name: str, overrides: Sequence[str] = ()) -> Scenario:
         raise FieldError("scenario", name, f"one of {', '.join(builtin_names())}")
     text = resources.files(__package__).joinpath(f"scenarios/{name}.toml").read_text("utf-8")
     return _load_text(text, f"{name}.toml", None, overrides)
+
+
+def load_part_file(
+    path: str | Path, name: str, *, source: str | None = None
+) -> tuple[Part, Scenario | None]:
+    r"""The part of the TOML file ``path``, named by the field or option ``name``.
+
+    The file is a scenario (its part is returned with it), or holds just a scenario-style
+    ``[part]`` table (then the scenario is None). Relative paths in the part table (a scan's
+    ``file``) start from the file's folder. ``source`` is where ``name`` was written, for
+    errors about the file itself.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     _ = (Path(d) / "p.toml").write_text(
+    ...         '[part]\nkind = "flat"\nlength = "300mm"\nwidth = "90mm"\n', encoding="utf-8")
+    ...     part, scenario = load_part_file(Path(d) / "p.toml", "--part")
+    >>> part.label, scenario
+    ('flat 300 x 90 mm', None)
+    """
+    p = Path(path)
+    data = read_toml(p, name, source=source)
+    if "trajectory" in data:
+        scenario = load_scenario(p)
+        return scenario.part, scenario
+    if "part" not in data:
+        allowed = "a scenario file or a TOML file with a [part] table"
+        raise FieldError(name, str(p), allowed, source=source)
+    top = Fields(data, source=str(p))
+    table = top.sub("part")
+    part = read_part(table, p.parent)
+    table.finish()
+    top.finish()
+    return part, None

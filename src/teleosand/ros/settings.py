@@ -39,9 +39,8 @@ from ..control import PROFILES, ControllerConfig, Mode
 from ..devices import SimRobot
 from ..errors import FieldError
 from ..files.controller import controller_config_from_mapping
-from ..files.part import read_part
 from ..files.reader import Fields, read_toml
-from ..files.scenario import builtin_names, load_builtin, load_scenario
+from ..files.scenario import builtin_names, load_builtin, load_part_file
 from ..parts import Part
 from ..teleop.plants import PLANTS, Plant
 from .joy import JoyMapping
@@ -401,7 +400,8 @@ def load_part(spec: str) -> Part:
     spec : str
         The name of a built-in scenario (``table41-partial-depth``, ...; see
         :func:`teleosand.files.scenario.builtin_names`), or the path of a TOML file: a scenario
-        file, or a file holding just a scenario-style ``[part]`` table.
+        file, or a file holding just a scenario-style ``[part]`` table (of any kind, ``scan``
+        included: its scan file relative to the TOML file).
 
     Returns
     -------
@@ -418,15 +418,4 @@ def load_part(spec: str) -> Part:
     if not path.is_file():
         allowed = f"a built-in scenario ({', '.join(builtin_names())}) or a TOML file"
         raise FieldError("~part", spec, allowed, source=ROS_SOURCE)
-    data = read_toml(path, "~part", source=ROS_SOURCE)
-    if "trajectory" in data:
-        return load_scenario(path).part
-    if "part" not in data:
-        allowed = "a built-in scenario, a scenario file or a TOML file with a [part] table"
-        raise FieldError("~part", spec, allowed, source=ROS_SOURCE)
-    top = Fields(data, source=str(path))
-    table = top.sub("part")
-    part = read_part(table)
-    table.finish()
-    top.finish()
-    return part
+    return load_part_file(path, "~part", source=ROS_SOURCE)[0]
