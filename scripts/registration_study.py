@@ -25,26 +25,15 @@ import math
 import time
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from teleosand.files.scenario import load_builtin
 from teleosand.geometry.registration import RigidTransform, register_scan
-from teleosand.geometry.scene import fixture_scan, workpiece_mesh
+from teleosand.geometry.scene import fixture_scan, random_pose, workpiece_mesh
 from teleosand.geometry.synthetic import DepthCamera, surface_of
 
 PARTS = ("unconstrained", "partial", "full")
 NOISES = (0.5e-3, 1.0e-3)
 MARGIN = 0.04  # m of block around the sanded region
-
-
-def random_pose(rng: np.random.Generator) -> RigidTransform:
-    """Part frame to scanner frame: any rotation, the part 0.3-0.7 m from the scanner."""
-    direction = rng.normal(size=3)
-    direction /= np.linalg.norm(direction)
-    return RigidTransform(
-        Rotation.random(random_state=rng.integers(1 << 31)).as_matrix(),
-        rng.uniform(0.3, 0.7) * direction,
-    )
 
 
 def errors(found: RigidTransform, truth: RigidTransform) -> tuple[float, float, float, float]:

@@ -14,13 +14,20 @@ simulator is the scan). "law on scan": the simulated removal happens on the true
 depth controller computes its force from the scanned curvature, as the robot would: the
 physically meaningful case, where a curvature error becomes a depth error.
 
+With ``--registered`` the scan is taken as a scanner delivers it instead: the part on a block
+40 mm larger each side standing on a fixture, in an arbitrary pose of the scanner's frame
+(``teleosand.geometry.scene``), brought into the part frame by four fiducials on the fixture
+and ICP against the block's CAD model, cropped and the fixture plane removed
+(``teleosand.geometry.registration.register_scan``); each row then also gives the
+registration's error against the known pose.
+
 If ``teleosand.control`` is importable, its ``TeleopController.step`` is also driven along
 each trajectory at 1 kHz with curvature from the ScannedPart (scalar queries, one per tick)
 and from the analytic part, and the force commands are compared.
 
 Run::
 
-    .venv/bin/python scripts/scanned_table41.py [--seeds 5] [--json FILE]
+    .venv/bin/python scripts/scanned_table41.py [--seeds 5] [--json FILE] [--registered]
 """
 
 from __future__ import annotations
@@ -37,6 +44,8 @@ import numpy as np
 
 from teleosand.files.scenario import Scenario, load_builtin
 from teleosand.geometry import ScannedPart
+from teleosand.geometry.registration import register_scan
+from teleosand.geometry.scene import fixture_scan, random_pose, workpiece_mesh
 from teleosand.geometry.synthetic import DepthCamera, surface_of
 from teleosand.parts import Part
 from teleosand.removal import Preston, Sander, SpeedModel
@@ -52,7 +61,6 @@ SCENARIOS = (
     ("partial", "force", "table41-partial-force"),
     ("full", "force", "table41-full-force"),
 )
-NOISES = (0.5e-3, 1.0e-3, 2.0e-3)
 MARGIN = 0.1  # m of fixture scanned around the part
 
 
@@ -62,16 +70,36 @@ def rms_of(scenario: Scenario) -> float:
 
 
 RADIUS: float | None = None  # None: the ScannedPart default
+REGISTERED = False  # True: a scan in an arbitrary pose, on a fixture, registered
+BLOCK_MARGIN = 0.04  # m of block around the sanded part in a registered scan
+ERRORS: list[tuple[float, float]] = []  # registration errors (m, rad) of the registered scans
+
+
+def registered_cloud(part: Part, sigma: float, seed: int) -> np.ndarray:
+    """A scan of ``part`` in an arbitrary pose on a fixture, registered by fiducials + ICP."""
+    rng = np.random.default_rng(seed + 7919)
+    surface = surface_of(part)
+    block = (part.length + 2 * BLOCK_MARGIN, part.width + 2 * BLOCK_MARGIN)
+    pose = random_pose(rng)
+    s = fixture_scan(surface, *block, pose, camera=DepthCamera(sigma=sigma), rng=rng)
+    cad = workpiece_mesh(surface, *block, step=5e-3)
+    r = register_scan(s.points, part.length, part.width,
+                      fiducials=(s.fiducials_scan, s.fiducials_part), reference=cad)  # fmt: skip
+    ERRORS.append(r.registration.transform.error_to(pose.inverse()))
+    return r.points
 
 
 def scanned(part: Part, sigma: float, seed: int) -> ScannedPart:
+    options = {} if RADIUS is None else {"radius": RADIUS}
+    if REGISTERED:
+        return ScannedPart(registered_cloud(part, sigma, seed), part.length, part.width,
+                           **options)  # fmt: skip
     cloud = DepthCamera(sigma=sigma).scan(
         surface_of(part),
         0.5 * part.length + MARGIN,
         0.5 * part.width + MARGIN,
         rng=np.random.default_rng(seed),
     )
-    options = {} if RADIUS is None else {"radius": RADIUS}
     return ScannedPart(cloud, part.length, part.width, **options)
 
 
@@ -164,9 +192,20 @@ def main() -> None:
     parser.add_argument("--json", help="write the rows as JSON to this file")
     parser.add_argument("--radius", type=float, help="fit radius, m (default: ScannedPart's)")
     parser.add_argument("--only", help="run only scenarios whose name contains this")
+    parser.add_argument(
+        "--registered",
+        action="store_true",
+        help="scans in an arbitrary pose on a fixture, registered by fiducials + ICP",
+    )
+    parser.add_argument(
+        "--noises", default="0.5,1,2", help="noise levels, mm, comma-separated (default 0.5,1,2)"
+    )
+    parser.add_argument("--no-controller", action="store_true", help="skip the controller check")
     args = parser.parse_args()
-    global RADIUS
+    global RADIUS, REGISTERED
     RADIUS = args.radius
+    REGISTERED = args.registered
+    noises = tuple(float(v) * 1e-3 for v in args.noises.split(","))
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     print("Table 4.1 metric (RMS of h/h_max - 1 over the span), analytic part vs ScannedPart")
@@ -174,6 +213,9 @@ def main() -> None:
     print(f"ScannedPart defaults (60 mm radius, 5 mm grid); {args.seeds} noise realisations.")
     if RADIUS is not None:
         print(f"Fit radius {RADIUS * 1e3:g} mm instead of the default.")
+    if REGISTERED:
+        print("Scans in an arbitrary pose on a fixture, registered by 4 fiducials + ICP, cropped")
+        print("and the fixture plane removed; 'reg' = registration error, mean (mm, deg).")
     print()
     print(f"{'':<30}{'':>10}{'scan everywhere':^24}{'law on scan':^24}")
     print(
@@ -184,8 +226,9 @@ def main() -> None:
     for part_name, strategy, name in chosen:
         scenario = load_builtin(name)
         analytic = rms_of(scenario)
-        for sigma in NOISES:
+        for sigma in noises:
             values, believed = [], []
+            ERRORS.clear()
             for seed in range(args.seeds):
                 model = scanned(scenario.part, sigma, seed)
                 values.append(rms_of(dataclasses.replace(scenario, part=model)))
@@ -212,11 +255,19 @@ def main() -> None:
                         f"{np.mean(row[rms_key]):>10.4f}{np.mean(d):>+6.1f}%"
                         f"{max(d, key=abs):>+6.1f}%"
                     )
+            if ERRORS:
+                e = np.array(ERRORS)
+                row["registration_error_m_rad"] = e.tolist()
+                line += (
+                    f"   reg {e[:, 0].mean() * 1e3:.2f} mm {math.degrees(e[:, 1].mean()):.3f} deg"
+                )
             print(line)
-    print("\nRuntime controller (teleosand.control.TeleopController.step at 1 kHz, depth mode,")
-    print("no stationary detector, no slew limit), curvature from the ScannedPart vs analytic:")
+    if not args.no_controller:
+        print("\nRuntime controller (teleosand.control.TeleopController.step at 1 kHz, depth")
+        print("mode, no stationary detector, no slew limit), curvature from the ScannedPart vs")
+        print("analytic:")
     found = False
-    for part_name, strategy, name in chosen:
+    for part_name, strategy, name in [] if args.no_controller else chosen:
         if strategy != "depth":
             continue
         scenario = load_builtin(name)
@@ -232,7 +283,7 @@ def main() -> None:
                 f" over {res['ticks']} ticks; ScannedPart query {res['query_us']:.1f} us"
             )
             rows.append({"part": part_name, "sigma_m": sigma, "controller": res})
-    if not found:
+    if not found and not args.no_controller:
         print("teleosand.control is not importable here: only the simulator was checked.")
     print(f"\n({time.perf_counter() - t0:.1f} s)")
     if args.json:

@@ -1,8 +1,9 @@
 """The simulator and the controller on a ScannedPart: thesis Table 4.1 from a noisy scan.
 
 The full study (three noise levels, five realisations, the constant-force cells, the
-controller) is ``scripts/scanned_table41.py``; here one realisation at 0.5 mm noise, and the
-1 mm case as a slow test.
+controller; ``--registered`` for scans in an arbitrary pose on a fixture) is
+``scripts/scanned_table41.py``; here one realisation at 0.5 mm noise, and the 1 mm case as a
+slow test.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import pytest
 
 from teleosand.files.scenario import Scenario, load_builtin
 from teleosand.geometry import ScannedPart
+from teleosand.geometry.registration import register_scan
+from teleosand.geometry.scene import fixture_scan, random_pose, workpiece_mesh
 from teleosand.geometry.synthetic import DepthCamera, surface_of
 from teleosand.parts import Part
 from teleosand.removal import Preston, Sander, SpeedModel
@@ -124,3 +127,33 @@ def test_controller_steps_on_curvature_from_the_scan() -> None:
     assert moving.sum() > 300
     assert np.max(np.abs(rel)) < 0.03
     assert math.isfinite(float(np.sum(forces["scanned"])))
+
+
+def registered_scan_of(part: Part, sigma: float, seed: int) -> ScannedPart:
+    """The part on a block 40 mm larger each side, on a fixture, seen in an arbitrary pose,
+    brought back by four fiducials and ICP against the block's CAD model."""
+    rng = np.random.default_rng(seed)
+    surface = surface_of(part)
+    block = (part.length + 0.08, part.width + 0.08)
+    pose = random_pose(rng)
+    s = fixture_scan(surface, *block, pose, camera=DepthCamera(sigma=sigma), rng=rng)
+    r = register_scan(
+        s.points, part.length, part.width, fiducials=(s.fiducials_scan, s.fiducials_part),
+        reference=workpiece_mesh(surface, *block, step=5e-3),
+    )  # fmt: skip
+    d, angle = r.registration.transform.error_to(pose.inverse())
+    assert d < 1e-3
+    assert math.degrees(angle) < 0.2
+    assert r.fixture is not None
+    return ScannedPart(r.points, part.length, part.width)
+
+
+@pytest.mark.parametrize("name", CURVED)
+def test_table41_on_a_registered_scan_in_an_arbitrary_pose_is_within_10_percent(
+    name: str,
+) -> None:
+    scenario = load_builtin(name)
+    analytic = rms_of(scenario)
+    model = registered_scan_of(scenario.part, 0.5e-3, seed=CURVED.index(name))
+    assert rms_of(dataclasses.replace(scenario, part=model)) == pytest.approx(analytic, rel=0.10)
+    assert rms_of(law_on_scan(scenario, model)) == pytest.approx(analytic, rel=0.10)

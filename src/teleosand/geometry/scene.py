@@ -24,7 +24,7 @@ from .io import Mesh
 from .registration import RigidTransform
 from .synthetic import DepthCamera, Surface
 
-__all__ = ["FixtureScan", "fixture_scan", "workpiece_mesh"]
+__all__ = ["FixtureScan", "fixture_scan", "random_pose", "workpiece_mesh"]
 
 Array = NDArray[np.float64]
 
@@ -50,6 +50,17 @@ class FixtureScan:
     fiducials_scan: Array
     fiducials_part: Array
     fixture_height: float
+
+
+def random_pose(rng: np.random.Generator) -> RigidTransform:
+    """An arbitrary pose of the part in the scanner's frame (part frame to scanner frame):
+    any rotation, the part's origin 0.3-0.7 m from the scanner in any direction."""
+    from scipy.spatial.transform import Rotation
+
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    rotation = Rotation.random(random_state=int(rng.integers(1 << 31))).as_matrix()
+    return RigidTransform(rotation, rng.uniform(0.3, 0.7) * direction)
 
 
 def _fixture_height(surface: Surface, length: float, width: float, thickness: float) -> float:
