@@ -139,6 +139,17 @@ def test_a_part_alone_is_not_taken_for_a_fixture() -> None:
     assert kept.shape == pts.shape
 
 
+def test_a_curved_part_alone_keeps_all_its_points() -> None:
+    """Planes through a dome hold a band of its points; with part of the dome below them, they
+    are not the fixture."""
+    pts = DepthCamera(sigma=0.5e-3, spacing=2e-3).scan(
+        Quadric(2.0, 1.33), 0.16, 0.09, rng=np.random.default_rng(5)
+    )
+    kept, plane = remove_fixture_plane(pts)
+    assert plane is None
+    assert kept.shape == pts.shape
+
+
 def test_crop_keeps_the_part_and_its_margin() -> None:
     pts = np.array([[0.18, 0.0, 0.0], [0.19, 0.0, 0.0], [0.0, 0.09, 0.0], [0.0, 0.1, 0.0]])
     assert crop_to_part(pts, 0.25, 0.06, 0.06).tolist() == [[0.18, 0.0, 0.0], [0.0, 0.09, 0.0]]

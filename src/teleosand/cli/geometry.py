@@ -48,13 +48,25 @@ def _point(name: str, sizes: tuple[int, ...]) -> Callable[[str], tuple[float, ..
 def add_parsers(subparsers: Any) -> None:
     """Add the ``curvature`` command to the ``teleosand`` sub-command parser."""
     p = command(subparsers, "curvature", _cmd_curvature)
-    p.add_argument("scan", metavar="SCAN", help="PLY, PCD, STL or OBJ file")
+    p.add_argument(
+        "scan",
+        metavar="SCAN",
+        help="PLY, PCD, STL or OBJ file in the part frame, or a TOML file whose part is of "
+        "kind scan (registered as the simulator and the controller will use it)",
+    )
     p.add_argument(
         "--at",
         type=_point("--at", (2, 3)),
-        required=True,
+        default=None,
         metavar="X,Y[,Z]",
-        help="where, e.g. 10mm,0mm (without Z the point is placed on the scan)",
+        help="where, e.g. 10mm,0mm (without Z the point is placed on the scan); required "
+        "without --map",
+    )
+    p.add_argument(
+        "--map",
+        action="store_true",
+        help="map k1, k2 and the principal directions over the part into --figure, rejected "
+        "regions shown",
     )
     quantity(
         p,
@@ -111,8 +123,15 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
     directions and the normal of a scan (PLY/PCD point cloud, or a PLY/STL/OBJ mesh) at --at,
     with the fit's quality. A point cloud is oriented towards --viewpoint (default: up the z
     axis), a mesh by its vertex normals. Exits 1 if the estimate is rejected, 2 on an
-    unreadable file or bad input.
+    unreadable file or bad input. With --map, draw k1, k2 and the principal directions over
+    the part into --figure: for a TOML part of kind scan the grid the controller will read.
     """
+    if args.map and not args.figure:
+        raise InvalidParameterError("--map", True, "given with --figure FILE.png")
+    if Path(args.scan).suffix.lower() == ".toml":
+        return _map_part(args)
+    if args.at is None and not args.map:
+        raise InvalidParameterError("--at", None, "given (X,Y[,Z], e.g. 10mm,0mm) unless --map")
     from ..geometry import (
         DEFAULT_RADIUS,
         DEFAULT_SPACING,
@@ -148,6 +167,8 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
             options = {} if args.viewpoint is None else {"viewpoint": args.viewpoint}
             estimator = PointCloudCurvature(points, radius, **options)
     pts = estimator.points
+    if args.at is None:  # --map alone: report the centre of the scan's x-y box
+        args.at = tuple(float(v) for v in 0.5 * (pts[:, :2].min(axis=0) + pts[:, :2].max(axis=0)))
     if len(args.at) == 2:
         z = float(estimator.heights([args.at])[0])
         query = (args.at[0], args.at[1], z)
@@ -218,3 +239,58 @@ def _cmd_curvature(args: argparse.Namespace) -> int:
     if args.figure:
         print(f"figure       {record['figure']}")
     return 0 if e.ok else 1
+
+
+def _map_part(args: argparse.Namespace) -> int:
+    """``--map`` of a TOML part of kind scan: the part's own grid, as the controller reads it."""
+    from ..files.scan import ScanPart
+    from ..files.scenario import load_part_file
+    from ..geometry import curvature_grid
+    from ..geometry.plots import plot_curvature_maps
+
+    if not args.map:
+        raise InvalidParameterError("SCAN", args.scan, "a scan file, or a TOML file with --map")
+    part, _ = load_part_file(args.scan, "SCAN")
+    if not isinstance(part, ScanPart):
+        raise InvalidParameterError("SCAN", args.scan, "a TOML file whose part is of kind scan")
+    g = part.grid
+    marks = [] if args.at is None else [(args.at[0], args.at[1])]
+    # The part's own grid, and as far again as the scan was kept around it (dashed: the part).
+    margin = float(part.table["margin"])
+    h = part.spacing
+    wide = [
+        np.arange(-(0.5 * size + margin), 0.5 * size + margin + 0.5 * h, h)
+        for size in (part.length, part.width)
+    ]
+    written = plot_curvature_maps(
+        curvature_grid(part.estimator, wide[0], wide[1]),
+        args.figure,
+        f"{Path(args.scan).name}: {part.label}, grid {part.spacing * 1e3:g} mm, scan kept "
+        f"{margin * 1e3:g} mm around the part; {part.scan.registration.summary()}",
+        marks=marks,
+        outline=(part.length, part.width),
+    )
+    ok = g.ok
+    record: dict[str, Any] = {
+        "scan": args.scan,
+        "part": part.label,
+        "registration": part.scan.registration.summary(),
+        "nodes": int(ok.size),
+        "rejected": g.rejections(),
+        "k1_per_m": [float(np.nanmin(g.k1)), float(np.nanmax(g.k1))] if ok.any() else None,
+        "k2_per_m": [float(np.nanmin(g.k2)), float(np.nanmax(g.k2))] if ok.any() else None,
+        "figure": str(written),
+    }
+    if args.json:
+        print(json.dumps(record))
+        return 0
+    print(f"part         {part.label} ({args.scan})")
+    print(part.scan.summary())
+    print(f"grid         {g.x.size} x {g.y.size} nodes, {int(ok.sum())} with an estimate")
+    if ok.any():
+        print(f"k1           {record['k1_per_m'][0]:.4f} .. {record['k1_per_m'][1]:.4f} 1/m")
+        print(f"k2           {record['k2_per_m'][0]:.4f} .. {record['k2_per_m'][1]:.4f} 1/m")
+    for why, n in g.rejections().items():
+        print(f"rejected     {n} nodes: {why}")
+    print(f"figure       {written}")
+    return 0

@@ -508,10 +508,11 @@ def remove_fixture_plane(
 
     Up to ``planes`` planes facing the tool (normal within 30 deg of +z of the part frame)
     are found one after another by RANSAC, each refitted by least squares to its inliers. The
-    fixture is the lowest of them that holds at least ``min_fraction`` of the points and has
-    at least as many points above it (by more than ``threshold``): a flat part's own top is a
-    plane too, but nothing of the part lies above it. Points within ``threshold`` of the
-    fixture plane, or below it, are removed.
+    fixture is the lowest of them that holds at least ``min_fraction`` of the points, has at
+    least half as many points above it (by more than ``threshold``) and hardly any (1 %)
+    below: a flat part's own top is a plane too, but nothing of the part lies above it; a
+    curved part alone holds planes that cut through it, with part of it below. Points within
+    ``threshold`` of the fixture plane, or below it, are removed.
 
     Parameters
     ----------
@@ -552,9 +553,12 @@ def remove_fixture_plane(
             break
     best: tuple[Array, float, NDArray[np.bool_]] | None = None
     for normal, offset, inl in found:
-        above = int((p @ normal - offset > threshold).sum())
+        h = p @ normal - offset
+        above, below = int((h > threshold).sum()), int((h < -threshold).sum())
         if above < max(int(inl.sum()), 1) * 0.5 and above < 0.25 * p.shape[0]:
             continue  # nothing much stands on it: the part's own face
+        if below > max(0.01 * p.shape[0], 10):
+            continue  # the part goes on below it: a plane through a curved part, not under it
         if best is None or offset < best[1]:
             best = (normal, offset, inl)
     if best is None:
