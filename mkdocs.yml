@@ -76,6 +76,7 @@ nav:
       - ROS integration: ros.md
       - Virtual environment and experiments: virtual.md
       - Scans and curvature: scans.md
+      - From a scan to a sanded part: registration.md
       - Files and parameters: files.md
       - Command line: cli.md
       - Errors and exit codes: errors.md
