@@ -342,6 +342,7 @@ def refine_icp(
     max_points: int = 30_000,
     density: float = 2e6,
     seed: int = 0,
+    fiducials: tuple[Any, Any] | None = None,
 ) -> Registration:
     """Refine a registration by point-to-plane iterative closest points against a mesh.
 
@@ -368,6 +369,10 @@ def refine_icp(
         Reference samples per m² of its surface (default 2 per mm²).
     seed : int
         Seed of the reference's sampling and of the subset.
+    fiducials : (array_like, array_like), optional
+        Fiducials in the scanner's and the part frame, (n, 3) each, m, kept in the fit: each
+        coordinate counts as one more paired distance, so they hold the directions the
+        surface barely fixes (along a gently curved part, its turn about the normal).
 
     Returns
     -------
@@ -397,6 +402,9 @@ def refine_icp(
     tree = cKDTree(ref)
     size = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
     t = start.transform
+    fid_scan = fid_part = np.zeros((0, 3))
+    if fiducials is not None:
+        fid_scan, fid_part = (np.asarray(f, dtype=np.float64).reshape(-1, 3) for f in fiducials)
     limit = max_distance
     residual, worst, pairs, done = math.nan, math.nan, 0, 0
     for done in range(1, iterations + 1):  # noqa: B007 (done is reported)
@@ -416,7 +424,18 @@ def refine_icp(
         diff, n = pn - ref[j[near]], face_normals[face]
         r = np.einsum("ij,ij->i", diff, n)
         A = np.column_stack([np.cross(pn, n), n])
-        x, *_ = np.linalg.lstsq(A, -r, rcond=None)
+        rhs = -r
+        if fid_scan.shape[0]:
+            f = t.apply(fid_scan)
+            rows = np.zeros((3 * f.shape[0], 6))
+            for k, pf in enumerate(f):  # d(R p + t) = omega x p + dt
+                rows[3 * k : 3 * k + 3, :3] = -np.array(
+                    [[0.0, -pf[2], pf[1]], [pf[2], 0.0, -pf[0]], [-pf[1], pf[0], 0.0]]
+                )
+                rows[3 * k : 3 * k + 3, 3:] = np.eye(3)
+            A = np.vstack([A, rows])
+            rhs = np.concatenate([rhs, (fid_part - f).ravel()])
+        x, *_ = np.linalg.lstsq(A, rhs, rcond=None)
         step = RigidTransform(Rotation.from_rotvec(x[:3]).as_matrix(), x[3:])
         t = t.then(step)
         residual = float(np.sqrt(np.mean(r * r)))
@@ -688,7 +707,7 @@ def register_scan(
                                   fixture_threshold)  # fmt: skip
     if reference is not None:  # refined on the part alone: the fixture is not in the model
         on_part = reg.transform.inverse().apply(kept)
-        reg = refine_icp(on_part, reference, reg, max_distance=icp_distance)
+        reg = refine_icp(on_part, reference, reg, max_distance=icp_distance, fiducials=fiducials)
         kept, cropped, plane = _clean(pts, reg.transform, length, width, margin,
                                       remove_fixture, fixture_threshold)  # fmt: skip
     return RegisteredScan(kept, reg, int(pts.shape[0]), int(cropped), plane)
