@@ -946,7 +946,10 @@ def law_from_force(
     width; with no ``weights`` it is the plain force."""
     d = offset_for_force(f, k1, k2, R, s)
     w = width(d, k1, k2, R, heading, mode)
-    ratio = weighted_force(d, k1, k2, R, s, weights) / w if w > 0.0 else 0.0
+    # the given force itself where the speed is constant over the pad: at the onset of
+    # contact the force recomputed at the offset can round to zero
+    weighted = weighted_force(d, k1, k2, R, s, weights) if weights.size else f
+    ratio = weighted / w if w > 0.0 else 0.0
     count = (
         first_offset_for_ratio(ratio, k1, k2, R, s, heading, mode, weights)[1] if k2 < 0.0 else 1
     )
