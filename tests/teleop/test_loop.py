@@ -275,8 +275,8 @@ def test_stale_operator_input_is_logged_as_no_stick() -> None:
 class SkewedOperator:
     """An operator on a host whose clock runs ``ahead`` s in front; silent from ``until``."""
 
-    def __init__(self, ahead: float, until: float) -> None:
-        self.ahead, self.until = ahead, until
+    def __init__(self, ahead: float, until: float, stick: float = 0.0) -> None:
+        self.ahead, self.until, self.stick = ahead, until, stick
 
     def read(self, t: float) -> object:
         from teleosand.errors import GamepadDisconnectedError
@@ -284,7 +284,7 @@ class SkewedOperator:
 
         if t >= self.until:
             raise GamepadDisconnectedError("the publisher stopped")
-        return OperatorInput(0.0, 1.0, Mode.DEPTH, t + self.ahead)
+        return OperatorInput(self.stick, 1.0, Mode.DEPTH, t + self.ahead)
 
 
 def skewed_run(ahead: float) -> list[CommandReason]:
@@ -304,6 +304,55 @@ def test_an_input_stamped_in_the_future_is_not_hidden_by_fresh_ones() -> None:
     assert r[-1] is CommandReason.STALE_INPUT  # aged on its own stamp once it stopped
     first = r.index(CommandReason.STALE_INPUT)
     assert first == pytest.approx(1000 * (0.299 + 0.002 + AGE), abs=1.5)
+
+
+def stick_run(operator: object, duration: float) -> dict[str, np.ndarray]:
+    from teleosand.control import PROFILES, StickMapping
+    from teleosand.teleop.operators import StickMotion
+
+    motion = StickMotion(StickMapping(PROFILES["ch5"], (-1.0, 1.0), 0.0))
+    run = run_teleop_sim(PART, cfg(), operator, motion, plant=PLANTS["ideal"],  # type: ignore[arg-type]
+                         duration=duration, grid=None)  # fmt: skip
+    check_invariants(run.series)
+    return run.series
+
+
+def test_an_operator_stamped_in_the_future_does_not_drive_the_robot() -> None:
+    # The operator's host runs 3 s ahead and holds the stick at 0.5, silent from 1 s.
+    s = stick_run(SkewedOperator(3.0, 1.0, stick=0.5), 3.5)
+    assert set(reasons(s)) == {CommandReason.INVALID_INPUT}
+    assert np.all(s["command_vx"] == 0.0)  # refused by the controller, braked by the motion
+    assert np.all(np.isnan(s["stick"]))
+    # within max_future (clock jitter) the same operator drives it
+    s = stick_run(SkewedOperator(0.002, 1.0, stick=0.5), 1.5)
+    assert s["command_vx"][500] > 0.05
+    assert s["command_vx"][-1] == 0.0  # silent for 0.5 s: braked
+
+
+def test_after_the_clock_steps_back_an_old_clock_operator_does_not_drive_the_robot() -> None:
+    from teleosand.control import PROFILES, StickMapping
+    from teleosand.teleop.operators import OperatorInput, StickMotion
+
+    class Silenced:  # live until the clock steps back, then its last message stays
+        last: OperatorInput | None = None
+
+        def read(self, t: float) -> OperatorInput:
+            if self.last is None or t >= self.last.stamp:
+                self.last = OperatorInput(0.5, 1.0, Mode.DEPTH, t)
+            return self.last
+
+    robot = SteppingRobot()
+    unit = SimForceUnit(SimClock(), bandwidth=None, min_force=0.0)
+    motion = StickMotion(StickMapping(PROFILES["ch5"], (-1.0, 1.0), 0.0))
+    loop = TeleopLoop(TeleopController(cfg()), robot, unit, Silenced(), motion,
+                      part_curvature(PART))  # fmt: skip
+    for t in [k * DT for k in range(1000)] + [0.999 - 5.0 + k * DT for k in range(3000)]:
+        robot.t = t
+        loop.tick(t)
+    vx = loop.log.arrays()["command_vx"]
+    assert vx[999] > 0.05  # driven before the step
+    assert vx[-1] == 0.0  # the old clock's message is in the future: the stick brakes
+    assert np.all(np.diff(vx[1000:]) <= 0.0)
 
 
 @pytest.mark.parametrize("stick", [math.nan, math.inf, 1e30, -1e30, 1.5])

@@ -204,3 +204,18 @@ class ControllerConfig:
                 "max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)"
             )
         object.__setattr__(self, "max_overhang", overhang)
+
+    def is_fresh(self, age: float) -> bool:
+        """Whether an input ``age`` s old passes the watchdog's freshness rule.
+
+        Fresh is at most ``max_input_age`` old and at most ``max_future`` ahead (a negative
+        age); a NaN age is not fresh. The controller judges every stamp by it, and the loop
+        its motion, so that an operator the controller refuses does not drive the robot.
+
+        Examples
+        --------
+        >>> cfg = ControllerConfig(Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Preston(1.3e-9))
+        >>> cfg.is_fresh(0.05), cfg.is_fresh(0.2), cfg.is_fresh(-0.002), cfg.is_fresh(-3.0)
+        (True, False, True, False)
+        """
+        return -self.max_future <= age <= self.max_input_age

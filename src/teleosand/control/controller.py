@@ -260,18 +260,19 @@ class TeleopController:
             stamps.append((name, stamp))
         for name, stamp in stamps:
             age = t - stamp
+            if c.is_fresh(age):
+                continue
             if age > c.max_input_age:
                 return self._safe(
                     t,
                     CommandReason.STALE_INPUT,
                     f"{name} {age:.6g} s old (max_input_age {c.max_input_age:g} s)",
                 )
-            if age < -c.max_future:
-                return self._safe(
-                    t,
-                    CommandReason.INVALID_INPUT,
-                    f"{name} stamped {-age:.6g} s in the future (max_future {c.max_future:g} s)",
-                )
+            return self._safe(
+                t,
+                CommandReason.INVALID_INPUT,
+                f"{name} stamped {-age:.6g} s in the future (max_future {c.max_future:g} s)",
+            )
         return None
 
     def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:

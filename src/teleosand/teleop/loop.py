@@ -211,7 +211,9 @@ class TeleopLoop:
     operator : OperatorSource
     motion : callable
         ``motion(t, operator_input_or_None) -> (vx, vy)``: the robot's velocity command;
-        None is passed when the operator's input is missing or stale.
+        None is passed when the operator's input is missing or not fresh by the
+        controller's rule (:meth:`~teleosand.control.ControllerConfig.is_fresh`: stale,
+        or stamped beyond ``max_future`` ahead).
     curvature : callable
         ``curvature(x, y) -> LocalCurvature`` at the tool position (m).
     velocity_feed : "measured" or float
@@ -277,7 +279,6 @@ class TeleopLoop:
         self._curv: tuple[LocalCurvature, float] | None = None
         self._commands: deque[tuple[float, tuple[float, float]]] = deque()
         self._last_command: tuple[float, tuple[float, float]] | None = None  # (issued at, v)
-        self._max_age = controller.config.max_input_age
         self._threshold = controller.config.stationary_threshold
         self._fresh = False
 
@@ -295,9 +296,11 @@ class TeleopLoop:
         return (0.0, 0.0)
 
     def _command_motion(self, t: float) -> tuple[float, float]:
-        """The motion for the latest operator input (None to the motion if stale)."""
+        """The motion for the latest operator input (None to the motion if not fresh)."""
         op = self._op
-        self._fresh = op is not None and t - op.stamp <= self._max_age
+        # the controller's rule: an input too old, or stamped too far ahead (another host's
+        # clock, a clock stepped back) drives neither the force nor the robot
+        self._fresh = op is not None and self.controller.config.is_fresh(t - op.stamp)
         try:
             v_cmd = self.motion(t, op if self._fresh else None)
         except Exception as err:  # a failing motion source brakes: the robot is told to stop
