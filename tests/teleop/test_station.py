@@ -78,6 +78,33 @@ def test_mouse_follow_keeps_the_limits_and_reaches_the_pointer() -> None:
     assert s["x"][-1] <= st.travel[1]  # a pointer past the end: the sander stops at the end
 
 
+@pytest.mark.parametrize("profile", ["ch5", "ch7"])
+@pytest.mark.parametrize(("speed", "within"), [(0.002, 0.15), (0.01, 0.25)])
+def test_a_pointer_that_stops_reads_stationary_soon(
+    profile: str, speed: float, within: float
+) -> None:
+    # The pointer moves at `speed` for 1 s, then holds: the sander arrives and stops exactly.
+    st = _station(Mode.DEPTH, profile)
+    for k in range(round(2.0 / DT)):
+        st.step(DeviceInput(None, speed * min(k * DT, 1.0), 1.0, st.t))
+    onset = next(f.t for f in st.frames if f.t > 1.0 and f.stationary)
+    print(f"{profile} {speed * 1e3:g} mm/s: stationary {onset - 1.0:.3f} s after the stop")
+    assert onset - 1.0 <= within  # an exponential approach took 0.58 s and 0.72 s
+    assert all(f.stationary for f in st.frames if f.t >= onset)
+    assert st.frames[-1].command_vx == 0.0
+    assert st.frames[-1].x == pytest.approx(speed, abs=1e-4)
+
+
+@pytest.mark.parametrize("profile", ["ch5", "ch7"])
+@pytest.mark.parametrize("speed", [0.002, 0.005, 0.02])
+def test_a_pointer_that_keeps_moving_is_never_stationary(profile: str, speed: float) -> None:
+    st = _station(Mode.DEPTH, profile)
+    for _ in range(round(2.0 / DT)):
+        st.step(DeviceInput(None, -0.05 + speed * st.t, 1.0, st.t))
+    assert not any(f.stationary for f in st.frames if f.t > 1.0)  # at -50 mm by then
+    assert st.frames[-1].x == pytest.approx(-0.05 + speed * st.t, abs=speed * 0.2)  # following
+
+
 def test_stale_input_lifts_the_pad_and_stops_the_sander() -> None:
     st = _station(input_timeout=0.25)
     _drive(st, [(1.0, 1.0, None, 1.0)])

@@ -30,6 +30,10 @@ __all__ = [
 
 _FOLLOW_TAU = 0.1  # s: how fast the sander closes a small gap to the pointer
 _BRAKE_MARGIN = 0.8  # of the braking rate: the discrete ticks must not overshoot the pointer
+#: m: a sander this close to a pointer that has stopped is there: the stick is released. A
+#: tenth of a millimetre is below what a pointer on a screen places, and the command is
+#: then exactly zero: rest to the stationary detector, not a creep.
+POINTER_ARRIVED = 1e-4
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,6 +119,15 @@ class FedOperator:
     the sander follow the pointer (:meth:`stick_for_target`). With neither, the stick is
     released.
 
+    A pointer that moves is followed closing the gap in about 0.1 s, so that a slow one is
+    followed by a slow motion, never a stop. A pointer that has stopped (the same position
+    as the reading before) is reached in finite time, as fast as the sander can brake there
+    (no faster than closes the gap in one tick), and within :data:`POINTER_ARRIVED` of it
+    the stick is released: the robot stops exactly, which is what the stationary detector
+    reads as rest. In the virtual station a pointer that stops after moving at 10 mm/s reads
+    stationary 0.2 s later, where the exponential approach took 0.7 s; after a faster one the
+    profile's braking (``max_acceleration``) takes longer.
+
     Parameters
     ----------
     mode : Mode
@@ -148,22 +161,33 @@ class FedOperator:
         self.travel = (float(travel[0]), float(travel[1]))
         self.position = position
         self.latest: DeviceInput | None = None
+        self._target = math.nan  # the pointer at the last read, m
+        self._read_at = math.nan  # when, s
 
     def feed(self, reading: DeviceInput | None) -> None:
         """The device's latest reading (None: nothing has arrived)."""
         self.latest = reading
 
-    def stick_for_target(self, target: float) -> float:
+    def stick_for_target(self, target: float, still_for: float | None = None) -> float:
         """The stick deflection that makes the sander follow a pointer at ``target`` (m).
 
         The demanded speed closes the gap in about 0.1 s, never faster than the sander can
         brake to rest at the pointer; the stick mapping then applies the limits.
+        ``still_for``: the pointer has stopped, and the tick lasts that long (s): the
+        approach is as fast as the sander can brake at the pointer, closing at most the gap
+        in the tick, and within :data:`POINTER_ARRIVED` the stick is released (0).
         """
         p = self.profile
         lo, hi = self.travel
         gap = min(max(target, lo), hi) - self.position()
+        distance = abs(gap)
+        follow = distance / _FOLLOW_TAU
+        if still_for is not None:
+            if distance <= POINTER_ARRIVED:
+                return 0.0
+            follow = distance / still_for  # as fast as it can brake there
         brake = _BRAKE_MARGIN * min(p.max_acceleration, p.end_deceleration)
-        speed = min(p.max_speed, math.sqrt(2.0 * brake * abs(gap)), abs(gap) / _FOLLOW_TAU)
+        speed = min(p.max_speed, math.sqrt(2.0 * brake * distance), follow)
         if speed <= 0.0:
             return 0.0
         return math.copysign(p.deadband + (1.0 - p.deadband) * speed / p.max_speed, gap)
@@ -177,9 +201,16 @@ class FedOperator:
             stick = float(r.stick)
         elif r.target_x is not None:
             target = float(r.target_x)
-            stick = self.stick_for_target(target) if math.isfinite(target) else 0.0
+            tick = t - self._read_at
+            still = target == self._target and tick > 0.0
+            stick = (
+                self.stick_for_target(target, tick if still else None)
+                if math.isfinite(target)
+                else 0.0
+            )
         else:
             stick = 0.0
+        self._target, self._read_at = target, t
         return OperatorInput(stick, float(r.trigger), self.mode, float(r.stamp), target)
 
 
