@@ -320,3 +320,37 @@ def test_an_orbital_speed_below_the_floor_is_a_stalled_sander(mode: Mode, speed:
     ctl.step(0.0, None)
     stalled = ctl.step(DT, inputs(DT, mode=mode, orbital_speed=speed)).reason
     assert (stalled is CommandReason.SANDER_STALLED) == (speed < 5.0)
+
+
+def steady_force(ctl: TeleopController, speed: float) -> ForceCommand:
+    for k in range(300):
+        cmd = ctl.step(k * DT, inputs(k * DT, orbital_speed=speed))
+    return cmd
+
+
+def test_a_slowing_sander_is_not_pressed_harder_than_at_the_law_floor() -> None:
+    # "A stalling sander is a fault, not a reason to press harder": the law compensates a
+    # slower sander down to law_orbital_floor of its nominal 350 rad/s, no further.
+    cmds = {
+        speed: steady_force(TeleopController(config(max_force=80.0)), speed)
+        for speed in (350.0, 300.0, 280.0, 200.0, 130.0, 100.0)
+    }
+    forces = {w: c.force for w, c in cmds.items()}
+    print({w: round(f, 2) for w, f in forces.items()})
+    assert forces[350.0] < forces[300.0] < forces[280.0]  # a droop is compensated
+    assert forces[130.0] < 1.4 * forces[350.0]  # 68 N, past the unit's 60 N, before
+    assert forces[280.0] == forces[200.0] == forces[130.0] == forces[100.0]
+    for speed, cmd in cmds.items():
+        assert cmd.reason is CommandReason.DEPTH_CONTROL
+        assert ("law_orbital_floor" in cmd.detail) == (speed < 280.0)  # named where it bites
+    full = steady_force(TeleopController(config(max_force=80.0, law_orbital_floor=0.2)), 130.0)
+    assert full.force == pytest.approx(forces[350.0] * 350.0 / 130.0, rel=0.3)  # compensated
+    assert full.detail == ""
+
+
+@pytest.mark.parametrize("floor", [0.0, -0.1, 1.01, math.nan])
+def test_the_law_floor_is_a_share_of_the_nominal_orbital_speed(floor: float) -> None:
+    from teleosand.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match="law_orbital_floor"):
+        config(law_orbital_floor=floor)

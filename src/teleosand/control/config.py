@@ -103,6 +103,15 @@ class ControllerConfig:
         Measured orbital speeds below this (rad/s) are a stalling sander: the safe state
         (``SANDER_STALLED``), not the larger force the law asks for at a lower speed. The
         default 100 rad/s (955 rpm) is under a third of the thesis sander's 350 rad/s.
+    law_orbital_floor : float
+        Share of the sander's nominal orbital speed (``sander.orbital_speed``), 0 to 1, down
+        to which depth control compensates a slower sander with more force. The law's
+        abrasive speed scales with the orbital speed, so it would ask for ever more force as
+        the sander slows; but a sander slows under load, and pressing harder slows it more.
+        Below the floor the law works at the floor's speed: the force stays that of a sander
+        at the floor (at most 1/0.8 = 1.25 times the depth's worth at the default 0.8, a
+        droop a loaded sander shows), the sander removes less, and the command's ``detail``
+        names it. 1 compensates nothing.
     stationary_method : {"cues", "thesis"}
         ``"cues"``: the operator's commands, which lead the robot, checked against the
         measured velocity (``cues``); ``"thesis"``: the mixture on the measured speed alone.
@@ -144,6 +153,7 @@ class ControllerConfig:
     width: WidthModel = "exact"
     max_slew_gap: float = 0.02
     min_orbital_speed: float = 100.0
+    law_orbital_floor: float = 0.8
     stationary_method: str = "cues"
     cues: MotionCueDetector = field(default_factory=MotionCueDetector)
     max_overhang: float = 0.3
@@ -183,6 +193,12 @@ class ControllerConfig:
                 f"< max_orbital_speed = {self.max_orbital_speed} rad/s",
             )
         object.__setattr__(self, "max_future", at_least("max_future", self.max_future, "s"))
+        floor = at_least("law_orbital_floor", self.law_orbital_floor, "", strict=True)
+        if floor > 1.0:
+            raise ParameterOutOfRangeError(
+                "law_orbital_floor", floor, "> 0 and <= 1 (a share of the nominal orbital speed)"
+            )
+        object.__setattr__(self, "law_orbital_floor", floor)
         for name in ("trigger_release", "stationary_threshold"):
             x = float(getattr(self, name))
             if not 0.0 <= x < 1.0:

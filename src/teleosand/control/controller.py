@@ -9,7 +9,8 @@ Each :meth:`TeleopController.step` runs, in order:
    once: zero force, with the reason.
 2. **Hover.** A released trigger gives zero force: the force unit lifts the pad. A measured
    orbital speed below ``min_orbital_speed`` is a stalling sander: zero force too
-   (``SANDER_STALLED``), where the law would ask for ever more force.
+   (``SANDER_STALLED``), where the law would ask for ever more force; above it, the law
+   compensates a slower sander down to ``law_orbital_floor`` of its nominal speed only.
 3. **Strategy.** Constant-force mode asks for the trigger's share of ``targets.max_force``.
    Depth mode feeds the stationary detector (thesis sec. 5.2; by default the operator's
    commands, which lead the robot, checked against the measured velocity, see
@@ -348,6 +349,7 @@ class TeleopController:
                 )
 
         case: ContactCase | None = None
+        detail = ""
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
         elif self._detector is not None and stationary > c.stationary_threshold:
@@ -361,8 +363,17 @@ class TeleopController:
             depth = trigger * self._targets.max_depth
             if w is not None:
                 # The law's abrasive speed E * omega_m scales with omega_m, so a measured
-                # orbital speed is the preset's sander with the depth scaled inversely.
-                depth *= self._omega0 / float(w)
+                # orbital speed is the preset's sander with the depth scaled inversely; a
+                # sander slowed below the floor is not pressed harder still, which would
+                # slow it more: the law works at the floor.
+                floor = c.law_orbital_floor * self._omega0
+                depth *= self._omega0 / max(float(w), floor)
+                if w < floor:
+                    detail = (
+                        f"orbital_speed: {float(w):.6g} rad/s below law_orbital_floor "
+                        f"({c.law_orbital_floor:g} of {self._omega0:g} rad/s): the law works "
+                        f"at {floor:.6g} rad/s, removing less"
+                    )
             try:
                 if edge is None:
                     r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
@@ -426,6 +437,7 @@ class TeleopController:
             case,
             saturated,
             limited != f,
+            detail,
             model_limited=model_limited,
         )
 

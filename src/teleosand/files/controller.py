@@ -2,7 +2,8 @@
 
 Every key is optional; what is left out keeps the default of
 :class:`~teleosand.control.ControllerConfig` (the thesis's values). Dimensional values are
-strings with their unit, unitless ones (``trigger_release``, ``max_overhang``, ``threshold``)
+strings with their unit, unitless ones (``trigger_release``, ``max_overhang``,
+``law_orbital_floor``, ``threshold``)
 plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
 
     preset = "thesis-curved"          # sander and Preston coefficient
@@ -16,6 +17,7 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     max_slew_gap = "20ms"             # the longest tick gap the slew limit counts
     trigger_release = 0.05
     max_overhang = 0.3                # share of the pad diameter allowed over the part's end
+    law_orbital_floor = 0.8           # share of the nominal orbital speed the law compensates
 
     [watchdog]
     max_input_age = "100ms"
@@ -87,6 +89,7 @@ _SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
         "max_slew_gap": ("s", "max_slew_gap"),
         "trigger_release": (None, "trigger_release"),
         "max_overhang": (None, "max_overhang"),
+        "law_orbital_floor": (None, "law_orbital_floor"),
     },
     "watchdog": {
         "max_input_age": ("s", "max_input_age"),
