@@ -256,3 +256,19 @@ def test_the_detector_table_on_held_out_sessions(noise: float) -> None:
         old = scores(sessions, thesis, rate, with_command=False)
         assert old.precision < 0.8, rate
         assert old.reversals_flagged > 0.9 * old.reversals, rate
+
+
+@pytest.mark.parametrize("rate", [10.0, 8.0, 5.0])
+def test_a_slow_loop_still_decides_on_the_commands(rate: float) -> None:
+    # The loop hands the last tick's command, one gap old: at 10 Hz and below that gap is
+    # command_timeout or more, and the mixture used to decide in silence.
+    alone = MotionCueTracker(MotionCueDetector())  # no fallback: 0 unless the cues decide
+    dt = 1.0 / rate
+    values = [alone.update(k * dt, 0.0, 0.0, (0.0, 0.0), (k - 1) * dt) for k in range(1, 30)]
+    assert values[-1] == 1.0
+    s = scores([operator_session(120.0, noise=1e-3, seed=HELD_OUT + 7)], cues, rate)
+    print(
+        f"{rate:g} Hz: precision {s.precision:.3f}, {s.reversals_flagged}/{s.reversals} reversals"
+    )
+    assert s.reversals_flagged == 0  # the mixture flags most of them
+    assert s.precision >= 0.85

@@ -401,7 +401,10 @@ class MotionCueDetector:
     velocity_tau : float
         Time constant of the measured velocity's vector average, s.
     command_timeout : float
-        A command older than this (s) no longer counts.
+        A command older than this (s) no longer counts, or than two tick gaps if that is
+        longer: the loop commands the robot after the controller's step, so the newest
+        command it hands is always one tick gap old, and a loop at 10 Hz or slower (a gap
+        of ``command_timeout`` or more) would otherwise never use a command.
 
     Examples
     --------
@@ -463,6 +466,7 @@ class MotionCueTracker:
         "_first_command",
         "_held",
         "_t",
+        "_tick",
         "_transitions",
         "_vx",
         "_vy",
@@ -480,6 +484,7 @@ class MotionCueTracker:
         self._first_command = math.inf
         self._command_at = -math.inf
         self._t: float | None = None
+        self._tick = math.nan  # the last update's time, s
         self._vx = self._vy = 0.0
 
     def reset(self) -> None:
@@ -490,6 +495,7 @@ class MotionCueTracker:
         self._first_command = math.inf
         self._command_at = -math.inf
         self._t = None
+        self._tick = math.nan
         self._vx = self._vy = 0.0
         if self.fallback is not None:
             self.fallback.reset()
@@ -550,7 +556,10 @@ class MotionCueTracker:
         p = 0.0 if self.fallback is None else self.fallback.update(t, vx, vy)
         self._record(t, command, command_stamp)
         now = t - c.command_lead  # the robot executes now what was commanded then
-        if not (self._first_command <= now and 0.0 <= t - self._command_at <= c.command_timeout):
+        gap, self._tick = t - self._tick, t
+        # the last tick's command is one gap old: a slow loop's is still current
+        timeout = max(c.command_timeout, 2.0 * gap) if gap > 0.0 else c.command_timeout
+        if not (self._first_command <= now and 0.0 <= t - self._command_at <= timeout):
             self._held = False
             self.value = p
             return p
