@@ -45,7 +45,8 @@ def test_depth_mode_applies_the_law_with_the_heading() -> None:
 
 
 def test_measured_orbital_speed_scales_the_depth() -> None:
-    ctl = TeleopController(config(slew_rate=FAST))
+    # half the nominal speed: compensated only with a law floor at or below half
+    ctl = TeleopController(config(slew_rate=FAST, law_orbital_floor=0.5))
     ctl.step(0.0, None)
     slow = ctl.step(0.001, inputs(0.001, orbital_speed=175.0))
     pad = PAD.__class__(PAD.pad_radius, PAD.eccentricity, 175.0, PAD.pad_modulus,
