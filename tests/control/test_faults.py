@@ -354,3 +354,19 @@ def test_the_law_floor_is_a_share_of_the_nominal_orbital_speed(floor: float) -> 
 
     with pytest.raises(InvalidParameterError, match="law_orbital_floor"):
         config(law_orbital_floor=floor)
+
+
+@pytest.mark.parametrize("silent", ["operator", "twist", "pose", "curvature", "orbital_speed"])
+def test_a_stale_input_names_the_source_that_went_silent(silent: str) -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    names = ("operator", "twist", "pose", "curvature", "orbital_speed")
+    stamps = tuple((n, t - 0.2 if n == silent else t - 0.01) for n in names)
+    cmd = ctl.step(t, inputs(t - 0.2, stamps=stamps, orbital_speed=350.0))
+    print(cmd.detail)
+    assert cmd.reason is CommandReason.STALE_INPUT
+    assert cmd.detail.startswith(f"{silent} 0.2 s old")  # not "inputs", the oldest of them
+    ahead = tuple((n, t + 0.5 if n == silent else t) for n in names)
+    cmd = ctl.step(t + DT, inputs(t, stamps=ahead, orbital_speed=350.0))
+    assert cmd.reason is CommandReason.INVALID_INPUT
+    assert cmd.detail.startswith(f"{silent} stamped")

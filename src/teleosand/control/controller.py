@@ -259,16 +259,19 @@ class TeleopController:
                     t, CommandReason.INVALID_INPUT, f"stamp of {name}: {_shown(raw)} not finite"
                 )
             stamps.append((name, stamp))
-        for name, stamp in stamps:
-            age = t - stamp
-            if c.is_fresh(age):
-                continue
-            if age > c.max_input_age:
-                return self._safe(
-                    t,
-                    CommandReason.STALE_INPUT,
-                    f"{name} {age:.6g} s old (max_input_age {c.max_input_age:g} s)",
-                )
+        # The source to name: the oldest (the newest, ahead), a named one before the
+        # inputs' own stamp, which is the oldest of them and says nothing of which went silent.
+        name, stamp = min(stamps, key=lambda s: (s[1], s[0] == "inputs"))
+        age = t - stamp
+        if age > c.max_input_age:
+            return self._safe(
+                t,
+                CommandReason.STALE_INPUT,
+                f"{name} {age:.6g} s old (max_input_age {c.max_input_age:g} s)",
+            )
+        name, stamp = max(stamps, key=lambda s: (s[1], s[0] != "inputs"))
+        age = t - stamp
+        if not c.is_fresh(age):
             return self._safe(
                 t,
                 CommandReason.INVALID_INPUT,

@@ -67,7 +67,7 @@ def status_payload(
     Examples
     --------
     >>> from teleosand.control import CommandReason
-    >>> cmd = ForceCommand(1.5, 0.0, CommandReason.STALE_INPUT, detail="inputs 0.2 s old")
+    >>> cmd = ForceCommand(1.5, 0.0, CommandReason.STALE_INPUT, detail="operator 0.2 s old")
     >>> s = status_payload(cmd, threshold=0.5, mode=Mode.DEPTH, faults=0, recent_faults=0,
     ...                    last_error=None, ticks=10, skipped=0)
     >>> s["reason"], s["safe"], s["fault"], s["case"], s["stationary"]
