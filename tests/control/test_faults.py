@@ -370,3 +370,31 @@ def test_a_stale_input_names_the_source_that_went_silent(silent: str) -> None:
     cmd = ctl.step(t + DT, inputs(t, stamps=ahead, orbital_speed=350.0))
     assert cmd.reason is CommandReason.INVALID_INPUT
     assert cmd.detail.startswith(f"{silent} stamped")
+
+
+def test_the_axis_tolerance_holds_for_the_stick_and_the_trigger_alike() -> None:
+    ctl = controller()
+    t = run_until_steady(ctl)
+    for stick, trigger, ok in [
+        (1.0009, 1.0, True),
+        (-1.0009, 1.0, True),
+        (0.0, 1.0009, True),  # refused before, where a stick that far out was accepted
+        (0.0, -0.0009, True),
+        (1.0011, 1.0, False),
+        (0.0, 1.0011, False),
+        (0.0, -0.0011, False),
+    ]:
+        t += DT
+        cmd = ctl.step(t, inputs(t, stick=stick, trigger=trigger))
+        assert (cmd.reason is not CommandReason.INVALID_INPUT) == ok, (stick, trigger, cmd.detail)
+    t += DT
+    full = ctl.step(t, inputs(t, mode=Mode.FORCE, trigger=1.0009))
+    assert full.requested == pytest.approx(config().targets.max_force)  # read as full, no more
+
+
+@pytest.mark.parametrize("future", [0.1, 1.0, 5.0])
+def test_max_future_must_be_below_max_input_age(future: float) -> None:
+    from teleosand.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match=r"max_future.*max_input_age"):
+        config(max_future=future)

@@ -114,3 +114,14 @@ def test_missing_gamepad_raises() -> None:
             PygameGamepad(pygame.joystick.get_count() + 3)
     finally:
         pygame.quit()
+
+
+def test_an_axis_beyond_its_range_is_not_clamped_to_full(virtual: Virtual) -> None:
+    # An axis past the mapping's full-trigger value: a broken reading, never full trigger.
+    mapping = GamepadMapping(trigger_rest=-1.0, trigger_full=0.5)
+    with PygameGamepad(virtual.index, mapping) as pad:
+        virtual.axis(5, 1.0)
+        s = pad.read()
+        assert s.trigger == pytest.approx(2.0 / 1.5, abs=1e-3)  # for the controller to refuse
+        virtual.axis(5, 0.5)
+        assert pad.read().trigger == 1.0

@@ -23,6 +23,7 @@ from .signals import (
     ControlInputs,
     ForceCommand,
     Mode,
+    axis_reading,
 )
 
 __all__ = [
@@ -46,6 +47,7 @@ __all__ = [
     "StickMapping",
     "TeleopController",
     "TriggerScale",
+    "axis_reading",
     "fit_stationary_detector",
     "heading_between",
     "load_default_detector",

@@ -75,8 +75,8 @@ class ControllerConfig:
     max_future : float
         How far (s) any input's own stamp may lie ahead of the tick's time (clock jitter,
         two hosts' clocks a little apart) before it is invalid. A stamp in the future
-        would keep that input fresh for as long beyond ``max_input_age``: keep it well
-        under it (5 ms by default).
+        would keep that input fresh for as long beyond ``max_input_age``: it must be
+        below it, and should be well under it (5 ms by default).
     max_speed : float
         Measured speeds above this (m/s) are invalid: the sander cannot move that fast.
     max_curvature : float
@@ -193,6 +193,13 @@ class ControllerConfig:
                 f"< max_orbital_speed = {self.max_orbital_speed} rad/s",
             )
         object.__setattr__(self, "max_future", at_least("max_future", self.max_future, "s"))
+        if not self.max_future < self.max_input_age:  # it keeps an input fresh that much longer
+            raise ParameterOutOfRangeError(
+                "max_future",
+                self.max_future,
+                f"< max_input_age = {self.max_input_age} s (a stamp that far ahead stays fresh "
+                "that much longer)",
+            )
         floor = at_least("law_orbital_floor", self.law_orbital_floor, "", strict=True)
         if floor > 1.0:
             raise ParameterOutOfRangeError(

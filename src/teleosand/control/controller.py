@@ -59,13 +59,20 @@ from ..removal import (
 )
 from .config import ControllerConfig
 from .detector import MixtureTracker, MotionCueTracker
-from .signals import AXIS_TOLERANCE, CommandReason, ControlInputs, ForceCommand, Mode
+from .signals import (
+    AXIS_TOLERANCE,
+    CommandReason,
+    ControlInputs,
+    ForceCommand,
+    Mode,
+    axis_reading,
+)
 
 __all__ = ["TeleopController", "heading_between"]
 
 _HALF_PI = 0.5 * math.pi
 _UNIT_TOLERANCE = 1e-3  # a direction vector this far from unit length is a broken source
-_STICK_LIMIT = 1.0 + AXIS_TOLERANCE
+_STICK_LIMIT = _TRIGGER_LIMIT = 1.0 + AXIS_TOLERANCE  # a driver's rounding reads as the end
 
 
 def _finite(x: object) -> float | None:
@@ -221,7 +228,7 @@ class TeleopController:
             if value is None or abs(value) > _STICK_LIMIT:
                 return f"stick: {_shown(stick)} outside [-1, 1]"
         g = inputs.trigger
-        if not (isinstance(g, float | int) and 0.0 <= g <= 1.0):
+        if not (isinstance(g, float | int) and -AXIS_TOLERANCE <= g <= _TRIGGER_LIMIT):
             return f"trigger: {_shown(g)} outside [0, 1]"
         if not isinstance(inputs.mode, Mode):
             return f"mode: {inputs.mode!r} is not a Mode"
@@ -329,7 +336,7 @@ class TeleopController:
             stationary = self._filter.update(
                 t, vx, vy, inputs.commanded_velocity, inputs.command_stamp
             )
-        trigger = float(inputs.trigger)
+        trigger = axis_reading(inputs.trigger, 0.0, 1.0)
         if trigger <= c.trigger_release:
             return self._safe(t, CommandReason.HOVER)
         w = inputs.orbital_speed

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 from ..removal import ContactCase
@@ -14,12 +15,36 @@ __all__ = [
     "ControlInputs",
     "ForceCommand",
     "Mode",
+    "axis_reading",
 ]
 
 #: How far beyond its end a stick (-1..1) or trigger (0..1) reading may lie and still read as
 #: that end: a driver's rounding, such as ``joy_node``'s -32768 / 32767. Farther out the
 #: reading is broken and refused, never clamped to full stick or full trigger.
 AXIS_TOLERANCE = 1e-3
+
+
+def axis_reading(value: float, lo: float, hi: float) -> float:
+    """A device's axis reading in ``[lo, hi]``: within :data:`AXIS_TOLERANCE`, the end.
+
+    The one rule of every reader (ROS Joy, the pygame gamepad) and of the controller: a
+    value at most ``AXIS_TOLERANCE`` beyond an end reads as that end; one farther out is
+    returned as it is, and a value that is not finite as NaN, for the controller to refuse
+    (``INVALID_INPUT``): never clamped to full stick or full trigger.
+
+    Examples
+    --------
+    >>> axis_reading(1.0005, -1.0, 1.0), axis_reading(-0.0004, 0.0, 1.0)
+    (1.0, 0.0)
+    >>> axis_reading(1.5, 0.0, 1.0), axis_reading(float("inf"), -1.0, 1.0)
+    (1.5, nan)
+    """
+    x = float(value)
+    if not math.isfinite(x):
+        return math.nan
+    if lo - AXIS_TOLERANCE <= x <= hi + AXIS_TOLERANCE:
+        return min(max(x, lo), hi) + 0.0  # + 0.0: no -0.0 in logs
+    return x
 
 
 class Mode(enum.Enum):

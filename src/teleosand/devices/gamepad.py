@@ -6,7 +6,6 @@ module sets it first. Without a display, set ``SDL_VIDEODRIVER=dummy`` (the test
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from collections.abc import Callable
@@ -14,6 +13,7 @@ from dataclasses import dataclass
 
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+from ..control import axis_reading
 from ..errors import GamepadDisconnectedError
 from ..extras import optional_imports
 from .base import Gamepad, GamepadState
@@ -116,11 +116,10 @@ class PygameGamepad(Gamepad):
             raise GamepadDisconnectedError(f"{self.name}: {err}") from None
         stick = -stick if m.invert_stick else stick
         trigger = (raw - m.trigger_rest) / (m.trigger_full - m.trigger_rest)
+        # within AXIS_TOLERANCE, the end; farther out or not finite, for the controller
+        # to refuse: never full stick or full trigger
         return GamepadState(
-            max(-1.0, min(1.0, stick)) if math.isfinite(stick) else 0.0,
-            max(0.0, min(1.0, trigger)) if math.isfinite(trigger) else 0.0,
-            mode,
-            self._clock(),
+            axis_reading(stick, -1.0, 1.0), axis_reading(trigger, 0.0, 1.0), mode, self._clock()
         )
 
     def close(self) -> None:

@@ -12,7 +12,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..control import AXIS_TOLERANCE
+from ..control import axis_reading
 from ..errors import InvalidParameterError, MalformedMessageError
 
 __all__ = ["JoyMapping", "JoyReader", "MalformedMessageError"]
@@ -119,20 +119,13 @@ class JoyReader:
             )
         raw_stick = float(axes[m.stick_axis])
         raw_trigger = float(axes[m.trigger_axis])
-        stick = (-raw_stick if m.invert_stick else raw_stick) + 0.0  # + 0.0: no -0.0 in logs
-        if not math.isfinite(stick):
-            stick = math.nan
-        elif abs(stick) <= 1.0 + AXIS_TOLERANCE:
-            stick = max(-1.0, min(1.0, stick))
+        stick = axis_reading(-raw_stick if m.invert_stick else raw_stick, -1.0, 1.0)
         if raw_trigger != 0.0:
             self._trigger_moved = True
         if not self._trigger_moved:
             trigger = 0.0
-        elif math.isfinite(raw_trigger):
-            trigger = (raw_trigger - m.trigger_rest) / (m.trigger_full - m.trigger_rest)
-            if -AXIS_TOLERANCE <= trigger <= 1.0 + AXIS_TOLERANCE:
-                trigger = max(0.0, min(1.0, trigger))
         else:
-            trigger = math.nan
+            share = (raw_trigger - m.trigger_rest) / (m.trigger_full - m.trigger_rest)
+            trigger = axis_reading(share, 0.0, 1.0)
         pressed = m.mode_button is not None and bool(buttons[m.mode_button])
         return stick, trigger, pressed
