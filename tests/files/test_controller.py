@@ -98,6 +98,26 @@ def test_stationary_method_and_command_lead() -> None:
         parse_controller_config('[stationary]\ncommand_lead = "-5ms"')
 
 
+def test_every_parameter_of_the_cues_is_a_key_with_its_unit() -> None:
+    c = parse_controller_config(
+        '[stationary]\ncommand_timeout = "250ms"\nrest_command = "1mm/s"\n'
+        'moving_speed = "2cm/s"\nvelocity_tau = "30ms"'
+    )
+    cues = c.cues
+    assert (cues.command_timeout, cues.rest_command) == (0.25, pytest.approx(1e-3))
+    assert (cues.moving_speed, cues.velocity_tau) == (pytest.approx(0.02), pytest.approx(0.03))
+    assert cues.command_lead == 0.25  # the others keep their defaults
+    for key, bad in [
+        ("command_timeout", '"0s"'),
+        ("rest_command", '"-1mm/s"'),
+        ("moving_speed", '"0m/s"'),
+        ("velocity_tau", '"0s"'),
+        ("velocity_tau", "0.02"),  # a bare number: the unit is missing
+    ]:
+        with pytest.raises(InvalidParameterError, match=rf"stationary\.{key}"):
+            parse_controller_config(f"[stationary]\n{key} = {bad}")
+
+
 def test_the_overhang_limit_is_a_plain_share() -> None:
     assert parse_controller_config("").max_overhang == 0.3
     assert parse_controller_config("[limits]\nmax_overhang = 0.1").max_overhang == 0.1

@@ -124,6 +124,22 @@ enabled = false
     assert cfg.detector is None
 
 
+def test_every_parameter_of_the_cues_is_a_ros_parameter() -> None:
+    stationary = {
+        "command_timeout": "0.3s",
+        "rest_command": "1mm/s",
+        "moving_speed": "2cm/s",
+        "velocity_tau": "30ms",
+        "look_ahead": "0.1s",
+    }
+    cues = controller_config_from_params({"stationary": stationary}).cues
+    assert (cues.command_timeout, cues.look_ahead) == (0.3, 0.1)
+    assert cues.rest_command == pytest.approx(1e-3)
+    assert (cues.moving_speed, cues.velocity_tau) == (pytest.approx(0.02), pytest.approx(0.03))
+    with pytest.raises(InvalidParameterError, match="~stationary/velocity_tau"):
+        controller_config_from_params({"stationary": {"velocity_tau": "-1s"}})
+
+
 def test_parameters_override_the_config_file_key_by_key(tmp_path: Path) -> None:
     path = tmp_path / "teleop.toml"
     path.write_text('[limits]\nmax_force = "45N"\nslew_rate = "300N/s"\n', encoding="utf-8")

@@ -32,6 +32,10 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     method = "cues"                   # or "thesis": the mixture on the measured speed alone
     command_lead = "250ms"            # the robot's delay behind the operator's commands
     look_ahead = "150ms"              # how long the commanded rest must last
+    command_timeout = "100ms"         # an older command no longer counts (or two tick gaps)
+    rest_command = "0.01mm/s"         # commanded speeds up to this are rest
+    moving_speed = "10mm/s"           # a measured speed above this is motion
+    velocity_tau = "20ms"             # the measured velocity's vector average
     tau = "50ms"                      # the mixture's filter (method "thesis", and fallback)
     threshold = 0.5
     detector = "my-detector.json"     # relative to the file; the package's default if absent
@@ -114,11 +118,19 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "stationary_method": ("stationary", "method"),
     "cues.command_lead": ("stationary", "command_lead"),
     "cues.look_ahead": ("stationary", "look_ahead"),
+    "cues.command_timeout": ("stationary", "command_timeout"),
+    "cues.rest_command": ("stationary", "rest_command"),
+    "cues.moving_speed": ("stationary", "moving_speed"),
+    "cues.velocity_tau": ("stationary", "velocity_tau"),
 }
 # [stationary] keys of the MotionCueDetector -> (SI unit, its field)
 _CUES: dict[str, tuple[str, str]] = {
     "command_lead": ("s", "command_lead"),
     "look_ahead": ("s", "look_ahead"),
+    "command_timeout": ("s", "command_timeout"),
+    "rest_command": ("m/s", "rest_command"),
+    "moving_speed": ("m/s", "moving_speed"),
+    "velocity_tau": ("s", "velocity_tau"),
 }
 
 
