@@ -317,6 +317,14 @@ def stick_run(operator: object, duration: float) -> dict[str, np.ndarray]:
     return run.series
 
 
+def test_an_operator_from_ahead_stays_refused_when_the_clock_catches_up() -> None:
+    # Silent from 1 s, its last message stamped 4 s: at 4 s it is no longer ahead.
+    s = stick_run(SkewedOperator(3.0, 1.0, stick=0.5), 4.5)
+    assert set(reasons(s)) == {CommandReason.INVALID_INPUT, CommandReason.STALE_INPUT}
+    assert np.all(s["force_command"] == 0.0)  # 16 N for 50 ms at 4 s, before
+    assert np.all(s["command_vx"] == 0.0)
+
+
 def test_an_operator_stamped_in_the_future_does_not_drive_the_robot() -> None:
     # The operator's host runs 3 s ahead and holds the stick at 0.5, silent from 1 s.
     s = stick_run(SkewedOperator(3.0, 1.0, stick=0.5), 3.5)

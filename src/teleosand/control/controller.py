@@ -161,11 +161,22 @@ class TeleopController:
         self._law = BoundLaw(c.sander, c.preston, width=c.width, beyond_model="flag")
         self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
         self._bound = math.inf
+        self._ahead: dict[str, float] = {}  # per source, the stamp last refused as ahead
 
     @property
     def force(self) -> float:
         """The last force commanded, N."""
         return self._force
+
+    def refused_ahead(self, name: str, stamp: float) -> bool:
+        """Whether source ``name``'s input of ``stamp`` (s) was refused as stamped ahead.
+
+        Such an input stays refused when the clock catches up with its stamp: it is the
+        message of a host whose clock runs ahead, or of the clock before a step back, and
+        it would otherwise come back to life for ``max_input_age`` long after its source
+        went silent. Its source's next input (another stamp) is judged afresh.
+        """
+        return self._ahead.get(name) == stamp
 
     def reset(self) -> None:
         """Back to the state before the first tick: zero force, detector history cleared."""
@@ -266,6 +277,9 @@ class TeleopController:
                     t, CommandReason.INVALID_INPUT, f"stamp of {name}: {_shown(raw)} not finite"
                 )
             stamps.append((name, stamp))
+        for name, stamp in stamps:
+            if t - stamp < -c.max_future and name != "inputs":
+                self._ahead[name] = stamp
         # The source to name: the oldest (the newest, ahead), a named one before the
         # inputs' own stamp, which is the oldest of them and says nothing of which went silent.
         name, stamp = min(stamps, key=lambda s: (s[1], s[0] == "inputs"))
@@ -284,6 +298,13 @@ class TeleopController:
                 CommandReason.INVALID_INPUT,
                 f"{name} stamped {-age:.6g} s in the future (max_future {c.max_future:g} s)",
             )
+        for name, stamp in stamps:
+            if self.refused_ahead(name, stamp):
+                return self._safe(
+                    t,
+                    CommandReason.INVALID_INPUT,
+                    f"{name} stamped {stamp:.6g} s, ahead of the clock when it arrived",
+                )
         return None
 
     def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:

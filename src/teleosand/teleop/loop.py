@@ -300,7 +300,11 @@ class TeleopLoop:
         op = self._op
         # the controller's rule: an input too old, or stamped too far ahead (another host's
         # clock, a clock stepped back) drives neither the force nor the robot
-        self._fresh = op is not None and self.controller.config.is_fresh(t - op.stamp)
+        self._fresh = (
+            op is not None
+            and self.controller.config.is_fresh(t - op.stamp)
+            and not self.controller.refused_ahead("operator", op.stamp)
+        )
         try:
             v_cmd = self.motion(t, op if self._fresh else None)
         except Exception as err:  # a failing motion source brakes: the robot is told to stop
