@@ -320,3 +320,81 @@ def test_an_orbital_speed_below_the_floor_is_a_stalled_sander(mode: Mode, speed:
     ctl.step(0.0, None)
     stalled = ctl.step(DT, inputs(DT, mode=mode, orbital_speed=speed)).reason
     assert (stalled is CommandReason.SANDER_STALLED) == (speed < 5.0)
+
+
+def steady_force(ctl: TeleopController, speed: float) -> ForceCommand:
+    for k in range(300):
+        cmd = ctl.step(k * DT, inputs(k * DT, orbital_speed=speed))
+    return cmd
+
+
+def test_a_slowing_sander_is_not_pressed_harder_than_at_the_law_floor() -> None:
+    # "A stalling sander is a fault, not a reason to press harder": the law compensates a
+    # slower sander down to law_orbital_floor of its nominal 350 rad/s, no further.
+    cmds = {
+        speed: steady_force(TeleopController(config(max_force=80.0)), speed)
+        for speed in (350.0, 300.0, 280.0, 200.0, 130.0, 100.0)
+    }
+    forces = {w: c.force for w, c in cmds.items()}
+    print({w: round(f, 2) for w, f in forces.items()})
+    assert forces[350.0] < forces[300.0] < forces[280.0]  # a droop is compensated
+    assert forces[130.0] < 1.4 * forces[350.0]  # 68 N, past the unit's 60 N, before
+    assert forces[280.0] == forces[200.0] == forces[130.0] == forces[100.0]
+    for speed, cmd in cmds.items():
+        assert cmd.reason is CommandReason.DEPTH_CONTROL
+        assert ("law_orbital_floor" in cmd.detail) == (speed < 280.0)  # named where it bites
+    full = steady_force(TeleopController(config(max_force=80.0, law_orbital_floor=0.2)), 130.0)
+    assert full.force == pytest.approx(forces[350.0] * 350.0 / 130.0, rel=0.3)  # compensated
+    assert full.detail == ""
+
+
+@pytest.mark.parametrize("floor", [0.0, -0.1, 1.01, math.nan])
+def test_the_law_floor_is_a_share_of_the_nominal_orbital_speed(floor: float) -> None:
+    from teleosand.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match="law_orbital_floor"):
+        config(law_orbital_floor=floor)
+
+
+@pytest.mark.parametrize("silent", ["operator", "twist", "pose", "curvature", "orbital_speed"])
+def test_a_stale_input_names_the_source_that_went_silent(silent: str) -> None:
+    ctl = controller()
+    t = run_until_steady(ctl) + DT
+    names = ("operator", "twist", "pose", "curvature", "orbital_speed")
+    stamps = tuple((n, t - 0.2 if n == silent else t - 0.01) for n in names)
+    cmd = ctl.step(t, inputs(t - 0.2, stamps=stamps, orbital_speed=350.0))
+    print(cmd.detail)
+    assert cmd.reason is CommandReason.STALE_INPUT
+    assert cmd.detail.startswith(f"{silent} 0.2 s old")  # not "inputs", the oldest of them
+    ahead = tuple((n, t + 0.5 if n == silent else t) for n in names)
+    cmd = ctl.step(t + DT, inputs(t, stamps=ahead, orbital_speed=350.0))
+    assert cmd.reason is CommandReason.INVALID_INPUT
+    assert cmd.detail.startswith(f"{silent} stamped")
+
+
+def test_the_axis_tolerance_holds_for_the_stick_and_the_trigger_alike() -> None:
+    ctl = controller()
+    t = run_until_steady(ctl)
+    for stick, trigger, ok in [
+        (1.0009, 1.0, True),
+        (-1.0009, 1.0, True),
+        (0.0, 1.0009, True),  # refused before, where a stick that far out was accepted
+        (0.0, -0.0009, True),
+        (1.0011, 1.0, False),
+        (0.0, 1.0011, False),
+        (0.0, -0.0011, False),
+    ]:
+        t += DT
+        cmd = ctl.step(t, inputs(t, stick=stick, trigger=trigger))
+        assert (cmd.reason is not CommandReason.INVALID_INPUT) == ok, (stick, trigger, cmd.detail)
+    t += DT
+    full = ctl.step(t, inputs(t, mode=Mode.FORCE, trigger=1.0009))
+    assert full.requested == pytest.approx(config().targets.max_force)  # read as full, no more
+
+
+@pytest.mark.parametrize("future", [0.1, 1.0, 5.0])
+def test_max_future_must_be_below_max_input_age(future: float) -> None:
+    from teleosand.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match=r"max_future.*max_input_age"):
+        config(max_future=future)

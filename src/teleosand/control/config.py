@@ -75,8 +75,8 @@ class ControllerConfig:
     max_future : float
         How far (s) any input's own stamp may lie ahead of the tick's time (clock jitter,
         two hosts' clocks a little apart) before it is invalid. A stamp in the future
-        would keep that input fresh for as long beyond ``max_input_age``: keep it well
-        under it (5 ms by default).
+        would keep that input fresh for as long beyond ``max_input_age``: it must be
+        below it, and should be well under it (5 ms by default).
     max_speed : float
         Measured speeds above this (m/s) are invalid: the sander cannot move that fast.
     max_curvature : float
@@ -103,6 +103,15 @@ class ControllerConfig:
         Measured orbital speeds below this (rad/s) are a stalling sander: the safe state
         (``SANDER_STALLED``), not the larger force the law asks for at a lower speed. The
         default 100 rad/s (955 rpm) is under a third of the thesis sander's 350 rad/s.
+    law_orbital_floor : float
+        Share of the sander's nominal orbital speed (``sander.orbital_speed``), 0 to 1, down
+        to which depth control compensates a slower sander with more force. The law's
+        abrasive speed scales with the orbital speed, so it would ask for ever more force as
+        the sander slows; but a sander slows under load, and pressing harder slows it more.
+        Below the floor the law works at the floor's speed: the force stays that of a sander
+        at the floor (at most 1/0.8 = 1.25 times the depth's worth at the default 0.8, a
+        droop a loaded sander shows), the sander removes less, and the command's ``detail``
+        names it. 1 compensates nothing.
     stationary_method : {"cues", "thesis"}
         ``"cues"``: the operator's commands, which lead the robot, checked against the
         measured velocity (``cues``); ``"thesis"``: the mixture on the measured speed alone.
@@ -144,6 +153,7 @@ class ControllerConfig:
     width: WidthModel = "exact"
     max_slew_gap: float = 0.02
     min_orbital_speed: float = 100.0
+    law_orbital_floor: float = 0.8
     stationary_method: str = "cues"
     cues: MotionCueDetector = field(default_factory=MotionCueDetector)
     max_overhang: float = 0.3
@@ -183,6 +193,19 @@ class ControllerConfig:
                 f"< max_orbital_speed = {self.max_orbital_speed} rad/s",
             )
         object.__setattr__(self, "max_future", at_least("max_future", self.max_future, "s"))
+        if not self.max_future < self.max_input_age:  # it keeps an input fresh that much longer
+            raise ParameterOutOfRangeError(
+                "max_future",
+                self.max_future,
+                f"< max_input_age = {self.max_input_age} s (a stamp that far ahead stays fresh "
+                "that much longer)",
+            )
+        floor = at_least("law_orbital_floor", self.law_orbital_floor, "", strict=True)
+        if floor > 1.0:
+            raise ParameterOutOfRangeError(
+                "law_orbital_floor", floor, "> 0 and <= 1 (a share of the nominal orbital speed)"
+            )
+        object.__setattr__(self, "law_orbital_floor", floor)
         for name in ("trigger_release", "stationary_threshold"):
             x = float(getattr(self, name))
             if not 0.0 <= x < 1.0:
@@ -204,3 +227,18 @@ class ControllerConfig:
                 "max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)"
             )
         object.__setattr__(self, "max_overhang", overhang)
+
+    def is_fresh(self, age: float) -> bool:
+        """Whether an input ``age`` s old passes the watchdog's freshness rule.
+
+        Fresh is at most ``max_input_age`` old and at most ``max_future`` ahead (a negative
+        age); a NaN age is not fresh. The controller judges every stamp by it, and the loop
+        its motion, so that an operator the controller refuses does not drive the robot.
+
+        Examples
+        --------
+        >>> cfg = ControllerConfig(Sander(0.0285, 0.0047, 350.0, 672e3, 0.009), Preston(1.3e-9))
+        >>> cfg.is_fresh(0.05), cfg.is_fresh(0.2), cfg.is_fresh(-0.002), cfg.is_fresh(-3.0)
+        (True, False, True, False)
+        """
+        return -self.max_future <= age <= self.max_input_age

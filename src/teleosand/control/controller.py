@@ -9,7 +9,8 @@ Each :meth:`TeleopController.step` runs, in order:
    once: zero force, with the reason.
 2. **Hover.** A released trigger gives zero force: the force unit lifts the pad. A measured
    orbital speed below ``min_orbital_speed`` is a stalling sander: zero force too
-   (``SANDER_STALLED``), where the law would ask for ever more force.
+   (``SANDER_STALLED``), where the law would ask for ever more force; above it, the law
+   compensates a slower sander down to ``law_orbital_floor`` of its nominal speed only.
 3. **Strategy.** Constant-force mode asks for the trigger's share of ``targets.max_force``.
    Depth mode feeds the stationary detector (thesis sec. 5.2; by default the operator's
    commands, which lead the robot, checked against the measured velocity, see
@@ -58,13 +59,20 @@ from ..removal import (
 )
 from .config import ControllerConfig
 from .detector import MixtureTracker, MotionCueTracker
-from .signals import AXIS_TOLERANCE, CommandReason, ControlInputs, ForceCommand, Mode
+from .signals import (
+    AXIS_TOLERANCE,
+    CommandReason,
+    ControlInputs,
+    ForceCommand,
+    Mode,
+    axis_reading,
+)
 
 __all__ = ["TeleopController", "heading_between"]
 
 _HALF_PI = 0.5 * math.pi
 _UNIT_TOLERANCE = 1e-3  # a direction vector this far from unit length is a broken source
-_STICK_LIMIT = 1.0 + AXIS_TOLERANCE
+_STICK_LIMIT = _TRIGGER_LIMIT = 1.0 + AXIS_TOLERANCE  # a driver's rounding reads as the end
 
 
 def _finite(x: object) -> float | None:
@@ -153,11 +161,22 @@ class TeleopController:
         self._law = BoundLaw(c.sander, c.preston, width=c.width, beyond_model="flag")
         self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
         self._bound = math.inf
+        self._ahead: dict[str, float] = {}  # per source, the stamp last refused as ahead
 
     @property
     def force(self) -> float:
         """The last force commanded, N."""
         return self._force
+
+    def refused_ahead(self, name: str, stamp: float) -> bool:
+        """Whether source ``name``'s input of ``stamp`` (s) was refused as stamped ahead.
+
+        Such an input stays refused when the clock catches up with its stamp: it is the
+        message of a host whose clock runs ahead, or of the clock before a step back, and
+        it would otherwise come back to life for ``max_input_age`` long after its source
+        went silent. Its source's next input (another stamp) is judged afresh.
+        """
+        return self._ahead.get(name) == stamp
 
     def reset(self) -> None:
         """Back to the state before the first tick: zero force, detector history cleared."""
@@ -220,7 +239,7 @@ class TeleopController:
             if value is None or abs(value) > _STICK_LIMIT:
                 return f"stick: {_shown(stick)} outside [-1, 1]"
         g = inputs.trigger
-        if not (isinstance(g, float | int) and 0.0 <= g <= 1.0):
+        if not (isinstance(g, float | int) and -AXIS_TOLERANCE <= g <= _TRIGGER_LIMIT):
             return f"trigger: {_shown(g)} outside [0, 1]"
         if not isinstance(inputs.mode, Mode):
             return f"mode: {inputs.mode!r} is not a Mode"
@@ -259,18 +278,32 @@ class TeleopController:
                 )
             stamps.append((name, stamp))
         for name, stamp in stamps:
-            age = t - stamp
-            if age > c.max_input_age:
-                return self._safe(
-                    t,
-                    CommandReason.STALE_INPUT,
-                    f"{name} {age:.6g} s old (max_input_age {c.max_input_age:g} s)",
-                )
-            if age < -c.max_future:
+            if t - stamp < -c.max_future and name != "inputs":
+                self._ahead[name] = stamp
+        # The source to name: the oldest (the newest, ahead), a named one before the
+        # inputs' own stamp, which is the oldest of them and says nothing of which went silent.
+        name, stamp = min(stamps, key=lambda s: (s[1], s[0] == "inputs"))
+        age = t - stamp
+        if age > c.max_input_age:
+            return self._safe(
+                t,
+                CommandReason.STALE_INPUT,
+                f"{name} {age:.6g} s old (max_input_age {c.max_input_age:g} s)",
+            )
+        name, stamp = max(stamps, key=lambda s: (s[1], s[0] != "inputs"))
+        age = t - stamp
+        if not c.is_fresh(age):
+            return self._safe(
+                t,
+                CommandReason.INVALID_INPUT,
+                f"{name} stamped {-age:.6g} s in the future (max_future {c.max_future:g} s)",
+            )
+        for name, stamp in stamps:
+            if self.refused_ahead(name, stamp):
                 return self._safe(
                     t,
                     CommandReason.INVALID_INPUT,
-                    f"{name} stamped {-age:.6g} s in the future (max_future {c.max_future:g} s)",
+                    f"{name} stamped {stamp:.6g} s, ahead of the clock when it arrived",
                 )
         return None
 
@@ -324,7 +357,7 @@ class TeleopController:
             stationary = self._filter.update(
                 t, vx, vy, inputs.commanded_velocity, inputs.command_stamp
             )
-        trigger = float(inputs.trigger)
+        trigger = axis_reading(inputs.trigger, 0.0, 1.0)
         if trigger <= c.trigger_release:
             return self._safe(t, CommandReason.HOVER)
         w = inputs.orbital_speed
@@ -347,6 +380,7 @@ class TeleopController:
                 )
 
         case: ContactCase | None = None
+        detail = ""
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
         elif self._detector is not None and stationary > c.stationary_threshold:
@@ -360,8 +394,17 @@ class TeleopController:
             depth = trigger * self._targets.max_depth
             if w is not None:
                 # The law's abrasive speed E * omega_m scales with omega_m, so a measured
-                # orbital speed is the preset's sander with the depth scaled inversely.
-                depth *= self._omega0 / float(w)
+                # orbital speed is the preset's sander with the depth scaled inversely; a
+                # sander slowed below the floor is not pressed harder still, which would
+                # slow it more: the law works at the floor.
+                floor = c.law_orbital_floor * self._omega0
+                depth *= self._omega0 / max(float(w), floor)
+                if w < floor:
+                    detail = (
+                        f"orbital_speed: {float(w):.6g} rad/s below law_orbital_floor "
+                        f"({c.law_orbital_floor:g} of {self._omega0:g} rad/s): the law works "
+                        f"at {floor:.6g} rad/s, removing less"
+                    )
             try:
                 if edge is None:
                     r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
@@ -425,6 +468,7 @@ class TeleopController:
             case,
             saturated,
             limited != f,
+            detail,
             model_limited=model_limited,
         )
 

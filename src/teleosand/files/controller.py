@@ -2,7 +2,8 @@
 
 Every key is optional; what is left out keeps the default of
 :class:`~teleosand.control.ControllerConfig` (the thesis's values). Dimensional values are
-strings with their unit, unitless ones (``trigger_release``, ``max_overhang``, ``threshold``)
+strings with their unit, unitless ones (``trigger_release``, ``max_overhang``,
+``law_orbital_floor``, ``threshold``)
 plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
 
     preset = "thesis-curved"          # sander and Preston coefficient
@@ -16,6 +17,7 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     max_slew_gap = "20ms"             # the longest tick gap the slew limit counts
     trigger_release = 0.05
     max_overhang = 0.3                # share of the pad diameter allowed over the part's end
+    law_orbital_floor = 0.8           # share of the nominal orbital speed the law compensates
 
     [watchdog]
     max_input_age = "100ms"
@@ -30,6 +32,10 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     method = "cues"                   # or "thesis": the mixture on the measured speed alone
     command_lead = "250ms"            # the robot's delay behind the operator's commands
     look_ahead = "150ms"              # how long the commanded rest must last
+    command_timeout = "100ms"         # an older command no longer counts (or two tick gaps)
+    rest_command = "0.01mm/s"         # commanded speeds up to this are rest
+    moving_speed = "10mm/s"           # a measured speed above this is motion
+    velocity_tau = "20ms"             # the measured velocity's vector average
     tau = "50ms"                      # the mixture's filter (method "thesis", and fallback)
     threshold = 0.5
     detector = "my-detector.json"     # relative to the file; the package's default if absent
@@ -87,6 +93,7 @@ _SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
         "max_slew_gap": ("s", "max_slew_gap"),
         "trigger_release": (None, "trigger_release"),
         "max_overhang": (None, "max_overhang"),
+        "law_orbital_floor": (None, "law_orbital_floor"),
     },
     "watchdog": {
         "max_input_age": ("s", "max_input_age"),
@@ -111,11 +118,19 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "stationary_method": ("stationary", "method"),
     "cues.command_lead": ("stationary", "command_lead"),
     "cues.look_ahead": ("stationary", "look_ahead"),
+    "cues.command_timeout": ("stationary", "command_timeout"),
+    "cues.rest_command": ("stationary", "rest_command"),
+    "cues.moving_speed": ("stationary", "moving_speed"),
+    "cues.velocity_tau": ("stationary", "velocity_tau"),
 }
 # [stationary] keys of the MotionCueDetector -> (SI unit, its field)
 _CUES: dict[str, tuple[str, str]] = {
     "command_lead": ("s", "command_lead"),
     "look_ahead": ("s", "look_ahead"),
+    "command_timeout": ("s", "command_timeout"),
+    "rest_command": ("m/s", "rest_command"),
+    "moving_speed": ("m/s", "moving_speed"),
+    "velocity_tau": ("s", "velocity_tau"),
 }
 
 
