@@ -117,3 +117,11 @@ def test_any_json_is_parsed_or_refused(value: Any) -> None:
     if isinstance(msg, Input):  # what passes is in range
         assert 0.0 <= msg.trigger <= 1.0
         assert msg.stick is None or -1.0 <= msg.stick <= 1.0
+
+
+def test_an_integer_longer_than_any_message_needs_is_an_invalid_message() -> None:
+    # 4301 digits is past Python's int-parsing limit, which raises a bare ValueError.
+    for digits in (21, 4301, 60_000):
+        with pytest.raises(MessageError, match="digits"):
+            parse_client_message('{"type": "input", "seq": 1, "stick": ' + "9" * digits + "}")
+    assert parse_client_message('{"type": "input", "seq": 12345, "trigger": 1}').seq == 12345

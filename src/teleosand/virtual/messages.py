@@ -41,6 +41,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from ..errors import MessageError
 
 __all__ = [
+    "MAX_INTEGER_DIGITS",
     "MAX_MESSAGE_BYTES",
     "Answer",
     "Answers",
@@ -56,6 +57,8 @@ __all__ = [
 
 #: Longest message accepted from a page, bytes (a questionnaire with a long comment fits).
 MAX_MESSAGE_BYTES = 65_536
+#: Most digits of a JSON integer: every count and number in a message fits in 16.
+MAX_INTEGER_DIGITS = 20
 
 
 class _Message(BaseModel):
@@ -130,6 +133,17 @@ _ADAPTER: TypeAdapter[Hello | Consent | Next | Input | Finish | Answers] = TypeA
 _TYPES = ("hello", "consent", "next", "input", "finish", "answers")
 
 
+def _bounded_int(text: str) -> int:
+    """A JSON integer, refused when longer than any message needs.
+
+    Python's own limit (4300 digits) raises a ``ValueError`` deep in ``json.loads``; a
+    shorter, explicit one makes such a number an ordinary invalid message.
+    """
+    if len(text.lstrip("-")) > MAX_INTEGER_DIGITS:
+        raise MessageError(f"message: an integer of more than {MAX_INTEGER_DIGITS} digits")
+    return int(text)
+
+
 def parse_client_message(text: str | bytes) -> Hello | Consent | Next | Input | Finish | Answers:
     """Check one message from the page against the schema.
 
@@ -142,7 +156,7 @@ def parse_client_message(text: str | bytes) -> Hello | Consent | Next | Input | 
     if len(text) > MAX_MESSAGE_BYTES:
         raise MessageError(f"message: longer than {MAX_MESSAGE_BYTES} bytes")
     try:
-        data = json.loads(text)
+        data = json.loads(text, parse_int=_bounded_int)
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as err:
         raise MessageError(f"message: not JSON ({err.__class__.__name__})") from None
     if not isinstance(data, dict):
