@@ -217,7 +217,7 @@ def test_the_samples_table_is_the_loops_log(tmp_path: Path) -> None:
     raw = sqlite3.connect(tmp_path / "x.sqlite")
     (version,) = raw.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
     raw.close()
-    assert version == str(SCHEMA_VERSION) == "2"
+    assert version == str(SCHEMA_VERSION) == "3"
     # The version-2 columns, written out: a change to the log's columns is a new schema
     # version with its migration (storage._FROM_V1 shows how), not a silent change.
     assert TeleopLog.COLUMNS == (
@@ -310,7 +310,7 @@ def test_unknown_versions_and_foreign_sample_tables_are_refused(tmp_path: Path) 
     path = tmp_path / "x.sqlite"
     Storage(path).close()
     raw = sqlite3.connect(path)
-    raw.execute("UPDATE meta SET value = '3' WHERE key = 'schema'")
+    raw.execute("UPDATE meta SET value = '4' WHERE key = 'schema'")
     raw.commit()
     raw.close()
     with pytest.raises(StorageError, match="schema"):
@@ -401,3 +401,46 @@ def test_a_migration_that_loses_sample_rows_is_refused_and_changes_nothing(
         sqlite3.connect(path).execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
     )
     assert version == "1"  # rolled back: still the old file, still readable by the old version
+
+
+def test_a_version_2_database_gains_labels_attempts_and_withdrawals(tmp_path: Path) -> None:
+    path = tmp_path / "lab.sqlite"
+    protocol = quick_protocol(practice=None)
+    db, s = consented(path, protocol)
+    run_trial(s)
+    db.close()
+    raw = sqlite3.connect(path)  # as version 2 wrote it: no label, attempts, withdrawals
+    raw.execute("DELETE FROM attempts")
+    for table in ("attempts", "withdrawals"):
+        raw.execute(f"DROP TABLE {table}")
+    raw.execute("DROP INDEX IF EXISTS participants_label")
+    raw.execute("ALTER TABLE participants DROP COLUMN label")
+    raw.execute("UPDATE meta SET value = '2' WHERE key = 'schema'")
+    raw.commit()
+    raw.close()
+    with Storage(path) as db:
+        assert _schema(path) == "3"
+        (who,) = db.participants()
+        assert who.label is None
+        assert len(db.trials()) == 1
+        assert db.attempts() == []
+        p2 = db.create_participant(protocol, label="P-02")
+        assert (p2.number, p2.label) == (2, "P-02")
+    assert _schema(tmp_path / "lab.schema2.sqlite") == "2"  # the copy kept before
+
+
+def test_a_withdrawn_participant_leaves_only_their_number(tmp_path: Path) -> None:
+    protocol = quick_protocol(practice=None)
+    db, s = consented(tmp_path / "x.sqlite", protocol)
+    run_trial(s)
+    other = db.create_participant(protocol, label="stays")
+    assert db.withdraw(s.number) == 1
+    assert [p.number for p in db.participants()] == [other.number]
+    assert db.trials() == []
+    assert db.attempts() == []
+    raw = sqlite3.connect(tmp_path / "x.sqlite")
+    assert raw.execute("SELECT COUNT(*) FROM samples").fetchone() == (0,)
+    assert db.withdrawn_numbers() == [1]
+    assert db.create_participant(protocol).number == 3  # 1 is not given again
+    with pytest.raises(SessionError):
+        db.create_participant(protocol, label="stays")

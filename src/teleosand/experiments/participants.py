@@ -168,8 +168,10 @@ def run_simulated_participant(
     clock: Callable[[], float] | None = None,
 ) -> str:
     """Run one scripted participant through every step; their resume token."""
-    kwargs = {} if clock is None else {"clock": clock}
-    session = ParticipantSession.start(storage, protocol, simulated=True, **kwargs)
+    if clock is None:
+        session = ParticipantSession.start(storage, protocol, simulated=True)
+    else:
+        session = ParticipantSession.start(storage, protocol, simulated=True, clock=clock)
     rms: dict[int, float] = {}
     while True:
         step = session.step

@@ -49,7 +49,7 @@ from ..teleop.loop import Frame
 from ..teleop.operators import DeviceInput
 from ..teleop.station import SandingStation
 from .protocol import Condition, PartSpec, Protocol, Slide
-from .storage import DepthMap, ParticipantRecord, Response, Storage, TrialRecord
+from .storage import Attempt, DepthMap, ParticipantRecord, Response, Storage, TrialRecord
 
 __all__ = [
     "DoneStep",
@@ -138,10 +138,11 @@ class ParticipantSession:
         protocol: Protocol,
         *,
         simulated: bool = False,
+        label: str | None = None,
         clock: Callable[[], float] = time.time,
     ) -> ParticipantSession:
-        """A new participant: the next number, a fresh token, a random order."""
-        record = storage.create_participant(protocol, simulated=simulated, now=clock())
+        """A new participant: the next number, a fresh token, the number's order."""
+        record = storage.create_participant(protocol, simulated=simulated, now=clock(), label=label)
         return cls(storage, protocol, record, clock)
 
     @classmethod
@@ -342,8 +343,29 @@ class ParticipantSession:
             raise SessionError("request", "finish", "allowed by the protocol")
         self._end_reason = self._end_reason or "finished"
 
-    def abandon(self) -> None:
-        """Drop the running trial unsaved (the page went away); it will be run again."""
+    def abandon(self, outcome: str = "abandoned") -> None:
+        """Drop the running trial unsaved (the page went away, or the experimenter aborted
+        it: ``outcome`` ``"aborted"``); it will be run again. The attempt is logged."""
+        step = self.step
+        if self.station is not None and isinstance(step, TrialStep):
+            self.storage.record_attempt(
+                Attempt(
+                    self.record.id,
+                    step.kind,
+                    step.position,
+                    self._started_at,
+                    self._clock(),
+                    outcome,
+                )
+            )
+        self._drop_trial()
+
+    def set_aside(self) -> None:
+        """Drop the running trial without logging it: whoever called keeps what it made
+        (:meth:`ended_trial`), or it is logged elsewhere."""
+        self._drop_trial()
+
+    def _drop_trial(self) -> None:
         self.station = None
         self._input = None
         self._end_reason = ""
@@ -381,7 +403,41 @@ class ParticipantSession:
         }
 
     def commit_trial(self) -> int:
-        """Write the ended trial in one transaction and move to the next step; its id."""
+        """Write the ended trial in one transaction and move to the next step; its id.
+
+        Raises
+        ------
+        StorageError
+            If the database refused the write; the session is unchanged, so
+            :meth:`ended_trial` still holds everything the trial produced.
+        """
+        record = self.ended_trial()
+        trial_id = self.storage.save_trial(self.record.id, record)
+        self.trial_stored(record, trial_id)
+        return trial_id
+
+    def trial_stored(self, record: TrialRecord, trial_id: int) -> None:
+        """``record`` (this step's :meth:`ended_trial`) is stored as ``trial_id``, by
+        :meth:`commit_trial` or later by whoever kept it: move on, log the attempt (a
+        :class:`StorageError` then loses that log line only)."""
+        step = self.step
+        assert isinstance(step, TrialStep)
+        self._drop_trial()
+        self.index = self._first_incomplete()
+        self.storage.record_attempt(
+            Attempt(
+                self.record.id,
+                step.kind,
+                step.position,
+                record.started_at,
+                record.ended_at,
+                "saved",
+                trial_id,
+            )
+        )
+
+    def ended_trial(self) -> TrialRecord:
+        """The ended trial as it is to be stored (built anew at each call)."""
         st = self._station()
         step = self.step
         assert isinstance(step, TrialStep)
@@ -403,10 +459,7 @@ class ParticipantSession:
             frames=[f.row() for f in st.frames],
             depth=DepthMap(st.depth.copy(), float(st.x[0]), float(st.y[0]), st.grid),
         )
-        trial_id = self.storage.save_trial(self.record.id, record)
-        self.abandon()
-        self.index += 1
-        return trial_id
+        return record
 
     # -- questionnaire -------------------------------------------------------------------
 

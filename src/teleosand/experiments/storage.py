@@ -6,7 +6,9 @@ Tables: ``protocols`` (each protocol used, as JSON, by fingerprint), ``participa
 time series of every trial, one row per frame, whose columns are the teleoperation loop's log:
 :attr:`teleosand.teleop.TeleopLog.COLUMNS` - stick, trigger, position, velocity, curvature,
 force, reason, contact case, stationary flag ...), ``responses`` (the Likert answers) and
-``comments``.
+``comments``; ``attempts`` (every start of a trial and how it ended: saved, abandoned,
+aborted) and ``withdrawals`` (only the numbers of withdrawn participants, whose data are
+deleted).
 
 Schema versions. The ``samples`` table is made from the log's columns, so a change to them is a
 new :data:`SCHEMA_VERSION`; a database of an earlier version is migrated when it is opened
@@ -17,7 +19,9 @@ protocol's parts in the old vocabulary (``constant-curvature``, ``variable-curva
 ``curvature`` list); they are rewritten as the part tables of today and the fingerprints
 computed again, so that a participant of an old session resumes under the same protocol.
 Before migrating, a copy of the file is kept beside it (``NAME.schema1.sqlite``), and the
-migration checks that every sample row arrived.
+migration checks that every sample row arrived. Version 2 gains, as version 3, the
+participant's ``label`` (the ID the experimenter gives, unique) and the ``attempts`` and
+``withdrawals`` tables; nothing stored changes (copy kept as ``NAME.schema2.sqlite``).
 
 Durability. A trial is written - its row, its samples and its depth map - in one transaction
 when it ends, committed with ``synchronous = FULL``; a trial in progress lives only in
@@ -62,6 +66,7 @@ from .protocol import Protocol, fingerprint_of
 __all__ = [
     "COLUMNS",
     "SCHEMA_VERSION",
+    "Attempt",
     "DepthMap",
     "ParticipantRecord",
     "Response",
@@ -71,7 +76,7 @@ __all__ = [
     "TrialRecord",
 ]
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 #: The columns of ``samples`` after ``trial_id`` and ``k``: the loop's log.
 COLUMNS = TeleopLog.COLUMNS
@@ -117,6 +122,9 @@ _FROM_V1 = {
     "faults": "0",
 }
 
+# One participant ID per person (NULLs, participants without one, are not compared).
+_LABEL_INDEX = "CREATE UNIQUE INDEX participants_label ON participants(label)"
+
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS protocols (
@@ -135,7 +143,22 @@ CREATE TABLE IF NOT EXISTS participants (
     created_at REAL NOT NULL,
     consented_at REAL,
     declined_at REAL,
-    completed_at REAL
+    completed_at REAL,
+    label TEXT
+);
+CREATE TABLE IF NOT EXISTS withdrawals (
+    number INTEGER PRIMARY KEY,
+    withdrawn_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS attempts (
+    id INTEGER PRIMARY KEY,
+    participant_id INTEGER NOT NULL REFERENCES participants(id),
+    kind TEXT NOT NULL,
+    position INTEGER NOT NULL,
+    started_at REAL NOT NULL,
+    ended_at REAL NOT NULL,
+    outcome TEXT NOT NULL,
+    trial_id INTEGER REFERENCES trials(id)
 );
 CREATE TABLE IF NOT EXISTS trials (
     id INTEGER PRIMARY KEY,
@@ -196,6 +219,22 @@ class ParticipantRecord:
     consented_at: float | None
     declined_at: float | None
     completed_at: float | None
+    label: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Attempt:
+    """One start of a trial and how it ended: ``saved``, ``not-saved`` (the database
+    refused it; kept elsewhere), ``abandoned`` (the page went away), ``aborted`` (by the
+    experimenter)."""
+
+    participant_id: int
+    kind: str
+    position: int
+    started_at: float
+    ended_at: float
+    outcome: str
+    trial_id: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -353,11 +392,14 @@ class Storage:
                 row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
                 if row is None:
                     self._db.execute(_samples_table("samples"))
+                    self._db.execute(_LABEL_INDEX)
                     self._db.execute(
                         "INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),)
                     )
-                elif row[0] == "1":
-                    self._migrate_from_v1()
+                elif row[0] in ("1", "2"):
+                    if row[0] == "1":
+                        self._migrate_from_v1()
+                    self._migrate_from_v2()
                 elif row[0] != str(SCHEMA_VERSION):
                     raise StorageError("schema", row[0], f"version {SCHEMA_VERSION} or earlier")
                 info = self._db.execute("PRAGMA table_info(samples)").fetchall()
@@ -415,6 +457,16 @@ class Storage:
                 "UPDATE protocols SET settings = ?, fingerprint = ? WHERE id = ?",
                 (json.dumps(record, sort_keys=True), fingerprint_of(record), pid),
             )
+
+    def _migrate_from_v2(self) -> None:
+        """Version 2 to 3, inside the opening transaction: the participant's label (the ID
+        the experimenter gives), the withdrawn numbers and the trial attempts are new tables
+        and a new column; nothing stored changes."""
+        db = self._db
+        columns = [r[1] for r in db.execute("PRAGMA table_info(participants)").fetchall()]
+        if "label" not in columns:  # CREATE TABLE IF NOT EXISTS kept version 2's columns
+            db.execute("ALTER TABLE participants ADD COLUMN label TEXT")
+            db.execute(_LABEL_INDEX)
         db.execute("UPDATE meta SET value = ? WHERE key = 'schema'", (str(SCHEMA_VERSION),))
 
     def close(self) -> None:
@@ -438,13 +490,19 @@ class Storage:
     def _transaction(self) -> Iterator[sqlite3.Connection]:
         """One write transaction: everything in it is committed together, or nothing."""
         with self._lock:
-            self._db.execute("BEGIN IMMEDIATE")
             try:
-                yield self._db
-            except BaseException:
-                self._db.execute("ROLLBACK")
-                raise
-            self._db.execute("COMMIT")
+                self._db.execute("BEGIN IMMEDIATE")
+                try:
+                    yield self._db
+                    self._db.execute("COMMIT")
+                except BaseException:
+                    if self._db.in_transaction:  # SQLite may have rolled back already
+                        self._db.execute("ROLLBACK")
+                    raise
+            except sqlite3.OperationalError as err:  # a full disk, a read-only file, ...
+                raise StorageError(
+                    "database", str(self.path), f"a file that takes the write ({err})"
+                ) from None
 
     def _query(self, sql: str, args: Sequence[Any] = ()) -> list[tuple[Any, ...]]:
         with self._lock:
@@ -473,40 +531,72 @@ class Storage:
         return dict(json.loads(rows[0][0]))
 
     def create_participant(
-        self, protocol: Protocol, *, simulated: bool = False, now: float | None = None
+        self,
+        protocol: Protocol,
+        *,
+        simulated: bool = False,
+        now: float | None = None,
+        label: str | None = None,
     ) -> ParticipantRecord:
-        """A new participant with the next number, a fresh resume token and their order."""
+        """A new participant with the next number, a fresh resume token and their order.
+
+        ``label`` is the participant ID the experimenter gives (unique when given). A
+        withdrawn participant's number is never given again, so the numbers - and the
+        balanced orders they fix - stay as they were assigned.
+        """
         pid = self.register_protocol(protocol)
         token = secrets.token_urlsafe(12)
-        with self._transaction() as db:
-            number = int(
-                db.execute("SELECT COALESCE(MAX(number), 0) + 1 FROM participants").fetchone()[0]
-            )
-            order = protocol.order_for(number)
-            db.execute(
-                "INSERT INTO participants (token, number, protocol_id, trial_order, simulated,"
-                " created_at) VALUES (?, ?, ?, ?, ?, ?)",
-                (
-                    token,
-                    number,
-                    pid,
-                    json.dumps(list(order)),
-                    int(simulated),
-                    time.time() if now is None else now,
-                ),
-            )
+        try:
+            with self._transaction() as db:
+                number = 1 + int(
+                    db.execute(
+                        "SELECT MAX(COALESCE((SELECT MAX(number) FROM participants), 0),"
+                        " COALESCE((SELECT MAX(number) FROM withdrawals), 0))"
+                    ).fetchone()[0]
+                )
+                order = protocol.order_for(number)
+                db.execute(
+                    "INSERT INTO participants (token, number, protocol_id, trial_order,"
+                    " simulated, created_at, label) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                    (
+                        token,
+                        number,
+                        pid,
+                        json.dumps(list(order)),
+                        int(simulated),
+                        time.time() if now is None else now,
+                        label,
+                    ),
+                )
+        except sqlite3.IntegrityError:
+            raise SessionError(
+                "participant ID", label, "not given to another participant"
+            ) from None
         record = self.participant(token)
         assert record is not None
         return record
 
     _PARTICIPANT = (
         "SELECT p.id, p.token, p.number, p.protocol_id, r.fingerprint, p.trial_order,"
-        " p.simulated, p.created_at, p.consented_at, p.declined_at, p.completed_at"
+        " p.simulated, p.created_at, p.consented_at, p.declined_at, p.completed_at, p.label"
         " FROM participants p JOIN protocols r ON r.id = p.protocol_id"
     )
 
     # How each selected column becomes the record's field (None stays None where nullable).
-    _PARTICIPANT_FIELDS = (int, str, int, int, str, _int_tuple, bool, float, _same, _same, _same)
+    _PARTICIPANT_FIELDS = (
+        int,
+        str,
+        int,
+        int,
+        str,
+        _int_tuple,
+        bool,
+        float,
+        _same,
+        _same,
+        _same,
+        _same,
+    )
 
     @classmethod
     def _participant(cls, row: tuple[Any, ...]) -> ParticipantRecord:
@@ -520,6 +610,71 @@ class Storage:
     def participants(self) -> list[ParticipantRecord]:
         """Every participant, by number."""
         return [self._participant(r) for r in self._query(self._PARTICIPANT + " ORDER BY number")]
+
+    def participant_by_number(self, number: int) -> ParticipantRecord | None:
+        """The participant with ``number``, or None."""
+        rows = self._query(self._PARTICIPANT + " WHERE p.number = ?", (int(number),))
+        return self._participant(rows[0]) if rows else None
+
+    def withdrawn_numbers(self) -> list[int]:
+        """The numbers of withdrawn participants (nothing else of them is kept)."""
+        return [int(r[0]) for r in self._query("SELECT number FROM withdrawals ORDER BY number")]
+
+    def withdraw(self, number: int, now: float | None = None) -> int:
+        """Delete everything of participant ``number`` - trials, samples, answers, comment,
+        attempts, the row itself - in one transaction; only the number stays, as withdrawn.
+        Returns how many trials were deleted."""
+        with self._transaction() as db:
+            row = db.execute("SELECT id FROM participants WHERE number = ?", (number,)).fetchone()
+            if row is None:
+                raise SessionError("participant", number, "the number of a stored participant")
+            (pid,) = row
+            (trials,) = db.execute(
+                "SELECT COUNT(*) FROM trials WHERE participant_id = ?", (pid,)
+            ).fetchone()
+            db.execute("DELETE FROM attempts WHERE participant_id = ?", (pid,))
+            db.execute(
+                "DELETE FROM samples WHERE trial_id IN"
+                " (SELECT id FROM trials WHERE participant_id = ?)",
+                (pid,),
+            )
+            for table in ("trials", "responses", "comments"):
+                db.execute(f"DELETE FROM {table} WHERE participant_id = ?", (pid,))
+            db.execute("DELETE FROM participants WHERE id = ?", (pid,))
+            db.execute(
+                "INSERT INTO withdrawals (number, withdrawn_at) VALUES (?, ?)",
+                (number, time.time() if now is None else now),
+            )
+        return int(trials)
+
+    def record_attempt(self, attempt: Attempt) -> None:
+        """Log one start of a trial and how it ended."""
+        with self._transaction() as db:
+            db.execute(
+                "INSERT INTO attempts (participant_id, kind, position, started_at, ended_at,"
+                " outcome, trial_id) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (
+                    attempt.participant_id,
+                    attempt.kind,
+                    attempt.position,
+                    attempt.started_at,
+                    attempt.ended_at,
+                    attempt.outcome,
+                    attempt.trial_id,
+                ),
+            )
+
+    def attempts(self, participant_id: int | None = None) -> list[Attempt]:
+        """The logged trial attempts (of one participant), in the order they ended."""
+        where, args = (
+            ("", ()) if participant_id is None else (" WHERE participant_id = ?", (participant_id,))
+        )
+        rows = self._query(
+            "SELECT participant_id, kind, position, started_at, ended_at, outcome, trial_id"
+            " FROM attempts" + where + " ORDER BY id",
+            args,
+        )
+        return [Attempt(*r) for r in rows]
 
     def record_consent(self, participant_id: int, agree: bool, now: float | None = None) -> None:
         """Record consent given (or declined) now."""
