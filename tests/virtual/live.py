@@ -3,16 +3,22 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import socket
 import threading
 import time
+import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import uvicorn
 
 from teleosand.experiments.protocol import Protocol
-from teleosand.virtual.server import create_app, server_config
+from teleosand.virtual.server import KEY_HEADER, create_app, server_config
+
+#: The experimenter's key of every test server.
+KEY = "experimenter-key-of-the-tests"
 
 
 def free_port() -> int:
@@ -23,10 +29,12 @@ def free_port() -> int:
 
 
 @contextlib.contextmanager
-def live_server(db: Path, protocol: Protocol, three_dir: Path | None = None) -> Iterator[str]:
-    """Serve the app until the block ends; yields its base URL."""
+def live_server(
+    db: Path, protocol: Protocol, three_dir: Path | None = None, **options: Any
+) -> Iterator[str]:
+    """Serve the app until the block ends; yields its base URL (``options``: create_app's)."""
     port = free_port()
-    app = create_app(db, protocol, three_dir=three_dir)
+    app = create_app(db, protocol, three_dir=three_dir, experimenter_key=KEY, **options)
     server = uvicorn.Server(server_config(app, port=port, log_level="warning"))
     thread = threading.Thread(target=server.run, name="uvicorn", daemon=True)
     thread.start()
@@ -40,3 +48,26 @@ def live_server(db: Path, protocol: Protocol, three_dir: Path | None = None) -> 
     finally:
         server.should_exit = True
         thread.join(timeout=15)
+
+
+def experimenter(
+    url: str, path: str, body: dict[str, Any] | None = None, key: str = KEY
+) -> tuple[int, Any]:
+    """An experimenter's request (POST with ``body``, else GET): status and JSON reply."""
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(url + path, data=data, method="GET" if data is None else "POST")
+    req.add_header(KEY_HEADER, key)
+    req.add_header("Content-Type", "application/json")
+    try:
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return r.status, json.loads(r.read())
+    except urllib.error.HTTPError as err:
+        with err:
+            return err.code, json.loads(err.read() or b"null")
+
+
+def add_participant(url: str, label: str | None = None) -> str:
+    """Create a participant as the experimenter does; their resume token."""
+    status, row = experimenter(url, "/api/experimenter/participants", {"label": label})
+    assert status == 201, row
+    return str(row["link"].split("=", 1)[1])

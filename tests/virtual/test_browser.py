@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -22,7 +23,7 @@ from teleosand.experiments.storage import Storage
 from teleosand.virtual.server import find_three
 
 from ..experiments.helpers import quick_protocol
-from .live import live_server
+from .live import KEY, add_participant, live_server
 
 pytestmark = pytest.mark.browser
 
@@ -111,8 +112,7 @@ class Page:
         self.js(code)
 
     def begin(self, url: str) -> None:
-        self.page.goto(url)
-        self.page.click("#landing-start")
+        self.page.goto(f"{url}/?resume={add_participant(url)}")  # the experimenter's link
         self.wait("window.teleosand.view && window.teleosand.view.kind === 'consent'")
         self.page.click("#slide-agree")
         self.wait("window.teleosand.view.kind === 'instructions'")
@@ -317,3 +317,99 @@ def test_a_page_closed_mid_trial_keeps_earlier_trials_and_resumes(
         ]
         assert {t.id: _digest(db, t.id) for t in trials[:2]} == before
         assert trials[2].frames == round(3.0 * protocol.frame_rate)
+
+
+# -- the experimenter, and pages of other sites ------------------------------------------------
+
+# Screenshots go to $TELEOSAND_SHOTS if set (to look at them), else to the test's folder.
+SHOTS = os.environ.get("TELEOSAND_SHOTS")
+
+
+def _shot(page: Any, name: str, folder: Path) -> Path:
+    out = Path(SHOTS) if SHOTS else folder
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{name}.png"
+    page.screenshot(path=str(path))
+    return path
+
+
+def test_a_page_of_another_site_cannot_drive_a_session(context: Any, tmp_path: Path) -> None:
+    with live_server(tmp_path / "x.sqlite", _protocol()) as url:
+        token = add_participant(url)
+        evil = context.new_page()
+        evil.route(
+            "http://evil.example/**",
+            lambda route: route.fulfill(content_type="text/html", body="<p>a game</p>"),
+        )
+        evil.goto("http://evil.example/")
+        result = evil.evaluate(
+            """([url, token]) => new Promise((done) => {
+                 const ws = new WebSocket(url);
+                 const got = [];
+                 ws.onopen = () => ws.send(JSON.stringify({type: "hello", token}));
+                 ws.onmessage = (e) => got.push(JSON.parse(e.data).type);
+                 ws.onclose = (e) => done({code: e.code, got});
+               })""",
+            [url.replace("http", "ws") + "/ws", token],
+        )
+        print("a page of http://evil.example:", result)
+        own = Page(context.new_page())  # the server's own page is fine
+        own.page.goto(f"{url}/?resume={token}")
+        own.wait("window.teleosand.view && window.teleosand.view.kind === 'consent'")
+    assert result == {"code": 1006, "got": []}  # refused at the handshake
+    with Storage(tmp_path / "x.sqlite") as db:
+        (who,) = db.participants()
+        assert who.consented_at is None
+
+
+def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
+    playwright: Any, tmp_path: Path
+) -> None:
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    try:
+        ctx = browser.new_context(viewport={"width": 1280, "height": 800})
+        ctx.add_init_script(FAKE_PAD)
+        ctx.set_default_timeout(20_000)
+        with live_server(tmp_path / "x.sqlite", _protocol()) as url:
+            landing = Page(ctx.new_page())  # without a link the page cannot start a session
+            landing.page.goto(url)
+            landing.wait(
+                "document.querySelector('#landing') && !document.querySelector('#landing').hidden"
+            )
+            assert landing.page.locator("#landing-start").count() == 0
+            _shot(landing.page, "landing-without-link", tmp_path)
+            ex = ctx.new_page()
+            ex.goto(f"{url}/experimenter#key={KEY}")
+            for label in ("P-01", "P-02", "P-03"):
+                ex.fill("#add-label", label)
+                ex.click("#add")
+                ex.wait_for_function(
+                    f"document.querySelector('#add-number').textContent.includes('{label}')"
+                )
+            link = ex.input_value("#add-link")
+            assert "/?resume=" in link
+            p = Page(ctx.new_page())
+            p.page.goto(link)
+            p.wait("window.teleosand.view && window.teleosand.view.kind === 'consent'")
+            p.page.click("#slide-agree")
+            p.wait("window.teleosand.view.kind === 'instructions'")
+            ex.bring_to_front()
+            ex.wait_for_function(
+                "document.querySelector('#people tr[data-number=\"3\"]')"
+                "?.textContent.includes('in progress')"
+            )
+            shot = _shot(ex, "experimenter", tmp_path)
+            rows = ex.locator("#people tbody tr").count()
+            nokey = ctx.new_page()
+            nokey.goto(f"{url}/experimenter")
+            nokey.wait_for_function("!document.querySelector('#nokey').hidden")
+        assert rows == 3
+        assert shot.stat().st_size > 10_000
+    finally:
+        browser.close()
+    with Storage(tmp_path / "x.sqlite") as db:
+        assert [(w.number, w.label) for w in db.participants()] == [
+            (1, "P-01"),
+            (2, "P-02"),
+            (3, "P-03"),
+        ]

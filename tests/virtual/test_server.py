@@ -23,7 +23,7 @@ from teleosand.experiments.storage import Storage
 from teleosand.virtual.server import DEFAULT_HOST, find_three
 
 from ..experiments.helpers import quick_protocol
-from .live import free_port, live_server
+from .live import add_participant, experimenter, free_port, live_server
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -75,7 +75,7 @@ def _until(ws: ClientConnection, kind: str, limit: int = 5000) -> dict[str, Any]
     raise AssertionError(f"no {kind!r} message")
 
 
-def _hello(ws: ClientConnection, token: str | None = None) -> tuple[dict, dict]:
+def _hello(ws: ClientConnection, token: str) -> tuple[dict, dict]:
     _send(ws, {"type": "hello", "token": token})
     return _recv(ws), _recv(ws)
 
@@ -127,7 +127,7 @@ def test_hostile_messages_get_errors_and_the_session_goes_on(server: tuple[str, 
     with _ws(url) as ws:
         _send(ws, {"type": "consent", "agree": True})  # before hello
         assert _recv(ws)["code"] == "not-allowed"
-        session, view = _hello(ws)
+        session, view = _hello(ws, add_participant(url))
         assert session["type"] == "session"
         assert view["kind"] == "consent"
         for text in HOSTILE:
@@ -161,11 +161,11 @@ def test_an_oversized_frame_closes_only_that_socket(server: tuple[str, Path]) ->
         with pytest.raises(ConnectionClosed):
             ws.recv(timeout=10)
     with _ws(url) as ws:  # the server is fine
-        assert _hello(ws)[0]["type"] == "session"
+        assert _hello(ws, add_participant(url))[0]["type"] == "session"
 
 
-def _to_practice(ws: ClientConnection) -> str:
-    session, _ = _hello(ws)
+def _to_practice(ws: ClientConnection, url: str) -> str:
+    session, _ = _hello(ws, add_participant(url))
     _send(ws, {"type": "consent", "agree": True})
     assert _recv(ws)["kind"] == "instructions"
     _send(ws, {"type": "next"})
@@ -198,7 +198,7 @@ def _run_trial(ws: ClientConnection, stick: float = 1.0) -> tuple[dict, list[dic
 def test_a_trial_through_the_websocket(server: tuple[str, Path]) -> None:
     url, db = server
     with _ws(url) as ws:
-        _to_practice(ws)
+        _to_practice(ws, url)
         setup, frames, trial_id = _run_trial(ws)
         assert _recv(ws)["step"] == "trial-intro"  # the first trial is next
     assert setup["part"]["name"] == "flat"
@@ -217,10 +217,27 @@ def test_a_trial_through_the_websocket(server: tuple[str, Path]) -> None:
         assert (t.id, t.kind, t.frames) == (trial_id, "practice", len(frames))
 
 
+def test_a_huge_integer_gets_an_error_and_the_trial_goes_on(server: tuple[str, Path]) -> None:
+    # Python refuses to parse integers of more than 4300 digits with a ValueError.
+    url, db = server
+    with _ws(url) as ws:
+        _to_practice(ws, url)
+        _send(ws, {"type": "next"})
+        _until(ws, "trial")
+        _until(ws, "frame")
+        ws.send('{"type": "input", "seq": 1, "stick": ' + "9" * 4301 + ', "trigger": 1}')
+        err = _until(ws, "error")
+        assert err["code"] == "invalid-message"
+        assert "digits" in err["message"]
+        msg = _until(ws, "saved")  # the same trial ran on and was stored
+    with Storage(db) as store:
+        assert [t.id for t in store.trials()] == [msg["trial_id"]]
+
+
 def test_a_closed_page_loses_only_the_trial_in_progress(server: tuple[str, Path]) -> None:
     url, db = server
     with _ws(url) as ws:
-        token = _to_practice(ws)
+        token = _to_practice(ws, url)
         _run_trial(ws)
         _recv(ws)  # the first trial's introduction
         _send(ws, {"type": "next"})
@@ -242,7 +259,7 @@ def test_a_closed_page_loses_only_the_trial_in_progress(server: tuple[str, Path]
 def test_a_second_page_takes_the_session_over(server: tuple[str, Path]) -> None:
     url, _ = server
     with _ws(url) as first:
-        token = _to_practice(first)
+        token = _to_practice(first, url)
         with _ws(url) as second:
             session, view = _hello(second, token)
             assert session["token"] == token
@@ -310,3 +327,190 @@ def test_the_server_binds_loopback_by_default(tmp_path: Path, three: Path) -> No
 def test_host_opens_the_server_to_other_addresses_when_asked(tmp_path: Path, three: Path) -> None:
     with _cli_server(tmp_path, three, "--host", "0.0.0.0") as port:
         assert _listening(port) == {"00000000"}
+
+
+# -- who may connect, and who creates participants ------------------------------------------
+
+
+def test_a_page_of_another_site_cannot_open_the_websocket(server: tuple[str, Path]) -> None:
+    from websockets.exceptions import InvalidStatus
+
+    url, _ = server
+    ws_url = url.replace("http", "ws") + "/ws"
+    with (
+        pytest.raises(InvalidStatus, match="403"),
+        connect(ws_url, origin="http://evil.example", open_timeout=10),
+    ):
+        pass
+    with connect(ws_url, origin=url, open_timeout=10) as ws:  # the server's own page
+        assert _hello(ws, add_participant(url))[0]["type"] == "session"
+
+
+def test_other_origins_are_accepted_when_allowed(tmp_path: Path, three: Path) -> None:
+    from websockets.exceptions import InvalidStatus
+
+    lab = "https://lab.example"
+    with live_server(tmp_path / "x.sqlite", quick_protocol(), three, allowed_origins=[lab]) as url:
+        ws_url = url.replace("http", "ws") + "/ws"
+        with connect(ws_url, origin=lab, open_timeout=10) as ws:
+            assert _hello(ws, add_participant(url))[0]["type"] == "session"
+        with (
+            pytest.raises(InvalidStatus, match="403"),
+            connect(ws_url, origin=url, open_timeout=10),  # not in the list
+        ):
+            pass
+
+
+def test_only_the_experimenter_creates_participants(server: tuple[str, Path]) -> None:
+    url, db = server
+    for _ in range(20):  # a page cannot: a hello without a token creates nobody
+        with _ws(url) as ws:
+            _send(ws, {"type": "hello", "token": None})
+            assert _recv(ws)["code"] == "no-participant"
+    with Storage(db) as store:
+        assert store.participants() == []
+    path = "/api/experimenter/participants"
+    assert experimenter(url, path, {"label": "P-07"}, key="guess")[0] == 403
+    assert experimenter(url, "/api/experimenter/state", key="")[0] == 403
+    status, row = experimenter(url, path, {"label": "P-07"})
+    assert (status, row["number"], row["label"]) == (201, 1, "P-07")
+    assert experimenter(url, path, {"label": "P-07"})[0] == 409  # one person, one ID
+    token = row["link"].removeprefix("/?resume=")
+    with _ws(url) as ws:
+        session, view = _hello(ws, token)
+        assert (session["participant"], view["kind"]) == (1, "consent")
+    status, state = experimenter(url, "/api/experimenter/state")
+    assert [p["label"] for p in state["participants"]] == ["P-07"]
+    with Storage(db) as store:
+        assert [(p.number, p.label) for p in store.participants()] == [(1, "P-07")]
+
+
+def test_a_flood_of_connections_is_refused(server: tuple[str, Path]) -> None:
+    from websockets.exceptions import InvalidStatus
+
+    url, _ = server
+    opened, refused = 0, 0
+    for _ in range(60):
+        try:
+            with connect(url.replace("http", "ws") + "/ws", open_timeout=10):
+                opened += 1
+        except InvalidStatus:
+            refused += 1
+    print(f"{opened} connections opened, {refused} refused")
+    assert opened <= 30 < opened + refused
+
+
+# -- a full disk ------------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def _small_disk(folder: Path, size: str = "4m") -> Iterator[Path]:
+    """A tmpfs of ``size`` mounted at ``folder`` (needs root: skips otherwise)."""
+    folder.mkdir()
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {done.stderr.strip()}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+def _fill(folder: Path) -> Path:
+    filler = folder / "filler"
+    with filler.open("wb") as fh, contextlib.suppress(OSError):
+        while True:
+            fh.write(b"\0" * 65536)
+            fh.flush()
+    return filler
+
+
+def test_a_full_disk_keeps_the_trial_and_the_experimenter_saves_it(
+    tmp_path: Path, three: Path
+) -> None:
+    with _small_disk(tmp_path / "disk") as disk:
+        db, spill = disk / "x.sqlite", tmp_path / "spill"
+        with (
+            live_server(db, quick_protocol(time_scale=4.0), three, spill_dir=spill) as url,
+            _ws(url) as ws,
+        ):
+            _to_practice(ws, url)
+            _run_trial(ws)  # the practice is stored
+            assert _recv(ws)["step"] == "trial-intro"
+            filler = _fill(disk)
+            _send(ws, {"type": "next"})
+            _until(ws, "trial")
+            err = _until(ws, "error")
+            print("page told:", err)
+            assert err["code"] == "not-saved"
+            view = _until(ws, "view")
+            assert (view["step"], view["reason"]) == ("notice", "not-saved")
+            _send(ws, {"type": "next"})  # the page waits; the connection is kept
+            assert _recv(ws)["code"] == "not-allowed"
+            status, state = experimenter(url, "/api/experimenter/state")
+            print("experimenter told:", state["unsaved"])
+            (kept,) = state["unsaved"]
+            assert (kept["number"], kept["trial"]) == (1, "trial 1")
+            assert "full" in kept["error"]
+            assert len(list(spill.glob("participant-1-trial-0-*.json.gz"))) == 1
+            # Still full: saving again fails, and the trial is still kept.
+            assert experimenter(url, "/api/experimenter/save-again", {})[1]["failed"]
+            filler.unlink()  # the experimenter frees space
+            status, reply = experimenter(url, "/api/experimenter/save-again", {})
+            assert status == 200
+            assert reply["saved"][0]["number"] == 1, reply
+            saved = _until(ws, "saved")
+            view = _until(ws, "view")
+            assert (view["step"], view["number"]) == ("trial-intro", 2)
+            assert not list(spill.iterdir())  # saved: the spilled copy is removed
+        with Storage(db) as store:
+            trials = store.trials()
+            assert [(t.kind, t.position) for t in trials] == [("practice", 0), ("trial", 0)]
+            assert trials[1].id == saved["trial_id"]
+            assert trials[1].frames == len(store.samples(trials[1].id)["t"]) > 0
+            outcomes = [(a.kind, a.outcome) for a in store.attempts()]
+            assert outcomes == [("practice", "saved"), ("trial", "saved")]
+
+
+# -- the command line's refusals --------------------------------------------------------------
+
+
+def _teleosand(*args: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    cmd = [sys.executable, "-m", "teleosand", *args]
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60, check=False)
+
+
+@pytest.mark.parametrize(
+    ("db", "code"), [("/proc/no-such-folder/x.sqlite", 3), ("{tmp}", 3), ("{tmp}/ok.sqlite", 2)]
+)
+def test_a_bad_database_or_port_is_refused_in_one_line_before_any_url(
+    tmp_path: Path, three: Path, db: str, code: int
+) -> None:
+    port = "70000" if code == 2 else str(free_port())
+    done = _teleosand(
+        "virtual", "--db", db.format(tmp=tmp_path), "--port", port, "--three-dir", str(three)
+    )
+    print(done.returncode, done.stdout, done.stderr)
+    assert done.returncode == code
+    assert "http://" not in done.stdout
+    assert "Traceback" not in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_participants_are_added_listed_and_withdrawn_on_the_command_line(tmp_path: Path) -> None:
+    db = str(tmp_path / "lab.sqlite")
+    added = _teleosand("participants", "add", db, "--label", "P-01", "--protocol", "ch5-virtual")
+    assert added.returncode == 0, added.stderr
+    assert added.stdout.startswith("participant 1 (P-01): /?resume=")
+    assert _teleosand("participants", "add", db, "--label", "P-01").returncode == 2
+    listed = _teleosand("participants", "list", db)
+    assert "P-01" in listed.stdout
+    gone = _teleosand("participants", "withdraw", db, "--number", "1")
+    assert gone.returncode == 0, gone.stderr
+    assert "withdrawn: 1" in _teleosand("participants", "list", db).stdout

@@ -96,8 +96,16 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     _check_free(args.host, args.port)
+    from ..experiments.storage import Storage
+
+    Storage(args.db).close()  # a bad path is refused here, in one line, not by the server
+    import secrets
+
+    key = secrets.token_urlsafe(24)
+    base = f"http://{args.host}:{args.port}"
     print(f"teleosand virtual: {protocol.name}, data in {args.db}")
-    print(f"open http://{args.host}:{args.port}/ in a browser (Ctrl-C stops the server)")
+    print(f"experimenter: open {base}/experimenter#key={key} (keep this link to yourself)")
+    print("participants join by the link the experimenter page gives; Ctrl-C stops the server")
     sys.stdout.flush()
     serve(
         args.db,
@@ -106,7 +114,41 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
         port=args.port,
         three_dir=args.three_dir,
         log_level=args.log_level,
+        experimenter_key=key,
+        allowed_origins=args.allow_origin or None,
+        spill_dir=args.spill_dir,
     )
+    return 0
+
+
+def _cmd_participants(args: argparse.Namespace) -> int:
+    """Add, list or withdraw the participants of an experiment.
+
+    add: a new participant (the next number, their balanced order) with the ID given by
+    --label; prints the link path they join by (/?resume=TOKEN on the server). withdraw:
+    delete everything of participant --number; their number is not given again.
+    """
+    from ..experiments.storage import Storage
+
+    if args.action != "add":
+        _existing_database(args.db)
+    with Storage(args.db) as db:
+        if args.action == "add":
+            protocol = _protocol(args.protocol)
+            p = db.create_participant(protocol, label=args.label)
+            print(f"participant {p.number} ({p.label or 'no ID'}): /?resume={p.token}")
+        elif args.action == "withdraw":
+            if args.number is None:
+                raise InvalidParameterError("--number", None, "the participant number to withdraw")
+            deleted = db.withdraw(args.number)
+            print(f"participant {args.number} withdrawn: {deleted} trials and all answers deleted")
+        else:
+            for p in db.participants():
+                state = "complete" if p.completed_at else "declined" if p.declined_at else "open"
+                print(f"{p.number:>4}  {p.label or '-':<16}{state:<10}{list(p.order)}")
+            withdrawn = db.withdrawn_numbers()
+            if withdrawn:
+                print(f"withdrawn: {', '.join(map(str, withdrawn))}")
     return 0
 
 
@@ -155,7 +197,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def add_parsers(subparsers: Any) -> None:
-    """Add ``virtual``, ``export`` and ``analyze`` to the ``teleosand`` command line."""
+    """Add ``virtual``, ``participants``, ``export`` and ``analyze`` to ``teleosand``."""
     p = command(subparsers, "virtual", _cmd_virtual)
     p.add_argument(
         "--db",
@@ -187,6 +229,33 @@ def add_parsers(subparsers: Any) -> None:
         help="instead of serving, run N scripted participants into DB (for trying analyses)",
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the scripted participants")
+    p.add_argument(
+        "--allow-origin",
+        action="append",
+        default=[],
+        metavar="ORIGIN",
+        help="a page origin (https://host:port) allowed to open the websocket, repeatable "
+        "(default: the server's own origin only)",
+    )
+    p.add_argument(
+        "--spill-dir",
+        default=None,
+        metavar="DIR",
+        help="a folder on another disk where a trial the database refuses is also written "
+        "(it is kept in memory in any case until the experimenter saves it)",
+    )
+
+    p = command(subparsers, "participants", _cmd_participants)
+    p.add_argument("action", choices=("add", "list", "withdraw"), help="what to do")
+    p.add_argument("db", metavar="DB", help="experiment database (SQLite)")
+    p.add_argument("--label", default=None, help="add: the participant ID you give them")
+    p.add_argument("--number", type=int, default=None, help="withdraw: the participant number")
+    p.add_argument(
+        "--protocol",
+        default=None,
+        metavar="FILE|NAME",
+        help="add: the protocol the server runs (default ch7-virtual)",
+    )
 
     p = command(subparsers, "export", _cmd_export)
     p.add_argument("db", metavar="DB", help="experiment database (SQLite)")

@@ -53,6 +53,7 @@ __all__ = [
     "TrialDisplay",
     "display_stride",
     "encode_depth",
+    "notice_view",
     "step_view",
 ]
 
@@ -126,6 +127,37 @@ def step_view(session: ParticipantSession) -> dict[str, Any]:
             "comments": q.comments,
         }
     return {"step": "done", "declined": session.declined}
+
+
+#: What a participant reads when the session waits for the experimenter, by reason.
+NOTICES = {
+    "paused": (
+        "Paused",
+        "The experimenter has paused the session. Please wait; it continues from here.",
+    ),
+    "not-saved": (
+        "Please wait for the experimenter",
+        "Your last test could not be written to the database. Nothing is lost: the server "
+        "keeps it, and the session continues once the experimenter has saved it.",
+    ),
+    "withdrawn": (
+        "Session ended",
+        "You have been withdrawn from the study, and everything recorded of you has been "
+        "deleted. Thank you for your time.",
+    ),
+}
+
+
+def notice_view(reason: str) -> dict[str, Any]:
+    """A ``view`` of a notice (``step`` ``"notice"``): the session waits, or has ended.
+
+    Examples
+    --------
+    >>> notice_view("paused")["title"]
+    'Paused'
+    """
+    title, text = NOTICES[reason]
+    return {"step": "notice", "reason": reason, "title": title, "paragraphs": [text]}
 
 
 def _page_number(value: float, digits: int) -> float:

@@ -115,6 +115,12 @@ function render(view) {
       show("questionnaire");
       buildQuestionnaire(view);
       break;
+    case "notice":  // the session waits for the experimenter, or has ended
+      show("slide");
+      $("slide-title").textContent = view.title;
+      paragraphs($("slide-text"), view.paragraphs);
+      for (const b of ["slide-agree", "slide-decline", "slide-next"]) $(b).hidden = true;
+      break;
     case "done":
       show("done");
       $("done-text").textContent = view.declined
@@ -197,7 +203,6 @@ function buildQuestionnaire(view) {
   };
 }
 
-$("landing-start").onclick = () => { localStorage.removeItem(TOKEN_KEY); $("landing").hidden = true; connect(null); };
 $("slide-agree").onclick = () => send({ type: "consent", agree: true });
 $("slide-decline").onclick = () => send({ type: "consent", agree: false });
 $("slide-next").onclick = () => send({ type: "next" });
