@@ -75,7 +75,17 @@ def test_ch5_uses_the_thesis_part_and_overhang() -> None:
     assert spec.length == pytest.approx(0.3)
     assert spec.max_overhang == 0.3
     assert spec.to_dict()["max_overhang"] == 0.3
-    assert "max_overhang" not in load_builtin_protocol("ch7-virtual").parts["flat"].to_dict()
+
+
+def test_ch7_travels_far_enough_for_its_top_speed() -> None:
+    """Thesis Fig. 7.1: 0.18 m/s at 0.12 m/s^2 everywhere is reached, briefly: that takes
+    v^2 / a = 0.27 m of travel; ch. 5's part (0.3 m, 30 % over the ends) gives 0.277 m."""
+    p = load_builtin_protocol("ch7-virtual")
+    radius = p.sander.pad_radius
+    for spec in p.parts.values():
+        travel = spec.length - 2.0 * radius * (1.0 - 2.0 * spec.max_overhang)
+        assert travel == pytest.approx(0.2772)
+        assert travel > p.operator.max_speed**2 / p.operator.max_acceleration
 
 
 @pytest.mark.parametrize("bad", [-0.1, 1.0, "30%"])

@@ -354,7 +354,12 @@ def test_a_participant_of_a_version_1_database_resumes_under_the_same_protocol(
     from teleosand.experiments.session import ParticipantSession
 
     path = tmp_path / "lab.sqlite"
-    protocol = load_builtin_protocol("ch7-virtual")
+    today = load_builtin_protocol("ch7-virtual")  # ch7 as it was: 250 mm parts, no overhang
+    parts = {
+        k: dataclasses.replace(v, part=dataclasses.replace(v.part, length=0.25), max_overhang=0.0)
+        for k, v in today.parts.items()
+    }
+    protocol = dataclasses.replace(today, parts=parts)
     db, s = consented(path, protocol)
     token = s.token
     db.close()

@@ -204,8 +204,8 @@ def test_a_trial_through_the_websocket(server: tuple[str, Path]) -> None:
     assert setup["part"]["name"] == "flat"
     assert setup["pad_radius"] == 0.0285
     w = setup["window"]
-    assert w["x_min"] == pytest.approx(-0.068)
-    assert w["x_max"] == pytest.approx(0.068)
+    assert w["x_min"] == pytest.approx(-0.093)  # the 300 mm part less a 57 mm pad per end
+    assert w["x_max"] == pytest.approx(0.093)
     assert [f["k"] for f in frames] == list(range(len(frames)))
     assert frames[-1]["remaining"] == 0.0
     assert max(f["x"] for f in frames) > 0.0
