@@ -11,6 +11,7 @@ import pytest
 
 from teleosand.cli import main
 from teleosand.experiments.analysis import (
+    centre_section,
     depth_metrics,
     likert_summaries,
     paired_tests,
@@ -47,14 +48,25 @@ def test_depth_metrics_against_hand_computed_profiles() -> None:
     h = 1e-3
     x = -0.1 + h * np.arange(201)
     ramp = 1e-6 * (1.0 + x / 0.1)  # 0 .. 2 um, linear: RMS about the mean = range / sqrt(12)
-    m = depth_metrics(DepthMap(ramp[None, :], -0.1, 0.0, h), -0.05, 0.05)
+    m = depth_metrics(DepthMap(ramp[None, :], -0.1, 0.0, h), -0.0505, 0.0505)  # -50..50 mm
     # The trapezoidal rule integrates the squared deviation to O(h^2): 1e-4 here.
     assert m["rms_centre"] == pytest.approx(1e-6 / math.sqrt(12.0), rel=1e-3)
     assert m["rms_whole"] == pytest.approx(2e-6 / math.sqrt(12.0), rel=1e-3)
     assert m["minmax_centre"] == pytest.approx(1e-6, rel=1e-9)
     assert m["mean_centre"] == pytest.approx(1e-6, rel=1e-9)
     rows = np.vstack([ramp * 0.0, ramp, ramp * 5.0])  # the centreline is the row at y = 0
-    assert depth_metrics(DepthMap(rows, -0.1, -h, h), -0.05, 0.05) == m
+    assert depth_metrics(DepthMap(rows, -0.1, -h, h), -0.0505, 0.0505) == m
+
+
+def test_the_centre_section_leaves_out_its_ends_where_the_parked_pad_dwells() -> None:
+    h = 0.5e-3
+    x = -0.125 + h * np.arange(501)
+    line = np.full(x.size, 10e-6)
+    line[np.isclose(np.abs(x), 0.068)] = 40e-6  # the edge of the pad parked at the end
+    lo, hi = centre_section((-0.068, 0.068), (-0.0965, 0.0965), 0.0285)
+    m = depth_metrics(DepthMap(line[None, :], -0.125, 0.0, h), lo, hi)
+    assert m["minmax_centre"] == pytest.approx(0.0, abs=1e-15)
+    assert m["rms_centre"] == pytest.approx(0.0, abs=1e-15)
 
 
 def test_every_figure_and_the_report(filled: Path, tmp_path: Path) -> None:

@@ -2,10 +2,16 @@
 
 Per trial, from its final depth map along the centreline (thesis Table 7.1):
 
-- **RMS variation in the centre section** - the RMS of ``h - mean(h)`` over the visible
-  window, the part less a pad diameter at each end (Figs 5.3, 6.4, 7.3). It is taken about
-  the *mean* depth, not the goal, "as this eliminates any potential errors from misjudging
-  the goal depth color" (sec. 5.3), and in metres, as Table 7.1 gives it in mm.
+- **RMS variation in the centre section** - the RMS of ``h - mean(h)`` over the centre
+  section, :func:`centre_section`: "the center section of the part that the sander
+  completely passes over (ignoring one diameter of the sanding pad from each end)" (Table
+  7.1; Figs 5.3, 6.4, 7.3) - the visible window, the part less a pad diameter at each end,
+  and never beyond the travel less a pad radius (the inner edge of the pad parked at an end
+  of its travel) - *without* its ends. Where the two coincide (a part without overhang, as
+  ch. 7's 250 mm part was) the end is where the parked pad dwells: that column is reached,
+  not passed over. It is taken about the *mean* depth, not the goal, "as this eliminates
+  any potential errors from misjudging the goal depth color" (sec. 5.3), and in metres,
+  as Table 7.1 gives it in mm.
 - **RMS variation over the whole part** - the same over the part's whole length (Fig. 5.4).
 - **Min-max variation** - ``max(h) - min(h)`` in the centre section (Fig. 7.4).
 
@@ -40,6 +46,7 @@ __all__ = [
     "LikertSummary",
     "PairedTest",
     "TrialMetrics",
+    "centre_section",
     "depth_metrics",
     "likert_summaries",
     "paired_tests",
@@ -77,6 +84,24 @@ class TrialMetrics:
         return f"{self.comparison} / {METHOD_LABELS[self.method]}"
 
 
+def centre_section(
+    window: tuple[float, float], travel: tuple[float, float], pad_radius: float
+) -> tuple[float, float]:
+    """The ends of the centre section, m: the visible ``window`` (m), and no wider than the
+    ``travel`` of the pad's centre (m) less ``pad_radius`` (m) at each end.
+
+    The section is the open interval between them (:func:`depth_metrics` leaves the grid
+    points on the ends out).
+
+    Examples
+    --------
+    >>> window = (-0.068, 0.068)  # a 250 mm part less a 57 mm pad at each end
+    >>> [round(v, 4) for v in centre_section(window, (-0.0965, 0.0965), 0.0285)]
+    [-0.068, 0.068]
+    """
+    return max(window[0], travel[0] + pad_radius), min(window[1], travel[1] - pad_radius)
+
+
 def depth_metrics(depth: DepthMap, x_min: float, x_max: float) -> dict[str, float]:
     """Centre-section and whole-part metrics of a depth map's centreline, m.
 
@@ -84,19 +109,20 @@ def depth_metrics(depth: DepthMap, x_min: float, x_max: float) -> dict[str, floa
     ----------
     depth : DepthMap
     x_min, x_max : float
-        The centre section (the visible window), m.
+        The ends of the centre section (:func:`centre_section`), m; the grid points on
+        them are left out.
 
     Examples
     --------
     >>> x0, h = -0.1, 1e-3
-    >>> line = np.where(np.abs(x0 + h * np.arange(201)) <= 0.05, 2e-6, 1e-6)
-    >>> m = depth_metrics(DepthMap(line[None, :], x0, 0.0, h), -0.05, 0.05)
+    >>> line = np.where(np.abs(x0 + h * np.arange(201)) < 0.0505, 2e-6, 1e-6)
+    >>> m = depth_metrics(DepthMap(line[None, :], x0, 0.0, h), -0.051, 0.051)  # 50.5 mm out
     >>> [round(m[k] * 1e6, 3) for k in ("rms_centre", "rms_whole", "minmax_centre")]  # um
     [0.0, 0.5, 0.0]
     """
     line = depth.centreline
     x = depth.x
-    centre = columns_within(x, x_min, x_max, depth.spacing)
+    centre = columns_within(x, x_min, x_max, depth.spacing, ends=False)
     c = spread(line[centre], trapezoid_weights(x[centre]))
     return {
         "mean_centre": c.mean,
@@ -114,8 +140,13 @@ def trial_metrics(storage: Storage, *, include_simulated: bool = True) -> list[T
         p = people[t.participant_id]
         if t.kind != "trial" or (p.simulated and not include_simulated):
             continue
-        w = t.settings["window"]
-        m = depth_metrics(storage.depth_map(t.id), float(w["x_min"]), float(w["x_max"]))
+        w, travel = t.settings["window"], t.settings["travel"]
+        x_min, x_max = centre_section(
+            (float(w["x_min"]), float(w["x_max"])),
+            (float(travel[0]), float(travel[1])),
+            float(t.settings["sander"]["pad_radius"]),
+        )
+        m = depth_metrics(storage.depth_map(t.id), x_min, x_max)
         out.append(
             TrialMetrics(
                 t.id,

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import SessionError
 from ..teleop.station import SandingStation
-from .analysis import depth_metrics
+from .analysis import centre_section, depth_metrics
 from .protocol import Protocol
 from .session import ParticipantSession, QuestionnaireStep, SlideStep, TrialStep
 from .storage import Storage
@@ -51,14 +51,16 @@ __all__ = [
 def trial_so_far(session: ParticipantSession) -> dict[str, float]:
     """The analysis's metrics of the running trial's depth map so far, m.
 
-    :func:`~teleosand.experiments.analysis.depth_metrics` over the centre section (the
-    visible window's x-range): the numbers the analysis will report of the trial.
+    :func:`~teleosand.experiments.analysis.depth_metrics` over the centre section
+    (:func:`~teleosand.experiments.analysis.centre_section`): the numbers the analysis will
+    report of the trial.
     """
     station = session.station
     if station is None:
         raise SessionError("request", "metrics", "made while a trial runs")
     w = station.window
-    return depth_metrics(session.depth_map(), w.x_min, w.x_max)
+    x_min, x_max = centre_section((w.x_min, w.x_max), station.travel, station.sander.pad_radius)
+    return depth_metrics(session.depth_map(), x_min, x_max)
 
 
 @dataclass

@@ -226,18 +226,26 @@ def region(result: SimulationResult, name: str = "span", *, band: float | None =
     return Region(name, x_min, x_max, float(result.pad_y.min()) - b, float(result.pad_y.max()) + b)
 
 
-def columns_within(x: Array, x_min: float, x_max: float, spacing: float) -> NDArray[np.bool_]:
+def columns_within(
+    x: Array, x_min: float, x_max: float, spacing: float, *, ends: bool = True
+) -> NDArray[np.bool_]:
     """Which grid points ``x`` (m, spacing ``spacing``) lie in ``x_min..x_max`` (m).
 
-    Points on the ends count as inside, whatever the rounding of the grid's coordinates.
+    Points on the ends count as inside (``ends`` False: as outside), whatever the rounding of
+    the grid's coordinates.
 
     Examples
     --------
-    >>> columns_within(np.array([-0.002, -0.001, 0.0, 0.001]), -0.001, 0.0, 1e-3).tolist()
+    >>> x = np.array([-0.002, -0.001, 0.0, 0.001])
+    >>> columns_within(x, -0.001, 0.0, 1e-3).tolist()
+    [False, True, True, False]
+    >>> columns_within(x, -0.002, 0.001, 1e-3, ends=False).tolist()
     [False, True, True, False]
     """
     tol = 1e-9 + 1e-6 * spacing
     xs = np.asarray(x, dtype=np.float64)
+    if not ends:
+        return np.asarray((xs > x_min + tol) & (xs < x_max - tol))
     return np.asarray((xs >= x_min - tol) & (xs <= x_max + tol))
 
 
