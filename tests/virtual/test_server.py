@@ -514,3 +514,31 @@ def test_participants_are_added_listed_and_withdrawn_on_the_command_line(tmp_pat
     gone = _teleosand("participants", "withdraw", db, "--number", "1")
     assert gone.returncode == 0, gone.stderr
     assert "withdrawn: 1" in _teleosand("participants", "list", db).stdout
+
+
+def test_the_report_of_one_participant_says_no_test_is_possible(tmp_path: Path) -> None:
+    db = str(tmp_path / "one.sqlite")
+    assert _teleosand("virtual", "--db", db, "--simulate", "1").returncode == 0
+    done = _teleosand("analyze", db, "--out", str(tmp_path / "out"))
+    assert done.returncode == 0, done.stderr
+    print(done.stdout)
+    rows = [line.split() for line in done.stdout.splitlines() if "rms_centre" in line]
+    assert rows
+    for line in done.stdout.splitlines():
+        if "rms_" in line or "minmax_" in line:
+            assert line.endswith("n/a  n = 1: no test is possible")  # p: not 1.0000
+            assert line.split()[-12] == "1"  # n
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "n = 1: no test is possible" in html
+    assert "1.0000" not in html
+
+
+def test_the_neutral_likert_answer_shows_on_white() -> None:
+    from teleosand.experiments.report import _diverging
+
+    for points in (5, 7):
+        colours = _diverging(points)
+        neutral = colours[points // 2]
+        assert max(1.0 - c for c in neutral[:3]) > 0.2  # the legend's white background
+        assert len(set(colours)) == points
+

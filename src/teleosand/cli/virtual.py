@@ -190,7 +190,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         p = f"{t.p_value:.4f}" if t.p_value == t.p_value else "n/a"
         print(
             f"{t.comparison:<24}{t.metric:<15}{t.n:>3}{t.mean_force * 1e6:>10.3f}"
-            f"{t.mean_depth * 1e6:>10.3f}{change:>9}{p:>8}"
+            f"{t.mean_depth * 1e6:>10.3f}{change:>9}{p:>8}" + (f"  {t.note}" if t.note else "")
         )
     print(f"\n{len(report.figures)} figures, {report.html}")
     return 0

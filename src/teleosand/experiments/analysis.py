@@ -43,6 +43,7 @@ from .storage import DepthMap, Storage
 
 __all__ = [
     "METRICS",
+    "MIN_TEST_N",
     "LikertSummary",
     "PairedTest",
     "TrialMetrics",
@@ -52,6 +53,9 @@ __all__ = [
     "paired_tests",
     "trial_metrics",
 ]
+
+#: Fewest values a signed-rank test is taken of (with one, it cannot say anything).
+MIN_TEST_N = 2
 
 #: The per-trial metrics: attribute, title, thesis figures.
 METRICS: dict[str, tuple[str, str]] = {
@@ -199,6 +203,8 @@ class PairedTest:
 def _wilcoxon(d: NDArray[np.float64]) -> tuple[float, float, str]:
     if d.size == 0:
         return math.nan, math.nan, "no pairs"
+    if d.size < MIN_TEST_N:  # scipy answers p = 1 for one value: no test at all
+        return math.nan, math.nan, f"n = {d.size}: no test is possible"
     if not np.any(d != 0.0):
         return math.nan, math.nan, "every difference is zero"
     with warnings.catch_warnings(record=True) as caught:

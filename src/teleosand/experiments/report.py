@@ -160,13 +160,20 @@ def plot_likert(summaries: list[LikertSummary], scale: list[str], path: str | Pa
     return _save(fig, Path(path))
 
 
+#: The neutral answer's colour: a grey that shows on white, where the map's middle is white.
+NEUTRAL_COLOUR = (0.72, 0.72, 0.72, 1.0)
+
+
 def _diverging(points: int) -> list[tuple[float, ...]]:
-    """Red (disagree) through white to blue (agree)."""
+    """Red (disagree) through grey (neutral, on odd scales) to blue (agree)."""
     with optional_imports("plots"):
         from matplotlib import colormaps
 
     cmap = colormaps["RdBu"]
-    return [tuple(cmap(0.08 + 0.84 * k / max(points - 1, 1))) for k in range(points)]
+    colours = [tuple(cmap(0.08 + 0.84 * k / max(points - 1, 1))) for k in range(points)]
+    if points % 2:
+        colours[points // 2] = NEUTRAL_COLOUR
+    return colours
 
 
 def plot_profiles(storage: Storage, metrics: list[TrialMetrics], path: str | Path) -> Path:
