@@ -96,6 +96,20 @@ def test_max_overhang_is_a_share_below_one(bad: object) -> None:
         parse_protocol(data)
 
 
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
+def test_williams_squares_balance_positions_and_carry_over(n: int) -> None:
+    from teleosand.experiments.protocol import williams_square
+
+    rows = williams_square(n)
+    assert len(rows) == (n if n % 2 == 0 else 2 * n)
+    per = len(rows) // n
+    for k in range(n):
+        assert sorted(r[k] for r in rows) == sorted(list(range(n)) * per)
+    pairs = [(r[k], r[k + 1]) for r in rows for k in range(n - 1)]
+    counts = {(a, b): pairs.count((a, b)) for a in range(n) for b in range(n) if a != b}
+    assert len(set(counts.values())) == 1  # each condition follows each other equally often
+
+
 def test_order_is_random_per_participant_and_reproducible() -> None:
     p = load_builtin_protocol()
     orders = [p.order_for(n) for n in range(1, 41)]

@@ -542,3 +542,33 @@ def test_the_neutral_likert_answer_shows_on_white() -> None:
         assert max(1.0 - c for c in neutral[:3]) > 0.2  # the legend's white background
         assert len(set(colours)) == points
 
+
+def test_24_participants_made_by_the_experimenter_get_balanced_orders(
+    server: tuple[str, Path],
+) -> None:
+    url, _ = server
+    for k in range(24):
+        assert experimenter(url, "/api/experimenter/participants", {"label": f"P-{k + 1:02d}"})[0]
+    _, state = experimenter(url, "/api/experimenter/state")
+    orders = [tuple(p["order"]) for p in state["participants"]]
+    names = sorted(state["conditions"])
+    print("participant  order")
+    for p in state["participants"]:
+        print(f"{p['number']:>3} {p['label']}  " + "  ".join(p["order"]))
+    position = {(c, k): sum(o[k] == c for o in orders) for c in names for k in range(4)}
+    follows = {
+        (a, b): sum(o[k] == a and o[k + 1] == b for o in orders for k in range(3))
+        for a in names
+        for b in names
+        if a != b
+    }
+    depth_first = {
+        comp: sum(next(c for c in o if c.startswith(comp + " /")).endswith("depth") for o in orders)
+        for comp in ("flat", "variable")
+    }
+    print("each condition at each position:", sorted(set(position.values())))
+    print("each condition right after each other:", sorted(set(follows.values())))
+    print("depth control first of its pair, per part:", depth_first, "of 24")
+    assert set(position.values()) == {6}
+    assert set(follows.values()) == {6}
+    assert depth_first == {"flat": 12, "variable": 12}

@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
-from ..errors import FieldError
+from ..errors import FieldError, InvalidParameterError
 from ..files.part import part_kind, part_table, read_part
 from ..files.presets import load_preset, preset_names
 from ..files.reader import Fields, read_toml
@@ -66,6 +66,7 @@ __all__ = [
     "load_builtin_protocol",
     "load_protocol",
     "parse_protocol",
+    "williams_square",
 ]
 
 Method = Literal["force", "depth"]
@@ -295,15 +296,29 @@ class Protocol:
         return load_preset(self.preset).preston
 
     def order_for(self, participant_number: int) -> tuple[int, ...]:
-        """The random order of the condition indices for a participant (1, 2, ...).
+        """The order of the condition indices for a participant (1, 2, ...): balanced.
 
-        The same protocol seed and number always give the same order, so an order can be
-        re-derived; the order actually used is stored with the participant as well.
+        Participants come in blocks of :func:`williams_square`'s rows (4 for 4 conditions,
+        2n for an odd n): in each block every condition is at every position equally often
+        and follows every other condition equally often (first-order carry-over), so the
+        design is balanced after every complete block. Each block maps the square's symbols
+        to the conditions by its own permutation, drawn from the protocol's seed and the
+        block's number, so that blocks differ. The same seed and number always give the same
+        order; the order actually used is stored with the participant as well.
+
+        Examples
+        --------
+        >>> p = load_builtin_protocol()
+        >>> block = [p.order_for(n) for n in range(1, 5)]
+        >>> [sorted(o[k] for o in block) for k in range(4)]  # each position: every condition
+        [[0, 1, 2, 3], [0, 1, 2, 3], [0, 1, 2, 3], [0, 1, 2, 3]]
         """
-        rng = random.Random(f"{self.seed}:{int(participant_number)}")
-        order = list(range(len(self.conditions)))
-        rng.shuffle(order)
-        return tuple(order)
+        n = len(self.conditions)
+        square = williams_square(n)
+        block, row = divmod(int(participant_number) - 1, len(square))
+        symbols = list(range(n))
+        random.Random(f"{self.seed}:block:{block}").shuffle(symbols)
+        return tuple(symbols[k] for k in square[row])
 
     def comparisons(self) -> dict[str, tuple[int, int]]:
         """Each comparison's two condition indices, (constant force, depth control)."""
@@ -324,6 +339,34 @@ class Protocol:
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`to_dict` as canonical JSON: equal protocols, equal prints."""
         return fingerprint_of(self.to_dict())
+
+
+def williams_square(n: int) -> list[tuple[int, ...]]:
+    """A Williams design for ``n`` conditions: ``n`` orders (``2n`` for odd ``n``) in which
+    each condition takes each position equally often and immediately follows each other
+    condition equally often (Williams 1949, a balanced Latin square).
+
+    Examples
+    --------
+    >>> williams_square(4)
+    [(0, 1, 3, 2), (1, 2, 0, 3), (2, 3, 1, 0), (3, 0, 2, 1)]
+    >>> len(williams_square(3))
+    6
+    """
+    if n < 1:
+        raise InvalidParameterError("conditions", n, "at least one")
+    first = [0]
+    lo, hi = 1, n - 1
+    while len(first) < n:  # 0, 1, n-1, 2, n-2, ...
+        first.append(lo)
+        lo += 1
+        if len(first) < n:
+            first.append(hi)
+            hi -= 1
+    rows = [tuple((c + r) % n for c in first) for r in range(n)]
+    if n % 2:
+        rows += [tuple(reversed(r)) for r in rows]
+    return rows
 
 
 def fingerprint_of(record: Mapping[str, Any]) -> str:
