@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import contextlib
+import io
 import json
 import os
 import subprocess
@@ -572,3 +573,82 @@ def test_24_participants_made_by_the_experimenter_get_balanced_orders(
     assert set(position.values()) == {6}
     assert set(follows.values()) == {6}
     assert depth_first == {"flat": 12, "variable": 12}
+
+
+# -- the export, withdrawal, pause and abort --------------------------------------------------
+
+
+def _export(db: Path, out: Path) -> dict[str, str]:
+    done = _teleosand("export", str(db), "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    return {p.name: p.read_text(encoding="utf-8") for p in out.glob("*.csv")}
+
+
+def test_the_export_names_participants_and_conditions_and_no_tokens(
+    server: tuple[str, Path], tmp_path: Path
+) -> None:
+    import csv
+    import datetime
+
+    url, db = server
+    tokens = []
+    for label in ("P-01", "P-02"):
+        tokens.append(add_participant(url, label))
+        with _ws(url) as ws:
+            _hello(ws, tokens[-1])
+            _send(ws, {"type": "consent", "agree": True})
+            _recv(ws)
+            _send(ws, {"type": "next"})
+            _recv(ws)
+            _run_trial(ws)  # the practice
+    files = _export(db, tmp_path / "csv")
+    print("samples.csv:\n" + "\n".join(files["samples.csv"].splitlines()[:3]))
+    print("trials.csv:\n" + "\n".join(files["trials.csv"].splitlines()[:2])[:400])
+    for text in files.values():
+        assert not any(t in text for t in tokens)
+    samples = list(csv.DictReader(io.StringIO(files["samples.csv"])))
+    assert {"participant", "participant_id", "kind", "test", "part", "method"} <= set(samples[0])
+    assert {r["participant_id"] for r in samples} == {"P-01", "P-02"}
+    assert {(r["kind"], r["part"], r["method"]) for r in samples} == {("practice", "flat", "force")}
+    trial = next(csv.DictReader(io.StringIO(files["trials.csv"])))
+    started = datetime.datetime.fromisoformat(trial["started_at"])
+    assert started.tzinfo is not None
+    assert abs((datetime.datetime.now(datetime.UTC) - started).total_seconds()) < 600
+    # Withdrawn: nothing of P-01 is left anywhere, in the database or in an export.
+    status, reply = experimenter(url, "/api/experimenter/participants/1/withdraw", {})
+    assert (status, reply["trials_deleted"]) == (200, 1)
+    files = _export(db, tmp_path / "after")
+    for name, text in files.items():
+        assert "P-01" not in text, name
+        assert tokens[0] not in text, name
+    assert "P-02" in files["samples.csv"]
+    assert files["withdrawals.csv"].splitlines()[1].startswith("1,")
+    with Storage(db) as store:
+        assert [p.label for p in store.participants()] == ["P-02"]
+
+
+def test_pause_abort_and_the_attempts_logged(server: tuple[str, Path]) -> None:
+    url, db = server
+    with _ws(url) as ws:
+        token = _to_practice(ws, url)
+        _send(ws, {"type": "next"})
+        _until(ws, "trial")
+        _until(ws, "frame")
+        status, _ = experimenter(url, "/api/experimenter/participants/1/pause", {})
+        assert status == 200
+        view = _until(ws, "view")
+        assert (view["step"], view["reason"]) == ("notice", "paused")
+        assert experimenter(url, "/api/experimenter/participants/1/resume", {})[0] == 200
+        assert _until(ws, "trial")["type"] == "trial"  # the page draws the trial again
+        _until(ws, "frame")
+        assert experimenter(url, "/api/experimenter/participants/1/abort", {})[0] == 200
+        assert _until(ws, "error")["code"] == "aborted"
+        view = _until(ws, "view")
+        assert (view["step"], view["kind"]) == ("trial-intro", "practice")
+        _, frames, _ = _run_trial(ws)  # started again, and saved
+    with Storage(db) as store:
+        outcomes = [(a.kind, a.position, a.outcome) for a in store.attempts()]
+        (who,) = store.participants()
+    assert who.token == token
+    assert outcomes == [("practice", 0, "aborted"), ("practice", 0, "saved")]
+    assert frames

@@ -41,6 +41,7 @@ Examples
 from __future__ import annotations
 
 import csv
+import datetime
 import io
 import json
 import math
@@ -865,34 +866,63 @@ class Storage:
     def export_csv(self, folder: str | Path) -> list[Path]:
         """Write every table as CSV into ``folder``, and each depth map as ``depth/trial-N.csv``.
 
-        Depth maps are in micrometres with x (mm) across the first row and y (mm) down the
-        first column; everything else is in the database's SI units.
+        As a person opens it: every row names its participant (``participant``, the number,
+        and ``participant_id``, the experimenter's ID) and, for trials and samples, the trial
+        and its condition; times of day are ISO 8601 in UTC; resume tokens are never
+        written. Depth maps are in micrometres with x (mm) across the first row and y (mm)
+        down the first column; everything else is in the database's SI units (``t`` in a
+        sample is the trial's simulated time, s).
         """
         out = Path(folder)
         (out / "depth").mkdir(parents=True, exist_ok=True)
         written = []
+        who = "p.number AS participant, p.label AS participant_id"
+        condition = (
+            "tr.kind, tr.position + 1 AS test, tr.part, tr.method, tr.show_oversanded,"
+            " tr.comparison"
+        )
         tables = {
-            "participants": "SELECT p.id, p.number, p.token, r.name AS protocol, p.trial_order,"
-            " p.simulated, p.created_at, p.consented_at, p.declined_at, p.completed_at"
+            "participants": f"SELECT {who}, r.name AS protocol, p.trial_order, p.simulated,"
+            " p.created_at, p.consented_at, p.declined_at, p.completed_at"
             " FROM participants p JOIN protocols r ON r.id = p.protocol_id ORDER BY p.number",
-            "trials": "SELECT id, participant_id, kind, position, condition_index, part, method,"
-            " show_oversanded, comparison, settings, started_at, ended_at, duration, end_reason,"
-            " frames, grid_x0, grid_y0, grid_spacing FROM trials"
-            " ORDER BY participant_id, kind, position",
-            "samples": f"SELECT trial_id, k, {', '.join(COLUMNS)} FROM samples"
-            " ORDER BY trial_id, k",
-            "responses": "SELECT * FROM responses ORDER BY participant_id, id",
-            "comments": "SELECT * FROM comments ORDER BY participant_id",
+            "trials": f"SELECT tr.id AS trial_id, {who}, {condition}, tr.condition_index,"
+            " tr.started_at, tr.ended_at, tr.duration, tr.end_reason, tr.frames, tr.grid_x0,"
+            " tr.grid_y0, tr.grid_spacing, tr.settings"
+            " FROM trials tr JOIN participants p ON p.id = tr.participant_id"
+            " ORDER BY p.number, tr.kind, tr.position",
+            "samples": f"SELECT {who}, s.trial_id, {condition}, s.k,"
+            f" {', '.join('s.' + c for c in COLUMNS)}"
+            " FROM samples s JOIN trials tr ON tr.id = s.trial_id"
+            " JOIN participants p ON p.id = tr.participant_id"
+            " ORDER BY p.number, tr.kind, tr.position, s.k",
+            "attempts": f"SELECT {who}, a.kind, a.position + 1 AS test, a.started_at,"
+            " a.ended_at, a.outcome, a.trial_id"
+            " FROM attempts a JOIN participants p ON p.id = a.participant_id"
+            " ORDER BY p.number, a.id",
+            "responses": f"SELECT {who}, x.comparison, x.statement_id, x.statement, x.value,"
+            " x.scale_points, x.test_a_method, x.test_a_position + 1 AS test_a,"
+            " x.test_b_position + 1 AS test_b, x.answered_at"
+            " FROM responses x JOIN participants p ON p.id = x.participant_id"
+            " ORDER BY p.number, x.id",
+            "comments": f"SELECT {who}, c.text, c.answered_at"
+            " FROM comments c JOIN participants p ON p.id = c.participant_id ORDER BY p.number",
+            "withdrawals": "SELECT number AS participant, withdrawn_at FROM withdrawals"
+            " ORDER BY number",
         }
         with self._lock:
             for name, sql in tables.items():
                 cur = self._db.execute(sql)
+                head = [c[0] for c in cur.description]
+                times = [k for k, c in enumerate(head) if c.endswith("_at")]
                 path = out / f"{name}.csv"
                 with path.open("w", newline="", encoding="utf-8") as fh:
                     w = csv.writer(fh)
-                    w.writerow([c[0] for c in cur.description])
+                    w.writerow(head)
                     for row in cur:
-                        w.writerow(row)
+                        values = list(row)
+                        for k in times:
+                            values[k] = _iso(values[k])
+                        w.writerow(values)
                 written.append(path)
         for trial in self.trials():
             dm = self.depth_map(trial.id)
@@ -904,6 +934,14 @@ class Storage:
                     w.writerow([f"{yv * 1e3:.4f}", *(f"{v * 1e6:.6g}" for v in row)])
             written.append(path)
         return written
+
+
+def _iso(epoch: float | None) -> str:
+    """A stored time (s since 1970) as ISO 8601 in UTC, to the millisecond; '' if none."""
+    if epoch is None:
+        return ""
+    when = datetime.datetime.fromtimestamp(float(epoch), tz=datetime.UTC)
+    return when.isoformat(timespec="milliseconds")
 
 
 def _sql_row(frame: tuple[Any, ...]) -> tuple[Any, ...]:
