@@ -413,3 +413,45 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
             (2, "P-02"),
             (3, "P-03"),
         ]
+
+
+def test_the_experimenter_pauses_and_aborts_a_running_test(playwright: Any, tmp_path: Path) -> None:
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    try:
+        ctx = browser.new_context(viewport={"width": 1280, "height": 800})
+        ctx.add_init_script(FAKE_PAD)
+        ctx.set_default_timeout(20_000)
+        with live_server(tmp_path / "x.sqlite", _protocol(practice=30.0)) as url:
+            p = Page(ctx.new_page())
+            p.begin(url)
+            p.pad(1.0, 1.0)
+            p.start_trial()
+            ex = ctx.new_page()
+            ex.goto(f"{url}/experimenter#key={KEY}")
+            ex.click("#people tr[data-number='1'] button:text('Pause')")
+            p.wait("window.teleosand.view.step === 'notice'")
+            assert p.page.locator("#slide-title").inner_text() == "Paused"
+            _shot(p.page, "participant-paused", tmp_path)
+            ex.wait_for_function(
+                "document.querySelector('#people tr[data-number=\"1\"]').textContent"
+                ".includes('paused')"
+            )
+            _shot(ex, "experimenter-paused", tmp_path)
+            frames = p.js("window.teleosand.frames")
+            time.sleep(0.5)
+            assert p.js("window.teleosand.frames") == frames  # the trial's clock stopped
+            ex.click("#people tr[data-number='1'] button:text('Resume')")
+            p.wait(f"window.teleosand.view.step === 'trial' && window.teleosand.frames > {frames}")
+            ex.wait_for_function(
+                "document.querySelector('#people tr[data-number=\"1\"]')"
+                "?.textContent.includes('Abort test')"
+            )
+            ex.click("#people tr[data-number='1'] button:text('Abort test')")
+            ex.click("#confirm-ok")
+            p.wait("window.teleosand.view.step === 'trial-intro'")
+            assert not p.errors
+    finally:
+        browser.close()
+    with Storage(tmp_path / "x.sqlite") as db:
+        assert [a.outcome for a in db.attempts()] == ["aborted"]
+        assert db.trials() == []
