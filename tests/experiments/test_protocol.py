@@ -75,7 +75,17 @@ def test_ch5_uses_the_thesis_part_and_overhang() -> None:
     assert spec.length == pytest.approx(0.3)
     assert spec.max_overhang == 0.3
     assert spec.to_dict()["max_overhang"] == 0.3
-    assert "max_overhang" not in load_builtin_protocol("ch7-virtual").parts["flat"].to_dict()
+
+
+def test_ch7_travels_far_enough_for_its_top_speed() -> None:
+    """Thesis Fig. 7.1: 0.18 m/s at 0.12 m/s^2 everywhere is reached, briefly: that takes
+    v^2 / a = 0.27 m of travel; ch. 5's part (0.3 m, 30 % over the ends) gives 0.277 m."""
+    p = load_builtin_protocol("ch7-virtual")
+    radius = p.sander.pad_radius
+    for spec in p.parts.values():
+        travel = spec.length - 2.0 * radius * (1.0 - 2.0 * spec.max_overhang)
+        assert travel == pytest.approx(0.2772)
+        assert travel > p.operator.max_speed**2 / p.operator.max_acceleration
 
 
 @pytest.mark.parametrize("bad", [-0.1, 1.0, "30%"])
@@ -84,6 +94,20 @@ def test_max_overhang_is_a_share_below_one(bad: object) -> None:
     data["parts"]["flat"]["max_overhang"] = bad
     with pytest.raises(FieldError, match=r"parts\.flat\.max_overhang"):
         parse_protocol(data)
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
+def test_williams_squares_balance_positions_and_carry_over(n: int) -> None:
+    from teleosand.experiments.protocol import williams_square
+
+    rows = williams_square(n)
+    assert len(rows) == (n if n % 2 == 0 else 2 * n)
+    per = len(rows) // n
+    for k in range(n):
+        assert sorted(r[k] for r in rows) == sorted(list(range(n)) * per)
+    pairs = [(r[k], r[k + 1]) for r in rows for k in range(n - 1)]
+    counts = {(a, b): pairs.count((a, b)) for a in range(n) for b in range(n) if a != b}
+    assert len(set(counts.values())) == 1  # each condition follows each other equally often
 
 
 def test_order_is_random_per_participant_and_reproducible() -> None:
