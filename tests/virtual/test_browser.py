@@ -455,3 +455,93 @@ def test_the_experimenter_pauses_and_aborts_a_running_test(playwright: Any, tmp_
     with Storage(tmp_path / "x.sqlite") as db:
         assert [a.outcome for a in db.attempts()] == ["aborted"]
         assert db.trials() == []
+
+
+# -- the input clock -----------------------------------------------------------------------
+
+# The page's animation frames (Date.now(), ms, once per frame however many callbacks it
+# runs); the input clock's sends are in window.teleosand.inputTimes.
+COUNT_FRAMES = """
+window.__frames = [];
+const __raf = window.requestAnimationFrame.bind(window);
+let __last = null;
+window.requestAnimationFrame = (cb) => __raf((t) => {
+  if (t !== __last) { __last = t; window.__frames.push(Date.now()); }
+  cb(t);
+});
+"""
+# A stalled renderer: an animation frame every 400 ms, each holding the main thread 40 ms.
+STALL_RENDERING = """
+let __queued = [];
+window.requestAnimationFrame = (cb) => {
+  if (__queued.push(cb) === 1) setTimeout(() => {
+    const until = performance.now() + 40; while (performance.now() < until) {}
+    const t = performance.now(), run = __queued; __queued = [];
+    for (const f of run) f(t);
+  }, 400);
+  return 0;
+};
+"""
+
+
+def _input_clock(page: Page, t0: float, t1: float) -> dict[str, float]:
+    """Inputs sent and animation frames per second in [t0, t1] (Date.now(), ms), and the
+    longest gap between inputs (ms)."""
+    got = page.js(f"[window.teleosand.inputTimes.filter((t) => t >= {t0} && t <= {t1}),"
+                  f" window.__frames.filter((t) => t >= {t0} && t <= {t1})]")  # fmt: skip
+    inputs, frames = (np.asarray(v, dtype=float) for v in got)
+    span = (t1 - t0) / 1000.0
+    return {
+        "input_hz": round(len(inputs) / span, 1),
+        "max_gap_ms": float(np.diff(inputs).max()) if len(inputs) > 1 else float("inf"),
+        "fps": round(len(frames) / span, 1),
+    }
+
+
+def _stale_frames(path: Path) -> list[int]:
+    with Storage(path) as db:
+        return [int(np.sum(db.samples(t.id)["reason"] == "stale-input")) for t in db.trials()]
+
+
+def _clocked_trial(playwright: Any, tmp_path: Path, size: tuple[int, int], stall: bool) -> Any:
+    """One 4 s practice with the pad held down at ``size``; the page's clock over 1..3.5 s
+    and the stored trial's stale-input frames."""
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    try:
+        ctx = browser.new_context(viewport={"width": size[0], "height": size[1]})
+        ctx.add_init_script(FAKE_PAD + (STALL_RENDERING if stall else "") + COUNT_FRAMES)
+        ctx.set_default_timeout(20_000)
+        path = tmp_path / f"{size[0]}-{stall}.sqlite"
+        with live_server(path, _protocol(practice=4.0)) as url:
+            p = Page(ctx.new_page())
+            p.begin(url)
+            p.pad(0.3, 1.0)
+            p.start_trial()
+            t0 = float(p.js("Date.now()")) + 1000.0
+            p.wait(f"Date.now() > {t0 + 2500.0}")
+            clock = _input_clock(p, t0, t0 + 2500.0)
+            p.until_saved(1)
+            assert not p.errors
+    finally:
+        browser.close()
+    clock["stale_frames"] = sum(_stale_frames(path))
+    return clock
+
+
+def test_inputs_keep_their_clock_when_rendering_stalls(playwright: Any, tmp_path: Path) -> None:
+    clock = _clocked_trial(playwright, tmp_path, (1280, 800), stall=True)
+    print(f"stalled renderer at 1280x800: {clock}")
+    assert clock["fps"] < 3.0  # the renderer did stall (about 17 fps without the stall)
+    assert clock["input_hz"] == pytest.approx(60.0, rel=0.15)  # the protocol's input rate
+    assert clock["max_gap_ms"] < 200.0  # inside the watchdog's 250 ms
+    assert clock["stale_frames"] == 0
+
+
+@pytest.mark.parametrize("size", [(1280, 800), (1920, 1080)], ids=["1280x800", "1920x1080"])
+def test_the_frame_rate_and_the_input_rate_by_window_size(
+    playwright: Any, tmp_path: Path, size: tuple[int, int]
+) -> None:
+    clock = _clocked_trial(playwright, tmp_path, size, stall=False)
+    print(f"{size[0]}x{size[1]}: {clock['fps']:.1f} fps, inputs {clock}")
+    assert clock["input_hz"] == pytest.approx(60.0, rel=0.15)
+    assert clock["stale_frames"] == 0

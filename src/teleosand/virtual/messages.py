@@ -8,11 +8,14 @@ infinities, values off their range and oversized text are all refused with a
 
 Page to server:
 
-``hello``    ``{"type": "hello", "token": null | "..."}`` - a new participant, or resume one.
+``hello``    ``{"type": "hello", "token": null | "...", "channel": "page" | "input"}`` - resume a
+             participant; ``"input"`` opens the page's input channel (a second websocket,
+             of its input clock's worker, that sends only ``input``).
 ``consent``  ``{"type": "consent", "agree": true}``
 ``next``     ``{"type": "next"}`` - past a slide, or start the trial being introduced.
 ``input``    ``{"type": "input", "seq": 12, "stick": -0.4 | null, "target_x": 0.03 | null,
-             "trigger": 0.8, "source": "gamepad" | "mouse"}`` - every animation frame.
+             "trigger": 0.8, "source": "gamepad" | "mouse"}`` - on the page's input clock
+             (the trial's ``input_rate``), never tied to its animation frames.
 ``finish``   ``{"type": "finish"}`` - end the running trial early.
 ``answers``  ``{"type": "answers", "answers": [{"comparison": "flat", "statement":
              "better-result", "value": 5}, ...], "comment": "..."}``
@@ -66,12 +69,14 @@ class _Message(BaseModel):
 
 
 class Hello(_Message):
-    """Start a new participant (``token`` null) or resume the one with ``token``."""
+    """Start a new participant (``token`` null) or resume the one with ``token``; with
+    ``channel`` ``"input"``, attach the input channel of the page that has it open."""
 
     type: Literal["hello"]
     token: (
         Annotated[str, Field(min_length=8, max_length=64, pattern=r"^[A-Za-z0-9_-]+$")] | None
     ) = None
+    channel: Literal["page", "input"] = "page"
 
 
 class Consent(_Message):
@@ -88,7 +93,7 @@ class Next(_Message):
 
 
 class Input(_Message):
-    """The operator's device at one animation frame.
+    """The operator's device at one tick of the page's input clock.
 
     ``stick`` (gamepad, -1..1) takes precedence over ``target_x`` (the pointer along the
     part, m); with neither, the sander is told to stop.

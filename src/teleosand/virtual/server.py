@@ -11,6 +11,10 @@ current step does not allow, gets an ``error`` message back and changes nothing.
 trial runs, a task ticks the session at the protocol's frame rate on the server's clock - the
 page only supplies the latest input, so a slow, hidden or hostile page cannot speed the
 simulation up; inputs that stop coming go stale, and the controller's watchdog lifts the pad.
+The page sends its inputs from a worker on a clock of its own, over a second websocket (a
+``hello`` with ``channel`` ``"input"`` and the session's token), so that rendering, which
+may hold the page's main thread for tens of milliseconds, cannot delay them; the server stamps
+each input when it arrives and judges staleness by that alone (:func:`.views.input_rate`).
 A finished trial is committed in a worker thread, so that writing it does not stall other
 pages' frames. A page that goes away mid-trial loses that trial only; the same token resumes
 at it. A second page that resumes a token takes the session over and the first is closed.
@@ -462,6 +466,7 @@ class _Connection:
         self.paused = False
         self._unpaused = asyncio.Event()
         self._unpaused.set()
+        self._feeds: _Connection | None = None  # the page this input channel feeds
 
     async def send(self, payload: dict[str, Any]) -> None:
         if not self._closed:
@@ -507,6 +512,10 @@ class _Connection:
                 del self.state.active[self.session.token]
 
     @property
+    def session_number(self) -> int | None:
+        return None if self.session is None else self.session.number
+
+    @property
     def waiting(self) -> str | None:
         """Why the page waits for the experimenter (a notice's reason), or None."""
         if self.session is not None and self.session.token in self.state.unsaved:
@@ -536,6 +545,9 @@ class _Connection:
     async def dispatch(self, msg: Hello | Consent | Next | Input | Finish | Answers) -> None:
         if isinstance(msg, Hello):
             await self.hello(msg)
+            return
+        if self._feeds is not None:
+            await self.feed(msg)
             return
         s = self.session
         if s is None:
@@ -570,10 +582,33 @@ class _Connection:
         await self.send({"type": "trial", **self.display.setup()})
         self._ticker = asyncio.create_task(self.tick_trial(self.display))
 
+    async def feed(self, msg: Consent | Next | Input | Finish | Answers) -> None:
+        """An input channel's message: an input goes to its page while that page holds the
+        session; anything else is refused."""
+        page = self._feeds
+        assert page is not None
+        if not isinstance(msg, Input):
+            raise SessionError("request", msg.type, "sent on the page's websocket")
+        if page.session is None or self.state.active.get(page.session.token) is not page:
+            await self.error("taken-over", "the page this input channel fed has gone")
+            self._closed = True
+            with contextlib.suppress(Exception):
+                await self.ws.close(code=4001)
+            return
+        await page.dispatch(msg)
+
     async def hello(self, msg: Hello) -> None:
-        if self.session is not None:
+        if self.session is not None or self._feeds is not None:
             raise SessionError("request", "hello", "sent once per connection")
         st = self.state
+        if msg.channel == "input":
+            page = st.active.get(msg.token or "")
+            if page is None:
+                await self.error("unknown-session", "no page has this session open")
+                return
+            self._feeds = page
+            await self.send({"type": "input-channel", "participant": page.session_number})
+            return
         if msg.token is None:
             await self.error(
                 "no-participant",

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import SessionError
-from ..experiments.protocol import METHOD_LABELS
+from ..experiments.protocol import METHOD_LABELS, Protocol
 from ..experiments.session import (
     ParticipantSession,
     QuestionnaireStep,
@@ -53,6 +53,7 @@ __all__ = [
     "TrialDisplay",
     "display_stride",
     "encode_depth",
+    "input_rate",
     "notice_view",
     "step_view",
 ]
@@ -63,6 +64,25 @@ DISPLAY_SPACING = 1e-3
 DEPTH_EVERY = 2
 #: uint16 depth counts over twice the over-sanded depth.
 DEPTH_COUNTS = 65535
+
+
+def input_rate(protocol: Protocol) -> float:
+    """How often the page sends its input while a trial runs, per wall-clock second (Hz).
+
+    The page sends on a timer at this rate, not once per animation frame, so that a slow or
+    stalled renderer does not change what the sander does. The server stamps each input
+    with its own simulated clock when it arrives (the page's ``seq`` and timing are not
+    trusted) and the controller's watchdog lifts the pad once the newest is older than the
+    protocol's ``input_timeout`` (simulated s): at this rate that is ``input_timeout *
+    frame_rate / time_scale`` inputs missed in a row (15 for the built-in protocols).
+
+    Examples
+    --------
+    >>> from teleosand.experiments.protocol import load_builtin_protocol
+    >>> input_rate(load_builtin_protocol())
+    60.0
+    """
+    return float(protocol.frame_rate)
 
 
 def display_stride(grid: float) -> int:
@@ -234,6 +254,7 @@ class TrialDisplay:
             "duration": s.duration,
             "frame_rate": s.protocol.frame_rate,
             "time_scale": s.protocol.time_scale,
+            "input_rate": input_rate(s.protocol),
             "allow_finish": s.protocol.allow_early_finish,
             "depth_scale": self.depth_scale,
         }

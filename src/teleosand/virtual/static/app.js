@@ -1,6 +1,8 @@
 // The page's logic: one websocket to the server, which runs the session. The page shows the
 // step the server says (slides, trial introductions, the running trial, the questionnaire)
-// and sends the operator's input at every animation frame while a trial runs. The resume
+// and has its input clock (input-clock.js, a worker with its own websocket) send the
+// operator's input at the trial's `input_rate` while a trial runs, independent of rendering:
+// a slow or stalled renderer must not starve the server's watchdog and lift the pad. The resume
 // token lives in localStorage, so a reloaded or reopened tab continues the session.
 // Server text is put in the page with textContent only, never as HTML.
 
@@ -13,13 +15,24 @@ const panels = ["landing", "slide", "intro", "trial", "questionnaire", "done"];
 
 // The page's state, readable by tests and by an experimenter in the console.
 const state = { token: null, participant: null, view: null, setup: null, lastFrame: null,
-  frames: 0, saved: [], errors: [], connected: false, sent: 0 };
+  frames: 0, saved: [], errors: [], connected: false, sent: 0, inputTimes: [] };
 window.teleosand = state;
 
 let ws = null;
 let scene = null;
 let device = null;
-let seq = 0;
+let inputPoll = null;
+// Readings older than this (s) are not sent again by the input clock.
+const HOLD = 1.0;
+const clock = new Worker(new URL("./input-clock.js", import.meta.url));
+clock.onmessage = (e) => {
+  if (e.data.type === "sent") {
+    state.inputTimes.push(e.data.at);
+    if (state.inputTimes.length > 2000) state.inputTimes.splice(0, 1000);
+  } else if (e.data.type === "error") {
+    state.errors.push(e.data);
+  }
+};
 
 function show(id) {
   for (const p of panels) $(p).hidden = p !== id;
@@ -135,19 +148,32 @@ function startTrial(setup) {
   if (!scene) {
     scene = new SandingScene($("view3d"));
     device = new InputDevice($("view3d"), (x, y) => scene.pointerToPartX(x, y));
+    for (const ev of ["pointermove", "pointerdown", "pointerup", "wheel"]) {
+      window.addEventListener(ev, () => { if (inputPoll) readDevice(); });
+    }
   }
   scene.setup(setup);
   $("hud-finish").hidden = !setup.allow_finish;
-  requestAnimationFrame(inputLoop);
+  const rate = setup.input_rate || 60;
+  const scheme = location.protocol === "https:" ? "wss" : "ws";
+  clock.postMessage({ type: "start", url: `${scheme}://${location.host}/ws`, token: state.token, rate, hold: HOLD });
+  clearInterval(inputPoll);
+  inputPoll = setInterval(readDevice, 1000 / rate);
+  readDevice();
 }
 
-function inputLoop() {
-  if (!state.setup || state.view?.step === "questionnaire") return;
+// Read the device (as often as the main thread is free) and hand it to the input clock.
+function readDevice() {
+  if (!state.setup || state.view?.step === "questionnaire") {
+    clearInterval(inputPoll);
+    inputPoll = null;
+    clock.postMessage({ type: "stop" });
+    return;
+  }
   const r = device.read();
-  send({ type: "input", seq: seq++, stick: r.stick, target_x: r.target_x, trigger: r.trigger, source: r.source });
+  clock.postMessage({ type: "reading", reading: { stick: r.stick, target_x: r.target_x, trigger: r.trigger, source: r.source } });
   $("hud-device").textContent = r.source;
   $("hud-trigger").style.width = `${Math.round(100 * r.trigger)}%`;
-  requestAnimationFrame(inputLoop);
 }
 
 function hud(frame) {
