@@ -30,10 +30,15 @@ def free_port() -> int:
 
 @contextlib.contextmanager
 def live_server(
-    db: Path, protocol: Protocol, three_dir: Path | None = None, **options: Any
+    db: Path,
+    protocol: Protocol,
+    three_dir: Path | None = None,
+    port: int | None = None,
+    **options: Any,
 ) -> Iterator[str]:
-    """Serve the app until the block ends; yields its base URL (``options``: create_app's)."""
-    port = free_port()
+    """Serve the app until the block ends (on ``port``, else a free one); yields its base URL
+    (``options``: create_app's)."""
+    port = free_port() if port is None else port
     app = create_app(db, protocol, three_dir=three_dir, experimenter_key=KEY, **options)
     server = uvicorn.Server(server_config(app, port=port, log_level="warning"))
     thread = threading.Thread(target=server.run, name="uvicorn", daemon=True)

@@ -545,3 +545,52 @@ def test_the_frame_rate_and_the_input_rate_by_window_size(
     print(f"{size[0]}x{size[1]}: {clock['fps']:.1f} fps, inputs {clock}")
     assert clock["input_hz"] == pytest.approx(60.0, rel=0.15)
     assert clock["stale_frames"] == 0
+
+
+# -- a lost connection -----------------------------------------------------------------------
+
+
+def test_a_lost_connection_covers_the_trial_and_reconnects(playwright: Any, tmp_path: Path) -> None:
+    from .live import free_port
+
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    path, port, protocol = tmp_path / "x.sqlite", free_port(), _protocol(practice=30.0)
+    try:
+        ctx = browser.new_context(viewport={"width": 1280, "height": 800})
+        ctx.add_init_script(FAKE_PAD)
+        ctx.set_default_timeout(20_000)
+        with live_server(path, protocol, port=port) as url:
+            p = Page(ctx.new_page())
+            p.begin(url)
+            p.pad(1.0, 1.0)
+            p.start_trial()
+        # The server is gone mid-trial.
+        p.wait("!window.teleosand.connected && !document.querySelector('#offline').hidden")
+        assert p.page.locator("#offline-title").inner_text() == "Connection lost"
+        assert p.page.locator("#hud-finish").is_disabled()
+        shot = _shot(p.page, "lost-connection", tmp_path)
+        p.page.click("#hud-finish", force=True, timeout=2000)  # covered and disabled: nothing
+        time.sleep(1.0)  # a few attempts while the server is away
+        assert p.js("window.teleosand.reconnects") >= 2
+        with live_server(path, protocol, port=port):  # back: the page resumes by itself
+            p.wait("window.teleosand.connected && document.querySelector('#offline').hidden")
+            p.wait("window.teleosand.view.kind === 'instructions'")  # as any resumed session
+            p.page.click("#slide-next")
+            p.wait("window.teleosand.view.step === 'trial-intro'")
+            assert p.step()["kind"] == "practice"  # the dropped trial starts again
+            assert not p.page.locator("#hud-finish").is_disabled()
+            p.start_trial()
+            # Opened in another tab: this page says so and does not fight for the session.
+            other = Page(ctx.new_page())
+            other.page.goto(f"http://127.0.0.1:{port}/?resume={p.js('window.teleosand.token')}")
+            other.wait("window.teleosand.view && window.teleosand.connected")
+            p.wait("!document.querySelector('#offline').hidden")
+            title = p.page.locator("#offline-title").inner_text()
+            _shot(p.page, "taken-over", tmp_path)
+            time.sleep(1.0)
+            assert other.js("window.teleosand.connected")  # not taken back
+            assert not p.errors
+    finally:
+        browser.close()
+    assert title == "This session continues in another window"
+    assert shot.stat().st_size > 10_000

@@ -50,11 +50,57 @@ function showError(text) {
   showError.timer = setTimeout(() => { box.hidden = true; }, 6000);
 }
 
+// The connection: lost, it is tried again with a growing delay (0.5 s doubling to 8 s) and
+// the same token, and until then an overlay covers the page and its controls are inert. A
+// session taken over by another page, or withdrawn, is not reconnected.
+const RETRY_FIRST = 500, RETRY_MAX = 8000;
+let retry = RETRY_FIRST;
+let ended = null; // why the connection must not be tried again, or null
+
+function offline(title, text) {
+  $("offline-title").textContent = title;
+  $("offline-text").textContent = text;
+  $("offline").hidden = false;
+  document.querySelector("main").inert = true;
+  $("hud-finish").disabled = true;
+}
+
+function online() {
+  $("offline").hidden = true;
+  document.querySelector("main").inert = false;
+  $("hud-finish").disabled = false;
+}
+
 function connect(token) {
   const scheme = location.protocol === "https:" ? "wss" : "ws";
   ws = new WebSocket(`${scheme}://${location.host}/ws`);
-  ws.onopen = () => { state.connected = true; $("status").textContent = "connected"; send({ type: "hello", token }); };
-  ws.onclose = () => { state.connected = false; $("status").textContent = "disconnected - reload the page to continue"; };
+  ws.onopen = () => {
+    state.connected = true;
+    retry = RETRY_FIRST;
+    $("status").textContent = "connected";
+    online();
+    send({ type: "hello", token: state.token || token });
+  };
+  ws.onclose = (e) => {
+    state.connected = false;
+    clock.postMessage({ type: "stop" });
+    state.setup = null;
+    if (e.code === 4001) ended = "taken-over";
+    if (e.code === 4002) ended = "withdrawn";
+    if (ended === "taken-over") {
+      $("status").textContent = "continued in another window";
+      offline("This session continues in another window",
+        "It was opened in another browser window or tab, and goes on there. Close this one.");
+      return;
+    }
+    if (ended) { $("status").textContent = "ended"; return; }
+    $("status").textContent = "disconnected - reconnecting";
+    offline("Connection lost",
+      "The connection to the server was lost. Reconnecting… The test in progress will start again; earlier tests are saved.");
+    state.reconnects = (state.reconnects || 0) + 1;
+    setTimeout(() => connect(token), retry);
+    retry = Math.min(RETRY_MAX, 2 * retry);
+  };
   ws.onmessage = (e) => onMessage(JSON.parse(e.data));
 }
 
@@ -85,6 +131,7 @@ function onMessage(msg) {
       break;
     case "error":
       state.errors.push(msg);
+      if (msg.code === "taken-over") ended = "taken-over";
       if (msg.code === "unknown-session") {
         localStorage.removeItem(TOKEN_KEY);
         show("landing");
