@@ -652,3 +652,39 @@ def test_pause_abort_and_the_attempts_logged(server: tuple[str, Path]) -> None:
     assert who.token == token
     assert outcomes == [("practice", 0, "aborted"), ("practice", 0, "saved")]
     assert frames
+
+
+def test_the_input_channel_feeds_only_the_page_that_holds_the_session(
+    server: tuple[str, Path],
+) -> None:
+    url, _ = server
+    token = add_participant(url)
+    with _ws(url) as lone:  # no page has the session open: refused
+        _send(lone, {"type": "hello", "token": token, "channel": "input"})
+        assert _recv(lone)["code"] == "unknown-session"
+    with _ws(url) as page, _ws(url) as feed:
+        _hello(page, token)
+        _send(page, {"type": "consent", "agree": True})
+        view = _recv(page)
+        while view.get("step") != "trial-intro":
+            _send(page, {"type": "next"})
+            view = _recv(page)
+        _send(feed, {"type": "hello", "token": token, "channel": "input"})
+        assert _recv(feed)["type"] == "input-channel"
+        _send(feed, {"type": "next"})  # the channel carries inputs only
+        assert _recv(feed)["code"] == "not-allowed"
+        _send(page, {"type": "next"})
+        _until(page, "trial")
+        for seq in range(3):
+            _send(feed, {"type": "input", "seq": seq, "stick": 0.5, "trigger": 1.0,
+                         "source": "gamepad"})  # fmt: skip
+        frame = _until(page, "frame")
+        for _ in range(60):
+            frame = _until(page, "frame")
+            if frame["v"] > 0.0:
+                break
+        assert frame["v"] > 0.0  # the channel's input drives the page's trial
+        with _ws(url) as other:  # taken over: the old channel feeds nobody
+            _hello(other, token)
+            _send(feed, {"type": "input", "seq": 9, "trigger": 0.0})
+            assert _until(feed, "error")["code"] == "taken-over"
