@@ -22,7 +22,8 @@ Page to server:
 
 Server to page: ``session`` (token and participant number), ``view`` (the step to show),
 ``trial`` (the geometry and colours of a trial that starts), ``frame`` (60 per second while a
-trial runs), ``saved`` (a trial is committed), ``error`` (``code`` and ``message``).
+trial runs), ``saved`` (a trial is committed), ``error`` (``code`` and ``message``), and to an
+input channel ``input-channel`` (attached; nothing else but errors follows).
 
 Examples
 --------
