@@ -1,6 +1,8 @@
 // The page's logic: one websocket to the server, which runs the session. The page shows the
 // step the server says (slides, trial introductions, the running trial, the questionnaire)
-// and sends the operator's input at every animation frame while a trial runs. The resume
+// and has its input clock (input-clock.js, a worker with its own websocket) send the
+// operator's input at the trial's `input_rate` while a trial runs, independent of rendering:
+// a slow or stalled renderer must not starve the server's watchdog and lift the pad. The resume
 // token lives in localStorage, so a reloaded or reopened tab continues the session.
 // Server text is put in the page with textContent only, never as HTML.
 
@@ -13,13 +15,24 @@ const panels = ["landing", "slide", "intro", "trial", "questionnaire", "done"];
 
 // The page's state, readable by tests and by an experimenter in the console.
 const state = { token: null, participant: null, view: null, setup: null, lastFrame: null,
-  frames: 0, saved: [], errors: [], connected: false, sent: 0 };
+  frames: 0, saved: [], errors: [], connected: false, sent: 0, inputTimes: [] };
 window.teleosand = state;
 
 let ws = null;
 let scene = null;
 let device = null;
-let seq = 0;
+let inputPoll = null;
+// Readings older than this (s) are not sent again by the input clock.
+const HOLD = 1.0;
+const clock = new Worker(new URL("./input-clock.js", import.meta.url));
+clock.onmessage = (e) => {
+  if (e.data.type === "sent") {
+    state.inputTimes.push(e.data.at);
+    if (state.inputTimes.length > 2000) state.inputTimes.splice(0, 1000);
+  } else if (e.data.type === "error") {
+    state.errors.push(e.data);
+  }
+};
 
 function show(id) {
   for (const p of panels) $(p).hidden = p !== id;
@@ -37,11 +50,57 @@ function showError(text) {
   showError.timer = setTimeout(() => { box.hidden = true; }, 6000);
 }
 
+// The connection: lost, it is tried again with a growing delay (0.5 s doubling to 8 s) and
+// the same token, and until then an overlay covers the page and its controls are inert. A
+// session taken over by another page, or withdrawn, is not reconnected.
+const RETRY_FIRST = 500, RETRY_MAX = 8000;
+let retry = RETRY_FIRST;
+let ended = null; // why the connection must not be tried again, or null
+
+function offline(title, text) {
+  $("offline-title").textContent = title;
+  $("offline-text").textContent = text;
+  $("offline").hidden = false;
+  document.querySelector("main").inert = true;
+  $("hud-finish").disabled = true;
+}
+
+function online() {
+  $("offline").hidden = true;
+  document.querySelector("main").inert = false;
+  $("hud-finish").disabled = false;
+}
+
 function connect(token) {
   const scheme = location.protocol === "https:" ? "wss" : "ws";
   ws = new WebSocket(`${scheme}://${location.host}/ws`);
-  ws.onopen = () => { state.connected = true; $("status").textContent = "connected"; send({ type: "hello", token }); };
-  ws.onclose = () => { state.connected = false; $("status").textContent = "disconnected - reload the page to continue"; };
+  ws.onopen = () => {
+    state.connected = true;
+    retry = RETRY_FIRST;
+    $("status").textContent = "connected";
+    online();
+    send({ type: "hello", token: state.token || token });
+  };
+  ws.onclose = (e) => {
+    state.connected = false;
+    clock.postMessage({ type: "stop" });
+    state.setup = null;
+    if (e.code === 4001) ended = "taken-over";
+    if (e.code === 4002) ended = "withdrawn";
+    if (ended === "taken-over") {
+      $("status").textContent = "continued in another window";
+      offline("This session continues in another window",
+        "It was opened in another browser window or tab, and goes on there. Close this one.");
+      return;
+    }
+    if (ended) { $("status").textContent = "ended"; return; }
+    $("status").textContent = "disconnected - reconnecting";
+    offline("Connection lost",
+      "The connection to the server was lost. Reconnecting… The test in progress will start again; earlier tests are saved.");
+    state.reconnects = (state.reconnects || 0) + 1;
+    setTimeout(() => connect(token), retry);
+    retry = Math.min(RETRY_MAX, 2 * retry);
+  };
   ws.onmessage = (e) => onMessage(JSON.parse(e.data));
 }
 
@@ -72,6 +131,7 @@ function onMessage(msg) {
       break;
     case "error":
       state.errors.push(msg);
+      if (msg.code === "taken-over") ended = "taken-over";
       if (msg.code === "unknown-session") {
         localStorage.removeItem(TOKEN_KEY);
         show("landing");
@@ -135,19 +195,32 @@ function startTrial(setup) {
   if (!scene) {
     scene = new SandingScene($("view3d"));
     device = new InputDevice($("view3d"), (x, y) => scene.pointerToPartX(x, y));
+    for (const ev of ["pointermove", "pointerdown", "pointerup", "wheel"]) {
+      window.addEventListener(ev, () => { if (inputPoll) readDevice(); });
+    }
   }
   scene.setup(setup);
   $("hud-finish").hidden = !setup.allow_finish;
-  requestAnimationFrame(inputLoop);
+  const rate = setup.input_rate || 60;
+  const scheme = location.protocol === "https:" ? "wss" : "ws";
+  clock.postMessage({ type: "start", url: `${scheme}://${location.host}/ws`, token: state.token, rate, hold: HOLD });
+  clearInterval(inputPoll);
+  inputPoll = setInterval(readDevice, 1000 / rate);
+  readDevice();
 }
 
-function inputLoop() {
-  if (!state.setup || state.view?.step === "questionnaire") return;
+// Read the device (as often as the main thread is free) and hand it to the input clock.
+function readDevice() {
+  if (!state.setup || state.view?.step === "questionnaire") {
+    clearInterval(inputPoll);
+    inputPoll = null;
+    clock.postMessage({ type: "stop" });
+    return;
+  }
   const r = device.read();
-  send({ type: "input", seq: seq++, stick: r.stick, target_x: r.target_x, trigger: r.trigger, source: r.source });
+  clock.postMessage({ type: "reading", reading: { stick: r.stick, target_x: r.target_x, trigger: r.trigger, source: r.source } });
   $("hud-device").textContent = r.source;
   $("hud-trigger").style.width = `${Math.round(100 * r.trigger)}%`;
-  requestAnimationFrame(inputLoop);
 }
 
 function hud(frame) {
