@@ -1,4 +1,4 @@
-"""``teleosand ros-node`` and ``teleosand ros-plant``: the ROS 1 nodes (needs rospy).
+"""``teleosand ros-node``, ``ros-plant`` and ``ros-relay``: the ROS 1 nodes (needs rospy).
 
 The options here are conveniences for the most used private parameters; a parameter on the
 parameter server (from a launch file, ``rosparam`` or ``_name:=value`` on this command line)
@@ -28,7 +28,7 @@ def _ros_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_parsers(sub: Any) -> None:
-    """Add ``ros-node`` and ``ros-plant`` to an ``argparse`` subparsers object."""
+    """Add ``ros-node``, ``ros-plant`` and ``ros-relay`` to an ``argparse`` subparsers object."""
     p = command(sub, "ros-node", _cmd_ros_node)
     p.add_argument("--config", metavar="TOML", help="controller configuration file (~config)")
     p.add_argument(
@@ -52,6 +52,12 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--name", default="teleosand_plant", help="node name")
     _ros_args(p)
 
+    p = command(sub, "ros-relay", _cmd_ros_relay)
+    quantity(p, "--timeout", "s", help="zero force after setpoints this old, e.g. 150ms (~timeout)")
+    quantity(p, "--rate", "Hz", help="age checks and zeros per second, e.g. 200Hz (~rate)")
+    p.add_argument("--name", default="teleosand_relay", help="node name")
+    _ros_args(p)
+
 
 def _defaults(args: argparse.Namespace, keys: tuple[str, ...]) -> dict[str, Any]:
     return {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
@@ -63,11 +69,15 @@ def _run_ros(args: argparse.Namespace, which: str, keys: tuple[str, ...]) -> int
     require_ros()
     if which == "node":
         from ..ros.node import run_controller_node as run
+    elif which == "relay":
+        from ..ros.relay import run_relay_node as run
     else:
         from ..ros.plant import run_plant_node as run
     defaults = _defaults(args, keys)
-    if "rate" in defaults:  # a parameter's quantity carries its unit
-        defaults["rate"] = f"{defaults['rate']!r}Hz"
+    # A parameter's quantity carries its unit.
+    for key, unit in (("rate", "Hz"), ("timeout", "s")):
+        if key in defaults:
+            defaults[key] = f"{defaults[key]!r}{unit}"
     return run(args.name, args.ros_args, defaults)
 
 
@@ -92,3 +102,16 @@ def _cmd_ros_plant(args: argparse.Namespace) -> int:
     WrenchStamped force out.
     """
     return _run_ros(args, "plant", ("plant", "rate"))
+
+
+def _cmd_ros_relay(args: argparse.Namespace) -> int:
+    """Force-setpoint watchdog next to a driver that holds the last force (ROS 1 node).
+
+    Forward the controller's force setpoints (geometry_msgs/WrenchStamped on force_setpoint,
+    optionally std_msgs/Float32) to the driver's topics (force_command, force_command_scalar;
+    remap them to the driver's) and publish zero force at ~rate while the newest setpoint is
+    older than ~timeout (or ~topics/heartbeat older than ~heartbeat_timeout), or is NaN or
+    negative. Run it beside the driver, so that a killed or hung controller cannot leave the
+    pad pressing; see docs/ros.md, 'Force-setpoint relay'.
+    """
+    return _run_ros(args, "relay", ("timeout", "rate"))
