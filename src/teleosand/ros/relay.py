@@ -324,9 +324,14 @@ class RelayNode:
                 self.zeros += 1
 
     def _run(self) -> None:
-        while not rospy.is_shutdown():
-            self.pacer.wait()
-            self.tick()
+        try:
+            while not rospy.is_shutdown():
+                self.pacer.wait()
+                self.tick()
+        except Exception as err:  # a bug: without this thread no zero comes, so stop loudly
+            rospy.logfatal("relay failed: %r", err)
+            rospy.signal_shutdown(f"relay failed: {err!r}")
+            raise
 
     def _shutdown(self) -> None:
         with self._lock:
