@@ -227,6 +227,21 @@ def _result(
     )
 
 
+def _law_inputs(
+    value: float, name: str, unit: str, speed: float, heading: float, k2: float, edge: Edge,
+    sander: Sander, preston: Preston | float, speed_model: SpeedModel, beyond_model: BeyondModel,
+) -> tuple[float, float, float, float, float, BeyondModel]:  # fmt: skip
+    """The checked scalars of the law at an edge: (value, travel speed, heading, Preston
+    coefficient, abrasive speed, what to do beyond the pad model)."""
+    _check_law(k2, edge, sander, speed_model)
+    beyond = check_beyond_model(beyond_model)
+    x = float(non_negative(name, value, unit))
+    v_l = float(non_negative("speed", speed, "m/s"))
+    psi = float(finite("heading", heading, "rad"))
+    kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
+    return x, v_l, psi, kp, float(speed_model.mean_speed(sander, v_l)), beyond
+
+
 def force_for_depth_at_edge(
     depth: float,
     speed: float,
@@ -279,13 +294,9 @@ def force_for_depth_at_edge(
             depth, speed, c1, c2, heading, sander=sander, preston=preston,
             speed_model=speed_model, beyond_model=beyond_model,
         )  # fmt: skip
-    _check_law(c2, e, sander, speed_model)
-    beyond = check_beyond_model(beyond_model)
-    h = float(non_negative("depth", depth, "m"))
-    v_l = float(non_negative("speed", speed, "m/s"))
-    psi = float(finite("heading", heading, "rad"))
-    kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
-    v = float(speed_model.mean_speed(sander, v_l))
+    h, v_l, psi, kp, v, beyond = _law_inputs(
+        depth, "depth", "m", speed, heading, c2, e, sander, preston, speed_model, beyond_model
+    )
     g = h * v_l / (kp * v)
     R, s = sander.pad_radius, sander.stiffness
     d = _overhang.offset_for_ratio(g, c1, c2, R, s, psi, e.angle, e.distance)
@@ -327,13 +338,9 @@ def depth_for_force_at_edge(
             force, speed, c1, c2, heading, sander=sander, preston=preston,
             speed_model=speed_model, beyond_model=beyond_model,
         )  # fmt: skip
-    _check_law(c2, e, sander, speed_model)
-    beyond = check_beyond_model(beyond_model)
-    f = float(non_negative("force", force, "N"))
-    v_l = float(non_negative("speed", speed, "m/s"))
-    psi = float(finite("heading", heading, "rad"))
-    kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
-    v = float(speed_model.mean_speed(sander, v_l))
+    f, v_l, psi, kp, v, beyond = _law_inputs(
+        force, "force", "N", speed, heading, c2, e, sander, preston, speed_model, beyond_model
+    )
     R, s = sander.pad_radius, sander.stiffness
     d = _overhang.offset_for_force(f, c1, c2, R, s, e.angle, e.distance)
     w = _overhang.convex_width(d, c1, c2, R, psi, e.angle, e.distance)
