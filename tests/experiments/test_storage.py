@@ -449,3 +449,52 @@ def test_a_withdrawn_participant_leaves_only_their_number(tmp_path: Path) -> Non
     assert db.create_participant(protocol).number == 3  # 1 is not given again
     with pytest.raises(SessionError):
         db.create_participant(protocol, label="stays")
+
+
+def _file_bytes(path: Path) -> bytes:
+    """The database file and its write-ahead log, as they lie on disk."""
+    wal = path.with_name(path.name + "-wal")
+    return path.read_bytes() + (wal.read_bytes() if wal.exists() else b"")
+
+
+def test_a_withdrawn_participants_words_are_gone_from_the_file_itself(tmp_path: Path) -> None:
+    path = tmp_path / "x.sqlite"
+    protocol = quick_protocol(practice=None)
+    db, s = consented(path, protocol)
+    run_trial(s)
+    words = "my-private-remark-7c1f"
+    db.save_questionnaire(s.record.id, [], words)
+    assert words.encode() in _file_bytes(path)
+    db.withdraw(s.number)
+    # SQLite only unlinks deleted rows: without overwriting, the text stays in free pages.
+    assert words.encode() not in _file_bytes(path)
+    db.close()
+    assert words.encode() not in path.read_bytes()
+
+
+def test_withdrawal_also_reaches_the_copies_kept_before_a_migration(tmp_path: Path) -> None:
+    path = tmp_path / "lab.sqlite"
+    protocol = quick_protocol(practice=None)
+    db, s = consented(path, protocol)
+    run_trial(s)
+    words = "remark-kept-in-the-copy-93ab"
+    db.save_questionnaire(s.record.id, [], words)
+    stays = db.create_participant(protocol, label="stays")
+    db.close()
+    raw = sqlite3.connect(path)  # as version 2 wrote it
+    for table in ("attempts", "withdrawals"):
+        raw.execute(f"DROP TABLE {table}")
+    raw.execute("DROP INDEX IF EXISTS participants_label")
+    raw.execute("ALTER TABLE participants DROP COLUMN label")
+    raw.execute("UPDATE meta SET value = '2' WHERE key = 'schema'")
+    raw.commit()
+    raw.close()
+    with Storage(path) as db:
+        copy = tmp_path / "lab.schema2.sqlite"
+        assert words.encode() in copy.read_bytes()
+        assert db.withdraw(s.number) == 1
+    assert words.encode() not in copy.read_bytes()
+    assert words.encode() not in _file_bytes(path)
+    kept = sqlite3.connect(copy)
+    assert kept.execute("SELECT number FROM participants").fetchall() == [(stays.number,)]
+    assert kept.execute("SELECT COUNT(*) FROM trials").fetchone() == (0,)

@@ -361,6 +361,39 @@ def _converted(row: tuple[Any, ...], fields: tuple[Callable[[Any], Any], ...]) -
     return [convert(value) for convert, value in zip(fields, row, strict=True)]
 
 
+def _withdraw_from_copy(path: Path, number: int) -> None:
+    """Delete participant ``number`` from a copy of an older schema, and overwrite the freed
+    pages: every schema keys ``participants`` by number and links the rest by
+    ``participant_id`` (``samples`` through ``trials``)."""
+    db = sqlite3.connect(str(path), isolation_level=None)
+    try:
+        db.execute("PRAGMA secure_delete = ON")
+        row = db.execute("SELECT id FROM participants WHERE number = ?", (number,)).fetchone()
+        if row is None:
+            return
+        tables = [r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
+        linked = [
+            t
+            for t in tables
+            if t != "participants"
+            and "participant_id" in [c[1] for c in db.execute(f"PRAGMA table_info({t})")]
+        ]
+        db.execute("BEGIN IMMEDIATE")
+        if "samples" in tables:
+            db.execute(
+                "DELETE FROM samples WHERE trial_id IN"
+                " (SELECT id FROM trials WHERE participant_id = ?)",
+                row,
+            )
+        for table in sorted(linked, key=lambda t: t == "trials"):  # trials after what cites them
+            db.execute(f"DELETE FROM {table} WHERE participant_id = ?", row)
+        db.execute("DELETE FROM participants WHERE id = ?", row)
+        db.execute("COMMIT")
+        db.execute("VACUUM")
+    finally:
+        db.close()
+
+
 class Storage:
     """An experiment database; safe to share between threads (one lock per connection).
 
@@ -384,6 +417,8 @@ class Storage:
             self._db.execute("PRAGMA journal_mode = WAL")
             self._db.execute("PRAGMA synchronous = FULL")
             self._db.execute("PRAGMA foreign_keys = ON")
+            # A withdrawn person's data must leave the file, not only its tables.
+            self._db.execute("PRAGMA secure_delete = ON")
             self._backup_before_migrating()
             with self._transaction():
                 # Statement by statement: executescript() would commit the open transaction.
@@ -646,7 +681,16 @@ class Storage:
                 "INSERT INTO withdrawals (number, withdrawn_at) VALUES (?, ?)",
                 (number, time.time() if now is None else now),
             )
+        with self._lock:
+            # The log still holds the pages as they were before the deletion.
+            self._db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+        for copy in self.migration_copies():
+            _withdraw_from_copy(copy, number)
         return int(trials)
+
+    def migration_copies(self) -> list[Path]:
+        """The copies of this file kept before a migration (``NAME.schemaN.sqlite``)."""
+        return sorted(self.path.parent.glob(f"{self.path.stem}.schema*{self.path.suffix}"))
 
     def record_attempt(self, attempt: Attempt) -> None:
         """Log one start of a trial and how it ended."""
