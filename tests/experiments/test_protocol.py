@@ -110,12 +110,12 @@ def test_williams_squares_balance_positions_and_carry_over(n: int) -> None:
     assert len(set(counts.values())) == 1  # each condition follows each other equally often
 
 
-def test_order_is_random_per_participant_and_reproducible() -> None:
+def test_orders_are_permutations_fixed_by_the_participant_number_and_varied() -> None:
     p = load_builtin_protocol()
     orders = [p.order_for(n) for n in range(1, 41)]
     assert all(sorted(o) == [0, 1, 2, 3] for o in orders)
     assert orders == [p.order_for(n) for n in range(1, 41)]
-    assert len(set(orders)) > 10  # 24 permutations exist; 40 draws meet many of them
+    assert len(set(orders)) > 10  # 24 permutations exist; the Williams blocks meet many
     first = [o[0] for o in orders]
     assert all(first.count(i) >= 4 for i in range(4))  # each condition comes first sometimes
 
