@@ -32,6 +32,12 @@ def values(kind: str, msg: Any) -> list[Any]:
     if kind == "TwistStamped":
         v = msg.twist.linear
         return [msg.header.stamp.to_sec(), v.x, v.y, v.z]
+    if kind == "Twist":  # unstamped, as a UR twist_controller takes it
+        v, w = msg.linear, msg.angular
+        return [None, v.x, v.y, v.z, w.x, w.y, w.z]
+    if kind == "TwistStampedFrame":
+        v = msg.twist.linear
+        return [msg.header.stamp.to_sec(), v.x, v.y, v.z, msg.header.frame_id]
     if kind == "PoseStamped":
         p = msg.pose.position
         return [msg.header.stamp.to_sec(), p.x, p.y]
@@ -44,13 +50,15 @@ def main() -> None:
     # Imported here, not at the top: pytest's doctest collection imports every module of
     # tests/, also where ROS is not installed.
     import rospy
-    from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+    from geometry_msgs.msg import PoseStamped, Twist, TwistStamped, WrenchStamped
     from sensor_msgs.msg import Joy
     from std_msgs.msg import Float32, String
 
     types = {
         "WrenchStamped": WrenchStamped,
         "TwistStamped": TwistStamped,
+        "TwistStampedFrame": TwistStamped,
+        "Twist": Twist,
         "PoseStamped": PoseStamped,
         "Float32": Float32,
         "String": String,

@@ -7,11 +7,15 @@ hardware interfaces (:mod:`.adapters`): a :class:`~teleosand.devices.Gamepad` re
 :class:`~teleosand.devices.ForceUnit` publishing the setpoint as
 ``geometry_msgs/WrenchStamped`` and ``std_msgs/Float32``. The plant node (:mod:`.plant`)
 puts :class:`~teleosand.devices.SimRobot` and :class:`~teleosand.devices.SimForceUnit`
-behind topics, for a full loop without hardware.
+behind topics, for a full loop without hardware. For arm drivers, the node can read the tool
+from TF and send a driver's twist and wrench (:class:`~.adapters.TfToolState`,
+:class:`~.adapters.TwistCommand`; the part's pose in the base frame is
+:class:`~.frames.PartPose`).
 
 Only :mod:`.adapters`, :mod:`.master`, :mod:`.node` and :mod:`.plant` import rospy, and they
 import it guarded: without ROS 1 they can be imported (for documentation and doctests) but
-not used. :mod:`.settings`, :mod:`.joy`, :mod:`.status` and :mod:`.pacing` are plain Python.
+not used. :mod:`.settings`, :mod:`.frames`, :mod:`.joy`, :mod:`.status` and :mod:`.pacing` are plain
+Python.
 """
 
 from .joy import JoyMapping, JoyReader, MalformedMessageError

@@ -20,12 +20,15 @@ __all__ = [
     "PoseStamped",
     "RosUnavailableError",
     "String",
+    "TransformStamped",
+    "Twist",
     "TwistStamped",
     "WrenchStamped",
     "require_ros",
     "rosgraph",
     "rospy",
     "stamp_seconds",
+    "tf2_ros",
 ]
 
 ROS_IMPORT_ERROR: ImportError | None = None
@@ -33,13 +36,20 @@ ROS_IMPORT_ERROR: ImportError | None = None
 try:
     import rosgraph
     import rospy
-    from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+    import tf2_ros
+    from geometry_msgs.msg import (
+        PoseStamped,
+        TransformStamped,
+        Twist,
+        TwistStamped,
+        WrenchStamped,
+    )
     from sensor_msgs.msg import Joy
     from std_msgs.msg import Float32, Float64, String
 except ImportError as err:  # pragma: no cover - exercised only on machines without ROS
     ROS_IMPORT_ERROR = err
-    rosgraph = rospy = PoseStamped = TwistStamped = WrenchStamped = Joy = None
-    Float32 = Float64 = String = None
+    rosgraph = rospy = tf2_ros = PoseStamped = TwistStamped = WrenchStamped = Joy = None
+    Twist = TransformStamped = Float32 = Float64 = String = None
 
 
 def require_ros() -> None:
@@ -48,8 +58,8 @@ def require_ros() -> None:
         raise RosUnavailableError(
             f"ROS 1 is not importable ({ROS_IMPORT_ERROR}): install the Debian packages "
             "(apt-get install ros-core python3-rospy python3-rostopic python3-geometry-msgs "
-            "python3-sensor-msgs python3-std-msgs) and re-run `make setup`, which links "
-            "/usr/lib/python3/dist-packages into the venv"
+            "python3-sensor-msgs python3-std-msgs python3-tf2-ros) and re-run `make setup`, "
+            "which links /usr/lib/python3/dist-packages into the venv"
         )
 
 

@@ -38,8 +38,16 @@ from ..parts import Part
 from ..teleop.loop import TeleopLoop
 from ..teleop.operators import GamepadOperator, OperatorInput, StickMotion
 from ..teleop.run import part_curvature
-from ._ros1 import String, require_ros, rospy
-from .adapters import OrbitalSpeedInput, RosForceUnit, RosJoyGamepad, RosRobot
+from ._ros1 import String, TransformStamped, require_ros, rospy, tf2_ros
+from .adapters import (
+    OrbitalSpeedInput,
+    RosForceUnit,
+    RosJoyGamepad,
+    RosRobot,
+    TfToolState,
+    TwistCommand,
+)
+from .frames import PartPose
 from .master import MasterWatch
 from .pacing import Pacer
 from .settings import ControllerNodeSettings, controller_config_from_params, load_part
@@ -49,6 +57,7 @@ __all__ = [
     "ControllerNode",
     "RosTeleopController",
     "init_node",
+    "part_transform",
     "private_params",
     "run_controller_node",
     "run_node",
@@ -123,6 +132,20 @@ def warm_up(config: ControllerConfig, part: Part) -> float:
     return time.perf_counter() - t0
 
 
+def part_transform(pose: PartPose, base_frame: str, part_frame: str) -> Any:
+    """The ``geometry_msgs/TransformStamped`` ``base_frame -> part_frame`` of ``pose``, for
+    ``/tf_static`` (stamped now)."""
+    require_ros()
+    msg = TransformStamped()
+    msg.header.stamp = rospy.Time.now()
+    msg.header.frame_id = base_frame
+    msg.child_frame_id = part_frame
+    t, r = msg.transform.translation, msg.transform.rotation
+    t.x, t.y, t.z = pose.xyz
+    r.x, r.y, r.z, r.w = pose.quaternion
+    return msg
+
+
 def _inputs_record(u: ControlInputs | None) -> dict[str, Any] | None:
     if u is None:
         return None
@@ -167,9 +190,37 @@ class ControllerNode:
         self.config = config
         topics = s.topics
         self.gamepad = RosJoyGamepad(topics.joy, s.joy)
-        self.robot = RosRobot(topics.twist, topics.pose, topics.twist_command, s.frame_id)
+        # TF only where something is looked up in it: the tool, or the part for a base-frame
+        # command whose orientation no parameter gives.
+        base_command = s.twist_frame == "base"
+        self.tf_buffer: Any = None
+        if s.tool_pose_source == "tf" or (base_command and s.part_pose is None):
+            self.tf_buffer = tf2_ros.Buffer()
+            self._tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self._static_tf: Any = None
+        if s.part_pose is not None:
+            # Latched on /tf_static: the node's own lookups, and any other node's, see it.
+            self._static_tf = tf2_ros.StaticTransformBroadcaster()
+            self._static_tf.sendTransform(part_transform(s.part_pose, s.base_frame, s.frame_id))
+        tool_state = None
+        if s.tool_pose_source == "tf":
+            tool_state = TfToolState(self.tf_buffer, s.frame_id, s.tool_frame, s.tf_window)
+        command = TwistCommand(
+            topics.twist_command,
+            stamped=s.twist_type == "stamped",
+            part_frame=s.frame_id,
+            base_frame=s.base_frame if base_command else None,
+            part_pose=s.part_pose,
+            buffer=self.tf_buffer,
+        )
+        self.robot = RosRobot(topics.twist, topics.pose, command, s.frame_id, tool_state)
         self.force_unit = RosForceUnit(
-            topics.force_setpoint, topics.force_setpoint_scalar, topics.force_measured, s.tool_frame
+            topics.force_setpoint,
+            topics.force_setpoint_scalar,
+            topics.force_measured,
+            s.force_frame,
+            s.force_axis,
+            s.force_sign,
         )
         self.orbital = OrbitalSpeedInput(topics.orbital_speed) if topics.orbital_speed else None
         self.controller = RosTeleopController(config, self.orbital, self._on_step)

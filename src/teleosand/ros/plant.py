@@ -7,6 +7,12 @@ threads and are queued with their arrival time; the tick applies them in order, 
 robot's delay counts from when the command reached it, as for a real driver. Each tick
 then publishes the measured twist, pose and force, all stamped with the tick's ROS time.
 
+With ``~publish_tf`` it is also a simulated arm as a driver states it: the tool on ``/tf`` as
+``~base_frame -> ~tool_frame``, the part lying at ``~part_pose`` in the base frame; with
+``~topics/twist`` and ``~topics/pose`` set to "" it publishes TF only. ``~twist_type`` and
+``~twist_frame`` make it take its velocity command as an arm driver does (an unstamped
+``Twist`` in the base frame for a UR ``twist_controller``), rotated into the part frame.
+
 Like a real driver, the plant does not trust a silent client: a velocity or force command
 older than ``~command_timeout`` gives way to zero velocity or zero force. A command it
 cannot take (NaN, a negative force) is refused the same way.
@@ -21,7 +27,17 @@ from typing import Any
 
 from ..devices import SimClock
 from ..errors import DeviceError
-from ._ros1 import Float32, PoseStamped, TwistStamped, WrenchStamped, require_ros, rospy
+from ._ros1 import (
+    Float32,
+    PoseStamped,
+    TransformStamped,
+    Twist,
+    TwistStamped,
+    WrenchStamped,
+    require_ros,
+    rospy,
+    tf2_ros,
+)
 from .master import MasterWatch
 from .node import private_params, run_node
 from .pacing import Pacer
@@ -65,12 +81,18 @@ class PlantNode:
         self._velocity_live = False
         self._force_live = False
         t = s.topics
+        command_type = TwistStamped if s.twist_type == "stamped" else Twist
         self._subscribers = [
-            rospy.Subscriber(t.twist_command, TwistStamped, self._on_twist, queue_size=10),
+            rospy.Subscriber(t.twist_command, command_type, self._on_twist, queue_size=10),
             rospy.Subscriber(t.force_setpoint_scalar, Float32, self._on_force, queue_size=10),
         ]
-        self.twist_publisher = rospy.Publisher(t.twist, TwistStamped, queue_size=10)
-        self.pose_publisher = rospy.Publisher(t.pose, PoseStamped, queue_size=10)
+        self.twist_publisher = (
+            rospy.Publisher(t.twist, TwistStamped, queue_size=10) if t.twist else None
+        )
+        self.pose_publisher = (
+            rospy.Publisher(t.pose, PoseStamped, queue_size=10) if t.pose else None
+        )
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster() if s.publish_tf else None
         self.force_publisher = rospy.Publisher(t.force_measured, WrenchStamped, queue_size=10)
         self.pacer = Pacer(s.rate)
         self.master_watch = MasterWatch(s.master_check_period)
@@ -82,8 +104,11 @@ class PlantNode:
         return float(rospy.get_time()) - self._t0
 
     def _on_twist(self, msg: Any) -> None:
-        v = msg.twist.linear
-        self._velocity_commands.append((float(v.x), float(v.y), self._now()))
+        v = msg.twist.linear if self.settings.twist_type == "stamped" else msg.linear
+        vx, vy = float(v.x), float(v.y)
+        if self.settings.twist_frame == "base":
+            vx, vy, _ = self.settings.part_pose.to_part((v.x, v.y, v.z))
+        self._velocity_commands.append((vx, vy, self._now()))
 
     def _on_force(self, msg: Any) -> None:
         self._force_commands.append((float(msg.data), self._now()))
@@ -140,9 +165,26 @@ class PlantNode:
         force.header.stamp = stamp
         force.header.frame_id = s.tool_frame
         force.wrench.force.z = self.force_unit.measured().force
-        self.twist_publisher.publish(twist)
-        self.pose_publisher.publish(pose)
+        if self.twist_publisher is not None:
+            self.twist_publisher.publish(twist)
+        if self.pose_publisher is not None:
+            self.pose_publisher.publish(pose)
         self.force_publisher.publish(force)
+        if self.tf_broadcaster is not None:
+            self.tf_broadcaster.sendTransform(self._tool_transform(stamp, state.position))
+
+    def _tool_transform(self, stamp: Any, position: tuple[float, float]) -> Any:
+        """``base_frame -> tool_frame``: the tool at ``position`` (m, part frame), oriented
+        as the part."""
+        s = self.settings
+        msg = TransformStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = s.base_frame
+        msg.child_frame_id = s.tool_frame
+        t, r = msg.transform.translation, msg.transform.rotation
+        t.x, t.y, t.z = s.part_pose.point_to_base((position[0], position[1], 0.0))
+        r.x, r.y, r.z, r.w = s.part_pose.quaternion
+        return msg
 
     def _run(self) -> None:
         while not self._stop.is_set() and not rospy.is_shutdown():

@@ -43,9 +43,11 @@ from ..files.reader import Fields, read_toml
 from ..files.scenario import builtin_names, load_builtin, load_part_file
 from ..parts import Part
 from ..teleop.plants import PLANTS, Plant
+from .frames import PartPose
 from .joy import JoyMapping
 
 __all__ = [
+    "FORCE_AXES",
     "ROS_SOURCE",
     "TELEOP_KEYS",
     "ControllerNodeSettings",
@@ -62,6 +64,15 @@ TELEOP_KEYS = ("preset", "targets", "width", "limits", "watchdog", "stationary")
 #: What errors about the nodes' parameters name as their source.
 ROS_SOURCE = "ROS parameters"
 
+#: ``~force_axis``: the wrench component that carries the force setpoint.
+FORCE_AXES = ("x", "y", "z")
+#: ``~tool_pose_source``: the tool's measured pose and twist from topics, or from TF.
+POSE_SOURCES = ("topic", "tf")
+#: ``~twist_type``: ``geometry_msgs/TwistStamped`` or the unstamped ``geometry_msgs/Twist``.
+TWIST_TYPES = ("stamped", "unstamped")
+#: ``~twist_frame``: the frame of the twist command, the part's or the robot's base frame.
+TWIST_FRAMES = ("part", "base")
+
 # The simulated plant of a ROS loop without hardware: the thesis's lag and delay (App. A).
 _DEFAULT_PLANT = "lag+delay"
 
@@ -77,21 +88,25 @@ class ControllerTopics:
     joy : str
         In, ``sensor_msgs/Joy``: the operator's gamepad.
     twist : str
-        In, ``geometry_msgs/TwistStamped``: the measured tool velocity in the part frame.
+        In, ``geometry_msgs/TwistStamped``: the measured tool velocity in the part frame
+        (not read with ``~tool_pose_source: tf``).
     pose : str
         In, ``geometry_msgs/PoseStamped``: the measured tool position in the part frame;
-        without it the curvature is the part's at the origin (right for constant curvature).
+        without it the curvature is the part's at the origin (right for constant curvature;
+        not read with ``~tool_pose_source: tf``).
     orbital_speed : str
         In, ``std_msgs/Float64``: the measured orbital speed, rad/s; off by default. Once
         configured it is a required input, stamped on arrival (it has no header).
     force_measured : str
         In, ``geometry_msgs/WrenchStamped``: the force unit's measurement (logged only).
     force_setpoint : str
-        Out, ``geometry_msgs/WrenchStamped``: the setpoint as ``wrench.force.z``, N.
+        Out, ``geometry_msgs/WrenchStamped``: the setpoint, N, on ``~force_axis`` with
+        ``~force_sign`` (``wrench.force.z``, positive, by default).
     force_setpoint_scalar : str
         Out, ``std_msgs/Float32``: the same setpoint, N, as scalar force-unit drivers take it.
     twist_command : str
-        Out, ``geometry_msgs/TwistStamped``: the commanded tool velocity, part frame.
+        Out, ``geometry_msgs/TwistStamped`` (or ``Twist``, ``~twist_type``): the commanded
+        tool velocity, in the part frame (or the base frame, ``~twist_frame``).
     status : str
         Out, ``std_msgs/String``: JSON, see :mod:`teleosand.ros.status`.
     """
@@ -136,10 +151,38 @@ class ControllerNodeSettings:
     velocity_feed : "measured" or float
         See :class:`~teleosand.teleop.TeleopLoop` (``~velocity_feed``).
     frame_id : str
-        The part frame: stamped on the twist command, and required of the measured twist and
-        pose unless they leave it empty (``~frame_id``, default ``part``).
+        The part frame: stamped on the twist command, required of the measured twist and
+        pose unless they leave it empty, and the frame TF is asked for the tool in
+        (``~frame_id``, default ``part``).
     tool_frame : str
-        Frame of the wrench setpoint (``~tool_frame``, default ``tool``).
+        The tool (pad centre) frame: the frame TF is asked for, and by default the wrench's
+        (``~tool_frame``, default ``tool``).
+    tool_pose_source : {"topic", "tf"}
+        Where the tool's measured pose and twist come from (``~tool_pose_source``): the
+        ``twist`` and ``pose`` topics, or TF (``frame_id <- tool_frame``; the twist from two
+        lookups ``tf_window`` apart, see :class:`~teleosand.ros.adapters.TfToolState`).
+    base_frame : str
+        The robot's base frame (``~base_frame``, default ``base``): the parent of the part's
+        static transform, and the frame of a twist command with ``twist_frame="base"``.
+    part_pose : PartPose or None
+        The part in the base frame (``~part_pose/xyz``, m, and ``~part_pose/rpy``, rad, with
+        their units); the node publishes it on ``/tf_static`` as ``base_frame -> frame_id``.
+        None: the transform is someone else's (a calibration's static publisher).
+    tf_window : float
+        Time between the two TF lookups the tool's velocity is taken from, s
+        (``~tf_window``, 20 ms).
+    twist_type : {"stamped", "unstamped"}
+        ``geometry_msgs/TwistStamped`` or ``geometry_msgs/Twist`` on the twist command
+        (``~twist_type``; a UR ``twist_controller`` takes ``Twist``).
+    twist_frame : {"part", "base"}
+        The frame of the twist command (``~twist_frame``): the part's, or the base frame
+        (the command rotated by the part's orientation in it).
+    force_axis : {"x", "y", "z"}
+        The wrench component that carries the force setpoint (``~force_axis``, z).
+    force_sign : int
+        +1 or -1: the setpoint's sign on that axis (``~force_sign``, +1).
+    force_frame : str
+        ``frame_id`` of the wrench setpoint (``~force_frame``, default ``tool_frame``).
     topics : ControllerTopics
     joy : JoyMapping
         ``~joy/stick_axis``, ``~joy/invert_stick``, ``~joy/trigger_axis``,
@@ -163,6 +206,15 @@ class ControllerNodeSettings:
     velocity_feed: str | float = "measured"
     frame_id: str = "part"
     tool_frame: str = "tool"
+    tool_pose_source: str = "topic"
+    base_frame: str = "base"
+    part_pose: PartPose | None = None
+    tf_window: float = 0.02
+    twist_type: str = "stamped"
+    twist_frame: str = "part"
+    force_axis: str = "z"
+    force_sign: int = 1
+    force_frame: str = "tool"
     topics: ControllerTopics = field(default_factory=ControllerTopics)
     joy: JoyMapping = field(default_factory=JoyMapping)
     status_rate: float = 10.0
@@ -203,6 +255,17 @@ class ControllerNodeSettings:
         feed: str | float = "measured"
         if p.raw("velocity_feed", "measured") != "measured":
             feed = p.quantity("velocity_feed", "s", low=0.0)
+        frame_id = p.text("frame_id", d.frame_id)
+        tool_frame = p.text("tool_frame", d.tool_frame)
+        base_frame, part_pose = _part_in_base(p, frame_id)
+        source = p.text("tool_pose_source", d.tool_pose_source, choices=POSE_SOURCES)
+        if source == "tf" and (not tool_frame or tool_frame == frame_id):
+            allowed = f"a TF frame other than the part frame ~frame_id = {frame_id!r}"
+            raise p.error("tool_frame", tool_frame, allowed)
+        twist_type, twist_frame = _twist_options(p, d.twist_type, d.twist_frame)
+        sign = p.integer("force_sign", d.force_sign)
+        if sign not in (1, -1):
+            raise p.error("force_sign", sign, "+1 or -1")
         settings = cls(
             rate=_positive(p, "rate", "Hz", d.rate),
             config=p.text("config", d.config),
@@ -212,8 +275,17 @@ class ControllerNodeSettings:
             axis=(ax / norm, ay / norm),
             travel=travel,
             velocity_feed=feed,
-            frame_id=p.text("frame_id", d.frame_id),
-            tool_frame=p.text("tool_frame", d.tool_frame),
+            frame_id=frame_id,
+            tool_frame=tool_frame,
+            tool_pose_source=source,
+            base_frame=base_frame,
+            part_pose=part_pose,
+            tf_window=_positive(p, "tf_window", "s", d.tf_window),
+            twist_type=twist_type,
+            twist_frame=twist_frame,
+            force_axis=p.text("force_axis", d.force_axis, choices=FORCE_AXES),
+            force_sign=sign,
+            force_frame=p.text("force_frame", tool_frame),
             topics=t,
             joy=joy,
             status_rate=_positive(p, "status_rate", "Hz", d.status_rate),
@@ -273,6 +345,19 @@ class PlantNodeSettings:
         force-unit driver does when its client goes quiet (``~command_timeout``, 0.25 s).
     frame_id, tool_frame : str
         Frames stamped on the measurements (``part``, ``tool``).
+    publish_tf : bool
+        Also publish the tool on ``/tf`` as ``base_frame -> tool_frame`` at every tick, as an
+        arm driver's robot_state_publisher does (``~publish_tf``, false). Set
+        ``~topics/twist`` and ``~topics/pose`` to "" for an arm that publishes TF only.
+    base_frame : str
+        The simulated arm's base frame (``~base_frame``, ``base``).
+    part_pose : PartPose
+        Where the simulated part lies in the base frame (``~part_pose/xyz``,
+        ``~part_pose/rpy``; default: on the base frame).
+    twist_type, twist_frame : str
+        What the velocity command is, as the controller's ``~twist_type`` and
+        ``~twist_frame``: a ``TwistStamped`` in the part frame by default, or e.g. an
+        unstamped ``Twist`` in the base frame, as a UR ``twist_controller`` takes it.
     topics : PlantTopics
     master_check_period : float
         s, as for the controller node.
@@ -286,6 +371,11 @@ class PlantNodeSettings:
     command_timeout: float = 0.25
     frame_id: str = "part"
     tool_frame: str = "tool"
+    publish_tf: bool = False
+    base_frame: str = "base"
+    part_pose: PartPose = field(default_factory=PartPose)
+    twist_type: str = "stamped"
+    twist_frame: str = "part"
     topics: PlantTopics = field(default_factory=PlantTopics)
     master_check_period: float = 0.5
 
@@ -314,6 +404,9 @@ class PlantNodeSettings:
                 changes[key] = p.quantity(key, unit, low=0.0)
         if p.has("seed"):
             changes["seed"] = p.integer("seed")
+        frame_id = p.text("frame_id", d.frame_id)
+        base_frame, part_pose = _part_in_base(p, frame_id)
+        twist_type, twist_frame = _twist_options(p, d.twist_type, d.twist_frame)
         settings = cls(
             rate=_positive(p, "rate", "Hz", d.rate),
             plant=replace(plant, **changes) if changes else plant,
@@ -321,13 +414,43 @@ class PlantNodeSettings:
             max_speed=_positive(p, "max_speed", "m/s", d.max_speed),
             max_acceleration=_positive(p, "max_acceleration", "m/s^2", d.max_acceleration),
             command_timeout=_positive(p, "command_timeout", "s", d.command_timeout),
-            frame_id=p.text("frame_id", d.frame_id),
+            frame_id=frame_id,
             tool_frame=p.text("tool_frame", d.tool_frame),
+            publish_tf=p.flag("publish_tf", d.publish_tf),
+            base_frame=base_frame,
+            part_pose=part_pose or PartPose(),
+            twist_type=twist_type,
+            twist_frame=twist_frame,
             topics=t,
             master_check_period=_positive(p, "master_check_period", "s", d.master_check_period),
         )
         p.finish()
         return settings
+
+
+def _part_in_base(p: Fields, frame_id: str) -> tuple[str, PartPose | None]:
+    """``~base_frame`` and ``~part_pose/xyz``, ``~part_pose/rpy`` (None if neither is set)."""
+    base_frame = p.text("base_frame", "base")
+    if not p.has("part_pose"):
+        return base_frame, None
+    q = p.sub("part_pose")
+    x, y, z = q.vector("xyz", "m") if q.has("xyz") else (0.0, 0.0, 0.0)
+    roll, pitch, yaw = q.vector("rpy", "rad") if q.has("rpy") else (0.0, 0.0, 0.0)
+    q.finish()
+    if not base_frame or base_frame == frame_id:
+        allowed = f"a frame other than the part frame ~frame_id = {frame_id!r}"
+        raise p.error("base_frame", base_frame, allowed)
+    if not frame_id:
+        raise p.error("frame_id", frame_id, "a frame name: the child of ~part_pose")
+    return base_frame, PartPose((x, y, z), (roll, pitch, yaw))
+
+
+def _twist_options(p: Fields, twist_type: str, twist_frame: str) -> tuple[str, str]:
+    """``~twist_type`` and ``~twist_frame``."""
+    return (
+        p.text("twist_type", twist_type, choices=TWIST_TYPES),
+        p.text("twist_frame", twist_frame, choices=TWIST_FRAMES),
+    )
 
 
 def _fields(obj: Any) -> tuple[str, ...]:
