@@ -38,6 +38,7 @@ def robot_state(twist_at: float, pose_at: float) -> object:
     robot._twist = SimpleNamespace(topic="/twist", get=lambda: (twist, twist_at))  # type: ignore[attr-defined]
     robot._pose = SimpleNamespace(topic="/pose", get=lambda: (pose, pose_at))  # type: ignore[attr-defined]
     robot.frame_id = ""
+    robot._tf = None  # type: ignore[attr-defined]  # the topics, not TF
     return robot.state()
 
 

@@ -85,7 +85,8 @@ class Latest:
 def _check_frame(msg: Any, frame: str, topic: str) -> None:
     got = msg.header.frame_id
     if got and frame and got != frame:
-        # No TF here: a vector in another frame would be read as if it were in this one.
+        # Topics are not transformed (TF is ~tool_pose_source: tf): a vector in another frame
+        # would be read as if it were in this one.
         raise MalformedMessageError(f"{topic}: frame_id {got!r}, expected {frame!r}")
 
 
