@@ -318,3 +318,67 @@ def _node_types(path: Path) -> dict[str, str]:
     import xml.etree.ElementTree as ET
 
     return {n.get("name", ""): n.get("type", "") for n in ET.parse(path).getroot().iter("node")}
+
+
+STATIC_PUBLISHER = """
+import math, sys, rospy, tf2_ros
+from geometry_msgs.msg import TransformStamped
+rospy.init_node("calibration")
+msg = TransformStamped()
+msg.header.stamp = rospy.Time.now()
+msg.header.frame_id, msg.child_frame_id = "base", "part"
+msg.transform.translation.x, msg.transform.translation.y = 0.4, 0.1
+msg.transform.rotation.z = msg.transform.rotation.w = math.sqrt(0.5)  # yaw 90 deg
+tf2_ros.StaticTransformBroadcaster().sendTransform(msg)
+print("published", flush=True)
+rospy.spin()
+"""
+
+
+def test_the_part_pose_can_come_from_another_nodes_tf_static(ros: Ros) -> None:
+    """No ~part_pose: a calibration node publishes base -> part on /tf_static; the node reads
+    the tool through it and rotates its base-frame command by it, looked up in TF."""
+    import sys
+
+    record = ros.tmp / "record.jsonl"
+    ros.roscore()
+    calibration = ros.start("calibration", [sys.executable, "-c", STATIC_PUBLISHER])
+    ros.wait_line(calibration, "published")
+    ros.plant(
+        "_publish_tf:=true",
+        "_topics/twist:=truth_twist",
+        "_topics/pose:=truth_pose",
+        "_part_pose/xyz:=['400mm', '100mm', '0m']",
+        "_part_pose/rpy:=['0deg', '0deg', '90deg']",
+        "_twist_type:=unstamped",
+        "_twist_frame:=base",
+        "_topics/twist_command:=twist_controller/command",
+    )
+    ros.controller(
+        "_rate:=200Hz",
+        "_tool_pose_source:=tf",
+        "_twist_type:=unstamped",
+        "_twist_frame:=base",
+        "_topics/twist_command:=twist_controller/command",
+        f"_record:={record}",
+    )
+    script = [[0.0, *joy(trigger=0.0)], [0.3, *joy(stick=1.0, trigger=1.0)]]
+    probe, out = ros.probe(
+        {
+            "duration": 3.5,
+            "joy": {"topic": "joy", "rate": 50, "script": script},
+            "record": {"twist_controller/command": "Twist", "truth_pose": "PoseStamped"},
+            "wait_for": ["twist_controller/command", "truth_pose"],
+        }
+    )
+    ros.wait_line(probe, "started")
+    ros.wait_exit(probe, 30.0)
+    wire = json.loads(out.read_text(encoding="utf-8"))["records"]
+    rows = read_record(record)
+    twists = np.array([t[2:5] for t in wire["twist_controller/command"]])
+    assert np.max(twists[:, 1]) > 0.05, "part x is base y"
+    assert np.max(np.abs(twists[:, 0])) < 1e-9
+    got, want, _ = expected_tf_inputs(rows, wire["truth_pose"])
+    assert len(got) > 200
+    assert np.max(want[:, 0]) > 0.05
+    np.testing.assert_allclose(got, want, atol=2e-6)
