@@ -2,7 +2,7 @@
 <!-- teleosand on a Universal Robots arm with a FerRobotics ACF on its flange.
 
        ROS_PACKAGE_PATH=$PWD/launch roslaunch teleosand_ros ur_acf.launch \
-           acf_force:=/ACF_FORCE_TOPIC part_xyz:="['600mm', '0mm', '20mm']" \
+           acf_force:=/acf/ACF/force part_xyz:="['600mm', '0mm', '20mm']" \
            part_rpy:="['0deg', '0deg', '90deg']"
 
      Started beside ur_robot_driver (with its twist_controller running) and the ACF driver:
@@ -30,7 +30,7 @@
   <arg name="part_xyz" default="['0m', '0m', '0m']" doc="part origin in base_frame, with units"/>
   <arg name="part_rpy" default="['0deg', '0deg', '0deg']" doc="part roll, pitch, yaw in base_frame"/>
   <arg name="twist_topic" default="twist_controller/command"/>
-  <arg name="acf_force" default="acf/force" doc="the ACF driver's std_msgs/Float32 force topic"/>
+  <arg name="acf_force" default="acf/force" doc="the ACF driver's std_msgs/Float32 force topic: ~/ACF/force of the ROS 1 driver's node"/>
   <arg name="relay_timeout" default="150ms"/>
   <arg name="sim" default="false" doc="the simulated plant in the arm's and the ACF's place"/>
 
