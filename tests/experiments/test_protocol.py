@@ -88,6 +88,69 @@ def test_ch7_travels_far_enough_for_its_top_speed() -> None:
         assert travel > p.operator.max_speed**2 / p.operator.max_acceleration
 
 
+def test_ch5_shows_the_whole_part_and_ch7_its_window() -> None:
+    """Thesis Fig. 5.1: the removal over the whole part; Fig. 7.2: only in the window."""
+    assert load_builtin_protocol("ch5-virtual").view == "whole-part"
+    ch7 = load_builtin_protocol("ch7-virtual")
+    assert (ch7.view, ch7.noise, ch7.swarf) == ("window", False, False)
+
+
+def test_the_view_noise_and_swarf_are_read_and_recorded_where_set() -> None:
+    data = _data()
+    for key in ("view", "noise", "swarf"):
+        data.pop(key)
+    plain = parse_protocol(data)
+    assert (plain.view, plain.noise, plain.swarf) == ("window", False, False)  # the defaults
+    assert parse_protocol(_data()).fingerprint == plain.fingerprint  # as written in ch7
+    assert not {"view", "noise", "swarf"} & set(plain.to_dict())  # old records keep theirs
+    data.update(view="whole-part", noise=True, swarf=True)
+    p = parse_protocol(data)
+    assert (p.view, p.noise, p.swarf) == ("whole-part", True, True)
+    assert {k: p.to_dict()[k] for k in ("view", "noise", "swarf")} == {
+        "view": "whole-part",
+        "noise": True,
+        "swarf": True,
+    }
+    assert len({p.fingerprint, plain.fingerprint}) == 2
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "allowed"),
+    [
+        ("view", "whole", "one of 'window', 'whole-part' (did you mean 'whole-part'?)"),
+        ("view", "Window", "one of 'window', 'whole-part'"),
+        ("view", 1, "one of 'window', 'whole-part'"),
+        ("noise", "on", "true or false"),
+        ("noise", 1, "true or false"),
+        ("swarf", "yes", "true or false"),
+    ],
+)
+def test_bad_view_noise_or_swarf_say_what_is_allowed(key: str, value: object, allowed: str) -> None:
+    data = _data()
+    data[key] = value
+    with pytest.raises(FieldError) as err:
+        parse_protocol(data, "p.toml")
+    text = str(err.value)
+    assert text.startswith(f"p.toml: {key}")
+    assert allowed in text
+
+
+def test_parts_have_names_for_the_participant() -> None:
+    p = load_builtin_protocol("ch7-virtual")
+    assert p.parts["flat"].display_name == "Flat part"
+    assert p.parts["variable"].display_name == "Part of varying curvature"
+    data = _data()
+    data["parts"]["variable"]["title"] = "  Wing panel "
+    spec = parse_protocol(data).parts["variable"]
+    assert (spec.title, spec.display_name) == ("Wing panel", "Wing panel")
+    assert spec.to_dict()["title"] == "Wing panel"
+    assert "title" not in p.parts["variable"].to_dict()
+    for bad in ("", "x" * 61, 3):
+        data["parts"]["variable"]["title"] = bad
+        with pytest.raises(FieldError, match=r"parts\.variable\.title"):
+            parse_protocol(data)
+
+
 @pytest.mark.parametrize("bad", [-0.1, 1.0, "30%"])
 def test_max_overhang_is_a_share_below_one(bad: object) -> None:
     data = _data("ch5-virtual")

@@ -350,7 +350,7 @@ _SCHEMA1_PROTOCOLS = json.loads(
 def test_a_participant_of_a_version_1_database_resumes_under_the_same_protocol(
     tmp_path: Path,
 ) -> None:
-    from teleosand.experiments.protocol import load_builtin_protocol
+    from teleosand.experiments.protocol import Slide, load_builtin_protocol
     from teleosand.experiments.session import ParticipantSession
 
     path = tmp_path / "lab.sqlite"
@@ -359,12 +359,13 @@ def test_a_participant_of_a_version_1_database_resumes_under_the_same_protocol(
         k: dataclasses.replace(v, part=dataclasses.replace(v.part, length=0.25), max_overhang=0.0)
         for k, v in today.parts.items()
     }
-    protocol = dataclasses.replace(today, parts=parts)
+    old = _SCHEMA1_PROTOCOLS["ch7-virtual"]
+    slides = tuple(Slide(**d) for d in old["settings"]["slides"])  # and its text as it was
+    protocol = dataclasses.replace(today, parts=parts, slides=slides)
     db, s = consented(path, protocol)
     token = s.token
     db.close()
     _as_version_1(path)
-    old = _SCHEMA1_PROTOCOLS["ch7-virtual"]
     assert old["fingerprint"] != protocol.fingerprint  # the vocabulary of parts changed
     raw = sqlite3.connect(path)  # the protocol as version 1 recorded it
     raw.execute(

@@ -65,7 +65,7 @@ HOSTILE = [
     '{"type": "input", "seq": 1.5, "trigger": 1}',
     '{"type": "input", "seq": 1, "stick": 2, "trigger": 1}',
     '{"type": "input", "seq": 1, "target_x": 1e300, "trigger": 1}',
-    '{"type": "input", "seq": 1, "trigger": 1, "source": "keyboard"}',
+    '{"type": "input", "seq": 1, "trigger": 1, "source": "joystick"}',
     '{"type": "input", "seq": 1, "trigger": 1, "force": 1000}',
     '{"type": "answers", "answers": [{"comparison": "flat", "statement": "x", "value": 99}]}',
     '{"type": "answers", "answers": [{"comparison": "", "statement": "x", "value": 3}]}',

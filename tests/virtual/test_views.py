@@ -71,6 +71,8 @@ def test_every_step_as_the_page_sees_it(tmp_path: Path) -> None:
             None,
         )
         assert v["duration"] == protocol.trial_duration
+        assert v["title"] == f"Test {position + 1} of 4"
+        assert v["part_title"] in {"Flat part", "Part of varying curvature"}
         run_trial(s)
     q = step_view(s)
     assert q["step"] == "questionnaire"
@@ -78,6 +80,7 @@ def test_every_step_as_the_page_sees_it(tmp_path: Path) -> None:
     assert [(c["test_a"], c["test_b"]) for c in q["comparisons"]] == [
         (a + 1, b + 1) for a, b in s.comparisons().values()
     ]
+    assert [c["title"] for c in q["comparisons"]] == ["Flat part", "Part of varying curvature"]
     assert [st["id"] for st in q["statements"]] == [
         st.id for st in protocol.questionnaire.statements
     ]
@@ -125,6 +128,52 @@ def test_the_display_stride_is_computed_once_for_the_setup_and_every_frame(
         if "depth" in frame:
             assert len(base64.b64decode(frame["depth"])) == 2 * w["nx"] * w["ny"]
         json.dumps(frame, allow_nan=False)
+
+
+def _depth_of(setup: dict[str, object], frame: dict[str, object], scale: float) -> np.ndarray:
+    w = setup["window"]
+    assert isinstance(w, dict)
+    counts = np.frombuffer(base64.b64decode(str(frame["depth"])), "<u2")
+    return counts.reshape(w["ny"], w["nx"]) * scale
+
+
+@pytest.mark.parametrize("view", ["window", "whole-part"])
+def test_the_page_is_sent_the_window_or_the_whole_part(tmp_path: Path, view: str) -> None:
+    """ch. 7 streams the window's depth only; ch. 5 (``view = "whole-part"``) the whole part's,
+    so what the pad removes beyond the window - across the band and near the ends - shows."""
+    protocol = quick_protocol(practice=None, trial=3.0, view=view)
+    _, s = consented(tmp_path / "x.sqlite", protocol)
+    s.advance()
+    display = TrialDisplay(s)
+    setup = display.setup()
+    assert setup["view"] == view
+    st = s.station
+    assert st is not None
+    for _ in range(150):  # full stick and trigger: to the right-hand end of travel
+        s.set_input(1.0, None, 1.0)
+        s.tick()
+    frame = display.frame(0)
+    shown = _depth_of(setup, frame, display.depth_scale)
+    w = setup["window"]
+    x = w["x0"] + w["spacing"] * np.arange(w["nx"])
+    y = w["y0"] + w["spacing"] * np.arange(w["ny"])
+    # the station's own depth map at the same points, by nearest grid index
+    cols = np.rint((x - st.x[0]) / st.grid).astype(int)
+    rows = np.rint((y - st.y[0]) / st.grid).astype(int)
+    expected = st.depth[np.ix_(rows, cols)]
+    assert np.abs(shown - expected).max() <= display.depth_scale  # one count
+    band, end = st.window.y_max, st.window.x_max
+    if view == "window":
+        assert (w["x_min"], w["x_max"], w["y_max"]) == (st.window.x_min, end, band)
+        assert np.abs(y).max() <= band + 1e-9
+        assert x.max() <= end + 1e-9
+    else:
+        half_l, half_w = 0.5 * s.part_spec.length, 0.5 * s.part_spec.width
+        assert (x.min(), x.max()) == pytest.approx((-half_l, half_l))
+        assert (y.min(), y.max()) == pytest.approx((-half_w, half_w))
+        outside = (np.abs(y)[:, None] > band) | (x[None, :] > end)
+        assert shown[outside].max() > 1e-6  # removal where the window would hide it
+    json.dumps(setup, allow_nan=False)
 
 
 def test_frames_before_any_input_are_valid_json(tmp_path: Path) -> None:

@@ -10,13 +10,19 @@ one the participant did first). Dimensional values are strings with their unit (
 table is a part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"constant"``,
 ``"variable"`` or ``"scan"``, as in a scenario, a scan's file relative to the protocol's)
 plus the trigger's scale and the colours' depths (``max_force``, ``max_depth``,
-``goal_depth``, ``oversanded_depth``). Unknown keys and bad
+``goal_depth``, ``oversanded_depth``) and, optionally, the ``title`` the participant reads
+(``"Flat part"``; by default the kind's name, :data:`PART_TITLES`). What the trial page
+shows is set by ``view`` (:data:`VIEWS`: ``"window"``, the removal shown only in the
+framed centre section as in ch. 7, Fig. 7.2; ``"whole-part"``, over the whole part as in
+ch. 5, Fig. 5.1), ``noise`` (a simulated sander's sound) and ``swarf`` (dust that obscures the
+part near the pad), the two qualitative variations that sec. 8.2.3 proposes; both are off
+by default. Unknown keys and bad
 values raise :class:`FieldError` naming the field (``parts.flat.length``,
 ``conditions[2].method``) and the file.
 
 Two protocols ship in ``teleosand/experiments/protocols/``: ``ch7-virtual`` (the default:
 flat and variable-curvature parts, ch. 7's limits) and ``ch5-virtual`` (one flat part,
-over-sanding shown or hidden, ch. 5's limits).
+over-sanding shown or hidden, the whole part shown, ch. 5's limits).
 
 Examples
 --------
@@ -53,6 +59,8 @@ from ..removal import Preston, Sander
 
 __all__ = [
     "METHOD_LABELS",
+    "PART_TITLES",
+    "VIEWS",
     "Colours",
     "Condition",
     "FieldError",
@@ -73,6 +81,17 @@ __all__ = [
 Method = Literal["force", "depth"]
 #: How the methods are named in labels, tables and figures.
 METHOD_LABELS: dict[str, str] = {"force": "constant force", "depth": "depth control"}
+#: What a participant reads for a part of each kind, unless its table sets ``title``.
+PART_TITLES: dict[str, str] = {
+    "flat": "Flat part",
+    "constant": "Curved part",
+    "variable": "Part of varying curvature",
+    "scan": "Scanned part",
+}
+#: The trial page's views: where the removal is shown (``window``: the framed centre section
+#: only, thesis ch. 7; ``whole-part``: everywhere, ch. 5).
+VIEWS = ("window", "whole-part")
+View = Literal["window", "whole-part"]
 _MODES: dict[str, Mode] = {"force": Mode.FORCE, "depth": Mode.DEPTH}
 _HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
 _ID = re.compile(r"^[a-z0-9][a-z0-9_-]{0,39}$")
@@ -113,6 +132,9 @@ class PartSpec:
         Share of the pad's diameter, 0 to 1, that may hang over the part's ends (the table's
         ``max_overhang``, a plain number; 0 by default: the pad stays on the part). The
         thesis's ch. 5 lets 30 % of the sander hang over the ends.
+    title : str
+        What the participant reads for the part (the table's ``title``); empty: the kind's
+        name in :data:`PART_TITLES` (:attr:`display_name`).
     """
 
     name: str
@@ -122,6 +144,12 @@ class PartSpec:
     goal_depth: float
     oversanded_depth: float
     max_overhang: float = 0.0
+    title: str = ""
+
+    @property
+    def display_name(self) -> str:
+        """The part's name for the participant: its ``title``, else its kind's name."""
+        return self.title or PART_TITLES.get(self.kind, self.kind)
 
     @property
     def kind(self) -> str:
@@ -158,6 +186,7 @@ class PartSpec:
             "oversanded_depth": self.oversanded_depth,
             # only where set, so that the records of parts without it keep their fingerprint
             **({"max_overhang": self.max_overhang} if self.max_overhang else {}),
+            **({"title": self.title} if self.title else {}),
         }
 
 
@@ -254,6 +283,15 @@ class Protocol:
         Inputs older than this (simulated s) are stale: the pad lifts and the sander stops.
     window_band : float or None
         Half-height of the visible window across the part, m; half a pad radius if None.
+    view : {"window", "whole-part"}
+        Where the page shows the removal: in the window only (ch. 7) or over the whole part
+        (ch. 5). The centre section's RMS variation is taken over the window either way.
+    noise : bool
+        Whether the page plays a simulated orbital sander's sound that follows its speed
+        and contact (thesis sec. 8.2.3).
+    swarf : bool
+        Whether dust gathers near the pad as material is removed, obscuring the part until
+        it settles and clears (sec. 8.2.3).
     colours : Colours
     slides : tuple of Slide
     parts : mapping of str to PartSpec
@@ -284,6 +322,9 @@ class Protocol:
     practice: Condition | None
     conditions: tuple[Condition, ...]
     questionnaire: Questionnaire
+    view: View = "window"
+    noise: bool = False
+    swarf: bool = False
     source: str = field(default="", compare=False)
 
     @property
@@ -332,6 +373,10 @@ class Protocol:
         """Every field as JSON-able values (SI), for the record kept with the data."""
         d = dataclasses.asdict(self)
         d.pop("source")
+        # only where set, so that the records of protocols without them keep their fingerprint
+        for key, default in (("view", "window"), ("noise", False), ("swarf", False)):
+            if d[key] == default:
+                d.pop(key)
         d["operator"]["end_deceleration"] = _json_float(self.operator.end_deceleration)
         d["parts"] = {k: v.to_dict() for k, v in self.parts.items()}
         return d
@@ -394,8 +439,11 @@ def _part(name: str, r: Fields, pad_radius: float, base: Path | None) -> PartSpe
         goal_depth=_positive(r, "goal_depth", "m"),
         oversanded_depth=_positive(r, "oversanded_depth", "m"),
         max_overhang=r.number("max_overhang", 0.0, low=0.0),
+        title=r.text("title", "").strip(),
     )
     r.finish()
+    if r.has("title") and not 0 < len(spec.title) <= 60:
+        raise r.error("title", r.raw("title"), "a name of 1 to 60 characters")
     if spec.max_overhang >= 1.0:
         raise r.error(
             "max_overhang", spec.max_overhang, ">= 0 and < 1 (a share of the pad's diameter)"
@@ -511,6 +559,9 @@ def parse_protocol(
         reveal_method=r.flag("reveal_method", False),
         input_timeout=_positive(r, "input_timeout", "s", "0.25s"),
         window_band=_positive(r, "window_band", "m") if r.has("window_band") else None,
+        view=r.text("view", "window", choices=VIEWS),  # type: ignore[arg-type]
+        noise=r.flag("noise", False),
+        swarf=r.flag("swarf", False),
         colours=colours,
         slides=tuple(slides),
         parts=parts,

@@ -14,8 +14,9 @@ Page to server:
 ``consent``  ``{"type": "consent", "agree": true}``
 ``next``     ``{"type": "next"}`` - past a slide, or start the trial being introduced.
 ``input``    ``{"type": "input", "seq": 12, "stick": -0.4 | null, "target_x": 0.03 | null,
-             "trigger": 0.8, "source": "gamepad" | "mouse"}`` - on the page's input clock
-             (the trial's ``input_rate``), never tied to its animation frames.
+             "trigger": 0.8, "source": "gamepad" | "mouse" | "keyboard"}`` - on the page's
+             input clock (the trial's ``input_rate``), never tied to its animation frames;
+             the keyboard's arrows are a stick at -1, 0 or 1.
 ``finish``   ``{"type": "finish"}`` - end the running trial early.
 ``answers``  ``{"type": "answers", "answers": [{"comparison": "flat", "statement":
              "better-result", "value": 5}, ...], "comment": "..."}``
@@ -105,7 +106,7 @@ class Input(_Message):
     stick: Annotated[float, Field(ge=-1.0, le=1.0)] | None = None
     target_x: Annotated[float, Field(ge=-2.0, le=2.0)] | None = None
     trigger: Annotated[float, Field(ge=0.0, le=1.0)]
-    source: Literal["mouse", "gamepad"] = "mouse"
+    source: Literal["mouse", "gamepad", "keyboard"] = "mouse"
 
 
 class Finish(_Message):

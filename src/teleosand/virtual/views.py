@@ -4,8 +4,10 @@ The session (:mod:`teleosand.experiments.session`) knows the domain - the step, 
 part, the station with its depth map; this module shapes it for the page, and nothing else
 does: :func:`step_view` is the step to show (``view`` messages), :class:`TrialDisplay` the
 drawing of a running trial - the ``trial`` message once, then a ``frame`` message per tick
-with the depth map of the visible window at the page's spacing (:data:`DISPLAY_SPACING`),
-encoded by :func:`encode_depth`.
+with the depth map of the region the page shows at its spacing (:data:`DISPLAY_SPACING`),
+encoded by :func:`encode_depth`: the visible window of ch. 7 (the protocol's ``view =
+"window"``) or the whole part (``"whole-part"``, ch. 5). Parts and tests are named for the
+participant (:func:`test_title`, :attr:`PartSpec.display_name`), never by their keys.
 
 Examples
 --------
@@ -56,6 +58,7 @@ __all__ = [
     "input_rate",
     "notice_view",
     "step_view",
+    "test_title",
 ]
 
 #: Spacing of the depth map the page draws, m (the removal grid is finer).
@@ -110,6 +113,24 @@ def encode_depth(depth: NDArray[np.float64], scale: float) -> str:
     return base64.b64encode(counts.astype("<u2").tobytes()).decode("ascii")
 
 
+def test_title(kind: str, number: int, count: int) -> str:
+    """What the page calls a trial: ``"Practice"`` or ``"Test 3 of 4"``.
+
+    Examples
+    --------
+    >>> test_title("practice", 1, 4), test_title("trial", 3, 4)
+    ('Practice', 'Test 3 of 4')
+    """
+    return "Practice" if kind == "practice" else f"Test {number} of {count}"
+
+
+def _comparison_title(protocol: Protocol, comparison: str) -> str:
+    """A comparison's name for the participant: the part's, and the display if hidden."""
+    c = next(c for c in protocol.conditions if c.comparison == comparison)
+    name = protocol.parts[c.part].display_name
+    return name if c.show_oversanded else f"{name}, over-sanding not shown"
+
+
 def step_view(session: ParticipantSession) -> dict[str, Any]:
     """What the page shows at the session's current step (a ``view`` message's body)."""
     step = session.step
@@ -130,7 +151,10 @@ def step_view(session: ParticipantSession) -> dict[str, Any]:
             "kind": step.kind,
             "number": step.position + 1,
             "count": session.trial_count,
+            "title": test_title(step.kind, step.position + 1, session.trial_count),
             "part": step.condition.part,
+            "part_title": protocol.parts[step.condition.part].display_name,
+            "show_oversanded": step.condition.show_oversanded,
             "method": METHOD_LABELS[step.condition.method] if session.method_revealed else None,
             "duration": session.duration,
         }
@@ -141,7 +165,7 @@ def step_view(session: ParticipantSession) -> dict[str, Any]:
             "scale": list(q.scale),
             "statements": [{"id": s.id, "text": s.text} for s in q.statements],
             "comparisons": [
-                {"id": c, "title": c, "test_a": a + 1, "test_b": b + 1}
+                {"id": c, "title": _comparison_title(protocol, c), "test_a": a + 1, "test_b": b + 1}
                 for c, (a, b) in session.comparisons().items()
             ],
             "comments": q.comments,
@@ -200,6 +224,9 @@ class TrialDisplay:
     depth_scale : float
         Metres per depth count of the streamed map: the counts cover twice the over-sanded
         depth, so every colour the page draws is resolved.
+    whole_part : bool
+        Whether the page shows the removal over the whole part (the protocol's ``view``
+        ``"whole-part"``) rather than in the station's visible window.
     """
 
     def __init__(self, session: ParticipantSession) -> None:
@@ -210,6 +237,9 @@ class TrialDisplay:
         self.station: SandingStation = station
         self.stride = display_stride(station.grid)
         self.depth_scale = 2.0 * session.part_spec.oversanded_depth / DEPTH_COUNTS
+        self.whole_part = session.protocol.view == "whole-part"
+        w = station.window
+        self._rows, self._cols = (slice(None), slice(None)) if self.whole_part else (w.rows, w.cols)
 
     def setup(self) -> dict[str, Any]:
         """What the page needs to draw the trial (the ``trial`` message's body), SI units."""
@@ -220,10 +250,18 @@ class TrialDisplay:
         w = st.window
         hx = np.linspace(-0.5 * spec.length, 0.5 * spec.length, 126)
         hy = np.linspace(-0.5 * spec.width, 0.5 * spec.width, 13)
-        depth_window = st.window_depth(self.stride)
+        shown = self._shown()
+        x, y = st.x[self._cols], st.y[self._rows]
+        p = s.protocol
         return {
+            "title": test_title(step.kind, step.position + 1, s.trial_count),
+            "kind": step.kind,
+            "view": p.view,
+            "noise": p.noise,
+            "swarf": p.swarf,
             "part": {
                 "name": spec.name,
+                "title": spec.display_name,
                 "kind": spec.kind,
                 "length": spec.length,
                 "width": spec.width,
@@ -234,17 +272,20 @@ class TrialDisplay:
                 },
             },
             "pad_radius": st.sander.pad_radius,
+            "orbital_speed": st.sander.orbital_speed,
+            "max_force": spec.max_force,
             "travel": list(st.travel),
+            # The region whose depth the frames carry: the window, or the whole part.
             "window": {
-                "x_min": w.x_min,
-                "x_max": w.x_max,
-                "y_min": w.y_min,
-                "y_max": w.y_max,
-                "x0": float(st.x[w.cols][0]),
-                "y0": float(st.y[w.rows][0]),
+                "x_min": float(x[0]) if self.whole_part else w.x_min,
+                "x_max": float(x[-1]) if self.whole_part else w.x_max,
+                "y_min": float(y[0]) if self.whole_part else w.y_min,
+                "y_max": float(y[-1]) if self.whole_part else w.y_max,
+                "x0": float(x[0]),
+                "y0": float(y[0]),
                 "spacing": self.stride * st.grid,
-                "nx": int(depth_window.shape[1]),
-                "ny": int(depth_window.shape[0]),
+                "nx": int(shown.shape[1]),
+                "ny": int(shown.shape[0]),
                 "stride": self.stride,
             },
             "colours": dataclasses.asdict(s.protocol.colours),
@@ -262,7 +303,7 @@ class TrialDisplay:
     def frame(self, k: int) -> dict[str, Any]:
         """The ``k``-th frame of the trial as the page draws it (the ``frame`` message's
         body): the newest frame, and every :data:`DEPTH_EVERY` frames (and the last) the
-        visible window's depth."""
+        shown region's depth."""
         s, st = self.session, self.station
         f = st.frames[-1]
         out: dict[str, Any] = {
@@ -282,6 +323,13 @@ class TrialDisplay:
             out["depth"] = self.depth()
         return out
 
+    def _shown(self) -> NDArray[np.float64]:
+        """The depth of the region the page shows, every ``stride``-th grid point, m."""
+        if not self.whole_part:
+            return self.station.window_depth(self.stride)
+        return np.asarray(self.station.depth[:: self.stride, :: self.stride])
+
     def depth(self) -> str:
-        """The visible window's depth at the page's spacing, encoded."""
-        return encode_depth(self.station.window_depth(self.stride), self.depth_scale)
+        """The shown region's depth (the window, or the whole part) at the page's spacing,
+        encoded."""
+        return encode_depth(self._shown(), self.depth_scale)
