@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from teleosand.experiments.protocol import Protocol
+from teleosand.experiments.protocol import Protocol, load_builtin_protocol
 from teleosand.experiments.storage import Storage
 from teleosand.virtual.server import find_three
 
@@ -594,3 +594,299 @@ def test_a_lost_connection_covers_the_trial_and_reconnects(playwright: Any, tmp_
         browser.close()
     assert title == "This session continues in another window"
     assert shot.stat().st_size > 10_000
+
+
+# -- what the trial view shows -------------------------------------------------------------
+
+OUTSIDE = (0x5C, 0x6B, 0x7A)
+
+
+def _ch5(practice: float, view: str | None = None) -> Protocol:
+    """ch5-virtual with a short practice and goal and over-sanded depths reached in seconds
+    (``view`` replaced if given: ch. 7's window on ch. 5's part, to compare)."""
+    p = load_builtin_protocol("ch5-virtual")
+    parts = {
+        k: dataclasses.replace(v, goal_depth=3e-6, oversanded_depth=40e-6)
+        for k, v in p.parts.items()
+    }
+    p = dataclasses.replace(p, parts=parts, practice_duration=practice, trial_duration=1.0)
+    return dataclasses.replace(p, view=view) if view else p
+
+
+def _pixels(p: Page, shot: Path, points: list[tuple[float, float]]) -> np.ndarray:
+    """The screenshot's colours where the part's points (x, y, m) are drawn."""
+    from PIL import Image
+
+    img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    where = p.page.evaluate(
+        "(points) => points.map(([x, y]) => window.teleosand.scene.partToPage(x, y))", points
+    )
+    return np.array([img[round(v), round(u)] for u, v in where])
+
+
+@pytest.mark.parametrize("view", ["whole-part", "window"])
+def test_ch5_shows_the_removal_over_the_whole_part(context: Any, tmp_path: Path, view: str) -> None:
+    """Thesis Fig. 5.1: in ch. 5 the operator saw the whole part. Where the pad sanded
+    outside ch. 7's window - across the band, and beyond the window near the ends - the
+    page shows the stored depth's colour under ch5-virtual (``view = "whole-part"``), and
+    the outside colour under the window view."""
+    protocol = _ch5(practice=30.0, view=None if view == "whole-part" else view)
+    assert protocol.view == view
+    with live_server(tmp_path / "x.sqlite", protocol) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        p.pad(1.0, 1.0)  # to the right-hand end, sanding
+        p.start_trial()
+        setup = p.js("window.teleosand.setup")
+        p.wait("window.teleosand.lastFrame.x > 0.13")
+        p.pad(-1.0, 1.0)  # and back to the left-hand end
+        p.wait("window.teleosand.lastFrame.x < -0.13")
+        p.pad(-1.0, 0.0)  # lifted there: the depth stays as it is
+        p.wait("!window.teleosand.lastFrame.contact && window.teleosand.frames > 0")
+        time.sleep(0.5)
+        shot = tmp_path / "scene.png"
+        p.page.screenshot(path=str(shot))
+        win = setup["window"]
+        # outside the old window: across the band (0.7 R off the track) and near the ends
+        xs = np.linspace(-0.05, 0.12, 18)
+        points = [(float(x), y) for x in xs for y in (-0.02, 0.02)]
+        points += [(float(x), 0.0) for x in np.linspace(0.1, 0.12, 5)]
+        seen = _pixels(p, shot, points)
+        p.js("window.__pad.buttons[9].pressed = true")  # Start: finish, A: confirm
+        p.wait("window.teleosand.confirming === true")
+        p.js("window.__pad.buttons[9].pressed = false; window.__pad.buttons[0].pressed = true")
+        p.until_saved(1)
+        assert not p.errors
+    with Storage(tmp_path / "x.sqlite") as db:
+        (trial,) = db.trials()
+        m = db.depth_map(trial.id)
+    band = 0.5 * load_builtin_protocol().sander.pad_radius
+    for x, y in points:
+        assert abs(y) > band or x > 0.15 - 2 * 0.0285  # each point is outside the window
+    depth = np.array(
+        [m.depth[np.argmin(np.abs(m.y - y)), np.argmin(np.abs(m.x - x))] for x, y in points]
+    )
+    at_goal = (depth > 1.2 * 3e-6) & (depth < 30e-6)
+    assert at_goal.mean() > 0.8  # the pad did sand there, to the goal colour
+    goal = np.abs(seen - np.array(GOAL)).max(axis=1) <= 14
+    outside = np.abs(seen - np.array(OUTSIDE)).max(axis=1) <= 14
+    print(f"{view}: window {win['x_min']:.3f}..{win['x_max']:.3f} x {win['y_max']:.4f}; "
+          f"goal {goal[at_goal].mean():.2f}, outside {outside[at_goal].mean():.2f}")  # fmt: skip
+    if view == "whole-part":
+        assert (win["x_max"], win["y_max"]) == pytest.approx((0.15, 0.03))
+        assert goal[at_goal].all()
+    else:
+        assert win["x_max"] == pytest.approx(0.15 - 2 * 0.0285)
+        assert outside[at_goal].all()
+
+
+def _colour_at(p: Page, shot: Path, where: list[float]) -> tuple[int, ...]:
+    from PIL import Image
+
+    img = np.asarray(Image.open(shot).convert("RGB"))
+    return tuple(int(v) for v in img[round(where[1]), round(where[0])])
+
+
+def test_the_pad_shows_when_it_is_pressed_and_when_it_is_lifted(
+    context: Any, tmp_path: Path
+) -> None:
+    """The contact cue: the indicator's words, the pad's rim from above, and the 4 mm gap
+    under the pad in the side view, which is closed in contact."""
+    with live_server(tmp_path / "x.sqlite", _protocol(practice=30.0)) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        intro = p.page.locator("#intro-text").inner_text()
+        assert intro.startswith("Flat part, up to 30 s.")
+        assert "Part:" not in intro
+        p.pad(0.0, 1.0)
+        p.start_trial()
+        assert p.page.locator("#hud-title").inner_text() == "Practice"
+        assert p.page.locator("#hud-part").inner_text() == "Flat part"
+        cues = {}
+        for trigger, contact in ((1.0, True), (0.0, False)):
+            p.pad(0.0, trigger)
+            p.wait(f"window.teleosand.lastFrame.contact === {str(contact).lower()}")
+            time.sleep(0.3)
+            shot = tmp_path / f"contact-{contact}.png"
+            p.page.screenshot(path=str(shot))
+            x = float(p.js("window.teleosand.lastFrame.x"))
+            z = float(p.js(f"window.teleosand.scene.heightAt({x}, 0)"))
+            radius = float(p.js("window.teleosand.setup.pad_radius"))
+            scene = "window.teleosand.scene"
+            rim = p.js(f"{scene}.partToPage({x}, {radius - 0.0008})")
+            # 2 mm above the part's top, under the pad's edge, in the side view; and far off
+            gap = p.js(f"{scene}.sideToPage({x + 0.8 * radius}, {z + 0.002})")
+            above = p.js(f"{scene}.sideToPage({x + 3 * radius}, {z + 0.002})")
+            cues[contact] = {
+                "words": p.page.locator("#hud-contact").inner_text(),
+                "lift": float(p.js(f"{scene}.padLift()")),
+                "rim": _colour_at(p, shot, rim),
+                "gap": _colour_at(p, shot, gap),
+                "above": _colour_at(p, shot, above),
+            }
+        assert not p.errors
+    print(cues)
+    pressed, lifted = cues[True], cues[False]
+    assert (pressed["words"], lifted["words"]) == ("On the part", "Lifted")
+    assert pressed["lift"] == pytest.approx(0.0, abs=1e-9)
+    assert lifted["lift"] == pytest.approx(0.004, abs=1e-9)  # thesis ch. 5: raised slightly
+    assert max(pressed["rim"]) < 60  # a dark rim in contact
+    assert min(lifted["rim"]) > 200  # a light one when lifted
+    assert max(pressed["gap"]) < 80  # the pad fills the place of the gap in contact ...
+    assert lifted["gap"] == lifted["above"]  # ... which shows the background when lifted
+    assert min(lifted["above"]) > 200
+
+
+def test_the_keyboard_drives_the_sander_and_enter_finishes_after_confirming(
+    context: Any, tmp_path: Path
+) -> None:
+    protocol = _protocol(practice=20.0)
+    with live_server(tmp_path / "x.sqlite", protocol) as url:
+        p = Page(context.new_page())  # no gamepad connected: the keyboard and the mouse
+        p.begin(url)
+        p.start_trial()
+        kb = p.page.keyboard
+        for _ in range(3):
+            kb.press("Minus")  # how hard: 1.0 -> 0.7
+        kb.down("ArrowRight")
+        kb.down("Space")
+        time.sleep(1.5)
+        kb.up("ArrowRight")
+        kb.down("KeyA")
+        time.sleep(1.0)
+        kb.up("KeyA")
+        kb.up("Space")
+        assert p.page.locator("#hud-device").inner_text().startswith("Keyboard")
+        kb.press("Enter")
+        p.wait("window.teleosand.confirming === true")
+        assert p.page.locator("#finish-confirm").is_visible()
+        kb.press("Escape")  # not finished: it goes on
+        p.wait("window.teleosand.confirming === false")
+        frames = p.js("window.teleosand.frames")
+        p.wait(f"window.teleosand.frames > {frames + 30}")
+        assert p.step()["step"] == "trial"
+        kb.press("Enter")
+        p.wait("window.teleosand.confirming === true")
+        kb.press("Enter")
+        p.until_saved(1)
+        assert not p.errors
+    with Storage(tmp_path / "x.sqlite") as db:
+        (trial,) = db.trials()
+        s = db.samples(trial.id)
+    assert trial.frames < 0.5 * 20.0 * protocol.frame_rate  # finished early
+    sent = s["reason"] != "no-input"
+    assert set(np.unique(s["stick"][sent])) <= {-1.0, 0.0, 1.0}
+    assert {1.0, -1.0} <= set(np.unique(s["stick"][sent]))
+    assert set(np.unique(s["trigger"][sent])) == {0.0, 0.7}  # the space bar, at 0.7
+    assert s["x"].max() > 0.03  # right, then back left
+    assert s["x"][-1] < s["x"].max() - 0.01
+
+
+def test_the_gamepad_start_button_asks_before_it_finishes(context: Any, tmp_path: Path) -> None:
+    protocol = _protocol(practice=20.0)
+    with live_server(tmp_path / "x.sqlite", protocol) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        p.pad(0.5, 0.5)
+        p.start_trial()
+
+        def button(k: int) -> None:  # pressed, held a moment, released
+            p.js(f"window.__pad.buttons[{k}].pressed = true")
+            time.sleep(0.2)
+            p.js(f"window.__pad.buttons[{k}].pressed = false")
+            time.sleep(0.2)
+
+        button(9)
+        assert p.js("window.teleosand.confirming") is True
+        button(1)  # B: keep sanding
+        assert p.js("window.teleosand.confirming") is False
+        time.sleep(0.5)
+        assert p.step()["step"] == "trial"
+        button(9)
+        button(9)  # Start again: confirmed
+        p.until_saved(1)
+        assert not p.errors
+    with Storage(tmp_path / "x.sqlite") as db:
+        (trial,) = db.trials()
+    assert trial.frames < 0.5 * 20.0 * protocol.frame_rate
+
+
+NO_AUDIO = "delete window.AudioContext; delete window.webkitAudioContext;"
+
+
+@pytest.mark.parametrize("on", [True, False], ids=["on", "off"])
+def test_noise_and_swarf_reach_the_page_and_do_what_they_say(
+    context: Any, tmp_path: Path, on: bool
+) -> None:
+    """Thesis sec. 8.2.3: the sander's sound follows contact and force; swarf gathers near
+    the pad as material comes off, hides the colours there, and settles away."""
+    # the whole part shown, and a goal deeper than a pass: near the pad, only the top layer
+    base = _protocol(practice=30.0, goal=300e-6, over=400e-6)
+    protocol = dataclasses.replace(base, noise=on, swarf=on, view="whole-part")
+    with live_server(tmp_path / "x.sqlite", protocol) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        p.pad(0.15, 0.0)
+        p.start_trial()
+        time.sleep(0.5)
+        lifted = p.js("window.teleosand.audio ? {...window.teleosand.audio} : null")
+        p.pad(0.15, 1.0)  # slowly along the part, sanding
+        time.sleep(2.5)
+        pressed = p.js("window.teleosand.audio ? {...window.teleosand.audio} : null")
+        shot = tmp_path / "sanding.png"
+        p.page.screenshot(path=str(shot))
+        x = float(p.js("window.teleosand.lastFrame.x"))
+        radius = float(p.js("window.teleosand.setup.pad_radius"))
+        ring = [
+            (x + r * np.cos(a), r * np.sin(a))
+            for r in np.linspace(radius + 0.004, 1.5 * radius, 6)
+            for a in np.linspace(0, 2 * np.pi, 48, endpoint=False)
+            if abs(r * np.sin(a)) < 0.028 and abs(x + r * np.cos(a)) < 0.148  # on the part
+        ]
+        seen = _pixels(p, shot, ring)
+        cover = float(p.js("window.teleosand.scene.swarfCover()"))
+        p.pad(0.0, 0.0)
+        time.sleep(3.0)
+        settled = float(p.js("window.teleosand.scene.swarfCover()"))
+        assert not p.errors
+    # around the pad, the share of pixels of no colour of the layers: dust
+    layers = np.array([START, GOAL, OVER, OUTSIDE])
+    off = np.abs(seen[:, None, :] - layers[None, :, :]).max(axis=2).min(axis=1) > 30
+    dusty = float(off.mean())
+    print({"on": on, "lifted": lifted, "pressed": pressed, "cover": cover, "settled": settled,
+           "dusty": dusty})  # fmt: skip
+    if not on:
+        assert lifted is None
+        assert pressed is None
+        assert cover == settled == 0.0
+        assert dusty < 0.02  # only the top layer's colour near the pad
+        return
+    assert dusty > 0.05  # the dust hides the colours near the pad
+    assert lifted["on"]
+    assert lifted["context"] in ("running", "suspended")
+    assert lifted["nodes"] > 0
+    assert pressed["level"] > lifted["level"]  # louder pressed onto the part
+    assert pressed["frequency"] < lifted["frequency"]  # the orbit slows under the force
+    assert cover > 0.001
+    assert settled < 0.7 * cover  # it clears: e^(-3/5) = 0.55
+
+
+def test_a_page_without_audio_sands_in_silence(playwright: Any, tmp_path: Path) -> None:
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    try:
+        ctx = browser.new_context(viewport={"width": 1000, "height": 650})
+        ctx.add_init_script(FAKE_PAD + NO_AUDIO)
+        ctx.set_default_timeout(20_000)
+        protocol = dataclasses.replace(_protocol(practice=2.0), noise=True)
+        with live_server(tmp_path / "x.sqlite", protocol) as url:
+            p = Page(ctx.new_page())
+            p.begin(url)
+            p.pad(0.5, 1.0)
+            p.start_trial()
+            audio = p.js("({...window.teleosand.audio})")
+            p.until_saved(1)
+            assert not p.errors
+    finally:
+        browser.close()
+    assert audio["on"] is False
+    assert audio["error"] == "no Web Audio"

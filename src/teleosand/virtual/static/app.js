@@ -4,10 +4,13 @@
 // operator's input at the trial's `input_rate` while a trial runs, independent of rendering:
 // a slow or stalled renderer must not starve the server's watchdog and lift the pad. The resume
 // token lives in localStorage, so a reloaded or reopened tab continues the session.
-// Server text is put in the page with textContent only, never as HTML.
+// Server text is put in the page with textContent only, never as HTML. Keyboard and gamepad
+// readings go the same way as the mouse's (input.js, then the input clock); finishing a test
+// early, by the button, Enter or the gamepad's Start, asks to confirm first.
 
 import { SandingScene } from "./scene.js";
-import { InputDevice } from "./input.js";
+import { CANCEL_BUTTON, CONFIRM_BUTTON, FINISH_BUTTON, InputDevice } from "./input.js";
+import { SanderNoise } from "./noise.js";
 
 const TOKEN_KEY = "teleosand-token";
 const $ = (id) => document.getElementById(id);
@@ -22,6 +25,7 @@ let ws = null;
 let scene = null;
 let device = null;
 let inputPoll = null;
+let noise = null;
 // Readings older than this (s) are not sent again by the input clock.
 const HOLD = 1.0;
 const clock = new Worker(new URL("./input-clock.js", import.meta.url));
@@ -63,6 +67,7 @@ function offline(title, text) {
   $("offline").hidden = false;
   document.querySelector("main").inert = true;
   $("hud-finish").disabled = true;
+  confirmFinish(false);
 }
 
 function online() {
@@ -85,6 +90,7 @@ function connect(token) {
     state.connected = false;
     clock.postMessage({ type: "stop" });
     state.setup = null;
+    stopNoise();
     if (e.code === 4001) ended = "taken-over";
     if (e.code === 4002) ended = "withdrawn";
     if (ended === "taken-over") {
@@ -124,6 +130,7 @@ function onMessage(msg) {
       state.lastFrame = msg;
       state.frames++;
       if (scene) scene.update(msg);
+      if (noise) { noise.update(msg); state.audio = noise.state; }
       hud(msg);
       break;
     case "saved":
@@ -147,7 +154,7 @@ function paragraphs(container, texts) {
 }
 
 function render(view) {
-  if (view.step !== "trial") state.setup = null;
+  if (view.step !== "trial") { state.setup = null; stopNoise(); confirmFinish(false); }
   switch (view.step) {
     case "slide": {
       show("slide");
@@ -161,10 +168,11 @@ function render(view) {
     }
     case "trial-intro": {
       show("intro");
-      const what = view.kind === "practice" ? "Practice" : `Test ${view.number} of ${view.count}`;
-      $("intro-title").textContent = what;
+      $("intro-title").textContent = view.title;
       const method = view.method ? ` Control: ${view.method}.` : "";
-      $("intro-text").textContent = `Part: ${view.part}. Up to ${Math.round(view.duration)} s.${method} Press Start when you are ready.`;
+      const practice = view.kind === "practice" ? " This practice is not recorded in the results." : "";
+      const over = view.show_oversanded ? "" : " In this test, red does not show where you sand too far.";
+      $("intro-text").textContent = `${view.part_title}, up to ${Math.round(view.duration)} s.${method}${over}${practice} Press Start when you are ready.`;
       $("intro-start").disabled = false;
       break;
     }
@@ -195,12 +203,29 @@ function startTrial(setup) {
   if (!scene) {
     scene = new SandingScene($("view3d"));
     device = new InputDevice($("view3d"), (x, y) => scene.pointerToPartX(x, y));
-    for (const ev of ["pointermove", "pointerdown", "pointerup", "wheel"]) {
+    for (const ev of ["pointermove", "pointerdown", "pointerup", "wheel", "keydown", "keyup"]) {
       window.addEventListener(ev, () => { if (inputPoll) readDevice(); });
     }
   }
   scene.setup(setup);
+  state.scene = scene;
+  device.enabled = true;
+  device.pressed(); // buttons already held do not count as presses
   $("hud-finish").hidden = !setup.allow_finish;
+  $("hud-title").textContent = setup.title;
+  $("hud-part").textContent = setup.part.title;
+  for (const li of $("legend").children) {
+    const key = li.dataset.colour;
+    li.querySelector("i").style.background = setup.colours[key];
+    if (key === "oversanded") li.hidden = !setup.show_oversanded;
+    if (key === "outside") li.hidden = setup.view === "whole-part";
+  }
+  stopNoise();
+  if (setup.noise) {
+    noise = new SanderNoise(setup.orbital_speed, setup.max_force);
+    noise.resume();
+    state.audio = noise.state;
+  }
   const rate = setup.input_rate || 60;
   const scheme = location.protocol === "https:" ? "wss" : "ws";
   clock.postMessage({ type: "start", url: `${scheme}://${location.host}/ws`, token: state.token, rate, hold: HOLD });
@@ -214,18 +239,72 @@ function readDevice() {
   if (!state.setup || state.view?.step === "questionnaire") {
     clearInterval(inputPoll);
     inputPoll = null;
+    device.enabled = false;
     clock.postMessage({ type: "stop" });
     return;
   }
   const r = device.read();
   clock.postMessage({ type: "reading", reading: { stick: r.stick, target_x: r.target_x, trigger: r.trigger, source: r.source } });
-  $("hud-device").textContent = r.source;
+  $("hud-device").textContent = DEVICE_HINTS[r.source];
   $("hud-trigger").style.width = `${Math.round(100 * r.trigger)}%`;
+  for (const b of device.pressed()) {
+    if (!$("finish-confirm").hidden) {
+      if (b === CONFIRM_BUTTON || b === FINISH_BUTTON) finish();
+      else if (b === CANCEL_BUTTON) confirmFinish(false);
+    } else if (b === FINISH_BUTTON) {
+      askFinish();
+    }
+  }
 }
 
+const DEVICE_HINTS = {
+  mouse: "Mouse: move to steer, hold the left button to press, wheel: how hard",
+  keyboard: "Keyboard: \u2190 \u2192 or A D to move, space to press, + \u2212: how hard",
+  gamepad: "Gamepad: left stick to move, right trigger to press, Start to finish",
+};
+
 function hud(frame) {
-  $("hud-time").textContent = `${frame.remaining.toFixed(1)} s left`;
+  $("hud-time").textContent = `${Math.ceil(frame.remaining)} s left`;
+  const duration = state.setup?.duration || 1;
+  $("hud-progress").style.width = `${(100 * (1 - frame.remaining / duration)).toFixed(1)}%`;
+  const pressed = Boolean(frame.contact);
+  const cue = $("hud-contact");
+  if (cue.dataset.contact !== (pressed ? "pressed" : "lifted")) {
+    cue.dataset.contact = pressed ? "pressed" : "lifted";
+    cue.querySelector("b").textContent = pressed ? "On the part" : "Lifted";
+  }
+  const maxForce = state.setup?.max_force || 1;
+  $("hud-force").style.width = `${Math.min(100, Math.round((100 * frame.force) / maxForce))}%`;
 }
+
+function stopNoise() {
+  if (noise) { noise.stop(); state.audio = noise.state; noise = null; }
+}
+
+// Finishing early: asked, then confirmed (or not) by the button, the keys or the gamepad.
+function confirmFinish(open) {
+  $("finish-confirm").hidden = !open;
+  state.confirming = open;
+}
+function askFinish() {
+  if (!state.setup || !state.setup.allow_finish || !state.connected) return;
+  confirmFinish(true);
+}
+function finish() {
+  if (!state.setup) return;
+  confirmFinish(false);
+  send({ type: "finish" });
+}
+window.addEventListener("keydown", (e) => {
+  if (state.view?.step !== "trial" || !state.setup) return;
+  if (e.code === "Enter" || e.code === "NumpadEnter") {
+    e.preventDefault();
+    if ($("finish-confirm").hidden) askFinish(); else finish();
+  } else if (e.code === "Escape") {
+    confirmFinish(false);
+  }
+  if (noise) noise.resume();
+});
 
 function buildQuestionnaire(view) {
   const form = $("q-form");
@@ -233,7 +312,7 @@ function buildQuestionnaire(view) {
   const sets = view.comparisons.map((c) => {
     const fs = document.createElement("fieldset");
     const legend = document.createElement("legend");
-    legend.textContent = `Part: ${c.title} - test A = test ${c.test_a}, test B = test ${c.test_b}`;
+    legend.textContent = `${c.title}: test A = test ${c.test_a}, test B = test ${c.test_b}`;
     fs.append(legend);
     for (const s of view.statements) {
       const q = document.createElement("div");
@@ -280,7 +359,9 @@ $("slide-agree").onclick = () => send({ type: "consent", agree: true });
 $("slide-decline").onclick = () => send({ type: "consent", agree: false });
 $("slide-next").onclick = () => send({ type: "next" });
 $("intro-start").onclick = () => { $("intro-start").disabled = true; send({ type: "next" }); };
-$("hud-finish").onclick = () => send({ type: "finish" });
+$("hud-finish").onclick = () => askFinish();
+$("finish-yes").onclick = () => finish();
+$("finish-no").onclick = () => confirmFinish(false);
 $("done-new").onclick = () => { localStorage.removeItem(TOKEN_KEY); location.href = location.pathname; };
 
 // A token in the URL (?resume=...) or in localStorage continues that session.
