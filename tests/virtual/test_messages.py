@@ -25,6 +25,7 @@ from teleosand.virtual.messages import (
         ('{"type": "hello", "token": null}', Hello),
         ('{"type": "hello", "token": "abcdEFGH_-12"}', Hello),
         ('{"type": "input", "seq": 3, "stick": -1, "trigger": 0.5, "source": "gamepad"}', Input),
+        ('{"type": "input", "seq": 4, "stick": 1, "trigger": 0.7, "source": "keyboard"}', Input),
         ('{"type": "input", "seq": 3, "target_x": 0.12, "trigger": 1}', Input),
         (
             '{"type": "answers", "answers": [{"comparison": "flat", "statement": "preferred",'
