@@ -25,6 +25,7 @@ from teleosand.virtual.messages import (
         ('{"type": "hello", "token": null}', Hello),
         ('{"type": "hello", "token": "abcdEFGH_-12"}', Hello),
         ('{"type": "input", "seq": 3, "stick": -1, "trigger": 0.5, "source": "gamepad"}', Input),
+        ('{"type": "input", "seq": 4, "stick": 1, "trigger": 0.7, "source": "keyboard"}', Input),
         ('{"type": "input", "seq": 3, "target_x": 0.12, "trigger": 1}', Input),
         (
             '{"type": "answers", "answers": [{"comparison": "flat", "statement": "preferred",'
@@ -65,7 +66,7 @@ HOSTILE = [
     '{"type": "input", "seq": 1.5, "trigger": 1}',
     '{"type": "input", "seq": 1, "stick": 2, "trigger": 1}',
     '{"type": "input", "seq": 1, "target_x": 1e300, "trigger": 1}',
-    '{"type": "input", "seq": 1, "trigger": 1, "source": "keyboard"}',
+    '{"type": "input", "seq": 1, "trigger": 1, "source": "joystick"}',
     '{"type": "input", "seq": 1, "trigger": 1, "force": 1000}',
     '{"type": "answers", "answers": [{"comparison": "flat", "statement": "x", "value": 99}]}',
     '{"type": "answers", "answers": [{"comparison": "", "statement": "x", "value": 3}]}',
