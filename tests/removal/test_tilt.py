@@ -471,3 +471,168 @@ def test_wrench_moved_to_the_pad_face() -> None:
         pad_load_from_wrench((1.0, 2.0), (0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="finite"):
         pad_load_from_wrench((1.0, 2.0, math.nan), (0.0, 0.0, 0.0))
+
+
+# ----------------------------------------------------------------------- curved parts
+
+
+def _grid_curved(
+    d: float, a: float, b: float, k1: float, k2: float, n: int
+) -> tuple[float, float, float]:
+    """Force and moments per unit stiffness summed over a polar grid of springs."""
+    x, y, area = _round_grid(SMALL.pad_radius, n)
+    delta = np.maximum(d + a * x + b * y - 0.5 * (k2 * x * x + k1 * y * y), 0.0) * area
+    return float(delta.sum()), float((delta * y).sum()), float(-(delta * x).sum())
+
+
+@pytest.mark.parametrize(
+    ("d", "a", "b", "k1", "k2"),
+    [
+        (2e-4, 0.0, 0.0, 2.0, 1.33),  # level, ellipse inside the pad
+        (2e-4, 5e-3, -3e-3, 2.0, 1.33),  # the ellipse moved off centre, still inside
+        (6e-4, 2e-2, 1e-2, 2.0, 1.33),  # moved onto the rim
+        (-1e-4, 3e-2, 0.0, 5.0, 3.0),  # the pad centre out of contact
+        (9e-4, 1e-2, -2e-2, 0.885, 0.59),  # the whole pad touches
+    ],
+)
+def test_curved_integrals_match_a_spring_grid(
+    d: float, a: float, b: float, k1: float, k2: float
+) -> None:
+    from teleosand.removal.tilt import _curved_contact
+
+    c = _curved_contact(SMALL, d, a, b, k1, k2, "flag", "force", 0.0)
+    coarse = _grid_curved(d, a, b, k1, k2, 300)
+    fine = _grid_curved(d, a, b, k1, k2, 600)
+    ref = [(4 * f - g) / 3 for f, g in zip(fine, coarse, strict=True)]
+    s = SMALL.stiffness
+    assert c.force == pytest.approx(s * ref[0], rel=1e-4)
+    scale = s * ref[0] * SMALL.pad_radius
+    assert c.moment_x == pytest.approx(s * ref[1], abs=1e-4 * scale)
+    assert c.moment_y == pytest.approx(s * ref[2], abs=1e-4 * scale)
+
+
+def test_ellipse_centre_is_the_peak() -> None:
+    from teleosand.removal.tilt import ellipse_centre
+
+    d, a, b, k1, k2 = 1e-4, 4e-3, -2e-3, 3.0, 1.2
+    x0, y0, peak = ellipse_centre(d, a, b, k1, k2)
+    res = optimize.minimize(
+        lambda p: -(d + a * p[0] + b * p[1] - 0.5 * (k2 * p[0] ** 2 + k1 * p[1] ** 2)) * 1e6,
+        np.zeros(2),
+        method="BFGS",
+        options={"gtol": 1e-12},
+    )
+    assert res.x == pytest.approx([x0, y0], abs=1e-8)
+    assert -res.fun / 1e6 == pytest.approx(peak, rel=1e-9)
+
+
+def test_curved_level_is_the_law() -> None:
+    from teleosand.removal import contact_for_force, force_for_depth
+    from teleosand.removal.tilt import contact_on_curved, depth_on_curved, force_on_curved
+
+    for k1, k2, F in ((2.0, 1.33, 5.0), (0.885, 0.59, 26.0), (0.885, 0.59, 120.0)):
+        c = contact_on_curved(F, k1, k2, sander=SMALL, beyond_model="flag")
+        law = contact_for_force(F, k1, k2, sander=SMALL)
+        assert c.offset == pytest.approx(law.offset, rel=1e-11)
+        assert c.area == pytest.approx(law.area, rel=1e-10)
+        assert c.compression == pytest.approx(law.compression, rel=1e-11)
+        for heading in (0.0, 0.7, math.pi / 2):
+            r = depth_on_curved(F, 0.1, k1, k2, heading, sander=SMALL, preston=KP,
+                                beyond_model="flag")  # fmt: skip
+            level = depth_for_force(F, 0.1, k1, k2, heading, sander=SMALL, preston=KP,
+                                    beyond_model="flag")  # fmt: skip
+            assert r.depth == pytest.approx(level.depth, rel=1e-10)
+            assert r.width == pytest.approx(level.width, rel=1e-10)
+    inverse = force_on_curved(10e-6, 0.1, 2.0, 1.33, 0.4, sander=SMALL, preston=KP)
+    level_f = force_for_depth(10e-6, 0.1, 2.0, 1.33, 0.4, sander=SMALL, preston=KP)
+    assert inverse.contact.force == pytest.approx(level_f.force, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("F", "mx", "my", "k1", "k2"),
+    [(20.0, 0.05, -0.08, 2.0, 1.33), (30.0, -0.15, 0.1, 0.885, 0.59), (10.0, 0.1, 0.0, 5.0, 3.0)],
+)
+def test_curved_moments_match_the_direct_solve(
+    F: float, mx: float, my: float, k1: float, k2: float
+) -> None:
+    from teleosand.removal.tilt import contact_on_curved
+
+    c = contact_on_curved(F, k1, k2, moments=(mx, my), sander=SMALL, beyond_model="flag")
+    assert c.force == pytest.approx(F, rel=1e-10)
+    assert (c.moment_x, c.moment_y) == pytest.approx((mx, my), rel=1e-8, abs=1e-10)
+    # the spring grid's energy minimum, with the part's curvature in the compression
+    planes = []
+    for n in (200, 400):
+        x, y, area = _round_grid(SMALL.pad_radius, n)
+        z = 0.5 * (k2 * x * x + k1 * y * y)
+        planes.append(_grid_plane_curved(x, y, z, area, SMALL.stiffness, F, mx, my))
+    ref = (4 * planes[1] - planes[0]) / 3
+    R = SMALL.pad_radius
+    got = np.array([c.offset, c.slope_x * R, c.slope_y * R])
+    want = np.array([ref[0], ref[1] * R, ref[2] * R])
+    assert np.max(np.abs(got - want)) <= 1e-4 * np.max(np.abs(want))
+
+
+def _grid_plane_curved(
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    area: np.ndarray,
+    s: float,
+    F: float,
+    mx: float,
+    my: float,
+) -> np.ndarray:
+    target = np.array([F, -my, mx])
+    basis = np.stack([np.ones_like(x), x, y])
+    z0 = F / (s * area.sum())
+    R = math.sqrt(area.sum() / math.pi)
+    scale = np.array([z0, z0 / R, z0 / R])
+
+    def parts(u: np.ndarray) -> np.ndarray:
+        w = u * scale
+        return w[0] + w[1] * x + w[2] * y - z
+
+    def energy(u: np.ndarray) -> float:
+        return float(0.5 * s * np.sum(area * np.maximum(parts(u), 0) ** 2) - target @ (u * scale))
+
+    def gradient(u: np.ndarray) -> np.ndarray:
+        p = s * np.maximum(parts(u), 0.0) * area
+        return (basis @ p - target) * scale
+
+    def hessian(u: np.ndarray) -> np.ndarray:
+        w = s * area * (parts(u) > 0.0)
+        return (basis * w) @ basis.T * np.outer(scale, scale)
+
+    res = optimize.minimize(
+        lambda u: energy(u) / (F * z0),
+        np.array([1.0, 0.0, 0.0]),
+        jac=lambda u: gradient(u) / (F * z0),
+        hess=lambda u: hessian(u) / (F * z0),
+        method="trust-exact",
+        options={"gtol": 1e-13, "maxiter": 500},
+    )
+    return res.x * scale
+
+
+def test_curved_width_against_a_grid_and_the_inverse() -> None:
+    from teleosand.removal.tilt import contact_on_curved, depth_on_curved, force_on_curved
+
+    c = contact_on_curved(15.0, 2.0, 1.33, tilt=(0.004, -0.01), sander=SMALL)
+    x0, y0 = c.slope_x / c.k2, c.slope_y / c.k1
+    assert math.hypot(x0, y0) > 0.005  # the ellipse is well off the pad centre
+    n = 3001
+    g = np.linspace(-SMALL.pad_radius, SMALL.pad_radius, n)
+    xx, yy = np.meshgrid(g, g, indexing="ij")
+    wet = c.pressure(xx, yy) > 0.0
+    for heading in (0.0, 0.9, 2.0):
+        r = depth_on_curved(15.0, 0.1, 2.0, 1.33, heading, tilt=(0.004, -0.01), sander=SMALL,
+                            preston=KP)  # fmt: skip
+        across = -math.sin(heading) * xx + math.cos(heading) * yy
+        extent = across[wet].max() - across[wet].min()
+        assert r.width == pytest.approx(extent, abs=2 * (g[1] - g[0]))
+        back = force_on_curved(r.depth, 0.1, 2.0, 1.33, heading, tilt=(0.004, -0.01),
+                               sander=SMALL, preston=KP)  # fmt: skip
+        assert back.contact.force == pytest.approx(15.0, rel=1e-9)
+    with pytest.raises(ParameterOutOfRangeError, match="doubly convex"):
+        contact_on_curved(10.0, 2.0, 0.0, tilt=(0.0, 0.001), sander=SMALL)

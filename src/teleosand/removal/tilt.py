@@ -53,9 +53,13 @@ __all__ = [
     "TiltedRemoval",
     "contact_for_moments",
     "contact_for_tilt",
+    "contact_on_curved",
     "depth_for_force_tilted",
+    "depth_on_curved",
     "depth_profile",
+    "ellipse_centre",
     "force_for_depth_tilted",
+    "force_on_curved",
     "pad_load_from_wrench",
     "slopes_for_tilt",
 ]
@@ -815,3 +819,436 @@ def _triple(name: str, value: Sequence[float]) -> Sequence[float]:
     if n != 3:
         raise InvalidParameterError(name, value, "three numbers (x, y, z)")
     return value
+
+
+# ------------------------------------------------------------------------- curved parts
+
+# Gauss-Legendre nodes: 6 radial points integrate the radial polynomials (degree <= 5)
+# exactly; the angle takes 32 points on each piece between the contact's breakpoints.
+_RADIAL = np.polynomial.legendre.leggauss(6)
+_ANGULAR = np.polynomial.legendre.leggauss(32)
+_EIGHTHS = tuple(i * math.pi / 4 for i in range(8))
+
+
+def ellipse_centre(
+    offset: float, slope_x: float, slope_y: float, k1: float, k2: float
+) -> tuple[float, float, float]:
+    """Centre ``(x0, y0)`` (m) and peak compression ``d'`` (m) of a tilted pad's contact ellipse.
+
+    On the convex quadric ``z = (k2 x^2 + k1 y^2) / 2`` (x along k2) the compression
+    ``d + a x + b y - (k2 x^2 + k1 y^2) / 2`` equals
+    ``d' - (k2 (x - x0)^2 + k1 (y - y0)^2) / 2`` with ``x0 = a / k2``, ``y0 = b / k1`` and
+    ``d' = d + a^2 / (2 k2) + b^2 / (2 k1)``: a tilt moves the ellipse, unchanged in shape,
+    off the pad centre.
+
+    Examples
+    --------
+    >>> x0, y0, peak = ellipse_centre(1e-4, 1e-3, 0.0, 2.0, 1.33)
+    >>> round(x0 * 1e3, 4), y0, round(peak * 1e6, 4)  # mm, m, um
+    (0.7519, 0.0, 100.3759)
+    """
+    c1, c2 = _convex(k1, k2)
+    d = scalar("offset", offset, "m")
+    a = scalar("slope_x", slope_x, "")
+    b = scalar("slope_y", slope_y, "")
+    return a / c2, b / c1, d + a * a / (2.0 * c2) + b * b / (2.0 * c1)
+
+
+def _convex(k1: float, k2: float) -> tuple[float, float]:
+    c1 = scalar("k1", k1, "1/m")
+    c2 = scalar("k2", k2, "1/m")
+    if c1 < c2:
+        raise ParameterOutOfRangeError("k1", c1, f">= k2 = {c2!r} 1/m")
+    if not c2 > 0.0:
+        raise ParameterOutOfRangeError(
+            "k2", c2, "> 0 1/m for a tilted pad on a curved part (a doubly convex part)"
+        )
+    return c1, c2
+
+
+def _trig_roots(c0: float, c1: float, s1: float, c2: float, s2: float) -> list[float]:
+    """Angles in [0, 2 pi) where ``c0 + c1 cos t + s1 sin t + c2 cos 2t + s2 sin 2t`` vanishes.
+
+    The roots of the quartic in ``z = e^(it)``; near-unit roots are kept generously, since a
+    spare breakpoint only splits a piece of the quadrature.
+    """
+    coeffs = np.array(
+        [(c2 - 1j * s2) / 2, (c1 - 1j * s1) / 2, c0, (c1 + 1j * s1) / 2, (c2 + 1j * s2) / 2]
+    )
+    big = np.max(np.abs(coeffs))
+    if big == 0.0:
+        return []
+    nz = np.nonzero(np.abs(coeffs) > 1e-14 * big)[0]
+    z = np.roots(coeffs[nz[0] : nz[-1] + 1])
+    keep = z[np.abs(np.abs(z) - 1.0) < 1e-3]
+    return sorted(float(t) for t in np.mod(np.angle(keep), 2 * math.pi))
+
+
+class _CurvedSums(NamedTuple):
+    moments: NDArray[np.float64]  # A, Sx, Sy, Sxx, Sxy, Syy of the contact region
+    load: NDArray[np.float64]  # int delta (1, x, y) over the contact, per unit stiffness
+    square: float  # int delta^2 over the contact
+    rim: list[float]  # angles where the ellipse crosses the rim
+
+
+def _curved_sums(d: float, a: float, b: float, k1: float, k2: float, R: float) -> _CurvedSums:
+    """Integrals over ``{delta > 0} ∩ disk`` by polar quadrature.
+
+    Along each ray the compression is a quadratic in r whose positive stretch is known in
+    closed form and integrated exactly; the angle is split where the ellipse crosses the rim
+    and where rays become tangent to it, and each piece is integrated by Gauss-Legendre after
+    the map ``t = (1 - cos(pi u)) / 2``, which smooths the square-root ends at tangent rays.
+    """
+    dk = k1 - k2
+    rim = _trig_roots(d - R * R * (k1 + k2) / 4, R * a, R * b, R * R * dk / 4, 0.0)
+    tangent = (
+        _trig_roots(
+            (a * a + b * b) / 2 + d * (k1 + k2), 0.0, 0.0, (a * a - b * b) / 2 - d * dk, a * b
+        )
+        if d < 0.0
+        else []
+    )
+    # eighths of the turn too: the map's crowding at the ends costs less on short pieces
+    cuts = np.array([*sorted({*_EIGHTHS, *rim, *tangent}), 2 * math.pi])
+    lo_t, hi_t = cuts[:-1], cuts[1:]
+    keep = hi_t - lo_t > 1e-15
+    lo_t, hi_t = lo_t[keep], hi_t[keep]
+    u, wu = _ANGULAR
+    u = 0.5 * (u + 1.0)
+    shape = 0.5 * (1.0 - np.cos(np.pi * u))
+    jac = 0.5 * np.pi * np.sin(np.pi * u) * 0.5 * wu
+    span = (hi_t - lo_t)[:, None]
+    theta = (lo_t[:, None] + span * shape[None, :]).ravel()
+    w_theta = (span * jac[None, :]).ravel()
+    ct, st = np.cos(theta), np.sin(theta)
+    p = a * ct + b * st
+    q = k2 * ct * ct + k1 * st * st
+    disc = p * p + 2.0 * q * d
+    root = np.sqrt(np.maximum(disc, 0.0))
+    r_lo = np.clip((p - root) / q, 0.0, R)
+    r_hi = np.clip((p + root) / q, 0.0, R)
+    r_hi = np.where(disc > 0.0, r_hi, r_lo)
+    v, wv = _RADIAL
+    half = 0.5 * (r_hi - r_lo)
+    r = r_lo[:, None] + half[:, None] * (v[None, :] + 1.0)
+    w = (half * w_theta)[:, None] * wv[None, :] * r  # r dr dtheta
+    x = r * ct[:, None]
+    y = r * st[:, None]
+    delta = np.maximum(d + a * x + b * y - 0.5 * (k2 * x * x + k1 * y * y), 0.0)
+    moments = np.array(
+        [w.sum(), (w * x).sum(), (w * y).sum(), (w * x * x).sum(), (w * x * y).sum(),
+         (w * y * y).sum()]
+    )  # fmt: skip
+    wd = w * delta
+    load = np.array([wd.sum(), (wd * x).sum(), (wd * y).sum()])
+    return _CurvedSums(moments, load, float((wd * delta).sum()), rim)
+
+
+def _curved_contact(
+    sander: Sander,
+    d: float,
+    a: float,
+    b: float,
+    k1: float,
+    k2: float,
+    beyond: BeyondModel,
+    given: str,
+    value: float,
+    sums: _CurvedSums | None = None,
+) -> TiltedContact:
+    R, s = sander.pad_radius, sander.stiffness
+    sums = sums if sums is not None else _curved_sums(d, a, b, k1, k2, R)
+    x0, y0, peak = a / k2, b / k1, d + a * a / (2 * k2) + b * b / (2 * k1)
+    if x0 * x0 + y0 * y0 <= R * R:
+        comp = peak
+    else:  # the most compressed point is on the rim
+        dk = k1 - k2
+        crit = _trig_roots(0.0, R * b, -R * a, 0.0, -R * R * dk / 2)
+        t = np.array([*crit, *np.linspace(0.0, 2 * math.pi, 64, endpoint=False)])
+        rim = (
+            d
+            + R * (a * np.cos(t) + b * np.sin(t))
+            - 0.5 * R * R * (k2 * np.cos(t) ** 2 + k1 * np.sin(t) ** 2)
+        )
+        comp = float(rim.max())
+    comp = max(comp, 0.0)
+    area = float(sums.moments[0])
+    pad = math.pi * R * R
+    force, gx, gy = (float(v) for v in s * sums.load)
+    ok = True
+    if comp > sander.max_compression:
+        unit = "N" if given == "force" else "m"
+        ok = bool(
+            within_model(comp, value, sander=sander, name=given, beyond_model=beyond, unit=unit)
+        )
+    # the whole pad touches where its lowest rim point is compressed
+    lowest = _rim_lowest(d, a, b, k1, k2, R)
+    face = PadFace("round", 2 * R, 2 * R)
+    return TiltedContact(
+        force, gy, -gx, d, a, b, area, min(area / pad, 1.0), s * comp, comp, lowest >= 0.0, ok,
+        face, k1, k2,
+    )  # fmt: skip
+
+
+def _rim_lowest(d: float, a: float, b: float, k1: float, k2: float, R: float) -> float:
+    crit = _trig_roots(0.0, R * b, -R * a, 0.0, -R * R * (k1 - k2) / 2)
+    t = np.array([*crit, 0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi])
+    rim = (
+        d
+        + R * (a * np.cos(t) + b * np.sin(t))
+        - 0.5 * R * R * (k2 * np.cos(t) ** 2 + k1 * np.sin(t) ** 2)
+    )
+    return float(rim.min())
+
+
+def contact_on_curved(
+    force: float,
+    k1: float,
+    k2: float,
+    *,
+    moments: Sequence[float] | None = None,
+    tilt: Sequence[float] | None = None,
+    sander: Sander,
+    beyond_model: BeyondModel = "raise",
+) -> TiltedContact:
+    """The contact of the round pad on a doubly convex part, pressed by moments or tilted.
+
+    Parameters
+    ----------
+    force : float
+        Contact force, N.
+    k1, k2 : float
+        Principal curvatures, 1/m, ``k1 >= k2 > 0``; x runs along k2.
+    moments, tilt : (float, float), optional
+        As in :func:`depth_for_force_tilted`; neither is a level pad.
+    sander : Sander
+    beyond_model : {"raise", "flag"}
+
+    Notes
+    -----
+    The compression ``d + a x + b y - (k2 x^2 + k1 y^2) / 2`` is positive inside an ellipse
+    centred at :func:`ellipse_centre`, off the pad centre, cut by the pad's rim. The force,
+    the moments and the removal width are integrals over that region, computed by the
+    quadrature of ``_curved_sums`` (exact along each ray, Gauss-Legendre over the angle
+    between its breakpoints); the level law's kernels, which assume a centred ellipse, are
+    not used. At a given tilt the offset is the bracketed root of the force; at given moments
+    the plane minimises the pad's potential energy as on flat parts, by damped Newton steps
+    whose Hessian is the contact region's matrix of moments.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> c = contact_on_curved(20.0, 2.0, 1.33, tilt=(0.0, 0.002), sander=pad)
+    >>> round(c.force, 9), round(c.centre_of_pressure[0] * 1e3, 3)  # N, mm
+    (20.0, 1.504)
+    """
+    c1, c2 = _convex(k1, k2)
+    f = float(non_negative("force", force, "N"))
+    beyond = check_beyond_model(beyond_model)
+    given, first, second = _load(moments, tilt)
+    R, s = sander.pad_radius, sander.stiffness
+    if given == "tilt":
+        a, b = slopes_for_tilt(first, second)
+        d = _curved_offset(f / s, a, b, c1, c2, R)
+        return _curved_contact(sander, d, a, b, c1, c2, beyond, "force", f)
+    mx, my = first, second
+    face = PadFace("round", 2 * R, 2 * R)
+    ex, ey = _check_tip(face, f, mx, my)
+    if f == 0.0:
+        d = _curved_offset(0.0, 0.0, 0.0, c1, c2, R)
+        return _curved_contact(sander, d, 0.0, 0.0, c1, c2, beyond, "force", f)
+    d, a, b, sums = _curved_wrench(f / s, ex, ey, c1, c2, R)
+    return _curved_contact(sander, d, a, b, c1, c2, beyond, "force", f, sums)
+
+
+def _curved_offset(load: float, a: float, b: float, k1: float, k2: float, R: float) -> float:
+    """Offset (m) whose ``int max(delta, 0) dA`` is ``load`` (m^3), the slopes fixed."""
+    low = _rim_lowest(0.0, a, b, k1, k2, R)  # delta at d = 0 on the rim, lowest
+    peak = a * a / (2 * k2) + b * b / (2 * k1)  # the ellipse's peak at d = 0
+    lo = -peak
+    if load <= 0.0:
+        return lo
+    hi = max(load / (math.pi * R * R) - low, 1e-12)
+    while _curved_sums(hi, a, b, k1, k2, R).load[0] < load:
+        hi *= 2.0
+    return float(
+        brentq(
+            lambda d: _curved_sums(d, a, b, k1, k2, R).load[0] - load,
+            lo,
+            hi,
+            xtol=1e-18,
+            rtol=1e-13,
+        )
+    )
+
+
+def _curved_wrench(
+    load: float, ex: float, ey: float, k1: float, k2: float, R: float
+) -> tuple[float, float, float, _CurvedSums]:
+    """The plane ``(d, a, b)`` carrying ``load`` (m^3) with centre of pressure ``(ex, ey)``."""
+    target = np.array([load, load * ex, load * ey])
+    z = np.array([_curved_offset(load, 0.0, 0.0, k1, k2, R), 0.0, 0.0])
+    scale = np.array([1.0, R, R])
+
+    def energy(z: NDArray[np.float64]) -> tuple[float, _CurvedSums]:
+        sums = _curved_sums(float(z[0]), float(z[1]), float(z[2]), k1, k2, R)
+        return 0.5 * sums.square - float(target @ z), sums
+
+    e, sums = energy(z)
+    for _ in range(100):
+        residual = sums.load - target
+        if np.max(np.abs(residual) / np.array([load, load * R, load * R])) <= 1e-12:
+            return float(z[0]), float(z[1]), float(z[2]), sums
+        m = sums.moments
+        hess = np.array([[m[0], m[1], m[2]], [m[1], m[3], m[4]], [m[2], m[4], m[5]]])
+        try:
+            step = -np.linalg.solve(hess, residual)
+        except np.linalg.LinAlgError:
+            break
+        t = 1.0
+        while True:
+            trial = z + t * step
+            e_t, sums_t = energy(trial)
+            if e_t <= e or t < 1e-4:
+                break
+            t *= 0.5
+        if np.max(np.abs(t * step) * scale) <= 1e-16 * np.max(np.abs(z) * scale):
+            z, sums = trial, sums_t
+            break
+        z, e, sums = trial, e_t, sums_t
+    residual = sums.load - target
+    if np.max(np.abs(residual) / np.array([load, load * R, load * R])) <= 1e-9:
+        return float(z[0]), float(z[1]), float(z[2]), sums
+    raise SolverError(
+        f"the tilted contact on k1 = {k1!r}, k2 = {k2!r} 1/m did not converge for a centre "
+        f"of pressure ({ex!r}, {ey!r}) m"
+    )
+
+
+def _curved_width(contact: TiltedContact, heading: float, R: float) -> float:
+    """Extent (m) of ``{delta >= 0} ∩ disk`` perpendicular to travel: the support function
+    of the intersection of two convex sets, attained at the ellipse's own extreme point,
+    the disk's, or a point where the two boundaries cross."""
+    d, a, b, k1, k2 = contact.offset, contact.slope_x, contact.slope_y, contact.k1, contact.k2
+    x0, y0, peak = a / k2, b / k1, d + a * a / (2 * k2) + b * b / (2 * k1)
+    if peak <= 0.0:
+        return 0.0
+    m = np.array([-math.sin(heading), math.cos(heading)])
+
+    def delta(px: float, py: float) -> float:
+        return d + a * px + b * py - 0.5 * (k2 * px * px + k1 * py * py)
+
+    dk = k1 - k2
+    rim = _trig_roots(d - R * R * (k1 + k2) / 4, R * a, R * b, R * R * dk / 4, 0.0)
+    crossings = [np.array([R * math.cos(t), R * math.sin(t)]) for t in rim]
+    extent = []
+    for sign in (1.0, -1.0):
+        u = sign * m
+        best = -math.inf
+        disk_point = R * u
+        if delta(*disk_point) >= 0.0:
+            best = max(best, float(u @ disk_point))
+        inv = np.array([u[0] / k2, u[1] / k1])  # Q^-1 u with Q = diag(k2, k1)
+        tip = np.array([x0, y0]) + math.sqrt(2 * peak / float(u @ inv)) * inv
+        if tip @ tip <= R * R:
+            best = max(best, float(u @ tip))
+        for point in crossings:
+            best = max(best, float(u @ point))
+        extent.append(best)
+    return max(extent[0] + extent[1], 0.0)
+
+
+def depth_on_curved(
+    force: float,
+    speed: float,
+    k1: float,
+    k2: float,
+    heading: float = math.pi / 2,
+    *,
+    moments: Sequence[float] | None = None,
+    tilt: Sequence[float] | None = None,
+    sander: Sander,
+    preston: Preston | float,
+    speed_model: SpeedModel = _DEFAULT_SPEED,
+    beyond_model: BeyondModel = "raise",
+) -> TiltedRemoval:
+    """Average depth a pass removes on a doubly convex part with a tilted (or loaded) pad.
+
+    ``heading`` is the angle of travel from the k2 direction (the project's convention); the
+    rest as in :func:`contact_on_curved` and :func:`depth_for_force_tilted`.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> r = depth_on_curved(18.5, 0.1, 2.0, 1.33, sander=pad, preston=1.362e-9)
+    >>> round(r.depth * 1e6, 2)  # um: the level law's 8.92
+    8.92
+    """
+    kp = _preston(preston)
+    v_l = float(non_negative("speed", speed, "m/s"))
+    psi = scalar("heading", heading, "rad")
+    v = _speed(speed_model, sander, v_l)
+    contact = contact_on_curved(
+        force, k1, k2, moments=moments, tilt=tilt, sander=sander, beyond_model=beyond_model
+    )
+    w = _curved_width(contact, psi, sander.pad_radius)
+    return TiltedRemoval(contact, _average_depth(contact.force, w, kp, v, v_l), w, v)
+
+
+def force_on_curved(
+    depth: float,
+    speed: float,
+    k1: float,
+    k2: float,
+    heading: float = math.pi / 2,
+    *,
+    tilt: Sequence[float] = (0.0, 0.0),
+    sander: Sander,
+    preston: Preston | float,
+    speed_model: SpeedModel = _DEFAULT_SPEED,
+    beyond_model: BeyondModel = "raise",
+) -> TiltedRemoval:
+    """Contact force that removes average depth ``depth`` (m) on a doubly convex part with
+    the pad held at ``tilt`` (rad): the bracketed root in the offset of
+    :func:`depth_on_curved`, whose depth rises with the offset at a fixed tilt.
+
+    Examples
+    --------
+    >>> pad = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)
+    >>> r = force_on_curved(10e-6, 0.1, 2.0, 1.33, sander=pad, preston=1.362e-9)
+    >>> round(r.contact.force, 3)  # N: the level law's force
+    21.532
+    """
+    h = float(non_negative("depth", depth, "m"))
+    kp = _preston(preston)
+    v_l = float(non_negative("speed", speed, "m/s"))
+    psi = scalar("heading", heading, "rad")
+    v = _speed(speed_model, sander, v_l)
+    c1, c2 = _convex(k1, k2)
+    beyond = check_beyond_model(beyond_model)
+    _, tx, ty = _load(None, tilt)
+    a, b = slopes_for_tilt(tx, ty)
+    R = sander.pad_radius
+
+    def at(d: float) -> TiltedContact:
+        return _curved_contact(sander, d, a, b, c1, c2, "flag", "depth", h)
+
+    def excess(d: float) -> float:
+        c = at(d)
+        return _average_depth(c.force, _curved_width(c, psi, R), kp, v, v_l) - h
+
+    lo = -(a * a / (2 * c2) + b * b / (2 * c1))
+    if h == 0.0 or v_l == 0.0:
+        contact = at(lo)
+    else:
+        hi = max(1e-9, 1e-3 * R * R * c1)
+        while excess(hi) < 0.0:
+            hi *= 2.0
+        contact = at(float(brentq(excess, lo, hi, xtol=1e-18, rtol=1e-13)))
+    ok = bool(
+        within_model(
+            contact.compression, h, sander=sander, name="depth", beyond_model=beyond, unit="m"
+        )
+    )
+    contact = contact._replace(within_model=ok)
+    return TiltedRemoval(contact, h, _curved_width(contact, psi, R), v)
