@@ -117,12 +117,58 @@ def moments(
         if g == 0.0:
             return _segment(p1, 1.0, 0.0, -math.inf if d > 0.0 else math.inf)
         return _segment(p1, a / g, b / g, -d / g)
-    xs = np.empty(8)
-    ys = np.empty(8)
-    n = _clip_rectangle(p1, p2, d, a, b, xs, ys)
+    return _clipped_moments(p1, p2, d, a, b)
+
+
+@_jit
+def _clipped_moments(
+    L: float, W: float, d: float, a: float, b: float
+) -> tuple[float, float, float, float, float, float]:
+    """:func:`_polygon` of :func:`_clip_rectangle`'s polygon, accumulated edge by edge as
+    its vertices are made (no arrays: this runs at every Newton step)."""
+    hx, hy = 0.5 * L, 0.5 * W
+    cx = (hx, -hx, -hx, hx)
+    cy = (hy, hy, -hy, -hy)
+    area = sx = sy = sxx = sxy = syy = 0.0
+    n = 0
+    x0 = y0 = xp = yp = 0.0
+    for i in range(4):
+        j = (i + 1) % 4
+        xi, yi, xj, yj = cx[i], cy[i], cx[j], cy[j]
+        fi = d + a * xi + b * yi
+        fj = d + a * xj + b * yj
+        for k in range(2):
+            if k == 0:
+                if not fi >= 0.0:
+                    continue
+                vx, vy = xi, yi
+            else:
+                if (fi >= 0.0) == (fj >= 0.0):
+                    continue
+                t = fi / (fi - fj)
+                vx, vy = xi + t * (xj - xi), yi + t * (yj - yi)
+            if n == 0:
+                x0, y0 = vx, vy
+            else:
+                cr = xp * vy - vx * yp
+                area += cr
+                sx += (xp + vx) * cr
+                sy += (yp + vy) * cr
+                sxx += (xp * xp + xp * vx + vx * vx) * cr
+                syy += (yp * yp + yp * vy + vy * vy) * cr
+                sxy += (xp * vy + 2.0 * xp * yp + 2.0 * vx * vy + vx * yp) * cr
+            xp, yp = vx, vy
+            n += 1
     if n < 3:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    return _polygon(xs, ys, n)
+    cr = xp * y0 - x0 * yp
+    area += cr
+    sx += (xp + x0) * cr
+    sy += (yp + y0) * cr
+    sxx += (xp * xp + xp * x0 + x0 * x0) * cr
+    syy += (yp * yp + yp * y0 + y0 * y0) * cr
+    sxy += (xp * y0 + 2.0 * xp * yp + 2.0 * x0 * y0 + x0 * yp) * cr
+    return area / 2.0, sx / 6.0, sy / 6.0, sxx / 12.0, sxy / 24.0, syy / 12.0
 
 
 @_jit
@@ -190,19 +236,31 @@ def _energy(
 @_jit
 def _round_line(R: float, e: float) -> float:
     """The lift line ``u = c`` of a round face whose centre of pressure lies ``e`` from the
-    centre (R/4 < e < R), by bisection on the segment's centre of pressure, which rises with c.
+    centre (R/4 < e < R).
+
+    The segment's centre of pressure ``e(c) = N / D``, ``N = Suu - c Su``, ``D = Su - c A``,
+    rises with c, and ``N' = -Su``, ``D' = -A``: Newton's method kept inside a shrinking
+    bracket (a bisection step wherever Newton's would leave it).
     """
     lo, hi = -R, R
+    c = 0.0
     for _ in range(200):
-        c = 0.5 * (lo + hi)
-        if c <= lo or c >= hi:
-            break
         A, su, _, suu, _, _ = _segment(R, 1.0, 0.0, c)
-        if (suu - c * su) > e * (su - c * A):
+        num = suu - c * su
+        den = su - c * A
+        f = num - e * den  # same sign as e(c) - e, since den > 0
+        if f > 0.0:
             hi = c
         else:
             lo = c
-    return 0.5 * (lo + hi)
+        slope = -su + e * A  # f'(c)
+        step = c - f / slope if slope < 0.0 or slope > 0.0 else 0.5 * (lo + hi)
+        if not lo < step < hi:
+            step = 0.5 * (lo + hi)
+        if abs(step - c) <= 1e-15 * R or hi - lo <= 1e-15 * R:
+            return step
+        c = step
+    return c
 
 
 @_jit
@@ -365,3 +423,22 @@ def width(
         lo = min(lo, v)
         hi = max(hi, v)
     return hi - lo
+
+
+@_jit
+def summary(
+    kind: int, p1: float, p2: float, d: float, a: float, b: float
+) -> tuple[float, float, float, float, float, bool, float]:
+    """What a contact reports, per unit stiffness: (area, force, int p x, int p y, largest
+    compression, whether the whole face touches, share of the face in contact)."""
+    A, sx, sy, sxx, sxy, syy = moments(kind, p1, p2, d, a, b)
+    reach = pad_reach(kind, p1, p2, a, b)
+    return (
+        A,
+        d * A + a * sx + b * sy,
+        d * sx + a * sxx + b * sxy,
+        d * sy + a * sxy + b * syy,
+        max(d + reach, 0.0),
+        d - reach >= 0.0 and A > 0.0,
+        A / pad_area(kind, p1, p2),
+    )

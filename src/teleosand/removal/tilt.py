@@ -31,6 +31,7 @@ and the compression bound. :class:`PadFace` is that description.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any, Literal, NamedTuple
@@ -107,14 +108,26 @@ def _face(sander: Sander, rectangle: Sequence[float] | None) -> PadFace:
     if not isinstance(sander, Sander):
         raise InvalidParameterError("sander", sander, "a Sander")
     if rectangle is None:
-        D = 2.0 * sander.pad_radius
-        return PadFace("round", D, D)
+        return _round_face(sander.pad_radius)
     try:
         length, width = rectangle
     except (TypeError, ValueError):
         raise InvalidParameterError(
             "rectangle", rectangle, "None (a round pad) or (length, width) in m"
         ) from None
+    try:
+        return _rectangle_face(length, width)
+    except TypeError:  # not hashable: checked without the cache
+        return _rectangle_face.__wrapped__(length, width)
+
+
+@functools.lru_cache(maxsize=16)
+def _round_face(radius: float) -> PadFace:
+    return PadFace("round", 2.0 * radius, 2.0 * radius)
+
+
+@functools.lru_cache(maxsize=64)
+def _rectangle_face(length: Any, width: Any) -> PadFace:
     return PadFace(
         "rectangle",
         positive("rectangle length", length, "m"),
@@ -236,13 +249,8 @@ def _contact(
     """The named contact of the plane ``(d, a, b)`` on a flat part, from the closed forms."""
     code, (p1, p2) = face._code, face._dims
     s = sander.stiffness
-    A, sx, sy, sxx, sxy, syy = _k.moments(code, p1, p2, d, a, b)
-    force = s * (d * A + a * sx + b * sy)
-    gx = s * (d * sx + a * sxx + b * sxy)  # int p x
-    gy = s * (d * sy + a * sxy + b * syy)  # int p y
-    comp = max(d + _k.pad_reach(code, p1, p2, a, b), 0.0)
-    pad = _k.pad_area(code, p1, p2)
-    full = d - _k.pad_reach(code, p1, p2, a, b) >= 0.0 and A > 0.0
+    A, load, gx, gy, comp, full, share = _k.summary(code, p1, p2, d, a, b)
+    force, gx, gy = s * load, s * gx, s * gy  # gx, gy: int p x, int p y
     ok = True
     if comp > sander.max_compression:
         unit = "N" if given == "force" else "rad"
@@ -253,7 +261,7 @@ def _contact(
         )
     return _new_tuple(
         TiltedContact,
-        (force, gy, -gx, d, a, b, A, A / pad, s * comp, comp, full, ok, face, 0.0, 0.0),
+        (force, gy, -gx, d, a, b, A, share, s * comp, comp, full, ok, face, 0.0, 0.0),
     )
 
 
