@@ -304,6 +304,26 @@ def test_moments_too_large_tip_the_tool(rectangle: tuple[float, float] | None) -
     assert 0.0 < c.contact_share < 0.01
 
 
+def test_rectangle_at_its_edge_is_refused_or_solved() -> None:
+    # within 1e-3 of the half-extent from the edge: solved, or refused as a sliver, never a bug
+    rng = np.random.default_rng(5)
+    refused = 0
+    messages: set[bool] = set()
+    for _ in range(2000):
+        ex = (1.0 - rng.uniform(0.0, 1e-3)) * RECT[0] / 2 * rng.choice([-1.0, 1.0])
+        ey = rng.uniform(-0.5, 0.5) * RECT[1]
+        try:
+            c = contact_for_moments(10.0, ey * 10.0, -ex * 10.0, sander=PAD, rectangle=RECT,
+                                    beyond_model="flag")  # fmt: skip
+        except ParameterOutOfRangeError as err:
+            messages.add("sliver" in str(err))
+            refused += 1
+            continue
+        assert c.centre_of_pressure == pytest.approx((ex, ey), abs=1e-8 * RECT[0])
+    assert messages <= {True}
+    assert refused < 500  # 319 of 2000 in this band when written
+
+
 def test_compression_bound_is_refused_or_flagged() -> None:
     # a sliver of contact compresses the pad far more than the level pad under the same force
     with pytest.raises(ModelValidityError):

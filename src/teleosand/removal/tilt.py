@@ -67,9 +67,9 @@ __all__ = [
 
 _DEFAULT_SPEED = OrbitSpeed()
 _new_tuple = tuple.__new__
-# Relative margin inside the tipping limit below which the contact is a sliver: the inverse
-# searches forces above (1 + this) times the tipping force.
-_TIP_MARGIN = 1e-9
+# Share of a rectangular face's half-extent from its edge inside which a sliver of contact
+# may not resolve (Newton's steps stall at the rounding floor within about 5e-4).
+_EDGE_MARGIN = 1e-3
 
 
 class PadFace(NamedTuple):
@@ -355,6 +355,16 @@ def contact_for_moments(
     if f == 0.0:
         return _contact(face, sander, 0.0, 0.0, 0.0, beyond, "force", f)
     d, a, b, _, status = _k.solve_wrench(code, p1, p2, ex, ey)
+    if status != _k.OK and face.kind == "rectangle":
+        margin = min(1.0 - abs(ex) / (0.5 * p1), 1.0 - abs(ey) / (0.5 * p2))
+        if margin < _EDGE_MARGIN:
+            raise ParameterOutOfRangeError(
+                "moments",
+                (mx, my),
+                f"moments whose centre of pressure lies at least {_EDGE_MARGIN:.0e} of the "
+                f"half-extent inside the face's edge; at {margin:.2g} the contact is a sliver "
+                "whose plane rounding leaves unresolved (the tool is about to tip over)",
+            )
     if status != _k.OK:
         raise SolverError(
             f"the tilted contact did not converge for force {f!r} N, moments ({mx!r}, {my!r}) "
