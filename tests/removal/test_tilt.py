@@ -641,6 +641,7 @@ def test_curved_width_against_a_grid_and_the_inverse() -> None:
     c = contact_on_curved(15.0, 2.0, 1.33, tilt=(0.004, -0.01), sander=SMALL)
     x0, y0 = c.slope_x / c.k2, c.slope_y / c.k1
     assert math.hypot(x0, y0) > 0.005  # the ellipse is well off the pad centre
+    assert c.lift_line is None
     n = 3001
     g = np.linspace(-SMALL.pad_radius, SMALL.pad_radius, n)
     xx, yy = np.meshgrid(g, g, indexing="ij")

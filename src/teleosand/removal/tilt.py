@@ -196,10 +196,11 @@ class TiltedContact(NamedTuple):
         Returns ``(angle, distance)``: the contact is the side of the line
         ``x cos(angle) + y sin(angle) > -distance`` — ``angle`` (rad) is the direction in
         which the compression rises, ``distance`` (m) how far the line lies from the centre
-        against it (negative once the centre has lifted).
+        against it (negative once the centre has lifted). None on curved parts too, where
+        the contact ends on an ellipse (:func:`ellipse_centre`).
         """
         g = math.hypot(self.slope_x, self.slope_y)
-        if self.full_contact or g == 0.0:
+        if self.full_contact or g == 0.0 or self.k1 != 0.0 or self.k2 != 0.0:
             return None
         return math.atan2(self.slope_y, self.slope_x), self.offset / g
 
