@@ -20,7 +20,8 @@ The tree reads as a table of what can go wrong::
     │   ├── RosUnavailableError               ROS 1 cannot be imported
     │   ├── DeviceError                       a device is gone, closed, or answers nonsense
     │   │   ├── GamepadDisconnectedError
-    │   │   └── MalformedMessageError         a device's message cannot be read
+    │   │   ├── MalformedMessageError         a device's message cannot be read
+    │   │   └── NoMessageYetError             a source has not sent its first message
     │   ├── StorageError                      a database cannot be opened, read or written
     │   └── AddressInUseError                 a server's port is taken
     └── SolverError (RuntimeError)            a numerical solver failed: a bug, please report
@@ -47,6 +48,7 @@ __all__ = [
     "MessageError",
     "MissingExtraError",
     "ModelValidityError",
+    "NoMessageYetError",
     "NonFiniteParameterError",
     "ParameterOutOfRangeError",
     "RosUnavailableError",
@@ -215,6 +217,10 @@ class GamepadDisconnectedError(DeviceError):
 
 class MalformedMessageError(DeviceError):
     """A device's message arrived but cannot be read: too few axes, a wrong frame, ..."""
+
+
+class NoMessageYetError(DeviceError):
+    """A source has not sent its first message: no input yet, which is no failure of it."""
 
 
 class StorageError(_NamedValueError, EnvironmentProblemError):

@@ -190,6 +190,15 @@ class Ros:
             "subscribers": {t: list(n) for t, n in subs},
         }
 
+    def set_param(self, name: str, value: Any) -> None:
+        code, msg, _ = self._call("setParam", "/pytest", name, value)
+        assert code == 1, msg
+
+    def has_param(self, name: str) -> bool:
+        code, msg, value = self._call("hasParam", "/pytest", name)
+        assert code == 1, msg
+        return bool(value)
+
     def publishes(self, node: str, topic: str) -> bool:
         try:
             return node in self.system_state()["publishers"].get(topic, [])

@@ -9,7 +9,14 @@ process, so the pytest process itself never becomes a node. CONFIG holds::
      "inject": [{"topic": "tool_twist", "from": 2.0, "until": 2.2, "rate": 400,
                  "twist": [NaN, 0.0]}],
      "record": {"force_setpoint": "WrenchStamped", "status": "String", ...},
-     "wait_for": ["force_setpoint"]}
+     "wait_for": ["force_setpoint"],
+     "clock": {"rate": 200, "start": 1000.0,
+               "script": [[t_from, step], [t_from, "jump", to], ...]}}
+
+``clock`` publishes ``rosgraph_msgs/Clock`` on ``/clock`` at ``rate`` (wall Hz) from when the
+probe starts: each message advances ROS time by the ``step`` (s) of the script entry in force
+(0: a paused clock, the same time again); a ``jump`` entry sets it to ``to`` once; before the
+first entry nothing is published.
 
 Times are seconds since the probe printed ``started`` (after its publishers and the
 subscriptions in ``wait_for`` are connected). The output JSON holds every published Joy
@@ -37,6 +44,16 @@ def values(kind: str, msg: Any) -> list[Any]:
         return [msg.header.stamp.to_sec(), p.x, p.y]
     if kind == "Float32":
         return [None, msg.data]
+    if kind == "Float32MultiArray":
+        return [None, [d.label for d in msg.layout.dim], list(msg.data)]
+    if kind == "DiagnosticArray":
+        return [
+            msg.header.stamp.to_sec(),
+            [
+                [s.level, s.name, s.message, {kv.key: kv.value for kv in s.values}]
+                for s in msg.status
+            ],
+        ]
     return [None, msg.data]
 
 
@@ -44,9 +61,11 @@ def main() -> None:
     # Imported here, not at the top: pytest's doctest collection imports every module of
     # tests/, also where ROS is not installed.
     import rospy
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+    from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Joy
-    from std_msgs.msg import Float32, String
+    from std_msgs.msg import Float32, Float32MultiArray, String
 
     types = {
         "WrenchStamped": WrenchStamped,
@@ -54,6 +73,8 @@ def main() -> None:
         "PoseStamped": PoseStamped,
         "Float32": Float32,
         "String": String,
+        "Float32MultiArray": Float32MultiArray,
+        "DiagnosticArray": DiagnosticArray,
     }
     with open(sys.argv[1], encoding="utf-8") as fh:
         cfg = json.load(fh)
@@ -73,6 +94,12 @@ def main() -> None:
         for spec in cfg.get("inject", [])
     ]
 
+    clock = cfg.get("clock")
+    clock_pub = rospy.Publisher("/clock", Clock, queue_size=100) if clock else None
+    clock_now = float(clock["start"]) if clock else 0.0
+    clock_sent: list[float] = []
+    jumped: set[int] = set()
+
     deadline = time.monotonic() + 20.0
     waiting = [s for s in subs if s.name.lstrip("/") in cfg.get("wait_for", [])]
     while time.monotonic() < deadline and not rospy.is_shutdown():
@@ -90,12 +117,28 @@ def main() -> None:
     period = 1.0 / joy["rate"] if joy else 0.01
     rates = [1.0 / spec["rate"] for spec, _ in injects]
     next_joy = 0.0
+    next_clock = 0.0
     next_inject = [spec["from"] for spec, _ in injects]
     duration = float(cfg["duration"])
     while not rospy.is_shutdown():
         t = time.monotonic() - t0
         if t >= duration:
             break
+        if clock_pub is not None and t >= next_clock:
+            next_clock += 1.0 / clock["rate"]
+            entries = [(k, e) for k, e in enumerate(clock["script"]) if e[0] <= t]
+            if entries:
+                k, entry = entries[-1]
+                if entry[1] == "jump":
+                    if k not in jumped:
+                        jumped.add(k)
+                        clock_now = float(entry[2])
+                else:
+                    clock_now += float(entry[1])
+                msg = Clock()
+                msg.clock = rospy.Time.from_sec(round(clock_now, 9))
+                clock_pub.publish(msg)
+                clock_sent.append(msg.clock.to_sec())
         if joy_pub is not None and t >= next_joy:
             next_joy += period
             if t < joy.get("until", math.inf):
@@ -116,7 +159,7 @@ def main() -> None:
         time.sleep(0.001)
     time.sleep(0.2)  # the last messages in flight
     with open(cfg["out"], "w", encoding="utf-8") as fh:
-        json.dump({"joy": published, "records": records}, fh)
+        json.dump({"joy": published, "records": records, "clock": clock_sent}, fh)
     print("done", flush=True)
 
 

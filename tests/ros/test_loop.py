@@ -107,7 +107,7 @@ ALL_TOPICS = {
     "tool_twist_cmd": "TwistStamped",
     "tool_twist": "TwistStamped",
     "tool_pose": "PoseStamped",
-    "status": "String",
+    "teleosand_controller/status": "String",
 }
 
 
@@ -219,7 +219,7 @@ def test_closed_loop_matches_the_controller_offline(ros: Ros) -> None:
     reasons = {r["reason"] for r in rows}
     assert {"hover", "depth-control", "stationary", "constant-force"} <= reasons
     assert {r["inputs"]["mode"] for r in rows if r["inputs"]} == {"depth", "force"}
-    statuses = [json.loads(s[2]) for s in wire["status"]]
+    statuses = [json.loads(s[2]) for s in wire["teleosand_controller/status"]]
     assert {"depth-control", "constant-force", "hover"} <= {s["reason"] for s in statuses}
     assert any(s["case"] for s in statuses if s["reason"] == "depth-control")
 
@@ -308,8 +308,8 @@ def test_malformed_messages_keep_the_safety_behaviour_and_recover(ros: Ros) -> N
                     "twist": [math.nan, 0.0],
                 }
             ],
-            "record": {"force_setpoint": "WrenchStamped", "status": "String"},
-            "wait_for": ["force_setpoint", "status"],
+            "record": {"force_setpoint": "WrenchStamped", "teleosand_controller/status": "String"},
+            "wait_for": ["force_setpoint", "teleosand_controller/status"],
         }
     )
     ros.wait_line(probe, "started")
@@ -330,7 +330,9 @@ def test_malformed_messages_keep_the_safety_behaviour_and_recover(ros: Ros) -> N
     assert stale
     assert all(r["force"] == 0.0 for r in stale)
     assert stale[0]["t"] - last_good <= max_age + TRIP
-    errors = [json.loads(s[2])["last_error"] for s in data["records"]["status"]]
+    errors = [
+        json.loads(s[2])["last_error"] for s in data["records"]["teleosand_controller/status"]
+    ]
     assert any("axes" in e for e in errors), errors
 
     # NaN trigger, NaN velocity: zero force in the very tick that reads them.

@@ -14,9 +14,14 @@ from ..errors import RosUnavailableError
 
 __all__ = [
     "ROS_IMPORT_ERROR",
+    "DiagnosticArray",
+    "DiagnosticStatus",
     "Float32",
+    "Float32MultiArray",
     "Float64",
     "Joy",
+    "KeyValue",
+    "MultiArrayDimension",
     "PoseStamped",
     "RosUnavailableError",
     "String",
@@ -33,13 +38,15 @@ ROS_IMPORT_ERROR: ImportError | None = None
 try:
     import rosgraph
     import rospy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
     from sensor_msgs.msg import Joy
-    from std_msgs.msg import Float32, Float64, String
+    from std_msgs.msg import Float32, Float32MultiArray, Float64, MultiArrayDimension, String
 except ImportError as err:  # pragma: no cover - exercised only on machines without ROS
     ROS_IMPORT_ERROR = err
     rosgraph = rospy = PoseStamped = TwistStamped = WrenchStamped = Joy = None
-    Float32 = Float64 = String = None
+    Float32 = Float64 = String = Float32MultiArray = MultiArrayDimension = None
+    DiagnosticArray = DiagnosticStatus = KeyValue = None
 
 
 def require_ros() -> None:
@@ -48,8 +55,8 @@ def require_ros() -> None:
         raise RosUnavailableError(
             f"ROS 1 is not importable ({ROS_IMPORT_ERROR}): install the Debian packages "
             "(apt-get install ros-core python3-rospy python3-rostopic python3-geometry-msgs "
-            "python3-sensor-msgs python3-std-msgs) and re-run `make setup`, which links "
-            "/usr/lib/python3/dist-packages into the venv"
+            "python3-sensor-msgs python3-std-msgs python3-diagnostic-msgs) and re-run "
+            "`make setup`, which links /usr/lib/python3/dist-packages into the venv"
         )
 
 

@@ -18,7 +18,7 @@ import math
 from typing import Any
 
 from ..devices import ForceSample, ForceUnit, Gamepad, GamepadState, Robot, RobotState
-from ..errors import DeviceError
+from ..errors import NoMessageYetError
 from ._ros1 import (
     Float32,
     Float64,
@@ -60,10 +60,10 @@ class Latest:
         self.count += 1
 
     def get(self) -> tuple[Any, float]:
-        """``(message, arrival time)``; raises :class:`DeviceError` before the first."""
+        """``(message, arrival time)``; raises :class:`NoMessageYetError` before the first."""
         got = self.value
         if got is None:
-            raise DeviceError(f"no message on {self.topic} yet")
+            raise NoMessageYetError(f"no message on {self.topic} yet")
         return got
 
     def close(self) -> None:

@@ -1,11 +1,19 @@
 """The controller node: :class:`~teleosand.teleop.TeleopLoop` on ROS devices.
 
-The loop runs on its own thread at ``~rate``, paced by :class:`~teleosand.ros.pacing.Pacer`;
-the main thread spins rospy. Each tick takes the ROS time once and runs the shared loop:
-operator (Joy), robot state (twist, pose), the part's curvature under the tool, the
-controller, the force setpoint (wrench and scalar) and the twist command. A status message
-(:mod:`teleosand.ros.status`) goes out at every change of reason, contact case, stationary
-flag or mode, and ``~status_rate`` times a second besides.
+The loop runs on its own thread at ``~rate``, paced by :class:`~teleosand.ros.pacing.Pacer`
+on the wall clock, or, with ``/use_sim_time`` set, by
+:class:`~teleosand.ros.pacing.SimTimePacer` on ROS time from ``/clock`` (no tick before the
+clock's first message or while it stands still, one per period of ROS time, a fresh start
+when it jumps back); the main thread spins rospy. Each tick takes the ROS time once and runs
+the shared loop: operator (Joy), robot state (twist, pose), the part's curvature under the
+tool, the controller, the force setpoint (wrench and scalar) and the twist command. Inputs
+are stamped on ROS time too, so the watchdog's ages are on the clock of the ticks.
+
+A status message (:mod:`teleosand.ros.status`: JSON on ``~status``, numbers on
+``~status_values``) goes out at every change of reason, contact case, stationary flag or
+mode, and ``~status_rate`` times a second besides, on a fixed schedule of the tick's clock;
+a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` once a second and at every change
+of level.
 
 On shutdown (SIGINT, SIGTERM, ``rosnode kill``) the node commands zero force and zero
 velocity before rospy closes its topics, under the lock the ticks hold, so that no tick
@@ -14,6 +22,7 @@ publishes after the zero.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -26,6 +35,7 @@ from typing import IO, Any, Protocol
 
 from ..control import (
     PROFILES,
+    CommandReason,
     ControlInputs,
     ControllerConfig,
     ForceCommand,
@@ -38,16 +48,32 @@ from ..parts import Part
 from ..teleop.loop import TeleopLoop
 from ..teleop.operators import GamepadOperator, OperatorInput, StickMotion
 from ..teleop.run import part_curvature
-from ._ros1 import String, require_ros, rospy
+from ._ros1 import (
+    DiagnosticArray,
+    DiagnosticStatus,
+    Float32MultiArray,
+    KeyValue,
+    MultiArrayDimension,
+    String,
+    require_ros,
+    rospy,
+)
 from .adapters import OrbitalSpeedInput, RosForceUnit, RosJoyGamepad, RosRobot
 from .master import MasterWatch
-from .pacing import Pacer
+from .pacing import Pacer, SimTimePacer
 from .settings import ControllerNodeSettings, controller_config_from_params, load_part
-from .status import status_payload
+from .status import (
+    STATUS_VALUES,
+    diagnostic_level,
+    diagnostic_values,
+    status_payload,
+    status_values,
+)
 
 __all__ = [
     "ControllerNode",
     "RosTeleopController",
+    "command_line_params",
     "init_node",
     "private_params",
     "run_controller_node",
@@ -56,6 +82,28 @@ __all__ = [
 ]
 
 StepHook = Callable[[float, ControlInputs | None, ForceCommand], None]
+
+#: Diagnostics once a second (of the tick's clock), and at every change of level.
+DIAGNOSTICS_PERIOD = 1.0
+
+
+def ros_clock_after(last: float | None, timeout: float) -> float:
+    """ROS time (s) once it differs from ``last``, or after ``timeout`` s of wall time.
+
+    rospy sets the time from ``/clock`` and then notifies its time condition; reading the time
+    under that condition's lock and waiting on it cannot miss an update.
+    """
+    cond = rospy.rostime.get_rostime_cond()
+    with cond:
+        now = rospy.get_rostime().to_sec()
+        if now == last:
+            cond.wait(timeout)
+            now = rospy.get_rostime().to_sec()
+    return float(now)
+
+
+def _resolved(topic: str) -> str:
+    return str(rospy.resolve_name(topic)) if topic else "(none)"
 
 
 class RosTeleopController(_Controller):
@@ -199,19 +247,46 @@ class ControllerNode:
             part=part,
         )
         self.status_publisher = rospy.Publisher(topics.status, String, queue_size=10)
+        self.values_publisher = (
+            rospy.Publisher(topics.status_values, Float32MultiArray, queue_size=10)
+            if topics.status_values
+            else None
+        )
+        self.diagnostics_publisher = (
+            rospy.Publisher(topics.diagnostics, DiagnosticArray, queue_size=10)
+            if topics.diagnostics
+            else None
+        )
         self.warm_up_time = warm_up(config, part)
         self._record: IO[str] | None = None
         if s.record:
             Path(s.record).parent.mkdir(parents=True, exist_ok=True)
             # Open for the node's lifetime; the shutdown hook closes it after the last tick.
             self._record = Path(s.record).open("w", encoding="utf-8")  # noqa: SIM115
-        self.pacer = Pacer(s.rate)
+        self.sim_time = bool(rospy.get_param("/use_sim_time", False))
+        self.pacer: Pacer | SimTimePacer
+        if self.sim_time:
+            self.pacer = SimTimePacer(
+                s.rate,
+                clock_after=ros_clock_after,
+                stopped=rospy.is_shutdown,
+                on_jump=self._on_clock_jump,
+            )
+        else:
+            self.pacer = Pacer(s.rate)
         self.master_watch = MasterWatch(s.master_check_period)
         self._lock = threading.Lock()
         self._stopping = False
         self._last_key: tuple[Any, ...] | None = None
-        self._next_status = -math.inf
+        self._next_status: float | None = None
         self._faults_reported = 0
+        self.watchdog_trips = 0  # entries into a fault state after good inputs
+        self._was_good = False
+        self._next_diagnostic: float | None = None
+        self._last_level: int | None = None
+        self._diag_mark = (0, 0)  # faults, skipped at the previous diagnostic
+        self._rate_mark: tuple[float, int] | None = None  # (t, ticks) of the previous one
+        self.tick_rate: float | None = None
         self._thread = threading.Thread(target=self._run, name="teleop-loop", daemon=True)
         self.last_command: ForceCommand | None = None
 
@@ -247,45 +322,167 @@ class ControllerNode:
         }
         record.write(json.dumps(row) + "\n")
 
+    def _on_clock_jump(self, previous: float, now: float) -> None:
+        rospy.logwarn(
+            "ROS time went back from %.3f s to %.3f s: the loop starts again from it",
+            previous,
+            now,
+        )
+        self._next_status = self._next_diagnostic = None
+        self._rate_mark = None
+
+    @property
+    def faults(self) -> int:
+        """Source or device failures, plus the watchdog's trips after good inputs."""
+        return self.loop.faults + self.watchdog_trips
+
     def _run(self) -> None:
         try:
             while not rospy.is_shutdown():
-                self.pacer.wait()
+                tick = self.pacer.wait()
+                if tick is None:
+                    return
                 with self._lock:
                     if self._stopping:
                         return
-                    now = rospy.Time.now()
-                    cmd = self.loop.tick(now.to_sec())
+                    # On ROS time the tick is the clock's time that reached the deadline:
+                    # reading it again could give a later one, or repeat the previous tick's.
+                    t = tick if self.sim_time else float(rospy.Time.now().to_sec())
+                    cmd = self.loop.tick(t)
                     if self._record is not None:
                         self._write_record(self._record)
                     self.last_command = cmd
+                    self._count_trips(cmd)
                     self._status(cmd)
         except Exception as err:  # a bug, not a device: stop safely, loudly
             rospy.logfatal("teleop loop failed: %r", err)
             rospy.signal_shutdown(f"teleop loop failed: {err!r}")
             raise
 
+    def _count_trips(self, cmd: ForceCommand) -> None:
+        """Count the watchdog's entries into a fault state from good inputs (not start-up)."""
+        faulted = cmd.fault and cmd.reason is not CommandReason.NO_INPUT
+        if faulted and self._was_good:
+            self.watchdog_trips += 1
+        if cmd.reason is not CommandReason.NO_INPUT:
+            self._was_good = not faulted
+
+    @staticmethod
+    def _due(next_at: float | None, t: float, period: float) -> tuple[bool, float]:
+        """Whether a schedule of ``period`` is due at ``t``, and its next time.
+
+        The next time moves by whole periods from the previous one, so that the rate is the
+        schedule's and not the ticks' (a message late by part of a tick does not delay the
+        next); after a stall it starts again from ``t``.
+        """
+        if next_at is None or t - next_at >= period:
+            return True, t + period
+        if t >= next_at:
+            return True, next_at + period
+        return False, next_at
+
+    def _ages(self, t: float) -> dict[str, float | None]:
+        robot = self.robot.used_stamps
+        stamps: dict[str, float | None] = {
+            "operator": self.gamepad.used_stamp,
+            "twist": None if robot is None else robot[0],
+        }
+        if self.settings.topics.pose:
+            stamps["pose"] = None if robot is None else robot[1]
+        if self.orbital is not None:
+            w = self.orbital()
+            stamps["orbital_speed"] = None if w is None else w[1]
+        return {name: None if s is None else t - s for name, s in stamps.items()}
+
     def _status(self, cmd: ForceCommand) -> None:
         mode = self.operator.mode if self.gamepad.used_stamp is not None else None
         flag = cmd.stationary > self.config.stationary_threshold
         key = (cmd.reason, cmd.case, flag, mode)
-        now = time.monotonic()
-        if key == self._last_key and now < self._next_status:
+        t = cmd.t
+        due, self._next_status = self._due(self._next_status, t, 1.0 / self.settings.status_rate)
+        level = diagnostic_level(
+            cmd,
+            recent_faults=self.faults - self._diag_mark[0],
+            recent_skipped=self.pacer.skipped - self._diag_mark[1],
+        )
+        diag_due, next_diag = self._due(self._next_diagnostic, t, DIAGNOSTICS_PERIOD)
+        diag_due = diag_due or level != self._last_level
+        changed = key != self._last_key
+        if not (changed or due or diag_due):
             return
         self._last_key = key
-        self._next_status = now + 1.0 / self.settings.status_rate
+        faults = self.faults
         payload = status_payload(
             cmd,
             threshold=self.config.stationary_threshold,
             mode=mode,
-            faults=self.loop.faults,
-            recent_faults=self.loop.faults - self._faults_reported,
+            faults=faults,
+            recent_faults=faults - self._faults_reported,
             last_error=self.loop.last_error,
             ticks=self.pacer.ticks,
             skipped=self.pacer.skipped,
         )
-        self._faults_reported = self.loop.faults
-        self.status_publisher.publish(String(json.dumps(payload)))
+        if diag_due:
+            self._next_diagnostic = next_diag
+            self._publish_diagnostics(payload, cmd, level)
+        if changed or due:
+            self._faults_reported = faults
+            self.status_publisher.publish(String(json.dumps(payload)))
+            if self.values_publisher is not None:
+                self.values_publisher.publish(self._values_message(payload, cmd))
+
+    def _measured_rate(self, t: float) -> float | None:
+        mark, ticks = self._rate_mark, self.pacer.ticks
+        self._rate_mark = (t, ticks)
+        if mark is None or not t > mark[0]:
+            return self.tick_rate
+        self.tick_rate = (ticks - mark[1]) / (t - mark[0])
+        return self.tick_rate
+
+    def _values_message(self, payload: Mapping[str, Any], cmd: ForceCommand) -> Any:
+        step = self._step
+        inputs = None if step is None else step[1]
+        speed = None if inputs is None else math.hypot(*inputs.velocity)
+        trigger = None if inputs is None else inputs.trigger
+        msg = Float32MultiArray()
+        msg.layout.dim = [
+            MultiArrayDimension(
+                label=",".join(STATUS_VALUES), size=len(STATUS_VALUES), stride=len(STATUS_VALUES)
+            )
+        ]
+        msg.data = status_values(
+            payload, cmd, speed=speed, trigger=trigger, tick_rate=self.tick_rate
+        )
+        return msg
+
+    def _publish_diagnostics(
+        self, payload: Mapping[str, Any], cmd: ForceCommand, level: int
+    ) -> None:
+        self._last_level = level
+        self._diag_mark = (self.faults, self.pacer.skipped)
+        rate = self._measured_rate(cmd.t)
+        if self.diagnostics_publisher is None:
+            return
+        status = DiagnosticStatus()
+        status.level = level
+        status.name = f"{rospy.get_name()}: controller"
+        status.hardware_id = self.settings.tool_frame
+        detail = f": {cmd.detail}" if cmd.detail else ""
+        status.message = f"{cmd.reason.value}{detail}"
+        status.values = [
+            KeyValue(key=k, value=v)
+            for k, v in diagnostic_values(
+                payload,
+                ages=self._ages(cmd.t),
+                tick_rate=rate,
+                rate=self.settings.rate,
+                clock="ros (/clock)" if self.sim_time else "wall",
+            )
+        ]
+        msg = DiagnosticArray()
+        msg.header.stamp = rospy.Time.from_sec(cmd.t)
+        msg.status = [status]
+        self.diagnostics_publisher.publish(msg)
 
     def _shutdown(self) -> None:
         with self._lock:
@@ -302,11 +499,19 @@ class ControllerNode:
         rospy.on_shutdown(self._shutdown)
         self.master_watch.start()
         self._thread.start()
+        t = self.settings.topics
         rospy.loginfo(
-            "teleosand controller at %g Hz: %s -> %s (warm-up %.0f ms)",
+            "teleosand controller at %g Hz on %s: %s, %s, %s -> %s, %s, %s; status %s "
+            "(warm-up %.0f ms)",
             self.settings.rate,
-            self.settings.topics.joy,
-            self.settings.topics.force_setpoint,
+            "ROS time (/clock)" if self.sim_time else "the wall clock",
+            _resolved(t.joy),
+            _resolved(t.twist),
+            _resolved(t.pose),
+            _resolved(t.force_setpoint),
+            _resolved(t.force_setpoint_scalar),
+            _resolved(t.twist_command),
+            self.status_publisher.resolved_name,
             self.warm_up_time * 1e3,
         )
         rospy.spin()
@@ -360,6 +565,22 @@ def run_controller_node(name: str, ros_args: Sequence[str], defaults: Mapping[st
     return run_node(name, ros_args, build)
 
 
+def command_line_params(ros_args: Sequence[str]) -> list[str]:
+    """The private parameters (``~name``) that ``_name:=value`` items of ``ros_args`` set.
+
+    Examples
+    --------
+    >>> command_line_params(["joy:=/gamepad", "_rat:=100", "__name:=x", "_limits/max_force:=4N"])
+    ['~rat', '~limits/max_force']
+    """
+    out = []
+    for arg in ros_args:
+        key, sep, _ = arg.partition(":=")
+        if sep and key.startswith("_") and not key.startswith("__") and len(key) > 1:
+            out.append("~" + key[1:])
+    return out
+
+
 class _Spinning(Protocol):
     def spin(self) -> None: ...
 
@@ -375,6 +596,11 @@ def run_node(name: str, ros_args: Sequence[str], build: Callable[[], _Spinning])
         node = build()
     except InvalidParameterError as err:
         rospy.logfatal("%s", err)
+        # rospy put this command line's ``_name:=value`` items on the parameter server, where
+        # they outlive the node: a misspelt one would refuse the next start too.
+        for param in command_line_params(ros_args):
+            with contextlib.suppress(KeyError):
+                rospy.delete_param(param)
         rospy.signal_shutdown(str(err))
         raise
     node.spin()

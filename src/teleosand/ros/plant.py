@@ -6,6 +6,9 @@ The simulated devices run on a :class:`~teleosand.devices.SimClock` set from ROS
 threads and are queued with their arrival time; the tick applies them in order, so the
 robot's delay counts from when the command reached it, as for a real driver. Each tick
 then publishes the measured twist, pose and force, all stamped with the tick's ROS time.
+With ``/use_sim_time`` set, the ticks follow ``/clock`` as the controller's do
+(:class:`~teleosand.ros.pacing.SimTimePacer`): one per period of ROS time, none while the
+clock stands still.
 
 Like a real driver, the plant does not trust a silent client: a velocity or force command
 older than ``~command_timeout`` gives way to zero velocity or zero force. A command it
@@ -23,8 +26,8 @@ from ..devices import SimClock
 from ..errors import DeviceError
 from ._ros1 import Float32, PoseStamped, TwistStamped, WrenchStamped, require_ros, rospy
 from .master import MasterWatch
-from .node import private_params, run_node
-from .pacing import Pacer
+from .node import private_params, ros_clock_after, run_node
+from .pacing import Pacer, SimTimePacer
 from .settings import PlantNodeSettings
 
 __all__ = ["PlantNode", "run_plant_node"]
@@ -48,7 +51,8 @@ class PlantNode:
         self.settings = s
         plant = s.plant
         self.clock = SimClock()
-        self._t0 = float(rospy.get_time())
+        # On ROS time, 0 until the first /clock message: the simulation starts at the first tick.
+        self._t0: float | None = None if self._sim_time() else float(rospy.get_time())
         devices = plant.devices(
             self.clock,
             start=s.start,
@@ -72,13 +76,26 @@ class PlantNode:
         self.twist_publisher = rospy.Publisher(t.twist, TwistStamped, queue_size=10)
         self.pose_publisher = rospy.Publisher(t.pose, PoseStamped, queue_size=10)
         self.force_publisher = rospy.Publisher(t.force_measured, WrenchStamped, queue_size=10)
-        self.pacer = Pacer(s.rate)
+        self.sim_time = self._sim_time()
+        self.pacer: Pacer | SimTimePacer
+        if self.sim_time:
+            self.pacer = SimTimePacer(
+                s.rate, clock_after=ros_clock_after, stopped=rospy.is_shutdown
+            )
+        else:
+            self.pacer = Pacer(s.rate)
         self.master_watch = MasterWatch(s.master_check_period)
         self.refused = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="plant", daemon=True)
 
+    @staticmethod
+    def _sim_time() -> bool:
+        return bool(rospy.get_param("/use_sim_time", False))
+
     def _now(self) -> float:
+        if self._t0 is None:
+            return 0.0
         return float(rospy.get_time()) - self._t0
 
     def _on_twist(self, msg: Any) -> None:
@@ -119,9 +136,12 @@ class PlantNode:
             rospy.logwarn("no force command for %g s: lifting the pad", timeout)
             self.force_unit.command(0.0, t)
 
-    def tick(self) -> None:
-        """Advance the simulation to now, apply the commands, publish the measurements."""
-        stamp = rospy.Time.now()
+    def tick(self, now: float | None = None) -> None:
+        """Advance the simulation to now (ROS time, s; None: read it), apply the commands,
+        publish the measurements."""
+        stamp = rospy.Time.now() if now is None else rospy.Time.from_sec(now)
+        if self._t0 is None:
+            self._t0 = float(stamp.to_sec())
         t = float(stamp.to_sec()) - self._t0
         self.clock.set(t)
         self._apply_commands(t)
@@ -146,8 +166,10 @@ class PlantNode:
 
     def _run(self) -> None:
         while not self._stop.is_set() and not rospy.is_shutdown():
-            self.pacer.wait()
-            self.tick()
+            tick = self.pacer.wait()
+            if tick is None:
+                return
+            self.tick(tick if self.sim_time else None)
 
     def _shutdown(self) -> None:
         self._stop.set()

@@ -70,6 +70,11 @@ _DEFAULT_PLANT = "lag+delay"
 class ControllerTopics:
     """Topic names of the controller node (``~topics/<field>``); relative to its namespace.
 
+    Relative names resolve in the node's namespace (``/cell1/joy`` for a node in ``/cell1``),
+    so that the controller and plant of one cell meet without remapping and two cells do
+    not collide; the status is the node's own (``~status``); ``/diagnostics`` is shared by
+    convention.
+
     An empty name for ``pose``, ``orbital_speed`` or ``force_measured`` leaves that input out.
 
     Attributes
@@ -93,7 +98,14 @@ class ControllerTopics:
     twist_command : str
         Out, ``geometry_msgs/TwistStamped``: the commanded tool velocity, part frame.
     status : str
-        Out, ``std_msgs/String``: JSON, see :mod:`teleosand.ros.status`.
+        Out, ``std_msgs/String``: JSON, see :mod:`teleosand.ros.status`. Private by default
+        (``~status``), so that two controllers never share it.
+    status_values : str
+        Out, ``std_msgs/Float32MultiArray``: the status's numbers for ``rqt_plot``, in the
+        order of :data:`teleosand.ros.status.STATUS_VALUES` (``~status_values``).
+    diagnostics : str
+        Out, ``diagnostic_msgs/DiagnosticArray``: the standard ``/diagnostics``, about 1 Hz
+        and at every change of level.
     """
 
     joy: str = "joy"
@@ -104,7 +116,9 @@ class ControllerTopics:
     force_setpoint: str = "force_setpoint"
     force_setpoint_scalar: str = "force_setpoint_scalar"
     twist_command: str = "tool_twist_cmd"
-    status: str = "status"
+    status: str = "~status"
+    status_values: str = "~status_values"
+    diagnostics: str = "/diagnostics"
 
 
 _CONTROLLER_TOPICS = ControllerTopics()

@@ -68,7 +68,15 @@ def parse_value(text: str) -> Any:
     return s
 
 
+def _private(name: str) -> str:
+    """ROS 1's private ``~name`` (the shared settings' spelling) as ROS 2's ``~/name``."""
+    if name.startswith("~") and not name.startswith("~/") and name != "~":
+        return "~/" + name[1:]
+    return name
+
+
 def _check_name(name: str, what: str) -> None:
+    name = _private(name)
     body = name[2:] if name.startswith("~/") else name.lstrip("/")
     if name in ("~", "/"):
         return
@@ -108,7 +116,11 @@ class NodeNames:
         object.__setattr__(self, "namespace", ns)
 
     def expand(self, name: str) -> str:
-        """``name`` made absolute under the namespace and node name (no remapping)."""
+        """``name`` made absolute under the namespace and node name (no remapping).
+
+        ``~name`` is read as ``~/name``, as ROS 1 spells a private name.
+        """
+        name = _private(name)
         _check_name(name, "topic name")
         base = "" if self.namespace == "/" else self.namespace
         if name.startswith("/"):

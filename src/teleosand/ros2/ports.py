@@ -20,7 +20,7 @@ from typing import Any
 
 from ..control import PROFILES, ControllerConfig, ForceCommand, StickMapping
 from ..devices import ForceSample, ForceUnit, Gamepad, GamepadState, Robot, RobotState
-from ..errors import DeviceError, InvalidParameterError
+from ..errors import InvalidParameterError, NoMessageYetError
 from ..parts import Part
 from ..ros.joy import JoyReader, MalformedMessageError
 from ..ros.node import RosTeleopController
@@ -96,10 +96,10 @@ class Latest:
         self.count += 1
 
     def get(self) -> tuple[Any, float]:
-        """``(message, arrival time)``; raises :class:`DeviceError` before the first."""
+        """``(message, arrival time)``; raises :class:`NoMessageYetError` before the first."""
         got = self.value
         if got is None:
-            raise DeviceError(f"no message on {self.topic} yet")
+            raise NoMessageYetError(f"no message on {self.topic} yet")
         return got
 
 

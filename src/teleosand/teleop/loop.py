@@ -32,7 +32,7 @@ from ..control import (
     TeleopController,
 )
 from ..devices.base import ForceUnit, Robot, RobotState
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, NoMessageYetError
 from ..parts import Part
 from ..removal import ContactCase
 from .operators import Motion, OperatorInput, OperatorSource
@@ -239,7 +239,9 @@ class TeleopLoop:
     Attributes
     ----------
     faults : int
-        How many source reads or device commands have raised.
+        How many source reads or device commands have raised; a source that has not sent
+        its first message (:class:`~teleosand.errors.NoMessageYetError`) gives no input,
+        which is not counted.
     """
 
     def __init__(
@@ -283,6 +285,8 @@ class TeleopLoop:
         self._fresh = False
 
     def _fault(self, err: BaseException) -> None:
+        if isinstance(err, NoMessageYetError):
+            return  # no input yet: the controller says so (no-input); nothing has failed
         self.faults += 1
         self.last_error = err
 
