@@ -42,7 +42,7 @@ def record(path: Path, storage: str = "mcap", tamper: int | None = None) -> int:
     topics = {
         "joy": "/joy", "twist": "/tool_twist", "pose": "/tool_pose",
         "force_setpoint": "/force_setpoint", "twist_command": "/tool_twist_cmd",
-        "status": "/status",
+        "status": "/teleosand_controller/status",
     }  # fmt: skip
     bag = BagRecorder(
         path, session_record("/teleosand_controller", params, topics), storage=storage

@@ -77,7 +77,7 @@ WIRE = {
     "/force_setpoint": "WrenchStamped",
     "/force_setpoint_scalar": "Float32",
     "/tool_twist_cmd": "TwistStamped",
-    "/status": "String",
+    "/teleosand_controller/status": "String",
 }
 
 
@@ -97,7 +97,7 @@ def test_closed_loop_over_dds_matches_the_controller_offline(dds: Dds) -> None:
             "duration": 4.5,
             "joy": {"topic": "/joy", "rate": 50, "script": script},
             "record": {**WIRE, "/tool_twist": "TwistStamped"},
-            "wait_for": ["/force_setpoint", "/status", "/tool_twist"],
+            "wait_for": ["/force_setpoint", "/teleosand_controller/status", "/tool_twist"],
         }
     )
     dds.wait_line(probe, "started")
@@ -139,7 +139,7 @@ def test_closed_loop_over_dds_matches_the_controller_offline(dds: Dds) -> None:
         ("publisher", "rt/force_setpoint", wrench, *reliable),
         ("publisher", "rt/force_setpoint_scalar", "std_msgs/msg/Float32", *reliable),
         ("publisher", "rt/tool_twist_cmd", twist, *reliable),
-        ("publisher", "rt/status", "std_msgs/msg/String", *reliable),
+        ("publisher", "rt/teleosand_controller/status", "std_msgs/msg/String", *reliable),
         ("subscription", "rt/joy", "sensor_msgs/msg/Joy", *best_effort),
         ("subscription", "rt/tool_twist", twist, *best_effort),
         ("subscription", "rt/tool_pose", pose, *best_effort),
@@ -192,7 +192,7 @@ def test_closed_loop_over_dds_matches_the_controller_offline(dds: Dds) -> None:
         assert r["force_differences"] == 0
         assert r["velocity_differences"] == 0
         assert {"hover", "depth-control", "constant-force"} <= set(r["reasons"])
-    statuses = [json.loads(s[2]) for s in wire["/status"]]
+    statuses = [json.loads(s[2]) for s in wire["/teleosand_controller/status"]]
     assert {"depth-control", "constant-force", "hover"} <= {s["reason"] for s in statuses}
 
     # 4. The late subscriber: everything it got was sent after it was started, and from its
