@@ -222,3 +222,64 @@ def test_a_misspelt_parameter_is_refused_and_does_not_block_the_next_start(ros: 
         good,
     )
     ros.wait_line(good, "teleosand controller at 100 Hz")
+
+
+def test_a_recorded_session_played_with_its_clock_gives_fresh_inputs_and_distinct_ticks(
+    ros: Ros,
+) -> None:
+    ros.roscore()
+    ros.plant("_rate:=200Hz")
+    live = ros.controller("_rate:=100Hz", f"_part:={PART}")
+    ros.wait_line(live, "teleosand controller at")
+    bag = ros.tmp / "session.bag"
+    recorder = ros.start(
+        "rosbag-record", ["rosbag", "record", "-O", str(bag), "/joy", "/tool_twist", "/tool_pose"]
+    )
+    ros.wait(
+        lambda: any(
+            n.startswith("/record_")
+            for ns in ros.system_state()["subscribers"].values()
+            for n in ns
+        ),
+        20.0,
+        "rosbag record to subscribe",
+        recorder,
+    )
+    script = [[0.0, *joy(trigger=0.0)], [1.0, *joy(stick=0.5, trigger=1.0)]]
+    probe, _ = ros.probe({"duration": 4.0, "joy": {"topic": "joy", "rate": 50, "script": script}})
+    ros.wait_exit(probe, 30.0)
+    ros.stop(recorder)  # SIGINT: rosbag closes the bag
+    ros.stop(live)
+    ros.stop(ros.procs[1])  # the plant: the bag holds its measurements
+    assert bag.is_file()
+
+    ros.set_param("/use_sim_time", True)
+    record = ros.tmp / "replayed.jsonl"
+    replayed = ros.controller(
+        "_rate:=100Hz", f"_part:={PART}", f"_record:={record}", name="replayed"
+    )
+    ros.wait_line(replayed, "on ROS time (/clock)")
+    play = ros.start("rosbag-play", ["rosbag", "play", "--clock", "--hz=500", str(bag)])
+    ros.wait_exit(play, 60.0)
+    time.sleep(0.5)
+    ros.stop(replayed)
+    rows = read_record(record)
+    ts = np.asarray([r["t"] for r in rows])
+    # One tick per 10 ms of the bag's time, each at a time of its own.
+    assert len(np.unique(ts)) == len(ts)
+    assert np.all(np.diff(ts) > 0.0)
+    # Deadlines a loaded machine lets pass are skipped, never made up with a burst.
+    k = np.floor((ts - ts[0]) / 0.01 + 1e-6)
+    assert np.all(np.diff(k) >= 1)
+    assert np.mean(np.diff(k) == 1) > 0.85
+    span = ts[-1] - ts[0]
+    assert span > 3.0
+    assert len(ts) == pytest.approx(span * 100.0, rel=0.12)
+    # The bag's inputs are fresh on the bag's clock: no stale input while the Joy lasts
+    # (the plant's measurements go on in the bag after the probe's last Joy).
+    joys = [r["used"]["joy"] for r in rows if r["used"]["joy"] is not None]
+    first, last = min(joys), max(joys)
+    reasons = [r["reason"] for r in rows if first <= r["t"] <= last]
+    assert reasons
+    assert reasons.count("stale-input") == 0, sorted(set(reasons))
+    assert reasons.count("depth-control") > 100
