@@ -39,7 +39,8 @@ def _missing_ros() -> str:
     if importlib.util.find_spec("rospy") is None:
         return (
             "rospy is not importable from the venv: apt-get install ros-core python3-rospy "
-            "python3-rostopic python3-geometry-msgs python3-sensor-msgs python3-std-msgs, then "
+            "python3-rostopic python3-geometry-msgs python3-sensor-msgs python3-std-msgs "
+            "python3-diagnostic-msgs python3-rosbag, then "
             "make setup"
         )
     if shutil.which("roscore") is None:
