@@ -373,9 +373,9 @@ class ControllerNode:
 
         The next time moves by whole periods from the previous one, so that the rate is the
         schedule's and not the ticks' (a message late by part of a tick does not delay the
-        next); after a stall it starts again from ``t``.
+        next); after a stall, or a clock stepped back, it starts again from ``t``.
         """
-        if next_at is None or t - next_at >= period:
+        if next_at is None or t - next_at >= period or next_at - t > period:
             return True, t + period
         if t >= next_at:
             return True, next_at + period
@@ -400,13 +400,11 @@ class ControllerNode:
         key = (cmd.reason, cmd.case, flag, mode)
         t = cmd.t
         due, self._next_status = self._due(self._next_status, t, 1.0 / self.settings.status_rate)
-        level = diagnostic_level(
-            cmd,
-            recent_faults=self.faults - self._diag_mark[0],
-            recent_skipped=self.pacer.skipped - self._diag_mark[1],
-        )
+        # A change of the state's level (the reason's) is sent at once; recent faults and
+        # skipped deadlines raise the level of the next scheduled diagnostic only.
+        state_level = diagnostic_level(cmd, recent_faults=0, recent_skipped=0)
         diag_due, next_diag = self._due(self._next_diagnostic, t, DIAGNOSTICS_PERIOD)
-        diag_due = diag_due or level != self._last_level
+        diag_due = diag_due or state_level != self._last_level
         changed = key != self._last_key
         if not (changed or due or diag_due):
             return
@@ -424,6 +422,12 @@ class ControllerNode:
         )
         if diag_due:
             self._next_diagnostic = next_diag
+            level = diagnostic_level(
+                cmd,
+                recent_faults=faults - self._diag_mark[0],
+                recent_skipped=self.pacer.skipped - self._diag_mark[1],
+            )
+            self._last_level = state_level
             self._publish_diagnostics(payload, cmd, level)
         if changed or due:
             self._faults_reported = faults
@@ -458,7 +462,6 @@ class ControllerNode:
     def _publish_diagnostics(
         self, payload: Mapping[str, Any], cmd: ForceCommand, level: int
     ) -> None:
-        self._last_level = level
         self._diag_mark = (self.faults, self.pacer.skipped)
         rate = self._measured_rate(cmd.t)
         if self.diagnostics_publisher is None:
