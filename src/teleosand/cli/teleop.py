@@ -113,6 +113,19 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--config", metavar="TOML", help="controller configuration file")
     p.add_argument("--out", default="out/teleop", metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument(
+        "--bag",
+        metavar="PATH",
+        help="record the session as the ROS controller node's topics instead: a ROS 1 bag "
+        "(*.bag) or a ROS 2 bag folder (needs the bags and ros2 extras); the stick drives it "
+        "(--operator strokes or --recording); `teleosand replay PATH` replays it",
+    )
+    p.add_argument(
+        "--bag-storage",
+        choices=("mcap", "sqlite3"),
+        default="mcap",
+        help="storage of a ROS 2 bag (default mcap)",
+    )
 
     p = command(sub, "fit-stationary", _cmd_fit_stationary)
     p.add_argument("speeds", metavar="SPEEDS.csv")
@@ -303,6 +316,14 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     motion: Callable[[float, Any], tuple[float, float]]
     gamepad = None
     start = (0.0, 0.0)
+    script: Callable[[float], tuple[float, float, Mode]] | None = None
+    if args.bag and (args.gamepad or not (args.recording or args.operator == "strokes")):
+        raise InvalidParameterError(
+            "--bag",
+            args.bag,
+            "used with a scripted stick (--operator strokes or --recording): the controller "
+            "node's loop takes its motion from the stick",
+        )
     if args.gamepad:
         from ..devices.gamepad import PygameGamepad
 
@@ -311,7 +332,8 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         operator, motion = GamepadOperator(gamepad, mode), StickMotion(mapping)
         duration = 20.0 if args.duration is None else args.duration
     elif args.recording:
-        operator = ScriptedOperator(_recorded_script(Path(args.recording), args.trigger, mode))
+        script = _recorded_script(Path(args.recording), args.trigger, mode)
+        operator = ScriptedOperator(script)
         motion = StickMotion(mapping)
         duration = 20.0 if args.duration is None else args.duration
     elif args.operator == "strokes":
@@ -324,6 +346,11 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         motion = sinusoid_motion(amplitude, period, from_end=True)
         start = (-amplitude, 0.0)
         duration = plant.delay + 2 * period if args.duration is None else args.duration
+
+    if args.bag:
+        assert script is not None
+        params = _node_params(args, preset, targets, plant, config)
+        return _record_bag(args, params, script, plant, duration, start)
 
     pace = None
     if gamepad is not None:
@@ -398,6 +425,70 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         print(f"written to   {out}/")
         if figure_note:
             print(figure_note)
+    return 0
+
+
+def _node_params(
+    args: argparse.Namespace,
+    preset: Preset,
+    targets: TriggerScale,
+    plant: Any,
+    config: ControllerConfig,
+) -> dict[str, Any]:
+    """The controller node's parameters for the controller ``teleop`` would run."""
+    if args.part in _PARTS:
+        part = (
+            "variable-curvature-depth" if args.part == "variable" else f"table41-{args.part}-depth"
+        )
+    else:
+        part = str(Path(args.part).resolve())
+    params: dict[str, Any] = {
+        "part": part,
+        "rate": f"{args.rate!r}Hz",
+        "mode": args.mode,
+        "operator": {"profile": args.profile},
+    }
+    scale = {"max_depth": f"{targets.max_depth!r}m", "max_force": f"{targets.max_force!r}N"}
+    if args.config:
+        params["config"] = str(Path(args.config).resolve())
+        if args.targets:
+            params["targets"] = scale
+    else:  # teleop's own: the part's preset and targets, 80 N, the plant's delay as the lead
+        params["preset"] = preset.name
+        params["targets"] = scale
+        params["limits"] = {"max_force": f"{config.max_force!r}N"}
+        params["stationary"] = {"command_lead": f"{config.cues.command_lead!r}s"}
+    return params
+
+
+def _record_bag(
+    args: argparse.Namespace,
+    params: dict[str, Any],
+    script: Callable[[float], tuple[float, float, Mode]],
+    plant: Any,
+    duration: float,
+    start: tuple[float, float],
+) -> int:
+    from ..ros2.session import record_sim_session
+
+    session = record_sim_session(
+        args.bag, params, script, plant=plant, duration=duration, start=start,
+        storage=args.bag_storage,
+    )  # fmt: skip
+    summary = {
+        "bag": str(session.path),
+        "ticks": session.ticks,
+        "duration_s": duration,
+        "reasons": session.reasons,
+        "messages": session.messages,
+        "params": params,
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{session.ticks} ticks over {duration:g} s written to {session.path}")
+        print("reasons      " + ", ".join(f"{k} {v}" for k, v in session.reasons.items()))
+        print("topics       " + ", ".join(f"{k} {v}" for k, v in session.messages.items()))
     return 0
 
 

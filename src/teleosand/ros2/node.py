@@ -46,8 +46,10 @@ from .ports import INPUTS, OUTPUTS, ControllerCore, seconds, split_ns
 __all__ = [
     "CONTROLLER_NAME",
     "PLANT_NAME",
+    "PORT_TYPES",
     "ControllerNode",
     "PlantNode",
+    "output_messages",
     "run_controller_node",
     "run_plant_node",
 ]
@@ -79,6 +81,28 @@ def log(text: str) -> None:
 
 def _header(t_ns: int, frame: str) -> msgs.Header:
     return msgs.Header(msgs.Time(*split_ns(t_ns)), frame)
+
+
+def output_messages(
+    port: str, t_ns: int, value: Any, settings: ControllerNodeSettings
+) -> list[tuple[str, Any]]:
+    """The messages of one output of :class:`~teleosand.ros2.ports.ControllerCore`'s sink.
+
+    ``force_setpoint`` (N) gives the wrench and the scalar, ``twist_command`` ((vx, vy) m/s)
+    the stamped twist, ``status`` (the status dict) its JSON; each as ``(port, message)``.
+    """
+    s = settings
+    if port == "force_setpoint":
+        wrench = msgs.WrenchStamped(_header(t_ns, s.tool_frame))
+        wrench.wrench.force.z = float(value)
+        return [("force_setpoint", wrench), ("force_setpoint_scalar", msgs.Float32(float(value)))]
+    if port == "twist_command":
+        twist = msgs.TwistStamped(_header(t_ns, s.frame_id))
+        twist.twist.linear.x, twist.twist.linear.y = value
+        return [("twist_command", twist)]
+    if port == "status":
+        return [("status", msgs.String(json.dumps(value)))]
+    return []
 
 
 def merged_params(defaults: Mapping[str, Any], given: Mapping[str, Any]) -> dict[str, Any]:
@@ -160,18 +184,8 @@ class ControllerNode:
             r.write(self.topics[port], PORT_TYPES[port], t_ns, msg)
 
     def _sink(self, port: str, t_ns: int, value: Any) -> None:
-        s = self.settings
-        if port == "force_setpoint":
-            wrench = msgs.WrenchStamped(_header(t_ns, s.tool_frame))
-            wrench.wrench.force.z = float(value)
-            self._send("force_setpoint", t_ns, wrench)
-            self._send("force_setpoint_scalar", t_ns, msgs.Float32(float(value)))
-        elif port == "twist_command":
-            twist = msgs.TwistStamped(_header(t_ns, s.frame_id))
-            twist.twist.linear.x, twist.twist.linear.y = value
-            self._send("twist_command", t_ns, twist)
-        elif port == "status":
-            self._send("status", t_ns, msgs.String(json.dumps(value)))
+        for out, msg in output_messages(port, t_ns, value, self.settings):
+            self._send(out, t_ns, msg)
 
     def _send(self, port: str, t_ns: int, msg: Any) -> None:
         writer = self.writers.get(port)
