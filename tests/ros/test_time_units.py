@@ -247,3 +247,26 @@ def test_a_source_not_heard_from_yet_is_not_a_fault(curved_pad: Sander, preston:
         assert loop.tick(k * 0.01).reason is CommandReason.NO_INPUT
     assert loop.faults == 0
     assert loop.last_error is None
+
+
+def test_the_status_schedule_keeps_its_rate_over_ticks_that_do_not_divide_it() -> None:
+    """10 Hz of status from a 100 Hz loop whose ticks jitter: 10.0 a second, not 9.x."""
+    pytest.importorskip("cyclonedds", reason="the ROS 2 core's messages need the ros2 extra")
+    from teleosand.ros.settings import ControllerNodeSettings, controller_config_from_params
+    from teleosand.ros2.ports import ControllerCore
+
+    settings = ControllerNodeSettings.from_params({"rate": "100Hz"})
+    sent: list[int] = []
+    core = ControllerCore(
+        settings,
+        controller_config_from_params({}),
+        load_part(settings.part),
+        {"joy": "/joy", "twist": "/tool_twist"},
+        lambda port, t_ns, value: sent.append(t_ns) if port == "status" else None,
+    )
+    rng = np.random.default_rng(3)
+    t0 = 1_000_000_000_000_000_000
+    n = 2000  # 20 s
+    for k in range(n):
+        core.tick(t0 + k * 10_000_000 + int(rng.uniform(0.0, 2e6)))  # up to 2 ms late
+    assert len(sent) == pytest.approx(n / 10, abs=1)

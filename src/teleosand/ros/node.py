@@ -66,6 +66,7 @@ from .status import (
     STATUS_VALUES,
     diagnostic_level,
     diagnostic_values,
+    due_on_schedule,
     status_payload,
     status_values,
 )
@@ -367,20 +368,6 @@ class ControllerNode:
         if cmd.reason is not CommandReason.NO_INPUT:
             self._was_good = not faulted
 
-    @staticmethod
-    def _due(next_at: float | None, t: float, period: float) -> tuple[bool, float]:
-        """Whether a schedule of ``period`` is due at ``t``, and its next time.
-
-        The next time moves by whole periods from the previous one, so that the rate is the
-        schedule's and not the ticks' (a message late by part of a tick does not delay the
-        next); after a stall, or a clock stepped back, it starts again from ``t``.
-        """
-        if next_at is None or t - next_at >= period or next_at - t > period:
-            return True, t + period
-        if t >= next_at:
-            return True, next_at + period
-        return False, next_at
-
     def _ages(self, t: float) -> dict[str, float | None]:
         robot = self.robot.used_stamps
         stamps: dict[str, float | None] = {
@@ -399,11 +386,13 @@ class ControllerNode:
         flag = cmd.stationary > self.config.stationary_threshold
         key = (cmd.reason, cmd.case, flag, mode)
         t = cmd.t
-        due, self._next_status = self._due(self._next_status, t, 1.0 / self.settings.status_rate)
+        due, self._next_status = due_on_schedule(
+            self._next_status, t, 1.0 / self.settings.status_rate
+        )
         # A change of the state's level (the reason's) is sent at once; recent faults and
         # skipped deadlines raise the level of the next scheduled diagnostic only.
         state_level = diagnostic_level(cmd, recent_faults=0, recent_skipped=0)
-        diag_due, next_diag = self._due(self._next_diagnostic, t, DIAGNOSTICS_PERIOD)
+        diag_due, next_diag = due_on_schedule(self._next_diagnostic, t, DIAGNOSTICS_PERIOD)
         diag_due = diag_due or state_level != self._last_level
         changed = key != self._last_key
         if not (changed or due or diag_due):

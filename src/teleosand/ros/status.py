@@ -51,6 +51,7 @@ __all__ = [
     "STATUS_VALUES",
     "diagnostic_level",
     "diagnostic_values",
+    "due_on_schedule",
     "status_payload",
     "status_values",
 ]
@@ -303,3 +304,27 @@ def diagnostic_values(
         ("last error", text(payload["last_error"])),
     ]
     return out
+
+
+def due_on_schedule(next_at: float | None, t: float, period: float) -> tuple[bool, float]:
+    """Whether a message on a schedule of ``period`` (s) is due at ``t`` (s), and its next time.
+
+    The next time moves by whole periods from the previous one, so that the rate is the
+    schedule's and not the ticks' (a message due part of a tick before the tick that sends it
+    does not delay the next); after a stall, or a clock stepped back, it starts again from ``t``.
+
+    Examples
+    --------
+    >>> next_at, sent = None, []
+    >>> for k in range(100):  # 100 Hz ticks, a 10 Hz schedule
+    ...     due, next_at = due_on_schedule(next_at, 0.0105 + 0.01 * k, 0.1)
+    ...     if due:
+    ...         sent.append(k)
+    >>> len(sent), sent[:3]
+    (10, [0, 10, 20])
+    """
+    if next_at is None or t - next_at >= period or next_at - t > period:
+        return True, t + period
+    if t >= next_at:
+        return True, next_at + period
+    return False, next_at

@@ -25,7 +25,7 @@ from ..parts import Part
 from ..ros.joy import JoyReader, MalformedMessageError
 from ..ros.node import RosTeleopController
 from ..ros.settings import ControllerNodeSettings
-from ..ros.status import status_payload
+from ..ros.status import due_on_schedule, status_payload
 from ..teleop.loop import TeleopLoop
 from ..teleop.operators import GamepadOperator, StickMotion
 from ..teleop.run import part_curvature
@@ -247,7 +247,7 @@ class ControllerCore:
             log_limit=1,
         )
         self._last_key: tuple[Any, ...] | None = None
-        self._next_status = -math.inf
+        self._next_status: float | None = None
         self._faults_reported = 0
         self.ticks = 0
         self.skipped = 0
@@ -276,10 +276,12 @@ class ControllerCore:
         mode = self.operator.mode if self.gamepad.used_stamp is not None else None
         flag = cmd.stationary > self.config.stationary_threshold
         key = (cmd.reason, cmd.case, flag, mode)
-        if key == self._last_key and t < self._next_status:
+        due, self._next_status = due_on_schedule(
+            self._next_status, t, 1.0 / self.settings.status_rate
+        )
+        if key == self._last_key and not due:
             return
         self._last_key = key
-        self._next_status = t + 1.0 / self.settings.status_rate
         payload = status_payload(
             cmd,
             threshold=self.config.stationary_threshold,
