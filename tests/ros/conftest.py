@@ -39,7 +39,8 @@ def _missing_ros() -> str:
     if importlib.util.find_spec("rospy") is None:
         return (
             "rospy is not importable from the venv: apt-get install ros-core python3-rospy "
-            "python3-rostopic python3-geometry-msgs python3-sensor-msgs python3-std-msgs, then "
+            "python3-rostopic python3-geometry-msgs python3-sensor-msgs python3-std-msgs "
+            "python3-diagnostic-msgs python3-rosbag, then "
             "make setup"
         )
     if shutil.which("roscore") is None:
@@ -189,6 +190,15 @@ class Ros:
             "publishers": {t: list(n) for t, n in pubs},
             "subscribers": {t: list(n) for t, n in subs},
         }
+
+    def set_param(self, name: str, value: Any) -> None:
+        code, msg, _ = self._call("setParam", "/pytest", name, value)
+        assert code == 1, msg
+
+    def has_param(self, name: str) -> bool:
+        code, msg, value = self._call("hasParam", "/pytest", name)
+        assert code == 1, msg
+        return bool(value)
 
     def publishes(self, node: str, topic: str) -> bool:
         try:

@@ -14,9 +14,14 @@ from ..errors import RosUnavailableError
 
 __all__ = [
     "ROS_IMPORT_ERROR",
+    "DiagnosticArray",
+    "DiagnosticStatus",
     "Float32",
+    "Float32MultiArray",
     "Float64",
     "Joy",
+    "KeyValue",
+    "MultiArrayDimension",
     "PoseStamped",
     "RosUnavailableError",
     "String",
@@ -37,6 +42,7 @@ try:
     import rosgraph
     import rospy
     import tf2_ros
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import (
         PoseStamped,
         TransformStamped,
@@ -45,11 +51,13 @@ try:
         WrenchStamped,
     )
     from sensor_msgs.msg import Joy
-    from std_msgs.msg import Float32, Float64, String
+    from std_msgs.msg import Float32, Float32MultiArray, Float64, MultiArrayDimension, String
 except ImportError as err:  # pragma: no cover - exercised only on machines without ROS
     ROS_IMPORT_ERROR = err
     rosgraph = rospy = tf2_ros = PoseStamped = TwistStamped = WrenchStamped = Joy = None
     Twist = TransformStamped = Float32 = Float64 = String = None
+    Float32MultiArray = MultiArrayDimension = None
+    DiagnosticArray = DiagnosticStatus = KeyValue = None
 
 
 def require_ros() -> None:
@@ -58,8 +66,8 @@ def require_ros() -> None:
         raise RosUnavailableError(
             f"ROS 1 is not importable ({ROS_IMPORT_ERROR}): install the Debian packages "
             "(apt-get install ros-core python3-rospy python3-rostopic python3-geometry-msgs "
-            "python3-sensor-msgs python3-std-msgs python3-tf2-ros) and re-run `make setup`, "
-            "which links /usr/lib/python3/dist-packages into the venv"
+            "python3-sensor-msgs python3-std-msgs python3-tf2-ros python3-diagnostic-msgs) and "
+            "re-run `make setup`, which links /usr/lib/python3/dist-packages into the venv"
         )
 
 
