@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from teleosand.errors import DeviceError
+from teleosand.errors import DeviceError, NoMessageYetError
 
 if os.environ.get("TELEOSAND_REQUIRE_ROS") != "1":
     pytest.importorskip("tf2_ros", reason="ROS 1's tf2_ros (Debian python3-tf2-ros) is absent")
@@ -105,3 +105,17 @@ def test_a_non_finite_tool_position_leaves_the_last_good_state_to_age() -> None:
     with contextlib.suppress(Exception):  # tf2 refuses it (and says so on stderr)
         buf.set_transform(nan, "test")
     assert state.read() == good
+
+
+def test_a_tf_not_heard_from_yet_is_no_input_and_one_that_fails_later_is_a_fault() -> None:
+    buf, _ = arm(100.0, 0.005, [0.1, 0.0, 0.0])  # not a window of TF yet
+    state = TfToolState(buf, "part", "tool", 0.02)
+    with pytest.raises(NoMessageYetError):  # the loop counts no fault for it
+        state.read()
+    full, _ = arm(100.0, 0.5, [0.1, 0.0, 0.0])
+    state = TfToolState(full, "part", "tool", 0.02)
+    state.read()
+    state.part_frame = "elsewhere"  # the same reader, once it has read: a failure is a fault
+    with pytest.raises(DeviceError) as failed:
+        state.read()
+    assert not isinstance(failed.value, NoMessageYetError)

@@ -158,7 +158,8 @@ class TfToolState:
     (a frame unknown, no path between them, a buffer that does not yet reach ``window``
     back), a tool that TF holds static (stamp zero) or a non-finite position raise
     :class:`~teleosand.errors.DeviceError`: the loop counts the fault and keeps its last good
-    state, which ages the same way.
+    state, which ages the same way. Until the first good read, the same failures raise its
+    :class:`~teleosand.errors.NoMessageYetError`: no input yet, not a fault.
     """
 
     def __init__(self, buffer: Any, part_frame: str, tool_frame: str, window: float) -> None:
@@ -170,9 +171,20 @@ class TfToolState:
         self.tool_frame = tool_frame
         self.window = float(window)
         self._span = rospy.Duration.from_sec(self.window)
+        self._read_once = False
 
     def read(self) -> tuple[tuple[float, float], tuple[float, float], float]:
         """``(position m, velocity m/s, stamp s)`` of the tool, in the part frame."""
+        try:
+            state = self._read()
+        except DeviceError as err:
+            if not self._read_once:  # TF not heard from yet (or not a window of it): no fault
+                raise NoMessageYetError(str(err)) from None
+            raise
+        self._read_once = True
+        return state
+
+    def _read(self) -> tuple[tuple[float, float], tuple[float, float], float]:
         newest = _lookup(self.buffer, self.part_frame, self.tool_frame, rospy.Time(0))
         t1 = newest.header.stamp
         if t1.is_zero():
