@@ -306,6 +306,8 @@ def test_launch_files_set_only_parameters_the_nodes_accept(ros: Ros, name: str) 
     }
     args = ["sim:=true"] if name != "sim.launch" else []
     nodes = _dumped(name, ros, *args)
+    if "use_sim_time" in nodes:  # the one global parameter, which rospy reads itself
+        assert isinstance(nodes.pop("use_sim_time")[""], bool)
     kinds = _node_types(Path(__file__).resolve().parents[2] / "launch" / name)
     assert set(nodes) <= set(kinds), (nodes, kinds)
     for node, params in nodes.items():
