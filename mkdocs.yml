@@ -70,6 +70,7 @@ nav:
   - Installation and extras: install.md
   - Guide:
       - The removal law: removal-law.md
+      - Other tools: tools.md
       - Simulator and Table 4.1: simulator.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md

@@ -26,9 +26,21 @@ from .overhang import (
 )
 from .sander import Preston, Sander
 from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel, mean_circle_speed
+from .tool import (
+    BeltMotion,
+    OrbitalMotion,
+    PadShape,
+    RectangularPad,
+    RotaryMotion,
+    RoundPad,
+    Tool,
+    ToolKind,
+)
+from .tool_law import ToolLaw, tool_depth_for_force, tool_force_for_depth
 from .validity import BeyondModel, max_force_within_model
 
 __all__ = [
+    "BeltMotion",
     "BeyondModel",
     "BoundLaw",
     "Contact",
@@ -41,13 +53,21 @@ __all__ = [
     "ModelValidityError",
     "NonFiniteParameterError",
     "OrbitSpeed",
+    "OrbitalMotion",
     "PadRotationSpeed",
+    "PadShape",
     "ParameterOutOfRangeError",
     "Preston",
+    "RectangularPad",
+    "RotaryMotion",
+    "RoundPad",
     "Sander",
     "SolverError",
     "SpeedModel",
     "TeleosandError",
+    "Tool",
+    "ToolKind",
+    "ToolLaw",
     "WidthModel",
     "contact_at_edge",
     "contact_for_force",
@@ -62,4 +82,6 @@ __all__ = [
     "mean_circle_speed",
     "overhang_share",
     "pressure_field",
+    "tool_depth_for_force",
+    "tool_force_for_depth",
 ]

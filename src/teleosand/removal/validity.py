@@ -8,7 +8,7 @@ the speed, heading or width model, so the bound is one largest force per curvatu
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +22,14 @@ __all__ = ["BeyondModel", "max_force_within_model", "within_model"]
 
 #: What the law does with a result beyond the bound: refuse it, or flag it in the result.
 BeyondModel = Literal["raise", "flag"]
+
+
+class PadBound(Protocol):
+    """Anything that states the bound of its pad model: a :class:`Sander` or a ``Tool``."""
+
+    @property
+    def max_compression(self) -> float: ...
+
 
 # Relative slack for rounding: a force at the bound computed from the bound's own offset
 # must count as within it.
@@ -59,7 +67,7 @@ def within_model(
     compression: FloatOrArray,
     value: FloatOrArray,
     *,
-    sander: Sander,
+    sander: PadBound,
     name: str,
     beyond_model: BeyondModel,
     unit: str = "",
