@@ -124,7 +124,7 @@ def _touches(tool, xi, nrm, tng, k1, k2, beta, d) -> bool:  # type: ignore[no-un
     return min(float(opt.fun), height(lo), height(hi)) <= d
 
 
-def width(tool: Tool, k1: float, k2: float, heading: float, d: float, scan: int = 600) -> float:
+def width(tool: Tool, k1: float, k2: float, heading: float, d: float, scan: int = 200) -> float:
     """Measure of the lateral positions whose line along the travel meets the contact."""
     beta = _frame(tool, heading)
     alpha = beta - heading

@@ -124,6 +124,15 @@ def offset_limits(
 
 
 @_jit
+def _primitive(d: float, kappa: float, r: float, n: int) -> float:
+    """``F(r)``, the radial integral of ``(d - kappa r^2 / 2) r^(n+1)`` from 0 to r."""
+    r2 = r * r
+    if n == 0:
+        return r2 * (0.5 * d - 0.125 * kappa * r2)
+    return r2 * r * (d / 3.0 - 0.1 * kappa * r2)
+
+
+@_jit
 def _rim(shape: int, a: float, b: float, theta: float) -> float:
     """Distance from the centre to the pad's edge along polar angle ``theta``, m."""
     if shape == ROUND:
@@ -151,18 +160,7 @@ def _radial(d: float, kappa: float, rim: float, n: int) -> float:
         lo = math.sqrt(2.0 * d / kappa)
         if lo >= rim:
             return 0.0
-    p2 = n + 2.0
-    p4 = n + 4.0
-    return (
-        d * (math.pow(hi, p2) - math.pow(lo, p2)) / p2
-        - 0.5 * kappa * (math.pow(hi, p4) - math.pow(lo, p4)) / p4
-    )
-
-
-@_jit
-def _primitive(d: float, kappa: float, r: float, n: int) -> float:
-    """``F(r)``, the radial integral of ``(d - kappa r^2 / 2) r^(n+1)`` from 0 to r."""
-    return d * math.pow(r, n + 2.0) / (n + 2.0) - 0.5 * kappa * math.pow(r, n + 4.0) / (n + 4.0)
+    return _primitive(d, kappa, hi, n) - _primitive(d, kappa, lo, n)
 
 
 @_jit
@@ -379,8 +377,10 @@ def full_moments(
             sn = math.sin(th)
             kappa = A * c * c + 2.0 * B * c * sn + C * sn * sn
             rim = _rim(shape, a, b, th)
-            M += h * _WEIGHTS[i] * rim ** (n + 2.0) / (n + 2.0)
-            Q += h * _WEIGHTS[i] * 0.5 * kappa * rim ** (n + 4.0) / (n + 4.0)
+            # M and Q are the primitive's parts with and without the offset
+            m_part = _primitive(1.0, 0.0, rim, n)
+            M += h * _WEIGHTS[i] * m_part
+            Q += h * _WEIGHTS[i] * (m_part - _primitive(1.0, kappa, rim, n))
     return 2.0 * M, 2.0 * Q
 
 
@@ -628,6 +628,12 @@ def law(
         if d_u <= d_unc:
             d = d_u
             count = 1
+    if count == 0 and k2 >= 0.0:
+        # one region: the ratio rises with the offset (the tests check it on random parts)
+        f_hi = ratio(full, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g
+        d = full if f_hi <= 0.0 else _brent(g, lo, full, -g, f_hi, shape, a, b, k1, k2, A, B, C,
+                                            s, n, heading, alpha)  # fmt: skip
+        count = 1
     if count == 0 or (k2 < 0.0 and d_all >= full):
         d_first, found = _first_root(g, lo, full, shape, a, b, k1, k2, A, B, C, s, n, heading,
                                      alpha)  # fmt: skip
@@ -749,7 +755,9 @@ def _first_root(
     for i in range(1, xs.size - 1):
         rise_in = rs[i] - rs[i - 1]
         rise_out = rs[i + 1] - rs[i]
-        if rise_in * rise_out < 0.0:
+        # a sampled hump within a quarter of the target of it is refined: one that could
+        # reach the target between two samples
+        if rise_in * rise_out < 0.0 and abs(rs[i]) < 0.25 * g:
             sign = 1.0 if rise_in > 0.0 else -1.0
             x0 = xs[i - 1]
             x3 = xs[i + 1]
@@ -767,7 +775,7 @@ def _first_root(
                     x0, x1, f1 = x1, x2, f2
                     x2 = x3 - gold * (x3 - x0)
                     f2 = sign * (ratio(x2, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g)
-                if x3 - x0 <= 1e-15 * max(abs(x0), abs(x3), 1e-12):
+                if x3 - x0 <= 1e-12 * (full - lo):
                     break
             xm, fm = (x1, f1) if f1 > f2 else (x2, f2)
             if fm > sign * rs[i]:
