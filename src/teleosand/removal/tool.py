@@ -155,7 +155,8 @@ class RotaryMotion:
     integrates ``p omega r`` over the contact. The travel is neglected, as eq. 3.9 neglects it
     for the orbital: the time-invariant speed at a point is ``|omega z x r + v_l|``, whose mean
     over the directions of ``r`` differs from ``omega r`` by a relative ``(v_l / omega r)^2 / 4``
-    to leading order (0.01 % at 2 cm from the axis, 0.1 m/s and 2500 rad/s); only the few
+    to leading order (1e-6 at 2 cm from the axis, 0.1 m/s and 2500 rad/s; the first order cancels
+    between r and -r, where the pressure is the same); only the few
     millimetres about the axis, where little is removed, see more.
 
     Parameters
