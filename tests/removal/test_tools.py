@@ -375,7 +375,8 @@ def test_depth_is_continuous_in_the_force(name, a, b, heading) -> None:  # type:
     forces = np.linspace(0.01, 60.0, 3000)
     r = law.depth_for_force(forces, 0.1, k1, k2, heading)
     jumps = np.abs(np.diff(r.depth)) / np.maximum(r.depth[1:], 1e-15)
-    # a step of 0.02 N changes the depth by little: no jump where the case changes
-    changed = np.diff(r.case.astype(int)) != 0
-    if changed.any():
-        assert jumps[changed].max() < 0.05
+    # where the case changes the depth steps no more than on the steps beside it: no jump
+    changed = np.flatnonzero(np.diff(r.case.astype(int)) != 0)
+    for i in changed:
+        beside = max(jumps[max(i - 1, 0)], jumps[min(i + 1, jumps.size - 1)])
+        assert jumps[i] <= 2.0 * beside + 1e-9
