@@ -71,6 +71,7 @@ nav:
   - Guide:
       - The removal law: removal-law.md
       - A tilted pad, moments and lift-off: tilt.md
+      - Other tools: tools.md
       - Simulator and Table 4.1: simulator.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
