@@ -88,3 +88,48 @@ def test_a_bag_needs_the_stick_to_drive_the_motion(tmp_path: Path) -> None:
     # The sinusoid moves the robot without the stick; the node's loop could not replay it.
     assert main(["teleop", "--sim", "--bag", str(tmp_path / "s.bag")]) == 2
     assert not (tmp_path / "s.bag").exists()
+
+
+def test_a_wrench_on_another_axis_with_a_sign_and_frame_replays_without_difference(
+    tmp_path: Path,
+) -> None:
+    from teleosand.control import Mode
+    from teleosand.ros2.session import record_sim_session
+    from teleosand.teleop.plants import Plant
+
+    params = {"part": "table41-flat-depth", "rate": "200Hz", "mode": "depth"}
+    params |= {"force_axis": "x", "force_sign": -1, "force_frame": "panda_link8"}
+
+    def press_and_stroke(t: float) -> tuple[float, float, Mode]:
+        return (0.6 if t % 2.0 < 1.0 else -0.6), 0.8, Mode.DEPTH
+
+    path = tmp_path / "fzi.bag"
+    record_sim_session(path, params, press_and_stroke, plant=Plant(), duration=2.0)
+    with AnyReader([path]) as reader:
+        (conn,) = [c for c in reader.connections if c.topic == "/force_setpoint"]
+        wrenches = [reader.deserialize(raw, conn.msgtype) for _, _, raw in reader.messages([conn])]
+    fx = np.array([w.wrench.force.x for w in wrenches])
+    assert fx.min() < -5.0
+    assert fx.max() <= 0.0
+    assert all(w.wrench.force.y == w.wrench.force.z == 0.0 for w in wrenches)
+    assert {w.header.frame_id for w in wrenches} == {"panda_link8"}
+    result = replay(path)
+    assert result.identical
+    assert result.ticks == 401
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("tool_pose_source", "tf"), ("twist_type", "unstamped"), ("twist_frame", "base")],
+)
+def test_the_ros2_node_refuses_the_ros1_nodes_tf_and_twist_options(key: str, value: str) -> None:
+    from teleosand.errors import InvalidParameterError
+    from teleosand.ros.settings import ControllerNodeSettings
+    from teleosand.ros2.node import refuse_ros1_only
+
+    params: dict[str, object] = {key: value}
+    if value == "tf":
+        params["tool_frame"] = "tool0"
+    settings = ControllerNodeSettings.from_params(params)
+    with pytest.raises(InvalidParameterError, match=f"{key}.*ROS 1 node's"):
+        refuse_ros1_only(settings)

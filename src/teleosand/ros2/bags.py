@@ -237,7 +237,8 @@ def _replay(reader: Any, path: Path) -> Replay:
             inputs[t_ns].append((port, msg))
             counts[port] += 1
         elif port == "force_setpoint":
-            ticks[t_ns].setdefault("force", float(msg.wrench.force.z))
+            on_axis = float(getattr(msg.wrench.force, settings.force_axis))
+            ticks[t_ns].setdefault("force", settings.force_sign * on_axis)
         elif port == "twist_command":
             v = msg.twist.linear
             ticks[t_ns].setdefault("velocity", (float(v.x), float(v.y)))

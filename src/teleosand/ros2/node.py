@@ -29,7 +29,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from ..devices import SimClock
-from ..errors import DeviceError
+from ..errors import DeviceError, InvalidParameterError
 from ..ros.node import warm_up
 from ..ros.pacing import Pacer
 from ..ros.settings import (
@@ -88,13 +88,14 @@ def output_messages(
 ) -> list[tuple[str, Any]]:
     """The messages of one output of :class:`~teleosand.ros2.ports.ControllerCore`'s sink.
 
-    ``force_setpoint`` (N) gives the wrench and the scalar, ``twist_command`` ((vx, vy) m/s)
-    the stamped twist, ``status`` (the status dict) its JSON; each as ``(port, message)``.
+    ``force_setpoint`` (N) gives the wrench (on ``force_axis`` times ``force_sign``, in
+    ``force_frame``) and the unsigned scalar, ``twist_command`` ((vx, vy) m/s) the stamped
+    twist, ``status`` (the status dict) its JSON; each as ``(port, message)``.
     """
     s = settings
     if port == "force_setpoint":
-        wrench = msgs.WrenchStamped(_header(t_ns, s.tool_frame))
-        wrench.wrench.force.z = float(value)
+        wrench = msgs.WrenchStamped(_header(t_ns, s.force_frame))
+        setattr(wrench.wrench.force, s.force_axis, s.force_sign * float(value))
         return [("force_setpoint", wrench), ("force_setpoint_scalar", msgs.Float32(float(value)))]
     if port == "twist_command":
         twist = msgs.TwistStamped(_header(t_ns, s.frame_id))
@@ -103,6 +104,32 @@ def output_messages(
     if port == "status":
         return [("status", msgs.String(json.dumps(value)))]
     return []
+
+
+#: Options of the ROS 1 node that need TF or a driver's twist type, with the value that is
+#: the ROS 2 node's only behaviour.
+ROS1_ONLY = {
+    "tool_pose_source": "topic",
+    "twist_type": "stamped",
+    "twist_frame": "part",
+    "part_pose": None,
+}
+
+
+def refuse_ros1_only(settings: ControllerNodeSettings) -> None:
+    """Refuse the options the ROS 2 node does not implement, rather than ignore them: it has
+    no TF (the tool comes from its pose and twist topics) and sends a ``TwistStamped`` in the
+    part frame. The wrench's ``force_axis``, ``force_sign`` and ``force_frame`` it honours."""
+    for key, only in ROS1_ONLY.items():
+        value = getattr(settings, key)
+        if value != only:
+            shown = "set" if key == "part_pose" else repr(value)
+            raise InvalidParameterError(
+                key,
+                shown,
+                f"{'unset' if only is None else repr(only)}: the ROS 2 node has no TF and sends "
+                "a TwistStamped in the part frame (this option is the ROS 1 node's)",
+            )
 
 
 def merged_params(defaults: Mapping[str, Any], given: Mapping[str, Any]) -> dict[str, Any]:
@@ -144,6 +171,7 @@ class ControllerNode:
         own = {k: params[k] for k in _OWN if k in params}
         rest = {k: v for k, v in params.items() if k not in _OWN}
         self.settings = s = ControllerNodeSettings.from_params(rest)
+        refuse_ros1_only(s)
         self.config = controller_config_from_params(rest, s.config or None)
         part = load_part(s.part)
         self.names = names
