@@ -35,6 +35,10 @@
   <arg name="force_frame" default="panda_hand_tcp" doc="the FZI end_effector_link"/>
   <arg name="twist_topic" default="cartesian_velocity/command"/>
   <arg name="sim" default="false" doc="the simulated plant in the arm's place"/>
+  <arg name="use_sim_time" default="false" doc="tick on ROS time from /clock"/>
+
+  <!-- Set, not inherited: a /use_sim_time left true by an earlier launch would stall the loop. -->
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
   <node pkg="teleosand_ros" type="ros-node" name="teleosand_controller" output="screen"
         required="true">

@@ -32,10 +32,15 @@
   <arg name="twist_topic" default="twist_controller/command"/>
   <arg name="acf_force" default="acf/force" doc="the ACF driver's std_msgs/Float32 force topic: ~/ACF/force of the ROS 1 driver's node"/>
   <arg name="relay_timeout" default="150ms"/>
+  <arg name="relay" default="true" doc="start the force relay here (false: acf_relay.launch runs beside the driver)"/>
   <arg name="sim" default="false" doc="the simulated plant in the arm's and the ACF's place"/>
+  <arg name="use_sim_time" default="false" doc="tick on ROS time from /clock"/>
 
-  <node pkg="teleosand_ros" type="ros-node" name="teleosand_controller" output="screen"
-        required="true">
+  <!-- Set, not inherited: a /use_sim_time left true by an earlier launch would stall the loop. -->
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+
+  <!-- Not required: a controller that dies must leave the relay zeroing the ACF. -->
+  <node pkg="teleosand_ros" type="ros-node" name="teleosand_controller" output="screen">
     <param name="rate" value="$(arg rate)"/>
     <param name="part" value="$(arg part)"/>
     <param name="config" value="$(arg config)"/>
@@ -53,15 +58,13 @@
     <param name="topics/force_measured" value=""/>
   </node>
 
-  <!-- Beside the ACF driver: only the relay publishes on the driver's force topic. -->
-  <node pkg="teleosand_ros" type="ros-relay" name="teleosand_relay" output="screen"
-        required="true">
-    <param name="timeout" value="$(arg relay_timeout)"/>
-    <!-- the scalar setpoint: unsigned, whatever ~force_axis and ~force_sign the wrench has -->
-    <param name="topics/setpoint" value=""/>
-    <param name="topics/setpoint_scalar" value="force_setpoint_scalar"/>
-    <param name="topics/command_scalar" value="$(arg acf_force)"/>
-  </node>
+  <!-- Beside the ACF driver: only the relay publishes on the driver's force topic. On a cell
+       where the driver runs on another computer, start acf_relay.launch there, beside it, and
+       this file with relay:=false. -->
+  <include if="$(arg relay)" file="$(dirname)/acf_relay.launch">
+    <arg name="acf_force" value="$(arg acf_force)"/>
+    <arg name="relay_timeout" value="$(arg relay_timeout)"/>
+  </include>
 
   <node if="$(arg sim)" pkg="teleosand_ros" type="ros-plant" name="teleosand_sim_arm"
         output="screen" required="true">

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
 import time
 import xmlrpc.client
@@ -67,6 +68,16 @@ def expected_tf_inputs(
     return np.array(got), np.array(want), np.array(stamps)
 
 
+def node_pid(ros: Ros, node: str) -> int:
+    """The process id of a node a launch file started, asked of the node itself."""
+    code, _, uri = ros._call("lookupNode", "/pytest", node)
+    assert code == 1, uri
+    with xmlrpc.client.ServerProxy(uri) as node_api:
+        code, _, pid = node_api.getPid("/pytest")
+    assert code == 1, pid
+    return int(pid)
+
+
 def test_ur_launch_sends_an_unstamped_twist_in_the_base_frame(ros: Ros) -> None:
     """ur_acf.launch with the simulated arm: a part turned 90 degrees about the base's z, so a
     command along the part's x arrives along the base's y, as a ``Twist`` (the type of a UR
@@ -108,7 +119,18 @@ def test_ur_launch_sends_an_unstamped_twist_in_the_base_frame(ros: Ros) -> None:
     ros.wait_line(probe, "started")
     ros.wait_exit(probe, 30.0)
     types = topic_types(ros)
+    # A controller that dies leaves the relay beside the ACF, zeroing it (not required="true").
+    os.kill(node_pid(ros, "/teleosand_controller"), signal.SIGKILL)
+    after, after_out = ros.probe(
+        {"duration": 1.5, "record": {"acf/force": "Float32"}, "wait_for": ["acf/force"]},
+        name="after",
+    )
+    ros.wait_exit(after, 30.0)
+    records = json.loads(after_out.read_text(encoding="utf-8"))["records"]
+    zeros = [f[2] for f in records["acf/force"]]
     ros.stop(proc)
+    assert len(zeros) > 100, "the relay kept publishing after the controller died"
+    assert set(zeros[-100:]) == {0.0}
     assert types["/twist_controller/command"] == "geometry_msgs/Twist"
     assert types["/acf/force"] == "std_msgs/Float32"
     wire = json.loads(out.read_text(encoding="utf-8"))["records"]
@@ -152,7 +174,7 @@ def test_tf_inputs_give_the_part_frame_motion_and_go_safe_when_tf_stops(ros: Ros
         "_topics/pose:=truth_pose",
         *pose,
     )
-    ros.controller(
+    controller = ros.controller(
         "_rate:=200Hz",
         "_mode:=force",  # constant force: zero only from the watchdog
         "_tool_pose_source:=tf",
@@ -161,6 +183,10 @@ def test_tf_inputs_give_the_part_frame_motion_and_go_safe_when_tf_stops(ros: Ros
         "_topics/pose:=not_read_either",
         *pose,
     )
+    ros.wait_line(controller, "teleosand controller at", 60.0)
+    started = controller.text()
+    assert "TF part <- tool" in started, started  # what it reads, not the unread topics
+    assert "not_read" not in started, started
     script = [
         [0.0, *joy(trigger=0.0)],
         [0.3, *joy(stick=1.0, trigger=1.0)],
@@ -294,7 +320,9 @@ def _dumped(name: str, ros: Ros, *args: str) -> dict[str, dict[str, Any]]:
     return nodes
 
 
-@pytest.mark.parametrize("name", ["sim.launch", "ur_acf.launch", "franka_fzi.launch"])
+@pytest.mark.parametrize(
+    "name", ["sim.launch", "ur_acf.launch", "franka_fzi.launch", "acf_relay.launch"]
+)
 def test_launch_files_set_only_parameters_the_nodes_accept(ros: Ros, name: str) -> None:
     from teleosand.ros import ControllerNodeSettings, PlantNodeSettings
     from teleosand.ros.relay import RelayNodeSettings
@@ -304,7 +332,7 @@ def test_launch_files_set_only_parameters_the_nodes_accept(ros: Ros, name: str) 
         "ros-plant": PlantNodeSettings.from_params,
         "ros-relay": RelayNodeSettings.from_params,
     }
-    args = ["sim:=true"] if name != "sim.launch" else []
+    args = ["sim:=true"] if name in ("ur_acf.launch", "franka_fzi.launch") else []
     nodes = _dumped(name, ros, *args)
     if "use_sim_time" in nodes:  # the one global parameter, which rospy reads itself
         assert isinstance(nodes.pop("use_sim_time")[""], bool)
@@ -317,9 +345,14 @@ def test_launch_files_set_only_parameters_the_nodes_accept(ros: Ros, name: str) 
 
 
 def _node_types(path: Path) -> dict[str, str]:
+    """Node name -> type of a launch file, the files it includes (``$(dirname)/...``) too."""
     import xml.etree.ElementTree as ET
 
-    return {n.get("name", ""): n.get("type", "") for n in ET.parse(path).getroot().iter("node")}
+    root = ET.parse(path).getroot()
+    kinds = {n.get("name", ""): n.get("type", "") for n in root.iter("node")}
+    for include in root.iter("include"):
+        kinds |= _node_types(path.parent / include.get("file", "").replace("$(dirname)/", ""))
+    return kinds
 
 
 STATIC_PUBLISHER = """

@@ -544,15 +544,19 @@ class ControllerNode:
         rospy.on_shutdown(self._shutdown)
         self.master_watch.start()
         self._thread.start()
-        t = self.settings.topics
+        s, t = self.settings, self.settings.topics
+        tool = (
+            f"TF {s.frame_id} <- {s.tool_frame}"
+            if s.tool_pose_source == "tf"
+            else f"{_resolved(t.twist)}, {_resolved(t.pose)}"
+        )
         rospy.loginfo(
-            "teleosand controller at %g Hz on %s: %s, %s, %s -> %s, %s, %s; status %s "
+            "teleosand controller at %g Hz on %s: %s, %s -> %s, %s, %s; status %s "
             "(warm-up %.0f ms)",
-            self.settings.rate,
+            s.rate,
             "ROS time (/clock)" if self.sim_time else "the wall clock",
             _resolved(t.joy),
-            _resolved(t.twist),
-            _resolved(t.pose),
+            tool,
             _resolved(t.force_setpoint),
             _resolved(t.force_setpoint_scalar),
             _resolved(t.twist_command),
