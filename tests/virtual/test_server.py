@@ -268,6 +268,25 @@ def test_a_second_page_takes_the_session_over(server: tuple[str, Path]) -> None:
             assert _recv(first)["code"] == "taken-over"
 
 
+def test_no_kernel_is_compiled_during_the_first_trials() -> None:
+    # A fresh process: the removal law's and simulator's kernels are compiled (or loaded)
+    # while the server starts, not at the first contact, where the trial's clock would stop.
+    env = {**os.environ, "PYTHONPATH": f"{ROOT / 'src'}{os.pathsep}{ROOT}"}
+    cmd = [sys.executable, str(Path(__file__).with_name("_first_trial_compiles.py"))]
+    done = subprocess.run(
+        cmd, env=env, cwd=ROOT, capture_output=True, text=True, timeout=300, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == {}
+
+
+def test_the_server_says_how_long_it_warmed_up(server: tuple[str, Path]) -> None:
+    url, _ = server
+    took = json.loads(_get(url + "/api/info")[1])["warm_up_s"]
+    assert isinstance(took, float)
+    assert took >= 0.0
+
+
 # -- binding: the command line's server in a subprocess -------------------------------------
 
 

@@ -117,6 +117,7 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
         experimenter_key=key,
         allowed_origins=args.allow_origin or None,
         spill_dir=args.spill_dir,
+        announce=lambda line: print(f"teleosand virtual: {line}", flush=True),
     )
     return 0
 

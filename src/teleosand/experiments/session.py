@@ -48,6 +48,7 @@ from ..errors import SessionError
 from ..teleop.loop import Frame
 from ..teleop.operators import DeviceInput
 from ..teleop.station import SandingStation
+from ..teleop.warmup import warm_up_station
 from .protocol import Condition, PartSpec, Protocol, Slide
 from .storage import Attempt, DepthMap, ParticipantRecord, Response, Storage, TrialRecord
 
@@ -60,9 +61,42 @@ __all__ = [
     "Step",
     "StepPhase",
     "TrialStep",
+    "station_for",
+    "warm_up_protocol",
 ]
 
 _MAX_COMMENT = 10_000  # characters
+
+
+def station_for(protocol: Protocol, condition: Condition) -> SandingStation:
+    """A fresh station for a trial of ``condition``: its part, mode and trigger scale, the
+    protocol's sander, operator profile, frame rate and grid."""
+    p = protocol
+    spec = p.parts[condition.part]
+    return SandingStation(
+        spec.build(),
+        sander=p.sander,
+        preston=p.preston,
+        mode=condition.mode,
+        targets=spec.targets,
+        profile=p.operator,
+        frame_rate=p.frame_rate,
+        grid=p.grid,
+        input_timeout=p.input_timeout,
+        band=p.window_band,
+        max_overhang=spec.max_overhang,
+    )
+
+
+def warm_up_protocol(protocol: Protocol) -> float:
+    """Run a throwaway station of every condition (and the practice) of ``protocol`` once,
+    so that no kernel is compiled during a trial (:func:`~teleosand.teleop.warmup.
+    warm_up_station`); the time it took, s."""
+    t0 = time.perf_counter()
+    conditions = [*([protocol.practice] if protocol.practice else []), *protocol.conditions]
+    for condition in dict.fromkeys(conditions):
+        warm_up_station(station_for(protocol, condition))
+    return time.perf_counter() - t0
 
 
 @dataclass(frozen=True, slots=True)
@@ -282,21 +316,7 @@ class ParticipantSession:
     # -- trials --------------------------------------------------------------------------
 
     def _start_trial(self, step: TrialStep) -> None:
-        p = self.protocol
-        spec = p.parts[step.condition.part]
-        self.station = SandingStation(
-            spec.build(),
-            sander=p.sander,
-            preston=p.preston,
-            mode=step.condition.mode,
-            targets=spec.targets,
-            profile=p.operator,
-            frame_rate=p.frame_rate,
-            grid=p.grid,
-            input_timeout=p.input_timeout,
-            band=p.window_band,
-            max_overhang=spec.max_overhang,
-        )
+        self.station = station_for(self.protocol, step.condition)
         self._input = None
         self._started_at = self._clock()
         self._end_reason = ""

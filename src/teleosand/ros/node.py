@@ -39,7 +39,6 @@ from ..control import (
     ControlInputs,
     ControllerConfig,
     ForceCommand,
-    Mode,
     StickMapping,
 )
 from ..control import TeleopController as _Controller
@@ -48,6 +47,7 @@ from ..parts import Part
 from ..teleop.loop import TeleopLoop
 from ..teleop.operators import GamepadOperator, OperatorInput, StickMotion
 from ..teleop.run import part_curvature
+from ..teleop.warmup import warm_up
 from ._ros1 import (
     DiagnosticArray,
     DiagnosticStatus,
@@ -90,7 +90,6 @@ __all__ = [
     "private_params",
     "run_controller_node",
     "run_node",
-    "warm_up",
 ]
 
 StepHook = Callable[[float, ControlInputs | None, ForceCommand], None]
@@ -161,26 +160,6 @@ class RosTeleopController(_Controller):
         if self._on_step is not None:
             self._on_step(t, inputs, cmd)
         return cmd
-
-
-def warm_up(config: ControllerConfig, part: Part) -> float:
-    """Run the controller on throwaway inputs once per contact case; return the time it took, s.
-
-    The removal law's first calls load or compile its numba kernels (about 0.3 s here); done
-    in the loop, that would be one tick 0.3 s late, the first time the trigger is pulled.
-    """
-    t0 = time.perf_counter()
-    ctl = _Controller(config)
-    points = [(0.0, 0.0), (-0.4 * part.length, 0.0), (0.4 * part.length, 0.0)]
-    curvatures = [part_curvature(part)(x, y) for x, y in points]
-    cases = [(0.0, 0.0, (0.0, 1.0))] + [(c.k1, c.k2, c.k2_direction) for c in curvatures]
-    t = 0.0
-    for k1, k2, direction in cases:
-        for velocity in ((0.1, 0.0), (0.07, 0.07), (0.0, 0.1)):
-            for mode in (Mode.DEPTH, Mode.FORCE):
-                t += 1e-3
-                ctl.step(t, ControlInputs(velocity, k1, k2, direction, 1.0, mode, t))
-    return time.perf_counter() - t0
 
 
 def part_transform(pose: PartPose, base_frame: str, part_frame: str) -> Any:

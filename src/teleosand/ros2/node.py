@@ -30,7 +30,6 @@ from typing import Any
 
 from ..devices import SimClock
 from ..errors import DeviceError
-from ..ros.node import warm_up
 from ..ros.pacing import Pacer
 from ..ros.settings import (
     ControllerNodeSettings,
@@ -38,6 +37,7 @@ from ..ros.settings import (
     controller_config_from_params,
     load_part,
 )
+from ..teleop.warmup import warm_up
 from . import msgs
 from .dds import Participant
 from .names import NodeNames, RosArgs

@@ -3,7 +3,8 @@
 :mod:`.loop` is one tick (read, decide, command) and its log; :mod:`.operators` the sources of
 the operator's stick, trigger and mode; :mod:`.plants` the simulated hardware; :mod:`.run` a
 run in simulated time and the material it removes; :mod:`.station` the virtual sanding station
-(the loop with an ideal plant, stepped one frame at a time); :mod:`.plots` its figures. The CLI,
+(the loop with an ideal plant, stepped one frame at a time); :mod:`.warmup` compiles the
+kernels a loop runs before it runs; :mod:`.plots` its figures. The CLI,
 the ROS nodes and the virtual environment all run this loop.
 """
 

@@ -35,7 +35,7 @@ import os
 import secrets
 import time
 from collections import deque
-from collections.abc import AsyncIterator, Iterable
+from collections.abc import AsyncIterator, Callable, Iterable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -53,7 +53,7 @@ from ..errors import (
     TeleosandError,
 )
 from ..experiments.protocol import Protocol
-from ..experiments.session import ParticipantSession, SessionError
+from ..experiments.session import ParticipantSession, SessionError, warm_up_protocol
 from ..experiments.storage import Attempt, ParticipantRecord, Storage, TrialRecord
 from .messages import (
     MAX_MESSAGE_BYTES,
@@ -186,6 +186,18 @@ def _json_row(frame: tuple[Any, ...]) -> tuple[Any, ...]:
     )
 
 
+_warmed: set[str] = set()
+
+
+def _warm_up_once(protocol: Protocol) -> float:
+    """Warm up for ``protocol`` unless this process has done so already; the time, s."""
+    if protocol.fingerprint in _warmed:
+        return 0.0
+    took = warm_up_protocol(protocol)
+    _warmed.add(protocol.fingerprint)
+    return took
+
+
 def _static_dir() -> Path:
     return Path(str(resources.files(__package__).joinpath("static")))
 
@@ -198,6 +210,7 @@ def create_app(
     experimenter_key: str | None = None,
     allowed_origins: Iterable[str] | None = None,
     spill_dir: str | Path | None = None,
+    announce: Callable[[str], None] | None = None,
 ) -> FastAPI:
     """The application: the page, its modules, three.js, the session websocket and the
     experimenter's page and requests.
@@ -218,6 +231,16 @@ def create_app(
     spill_dir : str or Path, optional
         Where a trial the database refuses (a full disk) is also written, as gzip'd JSON;
         it is kept in memory in any case until the experimenter saves it.
+    announce : callable, optional
+        Called with a line of text once the server has warmed up, before it listens.
+
+    Notes
+    -----
+    Before the server listens, its start-up runs a throwaway station of every condition of
+    the protocol (:func:`~teleosand.experiments.session.warm_up_protocol`), so that the
+    removal law's and the simulator's kernels are compiled then and not at a participant's
+    first contact, which would stop the trial's clock for seconds. The time it took is
+    ``app.state.warm_up_time`` (s) and in ``/api/info``.
     """
     three = find_three(three_dir)
     key = experimenter_key or secrets.token_urlsafe(24)
@@ -228,6 +251,9 @@ def create_app(
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         storage = Storage(db)
         storage.register_protocol(protocol)
+        app.state.warm_up_time = await asyncio.to_thread(_warm_up_once, protocol)
+        if announce is not None:
+            announce(f"warmed up in {app.state.warm_up_time:.1f} s: no trial waits for compiling")
         app.state.teleosand = _State(storage, protocol, key, origins, spill)
         try:
             yield
@@ -265,6 +291,7 @@ def create_app(
                 "protocol": protocol.name,
                 "fingerprint": protocol.fingerprint,
                 "three": three is not None,
+                "warm_up_s": getattr(app.state, "warm_up_time", None),
             }
         )
 
@@ -812,6 +839,7 @@ def serve(
     experimenter_key: str | None = None,
     allowed_origins: Iterable[str] | None = None,
     spill_dir: str | Path | None = None,
+    announce: Callable[[str], None] | None = None,
 ) -> None:
     """Run the server until interrupted (uvicorn with websockets); see :func:`create_app`."""
     import uvicorn
@@ -823,5 +851,6 @@ def serve(
         experimenter_key=experimenter_key,
         allowed_origins=allowed_origins,
         spill_dir=spill_dir,
+        announce=announce,
     )
     uvicorn.Server(server_config(app, host=host, port=port, log_level=log_level)).run()
