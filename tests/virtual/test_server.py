@@ -304,8 +304,10 @@ def _listening(port: int) -> set[str]:
 
 
 @contextlib.contextmanager
-def _cli_server(tmp_path: Path, three: Path, *extra: str) -> Iterator[int]:
-    port = free_port()
+def _cli_server(
+    tmp_path: Path, three: Path, *extra: str, port: int | None = None
+) -> Iterator[subprocess.Popen[bytes]]:
+    port = free_port() if port is None else port
     cmd = [
         sys.executable,
         "-m",
@@ -327,16 +329,22 @@ def _cli_server(tmp_path: Path, three: Path, *extra: str) -> Iterator[int]:
                 assert p.poll() is None, p.stdout.read() if p.stdout else ""
                 assert time.monotonic() < deadline, "the server did not start"
                 time.sleep(0.1)
-            yield port
+            yield p
         finally:
-            p.terminate()
+            if p.poll() is None:
+                p.terminate()
             p.wait(timeout=10)
+
+
+def _port_of(p: subprocess.Popen[bytes]) -> int:
+    return int(p.args[p.args.index("--port") + 1])  # type: ignore[index,union-attr]
 
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
 def test_the_server_binds_loopback_by_default(tmp_path: Path, three: Path) -> None:
     assert DEFAULT_HOST == "127.0.0.1"
-    with _cli_server(tmp_path, three) as port:
+    with _cli_server(tmp_path, three) as p:
+        port = _port_of(p)
         assert _listening(port) == {"0100007F"}  # 127.0.0.1, and nothing else
         status, text = _get(f"http://127.0.0.1:{port}/api/info")
         assert status == 200
@@ -345,8 +353,40 @@ def test_the_server_binds_loopback_by_default(tmp_path: Path, three: Path) -> No
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
 def test_host_opens_the_server_to_other_addresses_when_asked(tmp_path: Path, three: Path) -> None:
-    with _cli_server(tmp_path, three, "--host", "0.0.0.0") as port:
-        assert _listening(port) == {"00000000"}
+    with _cli_server(tmp_path, three, "--host", "0.0.0.0") as p:
+        assert _listening(_port_of(p)) == {"00000000"}
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
+def test_a_killed_server_restarts_at_once_on_its_port(tmp_path: Path, three: Path) -> None:
+    # The pages reconnect to that port only; the killed server's connections linger there.
+    port = free_port()
+    with _cli_server(tmp_path, three, port=port) as p, _ws(f"http://127.0.0.1:{port}") as ws:
+        _send(ws, {"type": "hello", "token": "x"})
+        assert _recv(ws)["type"] == "error"
+        p.kill()
+        p.wait(timeout=10)
+        with _cli_server(tmp_path, three, port=port) as again:
+            assert _listening(port) == {"0100007F"}
+            assert again.poll() is None
+            assert _get(f"http://127.0.0.1:{port}/api/info")[0] == 200
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
+def test_a_port_in_use_is_still_refused(tmp_path: Path, three: Path) -> None:
+    with _cli_server(tmp_path, three) as p:
+        done = _teleosand(
+            "virtual",
+            "--db",
+            str(tmp_path / "b.sqlite"),
+            "--port",
+            str(_port_of(p)),
+            "--three-dir",
+            str(three),
+        )
+    assert done.returncode != 0
+    assert "address is in use" in done.stderr
+    assert "http://" not in done.stdout
 
 
 # -- who may connect, and who creates participants ------------------------------------------

@@ -54,9 +54,16 @@ def _port(text: str) -> int:
 
 
 def _check_free(host: str, port: int) -> None:
-    """Raise :class:`AddressInUseError` now, not from inside the server, if the port is taken."""
+    """Raise :class:`AddressInUseError` now, not from inside the server, if the port is taken.
+
+    The probe binds as uvicorn does, with ``SO_REUSEADDR``: the connections of a server that
+    was just killed linger (``TIME_WAIT``, ``FIN_WAIT``) for up to a minute and must not keep
+    its restart off the port its participants' pages reconnect to; a listening socket still
+    refuses the bind.
+    """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind((host, port))
         except OSError as err:
