@@ -74,6 +74,22 @@ def test_wal_and_schema(tmp_path: Path) -> None:
     Storage(tmp_path / "x.sqlite").close()  # reopening an existing database works
 
 
+def test_the_experimenter_key_is_kept_until_replaced(tmp_path: Path) -> None:
+    db = tmp_path / "x.sqlite"
+    with Storage(db) as store:
+        first = store.experimenter_key()
+        assert len(first) == 32
+    with Storage(db) as store:  # a restart
+        assert store.experimenter_key() == first
+        fresh = store.experimenter_key(new=True)
+        assert fresh != first
+        assert store.experimenter_key() == fresh
+        out = store.export_csv(tmp_path / "export")
+    assert not any(fresh in Path(f).read_text() for f in out if Path(f).is_file())
+    with Storage(tmp_path / "other.sqlite") as store:
+        assert store.experimenter_key() != fresh
+
+
 def test_not_a_database(tmp_path: Path) -> None:
     bad = tmp_path / "bad.sqlite"
     bad.write_bytes(b"this is not sqlite" * 100)

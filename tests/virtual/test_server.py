@@ -372,6 +372,35 @@ def test_a_killed_server_restarts_at_once_on_its_port(tmp_path: Path, three: Pat
             assert _get(f"http://127.0.0.1:{port}/api/info")[0] == 200
 
 
+def _printed_key(p: subprocess.Popen[bytes]) -> str:
+    assert p.stdout is not None
+    for _ in range(20):
+        line = p.stdout.readline().decode()
+        if "#key=" in line:
+            return line.split("#key=", 1)[1].split()[0]
+    raise AssertionError("no experimenter link printed")
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
+def test_the_open_experimenter_page_works_after_a_restart(tmp_path: Path, three: Path) -> None:
+    port = free_port()
+    url = f"http://127.0.0.1:{port}"
+    with _cli_server(tmp_path, three, port=port) as p:
+        key = _printed_key(p)
+        assert experimenter(url, "/api/experimenter/participants", {"label": "P-1"}, key)[0] == 201
+        p.kill()
+    with _cli_server(tmp_path, three, port=port) as p:
+        assert _printed_key(p) == key
+        status, state = experimenter(url, "/api/experimenter/state", key=key)
+        assert status == 200
+        assert [row["label"] for row in state["participants"]] == ["P-1"]
+    with _cli_server(tmp_path, three, "--new-key", port=port) as p:
+        fresh = _printed_key(p)
+        assert fresh != key
+        assert experimenter(url, "/api/experimenter/state", key=key)[0] == 403
+        assert experimenter(url, "/api/experimenter/state", key=fresh)[0] == 200
+
+
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
 def test_a_port_in_use_is_still_refused(tmp_path: Path, three: Path) -> None:
     with _cli_server(tmp_path, three) as p:

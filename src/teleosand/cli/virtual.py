@@ -105,10 +105,8 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
     _check_free(args.host, args.port)
     from ..experiments.storage import Storage
 
-    Storage(args.db).close()  # a bad path is refused here, in one line, not by the server
-    import secrets
-
-    key = secrets.token_urlsafe(24)
+    with Storage(args.db) as db:  # a bad path is refused here, in one line, not by the server
+        key = db.experimenter_key(new=args.new_key)
     base = f"http://{args.host}:{args.port}"
     print(f"teleosand virtual: {protocol.name}, data in {args.db}")
     print(f"experimenter: open {base}/experimenter#key={key} (keep this link to yourself)")
@@ -244,6 +242,12 @@ def add_parsers(subparsers: Any) -> None:
         metavar="ORIGIN",
         help="a page origin (https://host:port) allowed to open the websocket, repeatable "
         "(default: the server's own origin only)",
+    )
+    p.add_argument(
+        "--new-key",
+        action="store_true",
+        help="replace the experimenter's key kept in DB (the old experimenter link stops "
+        "working); without it a restart keeps the key, and an open experimenter page goes on",
     )
     p.add_argument(
         "--spill-dir",

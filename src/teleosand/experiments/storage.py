@@ -544,6 +544,35 @@ class Storage:
         with self._lock:
             return list(self._db.execute(sql, tuple(args)).fetchall())
 
+    # -- the experimenter's key ----------------------------------------------------------
+
+    def experimenter_key(self, *, new: bool = False) -> str:
+        """The secret of the experimenter's page for this database, made at its first use.
+
+        It is kept in the ``meta`` table, so that a restarted server accepts the page that
+        is still open (no export holds it); ``new=True`` replaces it, and the old link stops
+        working.
+
+        Parameters
+        ----------
+        new : bool
+            Make a fresh key even if one is kept.
+
+        Returns
+        -------
+        str
+            32 URL-safe characters.
+        """
+        with self._transaction() as db:
+            row = db.execute("SELECT value FROM meta WHERE key = 'experimenter_key'").fetchone()
+            if row is not None and not new:
+                return str(row[0])
+            key = secrets.token_urlsafe(24)
+            db.execute(
+                "INSERT OR REPLACE INTO meta (key, value) VALUES ('experimenter_key', ?)", (key,)
+            )
+            return key
+
     # -- protocols and participants ------------------------------------------------------
 
     def register_protocol(self, protocol: Protocol) -> int:
