@@ -449,6 +449,12 @@ def test_the_experimenter_pauses_and_aborts_a_running_test(playwright: Any, tmp_
             ex.click("#people tr[data-number='1'] button:text('Abort test')")
             ex.click("#confirm-ok")
             p.wait("window.teleosand.view.step === 'trial-intro'")
+            banner = p.page.locator("#error")
+            banner.wait_for(state="visible")
+            # A routine event, told in plain words and calmly: no code, no alarm red.
+            assert banner.inner_text() == "The experimenter stopped this test; it starts again."
+            assert "calm" in (banner.get_attribute("class") or "")
+            assert banner.evaluate("e => getComputedStyle(e).backgroundColor") != "rgb(176, 0, 32)"
             assert not p.errors
     finally:
         browser.close()

@@ -46,9 +46,15 @@ function send(msg) {
   if (ws && ws.readyState === WebSocket.OPEN) { ws.send(JSON.stringify(msg)); state.sent++; }
 }
 
-function showError(text) {
+// Routine events of a session, told calmly; the rest are problems, in red. Either way the
+// participant reads the server's sentence, not its code.
+const ROUTINE = new Set(["aborted", "taken-over", "paused"]);
+
+function showError(text, routine = false) {
   const box = $("error");
-  box.textContent = text;
+  box.textContent = text.charAt(0).toUpperCase() + text.slice(1) + (/[.!?]$/.test(text) ? "" : ".");
+  box.classList.toggle("calm", routine);
+  box.setAttribute("role", routine ? "status" : "alert");
   box.hidden = false;
   clearTimeout(showError.timer);
   showError.timer = setTimeout(() => { box.hidden = true; }, 6000);
@@ -143,7 +149,7 @@ function onMessage(msg) {
         localStorage.removeItem(TOKEN_KEY);
         show("landing");
       } else {
-        showError(`${msg.code}: ${msg.message}`);
+        showError(msg.message, ROUTINE.has(msg.code));
       }
       break;
   }
