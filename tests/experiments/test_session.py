@@ -189,6 +189,18 @@ def test_an_abandoned_trial_is_run_again_and_earlier_ones_stay(tmp_path: Path) -
     assert (db.samples(first)["force_command"] == before).all()
 
 
+def test_a_practice_left_mid_way_resumes_at_its_introduction(tmp_path: Path) -> None:
+    protocol = quick_protocol()
+    db, s = consented(tmp_path / "x.sqlite", protocol)
+    s.advance()  # the practice starts
+    for _ in range(5):
+        s.set_input(1.0, None, 1.0)
+        s.tick()
+    s.abandon()  # reloaded, reconnected or opened in a second tab
+    again = ParticipantSession.resume(db, protocol, s.token)
+    assert _where(again)[:2] == ("trial-intro", "practice")
+
+
 @pytest.mark.parametrize("stage", ["new", "consented", "practised", "two", "answered"])
 def test_resume_at_each_stage(tmp_path: Path, stage: str) -> None:
     protocol = quick_protocol()

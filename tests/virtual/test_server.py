@@ -257,6 +257,28 @@ def test_a_closed_page_loses_only_the_trial_in_progress(server: tuple[str, Path]
         assert [(t.kind, t.position) for t in store.trials()] == [("practice", 0), ("trial", 0)]
 
 
+def test_a_second_page_during_the_practice_starts_the_practice_again(
+    server: tuple[str, Path],
+) -> None:
+    url, _ = server
+    with _ws(url) as first:
+        token = _to_practice(first, url)
+        _send(first, {"type": "next"})
+        _until(first, "trial")
+        _until(first, "frame")
+        with _ws(url) as second:
+            _, view = _hello(second, token)
+            assert (view["step"], view["kind"]) == ("trial-intro", "practice")
+    with _ws(url) as third:  # and a reload after the page closed mid-practice
+        _, view = _hello(third, token)
+        _send(third, {"type": "next"})
+        _until(third, "frame")
+    time.sleep(0.2)  # the server notices the closed socket
+    with _ws(url) as fourth:
+        _, view = _hello(fourth, token)
+        assert (view["step"], view["kind"]) == ("trial-intro", "practice")
+
+
 def test_a_second_page_takes_the_session_over(server: tuple[str, Path]) -> None:
     url, _ = server
     with _ws(url) as first:

@@ -211,9 +211,11 @@ class ParticipantSession:
         if r.declined_at is not None:
             return len(self.steps) - 1
         stored = {(t.kind, t.position) for t in self.storage.trials(r.id)}
+        # A trial started (stored or not: its attempt is logged) means the slides were read.
+        started = bool(stored) or bool(self.storage.attempts(r.id))
         for i, step in enumerate(self.steps):
             if isinstance(step, SlideStep):
-                done = r.consented_at is not None and (step.slide.kind == "consent" or stored)
+                done = r.consented_at is not None and (step.slide.kind == "consent" or started)
             elif isinstance(step, TrialStep):
                 done = (step.kind, step.position) in stored
             elif isinstance(step, QuestionnaireStep):

@@ -653,6 +653,8 @@ class _Connection:
             await other.error("taken-over", "this session continues in another page")
             with contextlib.suppress(Exception):
                 await other.ws.close(code=4001)
+            # Resumed again after the drop, which logs the attempt: the step is that test's.
+            s = ParticipantSession.resume(st.storage, st.protocol, msg.token)
         st.active[s.token] = self
         self.session = s
         await self.send({"type": "session", "token": s.token, "participant": s.number})
