@@ -788,6 +788,26 @@ def test_the_keyboard_drives_the_sander_and_enter_finishes_after_confirming(
     assert s["x"][-1] < s["x"].max() - 0.01
 
 
+def test_enter_starts_a_test_from_its_introduction(context: Any, tmp_path: Path) -> None:
+    with live_server(tmp_path / "x.sqlite", _protocol(practice=20.0)) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        assert p.page.locator("#intro").is_visible()
+        kb = p.page.keyboard
+        kb.press("Enter")  # no Tab, no mouse
+        p.wait("window.teleosand.view.step === 'trial' && window.teleosand.frames > 0")
+        kb.press("Enter")
+        p.wait("window.teleosand.confirming === true")
+        kb.press("Enter")  # finishes the practice; the next introduction waits for its own
+        p.until_saved(1)
+        p.wait("window.teleosand.view.step === 'trial-intro'")
+        time.sleep(0.5)
+        assert p.step()["step"] == "trial-intro"
+        kb.press("Enter")
+        p.wait("window.teleosand.view.step === 'trial' && window.teleosand.frames > 0")
+        assert not p.errors
+
+
 def test_the_gamepad_start_button_asks_before_it_finishes(context: Any, tmp_path: Path) -> None:
     protocol = _protocol(practice=20.0)
     with live_server(tmp_path / "x.sqlite", protocol) as url:

@@ -301,6 +301,16 @@ function finish() {
   confirmFinish(false);
   send({ type: "finish" });
 }
+// Enter presses Start on a test's introduction, unless another control has the focus (it
+// takes its own Enter) or the key is held from the Enter that finished the last test.
+window.addEventListener("keydown", (e) => {
+  if (e.code !== "Enter" && e.code !== "NumpadEnter") return;
+  if (state.view?.step !== "trial-intro" || $("intro").hidden || e.repeat) return;
+  const focus = document.activeElement;
+  if (focus && focus !== document.body && focus !== $("intro-start")) return;
+  e.preventDefault();
+  if (!$("intro-start").disabled) $("intro-start").click();
+});
 window.addEventListener("keydown", (e) => {
   if (state.view?.step !== "trial" || !state.setup) return;
   if (e.code === "Enter" || e.code === "NumpadEnter") {
