@@ -916,3 +916,33 @@ def test_a_page_without_audio_sands_in_silence(playwright: Any, tmp_path: Path) 
         browser.close()
     assert audio["on"] is False
     assert audio["error"] == "no Web Audio"
+
+
+def test_the_trial_bar_keeps_its_progress_at_800_by_600(playwright: Any, tmp_path: Path) -> None:
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    try:
+        ctx = browser.new_context(viewport={"width": 800, "height": 600})
+        ctx.add_init_script(FAKE_PAD)
+        ctx.set_default_timeout(20_000)
+        with live_server(tmp_path / "x.sqlite", _protocol(practice=20.0)) as url:
+            p = Page(ctx.new_page())
+            p.begin(url)
+            p.pad(0.5, 1.0)
+            p.start_trial()
+            p.wait("window.teleosand.frames > 10")
+            _shot(p.page, "trial-800x600", tmp_path)
+            bar = p.page.locator(".progress").bounding_box()
+            assert bar is not None
+            assert bar["width"] >= 60.0  # a narrower bar, but there
+            part = p.page.locator("#hud-part")
+            lines = part.evaluate(
+                "e => e.getBoundingClientRect().height / parseFloat(getComputedStyle(e).lineHeight"
+                " === 'normal' ? 1.2 * parseFloat(getComputedStyle(e).fontSize)"
+                " : getComputedStyle(e).lineHeight)"
+            )
+            assert part.inner_text() == "Flat part"
+            assert lines < 1.5  # one line
+            assert p.page.locator("#hud-finish").is_visible()
+            assert not p.errors
+    finally:
+        browser.close()
