@@ -90,6 +90,24 @@ def test_the_experimenter_key_is_kept_until_replaced(tmp_path: Path) -> None:
         assert store.experimenter_key() != fresh
 
 
+def test_the_export_names_the_conditions_of_each_order(tmp_path: Path) -> None:
+    protocol = quick_protocol()
+    with Storage(tmp_path / "x.sqlite") as store:
+        people = [store.create_participant(protocol, label=f"P-{n}") for n in range(3)]
+        store.export_csv(tmp_path / "csv")
+    with (tmp_path / "csv" / "participants.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for p, row in zip(people, rows, strict=True):
+        assert json.loads(row["trial_order"]) == list(p.order)  # the numbers stay
+        names = row["trial_order_names"].split("; ")
+        assert len(names) == len(p.order)
+        for i, name in zip(p.order, names, strict=True):
+            c = protocol.conditions[i]
+            assert name.startswith(f"{c.part} / ")
+            assert ("force" in name) == (c.method == "force")
+            assert ("over-sanding hidden" in name) == (not c.show_oversanded)
+
+
 def test_not_a_database(tmp_path: Path) -> None:
     bad = tmp_path / "bad.sqlite"
     bad.write_bytes(b"this is not sqlite" * 100)

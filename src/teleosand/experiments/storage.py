@@ -62,7 +62,7 @@ from numpy.typing import NDArray
 from ..errors import InvalidParameterError, SessionError, StorageError
 from ..parts import VariableCurvaturePart
 from ..teleop.loop import Frame, TeleopLog
-from .protocol import Protocol, fingerprint_of
+from .protocol import Condition, Protocol, fingerprint_of
 
 __all__ = [
     "COLUMNS",
@@ -944,7 +944,8 @@ class Storage:
         and its condition; times of day are ISO 8601 in UTC; resume tokens are never
         written. Depth maps are in micrometres with x (mm) across the first row and y (mm)
         down the first column; everything else is in the database's SI units (``t`` in a
-        sample is the trial's simulated time, s).
+        sample is the trial's simulated time, s). A participant's ``trial_order`` (condition
+        numbers) has its conditions by name beside it, in ``trial_order_names``.
         """
         out = Path(folder)
         (out / "depth").mkdir(parents=True, exist_ok=True)
@@ -955,7 +956,8 @@ class Storage:
             " tr.comparison"
         )
         tables = {
-            "participants": f"SELECT {who}, r.name AS protocol, p.trial_order, p.simulated,"
+            "participants": f"SELECT {who}, r.name AS protocol, p.trial_order,"
+            " p.protocol_id AS trial_order_names, p.simulated,"
             " p.created_at, p.consented_at, p.declined_at, p.completed_at"
             " FROM participants p JOIN protocols r ON r.id = p.protocol_id ORDER BY p.number",
             "trials": f"SELECT tr.id AS trial_id, {who}, {condition}, tr.condition_index,"
@@ -983,10 +985,16 @@ class Storage:
             " ORDER BY number",
         }
         with self._lock:
+            labels = {
+                int(pid): [Condition(**c).label for c in json.loads(text)["conditions"]]
+                for pid, text in self._db.execute("SELECT id, settings FROM protocols")
+            }
             for name, sql in tables.items():
                 cur = self._db.execute(sql)
                 head = [c[0] for c in cur.description]
                 times = [k for k, c in enumerate(head) if c.endswith("_at")]
+                # The order's condition numbers, and beside them the conditions by name.
+                named = head.index("trial_order_names") if name == "participants" else None
                 path = out / f"{name}.csv"
                 with path.open("w", newline="", encoding="utf-8") as fh:
                     w = csv.writer(fh)
@@ -995,6 +1003,9 @@ class Storage:
                         values = list(row)
                         for k in times:
                             values[k] = _iso(values[k])
+                        if named is not None:
+                            order = json.loads(values[named - 1])
+                            values[named] = "; ".join(labels[values[named]][i] for i in order)
                         w.writerow(values)
                 written.append(path)
         for trial in self.trials():
