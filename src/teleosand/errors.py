@@ -51,6 +51,7 @@ __all__ = [
     "NoMessageYetError",
     "NonFiniteParameterError",
     "ParameterOutOfRangeError",
+    "ParticipantIdTakenError",
     "RosUnavailableError",
     "ScanError",
     "ScanFormatError",
@@ -164,6 +165,14 @@ class ScanError(InvalidParameterError):
 
 class SessionError(InvalidParameterError):
     """A request that an experiment session's current step does not allow, or a bad answer."""
+
+
+class ParticipantIdTakenError(SessionError):
+    """The participant ID given to a new participant is another participant's already."""
+
+    def __init__(self, label: str) -> None:
+        super().__init__("participant ID", label, "an ID no other participant has")
+        self.args = (f"the participant ID {label!r} is already taken",)
 
 
 class FileFormatError(InvalidInputError):

@@ -388,6 +388,16 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
                 )
             link = ex.input_value("#add-link")
             assert "/?resume=" in link
+            ex.fill("#add-label", "P-01")  # taken: the error says so, in the page's words
+            ex.click("#add")
+            ex.locator("#error").wait_for(state="visible")
+            assert "the participant ID 'P-01' is already taken" in ex.inner_text("#error")
+            ex.fill("#add-label", "P-04")  # a later success clears it
+            ex.click("#add")
+            ex.wait_for_function(
+                "document.querySelector('#add-number').textContent.includes('P-04')"
+            )
+            ex.wait_for_function("document.querySelector('#error').hidden")
             p = Page(ctx.new_page())
             p.page.goto(link)
             p.wait("window.teleosand.view && window.teleosand.view.kind === 'consent'")
@@ -403,7 +413,7 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
             nokey = ctx.new_page()
             nokey.goto(f"{url}/experimenter")
             nokey.wait_for_function("!document.querySelector('#nokey').hidden")
-        assert rows == 3
+        assert rows == 4
         assert shot.stat().st_size > 10_000
     finally:
         browser.close()
@@ -412,6 +422,7 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
             (1, "P-01"),
             (2, "P-02"),
             (3, "P-03"),
+            (4, "P-04"),
         ]
 
 

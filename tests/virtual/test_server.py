@@ -485,7 +485,10 @@ def test_only_the_experimenter_creates_participants(server: tuple[str, Path]) ->
     assert experimenter(url, "/api/experimenter/state", key="")[0] == 403
     status, row = experimenter(url, path, {"label": "P-07"})
     assert (status, row["number"], row["label"]) == (201, 1, "P-07")
-    assert experimenter(url, path, {"label": "P-07"})[0] == 409  # one person, one ID
+    status, reply = experimenter(url, path, {"label": "P-07"})  # one person, one ID
+    assert (status, reply["detail"]) == (409, "the participant ID 'P-07' is already taken")
+    status, reply = experimenter(url, path, {"label": "x" * 65})
+    assert (status, reply["detail"]) == (422, "Participant ID: 1 to 64 characters")
     token = row["link"].removeprefix("/?resume=")
     with _ws(url) as ws:
         session, view = _hello(ws, token)
@@ -619,7 +622,9 @@ def test_participants_are_added_listed_and_withdrawn_on_the_command_line(tmp_pat
     added = _teleosand("participants", "add", db, "--label", "P-01", "--protocol", "ch5-virtual")
     assert added.returncode == 0, added.stderr
     assert added.stdout.startswith("participant 1 (P-01): /?resume=")
-    assert _teleosand("participants", "add", db, "--label", "P-01").returncode == 2
+    again = _teleosand("participants", "add", db, "--label", "P-01")
+    assert again.returncode == 2
+    assert "the participant ID 'P-01' is already taken" in again.stderr
     listed = _teleosand("participants", "list", db)
     assert "P-01" in listed.stdout
     gone = _teleosand("participants", "withdraw", db, "--number", "1")

@@ -59,7 +59,7 @@ from typing import Any, get_type_hints
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InvalidParameterError, SessionError, StorageError
+from ..errors import InvalidParameterError, ParticipantIdTakenError, SessionError, StorageError
 from ..parts import VariableCurvaturePart
 from ..teleop.loop import Frame, TeleopLog
 from .protocol import Condition, Protocol, fingerprint_of
@@ -634,9 +634,7 @@ class Storage:
                     ),
                 )
         except sqlite3.IntegrityError:
-            raise SessionError(
-                "participant ID", label, "not given to another participant"
-            ) from None
+            raise ParticipantIdTakenError(str(label)) from None
         record = self.participant(token)
         assert record is not None
         return record

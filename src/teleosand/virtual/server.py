@@ -396,7 +396,7 @@ def _add_experimenter_routes(app: FastAPI) -> None:
         body = await _json_body(request)
         label = body.get("label")
         if label is not None and (not isinstance(label, str) or not 1 <= len(label.strip()) <= 64):
-            raise HTTPException(status_code=422, detail="label: text of 1..64 characters")
+            raise HTTPException(status_code=422, detail="Participant ID: 1 to 64 characters")
         try:
             record = st.storage.create_participant(
                 st.protocol, label=None if label is None else label.strip()

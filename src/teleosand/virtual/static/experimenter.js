@@ -25,6 +25,12 @@ function showError(text) {
   showError.timer = setTimeout(() => { box.hidden = true; }, 8000);
 }
 
+// A success clears an error still shown from an earlier request.
+function clearError() {
+  clearTimeout(showError.timer);
+  $("error").hidden = true;
+}
+
 function cell(row, text, cls) {
   const td = document.createElement("td");
   if (cls) td.className = cls;
@@ -50,7 +56,7 @@ function confirmThen(title, text, action) {
 }
 
 async function act(number, action) {
-  try { await call(`/api/experimenter/participants/${number}/${action}`, {}); }
+  try { await call(`/api/experimenter/participants/${number}/${action}`, {}); clearError(); }
   catch (e) { showError(`${action} ${number}: ${e.message}`); }
   refresh();
 }
@@ -110,6 +116,7 @@ $("add-form").onsubmit = async (e) => {
     $("add-link").value = location.origin + p.link;
     $("add-result").hidden = false;
     $("add-label").value = "";
+    clearError();
   } catch (err) { showError(`not created: ${err.message}`); }
   refresh();
 };
@@ -118,6 +125,7 @@ $("save-again").onclick = async () => {
   try {
     const r = await call("/api/experimenter/save-again", {});
     if (r.failed.length) showError(`still not saved: ${r.failed.map((f) => f.error).join("; ")}`);
+    else clearError();
   } catch (e) { showError(e.message); }
   refresh();
 };
