@@ -819,6 +819,25 @@ def test_enter_starts_a_test_from_its_introduction(context: Any, tmp_path: Path)
         assert not p.errors
 
 
+def test_a_withdrawn_participants_link_says_it_is_no_longer_valid(
+    context: Any, tmp_path: Path
+) -> None:
+    from .live import experimenter
+
+    with live_server(tmp_path / "x.sqlite", _protocol()) as url:
+        token = add_participant(url, "P-09")
+        status, _ = experimenter(url, "/api/experimenter/participants/1/withdraw", {})
+        assert status == 200
+        p = Page(context.new_page())
+        p.page.goto(f"{url}/?resume={token}")
+        p.wait("!document.querySelector('#landing').hidden")
+        text = p.page.locator("#landing").inner_text()
+        assert "This link is no longer valid" in text
+        assert "Open the link the experimenter gives you" not in text
+        assert "P-09" not in text and "withdrawn" not in text.lower()
+        assert not p.errors
+
+
 def test_the_gamepad_start_button_asks_before_it_finishes(context: Any, tmp_path: Path) -> None:
     protocol = _protocol(practice=20.0)
     with live_server(tmp_path / "x.sqlite", protocol) as url:

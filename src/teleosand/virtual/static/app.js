@@ -146,7 +146,11 @@ function onMessage(msg) {
       state.errors.push(msg);
       if (msg.code === "taken-over") ended = "taken-over";
       if (msg.code === "unknown-session") {
+        // A link the server does not know (any more: withdrawn, or from another study) says
+        // so, and nothing else; the landing page's own text is for a visit without a link.
         localStorage.removeItem(TOKEN_KEY);
+        $("landing-join").textContent = "This link is no longer valid. Please ask the experimenter.";
+        $("status").textContent = "link not valid";
         show("landing");
       } else {
         showError(msg.message, ROUTINE.has(msg.code));
