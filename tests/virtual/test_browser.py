@@ -834,7 +834,8 @@ def test_a_withdrawn_participants_link_says_it_is_no_longer_valid(
         text = p.page.locator("#landing").inner_text()
         assert "This link is no longer valid" in text
         assert "Open the link the experimenter gives you" not in text
-        assert "P-09" not in text and "withdrawn" not in text.lower()
+        assert "P-09" not in text
+        assert "withdrawn" not in text.lower()
         assert not p.errors
 
 
