@@ -20,6 +20,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import ClientConnection, connect
 
+from teleosand.experiments.protocol import load_builtin_protocol
 from teleosand.experiments.storage import Storage
 from teleosand.virtual.server import DEFAULT_HOST, find_three
 
@@ -630,6 +631,35 @@ def test_participants_are_added_listed_and_withdrawn_on_the_command_line(tmp_pat
     gone = _teleosand("participants", "withdraw", db, "--number", "1")
     assert gone.returncode == 0, gone.stderr
     assert "withdrawn: 1" in _teleosand("participants", "list", db).stdout
+
+
+def test_the_participants_list_has_columns_and_the_experimenter_pages_words(
+    tmp_path: Path,
+) -> None:
+    from teleosand.experiments.session import ParticipantSession
+
+    db = tmp_path / "lab.sqlite"
+    long_id = "a-participant-id-of-forty-characters-xyz"
+    for label in ("P-01", long_id, "P-03"):
+        assert _teleosand("participants", "add", str(db), "--label", label).returncode == 0
+    protocol = load_builtin_protocol()
+    with Storage(db) as store:
+        (first,) = (p for p in store.participants() if p.label == "P-01")
+        ParticipantSession.resume(store, protocol, first.token).consent(True)
+        (third,) = (p for p in store.participants() if p.label == "P-03")
+        ParticipantSession.resume(store, protocol, third.token).consent(False)
+    lines = _teleosand("participants", "list", str(db)).stdout.splitlines()
+    head, rows = lines[0], lines[1:4]
+    assert head.split() == ["No.", "ID", "Status", "Order"]
+    at = head.index("Status")
+    assert [r[at:].split("[")[0].strip() for r in rows] == [
+        "in progress",
+        "not started",
+        "declined",
+    ]  # the words of the experimenter page (_participant_row's "status")
+    assert all(r[at - 2 : at] == "  " for r in rows)  # the longest ID does not run into it
+    assert long_id in rows[1]
+    assert {r.index("[") for r in rows} == {head.index("Order")}
 
 
 def test_the_report_of_one_participant_says_no_test_is_possible(tmp_path: Path) -> None:

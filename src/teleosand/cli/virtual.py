@@ -149,9 +149,14 @@ def _cmd_participants(args: argparse.Namespace) -> int:
             deleted = db.withdraw(args.number)
             print(f"participant {args.number} withdrawn: {deleted} trials and all answers deleted")
         else:
-            for p in db.participants():
-                state = "complete" if p.completed_at else "declined" if p.declined_at else "open"
-                print(f"{p.number:>4}  {p.label or '-':<16}{state:<10}{list(p.order)}")
+            # The status in the experimenter page's words; columns as wide as their longest.
+            rows = [("No.", "ID", "Status", "Order")] + [
+                (str(p.number), p.label or "-", p.status, str(list(p.order)))
+                for p in db.participants()
+            ]
+            widths = [max(len(r[k]) for r in rows) for k in range(3)]
+            for r in rows:
+                print(f"{r[0]:>{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:<{widths[2]}}  {r[3]}")
             withdrawn = db.withdrawn_numbers()
             if withdrawn:
                 print(f"withdrawn: {', '.join(map(str, withdrawn))}")

@@ -222,6 +222,19 @@ class ParticipantRecord:
     completed_at: float | None
     label: str | None = None
 
+    @property
+    def status(self) -> str:
+        """Where the participant is, in the words the experimenter reads everywhere:
+        ``"declined"``, ``"complete"``, ``"not started"`` (no consent yet) or
+        ``"in progress"``."""
+        if self.declined_at is not None:
+            return "declined"
+        if self.completed_at is not None:
+            return "complete"
+        if self.consented_at is None:
+            return "not started"
+        return "in progress"
+
 
 @dataclass(frozen=True, slots=True)
 class Attempt:

@@ -341,20 +341,12 @@ def _experimenter_state(request: Request) -> _State:
 def _participant_row(st: _State, p: ParticipantRecord) -> dict[str, Any]:
     trials = st.storage.trials(p.id)
     conn = st.active.get(p.token)
-    if p.declined_at is not None:
-        status = "declined"
-    elif p.completed_at is not None:
-        status = "complete"
-    elif p.consented_at is None:
-        status = "not started"
-    else:
-        status = "in progress"
     names = [f"{c.part} / {c.method}" for c in (st.protocol.conditions[i] for i in p.order)]
     return {
         "number": p.number,
         "label": p.label,
         "order": names,
-        "status": status,
+        "status": p.status,
         "trials": sum(t.kind == "trial" for t in trials),
         "of": len(p.order),
         "attempts": len(st.storage.attempts(p.id)),
