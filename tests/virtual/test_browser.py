@@ -591,10 +591,9 @@ def test_a_lost_connection_covers_the_trial_and_reconnects(playwright: Any, tmp_
         assert p.js("window.teleosand.reconnects") >= 2
         with live_server(path, protocol, port=port):  # back: the page resumes by itself
             p.wait("window.teleosand.connected && document.querySelector('#offline').hidden")
-            p.wait("window.teleosand.view.kind === 'instructions'")  # as any resumed session
-            p.page.click("#slide-next")
+            # The dropped practice starts again at its introduction, not at the instructions.
             p.wait("window.teleosand.view.step === 'trial-intro'")
-            assert p.step()["kind"] == "practice"  # the dropped trial starts again
+            assert p.step()["kind"] == "practice"
             assert not p.page.locator("#hud-finish").is_disabled()
             p.start_trial()
             # Opened in another tab: this page says so and does not fight for the session.
