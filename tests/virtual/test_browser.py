@@ -388,6 +388,16 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
                 )
             link = ex.input_value("#add-link")
             assert "/?resume=" in link
+            ex.fill("#add-label", "P-01")  # taken: the error says so, in the page's words
+            ex.click("#add")
+            ex.locator("#error").wait_for(state="visible")
+            assert "the participant ID 'P-01' is already taken" in ex.inner_text("#error")
+            ex.fill("#add-label", "P-04")  # a later success clears it
+            ex.click("#add")
+            ex.wait_for_function(
+                "document.querySelector('#add-number').textContent.includes('P-04')"
+            )
+            ex.wait_for_function("document.querySelector('#error').hidden")
             p = Page(ctx.new_page())
             p.page.goto(link)
             p.wait("window.teleosand.view && window.teleosand.view.kind === 'consent'")
@@ -403,7 +413,7 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
             nokey = ctx.new_page()
             nokey.goto(f"{url}/experimenter")
             nokey.wait_for_function("!document.querySelector('#nokey').hidden")
-        assert rows == 3
+        assert rows == 4
         assert shot.stat().st_size > 10_000
     finally:
         browser.close()
@@ -412,6 +422,7 @@ def test_the_experimenter_creates_a_participant_who_joins_by_the_link(
             (1, "P-01"),
             (2, "P-02"),
             (3, "P-03"),
+            (4, "P-04"),
         ]
 
 
@@ -449,6 +460,12 @@ def test_the_experimenter_pauses_and_aborts_a_running_test(playwright: Any, tmp_
             ex.click("#people tr[data-number='1'] button:text('Abort test')")
             ex.click("#confirm-ok")
             p.wait("window.teleosand.view.step === 'trial-intro'")
+            banner = p.page.locator("#error")
+            banner.wait_for(state="visible")
+            # A routine event, told in plain words and calmly: no code, no alarm red.
+            assert banner.inner_text() == "The experimenter stopped this test; it starts again."
+            assert "calm" in (banner.get_attribute("class") or "")
+            assert banner.evaluate("e => getComputedStyle(e).backgroundColor") != "rgb(176, 0, 32)"
             assert not p.errors
     finally:
         browser.close()
@@ -574,10 +591,9 @@ def test_a_lost_connection_covers_the_trial_and_reconnects(playwright: Any, tmp_
         assert p.js("window.teleosand.reconnects") >= 2
         with live_server(path, protocol, port=port):  # back: the page resumes by itself
             p.wait("window.teleosand.connected && document.querySelector('#offline').hidden")
-            p.wait("window.teleosand.view.kind === 'instructions'")  # as any resumed session
-            p.page.click("#slide-next")
+            # The dropped practice starts again at its introduction, not at the instructions.
             p.wait("window.teleosand.view.step === 'trial-intro'")
-            assert p.step()["kind"] == "practice"  # the dropped trial starts again
+            assert p.step()["kind"] == "practice"
             assert not p.page.locator("#hud-finish").is_disabled()
             p.start_trial()
             # Opened in another tab: this page says so and does not fight for the session.
@@ -782,6 +798,46 @@ def test_the_keyboard_drives_the_sander_and_enter_finishes_after_confirming(
     assert s["x"][-1] < s["x"].max() - 0.01
 
 
+def test_enter_starts_a_test_from_its_introduction(context: Any, tmp_path: Path) -> None:
+    with live_server(tmp_path / "x.sqlite", _protocol(practice=20.0)) as url:
+        p = Page(context.new_page())
+        p.begin(url)
+        assert p.page.locator("#intro").is_visible()
+        kb = p.page.keyboard
+        kb.press("Enter")  # no Tab, no mouse
+        p.wait("window.teleosand.view.step === 'trial' && window.teleosand.frames > 0")
+        kb.press("Enter")
+        p.wait("window.teleosand.confirming === true")
+        kb.press("Enter")  # finishes the practice; the next introduction waits for its own
+        p.until_saved(1)
+        p.wait("window.teleosand.view.step === 'trial-intro'")
+        time.sleep(0.5)
+        assert p.step()["step"] == "trial-intro"
+        kb.press("Enter")
+        p.wait("window.teleosand.view.step === 'trial' && window.teleosand.frames > 0")
+        assert not p.errors
+
+
+def test_a_withdrawn_participants_link_says_it_is_no_longer_valid(
+    context: Any, tmp_path: Path
+) -> None:
+    from .live import experimenter
+
+    with live_server(tmp_path / "x.sqlite", _protocol()) as url:
+        token = add_participant(url, "P-09")
+        status, _ = experimenter(url, "/api/experimenter/participants/1/withdraw", {})
+        assert status == 200
+        p = Page(context.new_page())
+        p.page.goto(f"{url}/?resume={token}")
+        p.wait("!document.querySelector('#landing').hidden")
+        text = p.page.locator("#landing").inner_text()
+        assert "This link is no longer valid" in text
+        assert "Open the link the experimenter gives you" not in text
+        assert "P-09" not in text
+        assert "withdrawn" not in text.lower()
+        assert not p.errors
+
+
 def test_the_gamepad_start_button_asks_before_it_finishes(context: Any, tmp_path: Path) -> None:
     protocol = _protocol(practice=20.0)
     with live_server(tmp_path / "x.sqlite", protocol) as url:
@@ -890,3 +946,33 @@ def test_a_page_without_audio_sands_in_silence(playwright: Any, tmp_path: Path) 
         browser.close()
     assert audio["on"] is False
     assert audio["error"] == "no Web Audio"
+
+
+def test_the_trial_bar_keeps_its_progress_at_800_by_600(playwright: Any, tmp_path: Path) -> None:
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+    try:
+        ctx = browser.new_context(viewport={"width": 800, "height": 600})
+        ctx.add_init_script(FAKE_PAD)
+        ctx.set_default_timeout(20_000)
+        with live_server(tmp_path / "x.sqlite", _protocol(practice=20.0)) as url:
+            p = Page(ctx.new_page())
+            p.begin(url)
+            p.pad(0.5, 1.0)
+            p.start_trial()
+            p.wait("window.teleosand.frames > 10")
+            _shot(p.page, "trial-800x600", tmp_path)
+            bar = p.page.locator(".progress").bounding_box()
+            assert bar is not None
+            assert bar["width"] >= 60.0  # a narrower bar, but there
+            part = p.page.locator("#hud-part")
+            lines = part.evaluate(
+                "e => e.getBoundingClientRect().height / parseFloat(getComputedStyle(e).lineHeight"
+                " === 'normal' ? 1.2 * parseFloat(getComputedStyle(e).fontSize)"
+                " : getComputedStyle(e).lineHeight)"
+            )
+            assert part.inner_text() == "Flat part"
+            assert lines < 1.5  # one line
+            assert p.page.locator("#hud-finish").is_visible()
+            assert not p.errors
+    finally:
+        browser.close()

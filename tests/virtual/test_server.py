@@ -20,6 +20,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import ClientConnection, connect
 
+from teleosand.experiments.protocol import load_builtin_protocol
 from teleosand.experiments.storage import Storage
 from teleosand.virtual.server import DEFAULT_HOST, find_three
 
@@ -257,6 +258,28 @@ def test_a_closed_page_loses_only_the_trial_in_progress(server: tuple[str, Path]
         assert [(t.kind, t.position) for t in store.trials()] == [("practice", 0), ("trial", 0)]
 
 
+def test_a_second_page_during_the_practice_starts_the_practice_again(
+    server: tuple[str, Path],
+) -> None:
+    url, _ = server
+    with _ws(url) as first:
+        token = _to_practice(first, url)
+        _send(first, {"type": "next"})
+        _until(first, "trial")
+        _until(first, "frame")
+        with _ws(url) as second:
+            _, view = _hello(second, token)
+            assert (view["step"], view["kind"]) == ("trial-intro", "practice")
+    with _ws(url) as third:  # and a reload after the page closed mid-practice
+        _, view = _hello(third, token)
+        _send(third, {"type": "next"})
+        _until(third, "frame")
+    time.sleep(0.2)  # the server notices the closed socket
+    with _ws(url) as fourth:
+        _, view = _hello(fourth, token)
+        assert (view["step"], view["kind"]) == ("trial-intro", "practice")
+
+
 def test_a_second_page_takes_the_session_over(server: tuple[str, Path]) -> None:
     url, _ = server
     with _ws(url) as first:
@@ -266,6 +289,25 @@ def test_a_second_page_takes_the_session_over(server: tuple[str, Path]) -> None:
             assert session["token"] == token
             assert view["kind"] == "instructions"  # shown again: no trial stored yet
             assert _recv(first)["code"] == "taken-over"
+
+
+def test_no_kernel_is_compiled_during_the_first_trials() -> None:
+    # A fresh process: the removal law's and simulator's kernels are compiled (or loaded)
+    # while the server starts, not at the first contact, where the trial's clock would stop.
+    env = {**os.environ, "PYTHONPATH": f"{ROOT / 'src'}{os.pathsep}{ROOT}"}
+    cmd = [sys.executable, str(Path(__file__).with_name("_first_trial_compiles.py"))]
+    done = subprocess.run(
+        cmd, env=env, cwd=ROOT, capture_output=True, text=True, timeout=300, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == {}
+
+
+def test_the_server_says_how_long_it_warmed_up(server: tuple[str, Path]) -> None:
+    url, _ = server
+    took = json.loads(_get(url + "/api/info")[1])["warm_up_s"]
+    assert isinstance(took, float)
+    assert took >= 0.0
 
 
 # -- binding: the command line's server in a subprocess -------------------------------------
@@ -285,8 +327,10 @@ def _listening(port: int) -> set[str]:
 
 
 @contextlib.contextmanager
-def _cli_server(tmp_path: Path, three: Path, *extra: str) -> Iterator[int]:
-    port = free_port()
+def _cli_server(
+    tmp_path: Path, three: Path, *extra: str, port: int | None = None
+) -> Iterator[subprocess.Popen[bytes]]:
+    port = free_port() if port is None else port
     cmd = [
         sys.executable,
         "-m",
@@ -308,16 +352,22 @@ def _cli_server(tmp_path: Path, three: Path, *extra: str) -> Iterator[int]:
                 assert p.poll() is None, p.stdout.read() if p.stdout else ""
                 assert time.monotonic() < deadline, "the server did not start"
                 time.sleep(0.1)
-            yield port
+            yield p
         finally:
-            p.terminate()
+            if p.poll() is None:
+                p.terminate()
             p.wait(timeout=10)
+
+
+def _port_of(p: subprocess.Popen[bytes]) -> int:
+    return int(p.args[p.args.index("--port") + 1])  # type: ignore[index,union-attr]
 
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
 def test_the_server_binds_loopback_by_default(tmp_path: Path, three: Path) -> None:
     assert DEFAULT_HOST == "127.0.0.1"
-    with _cli_server(tmp_path, three) as port:
+    with _cli_server(tmp_path, three) as p:
+        port = _port_of(p)
         assert _listening(port) == {"0100007F"}  # 127.0.0.1, and nothing else
         status, text = _get(f"http://127.0.0.1:{port}/api/info")
         assert status == 200
@@ -326,8 +376,69 @@ def test_the_server_binds_loopback_by_default(tmp_path: Path, three: Path) -> No
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
 def test_host_opens_the_server_to_other_addresses_when_asked(tmp_path: Path, three: Path) -> None:
-    with _cli_server(tmp_path, three, "--host", "0.0.0.0") as port:
-        assert _listening(port) == {"00000000"}
+    with _cli_server(tmp_path, three, "--host", "0.0.0.0") as p:
+        assert _listening(_port_of(p)) == {"00000000"}
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
+def test_a_killed_server_restarts_at_once_on_its_port(tmp_path: Path, three: Path) -> None:
+    # The pages reconnect to that port only; the killed server's connections linger there.
+    port = free_port()
+    with _cli_server(tmp_path, three, port=port) as p, _ws(f"http://127.0.0.1:{port}") as ws:
+        _send(ws, {"type": "hello", "token": "x"})
+        assert _recv(ws)["type"] == "error"
+        p.kill()
+        p.wait(timeout=10)
+        with _cli_server(tmp_path, three, port=port) as again:
+            assert _listening(port) == {"0100007F"}
+            assert again.poll() is None
+            assert _get(f"http://127.0.0.1:{port}/api/info")[0] == 200
+
+
+def _printed_key(p: subprocess.Popen[bytes]) -> str:
+    assert p.stdout is not None
+    for _ in range(20):
+        line = p.stdout.readline().decode()
+        if "#key=" in line:
+            return line.split("#key=", 1)[1].split()[0]
+    raise AssertionError("no experimenter link printed")
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
+def test_the_open_experimenter_page_works_after_a_restart(tmp_path: Path, three: Path) -> None:
+    port = free_port()
+    url = f"http://127.0.0.1:{port}"
+    with _cli_server(tmp_path, three, port=port) as p:
+        key = _printed_key(p)
+        assert experimenter(url, "/api/experimenter/participants", {"label": "P-1"}, key)[0] == 201
+        p.kill()
+    with _cli_server(tmp_path, three, port=port) as p:
+        assert _printed_key(p) == key
+        status, state = experimenter(url, "/api/experimenter/state", key=key)
+        assert status == 200
+        assert [row["label"] for row in state["participants"]] == ["P-1"]
+    with _cli_server(tmp_path, three, "--new-key", port=port) as p:
+        fresh = _printed_key(p)
+        assert fresh != key
+        assert experimenter(url, "/api/experimenter/state", key=key)[0] == 403
+        assert experimenter(url, "/api/experimenter/state", key=fresh)[0] == 200
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc/net/tcp")
+def test_a_port_in_use_is_still_refused(tmp_path: Path, three: Path) -> None:
+    with _cli_server(tmp_path, three) as p:
+        done = _teleosand(
+            "virtual",
+            "--db",
+            str(tmp_path / "b.sqlite"),
+            "--port",
+            str(_port_of(p)),
+            "--three-dir",
+            str(three),
+        )
+    assert done.returncode != 0
+    assert "address is in use" in done.stderr
+    assert "http://" not in done.stdout
 
 
 # -- who may connect, and who creates participants ------------------------------------------
@@ -375,7 +486,10 @@ def test_only_the_experimenter_creates_participants(server: tuple[str, Path]) ->
     assert experimenter(url, "/api/experimenter/state", key="")[0] == 403
     status, row = experimenter(url, path, {"label": "P-07"})
     assert (status, row["number"], row["label"]) == (201, 1, "P-07")
-    assert experimenter(url, path, {"label": "P-07"})[0] == 409  # one person, one ID
+    status, reply = experimenter(url, path, {"label": "P-07"})  # one person, one ID
+    assert (status, reply["detail"]) == (409, "the participant ID 'P-07' is already taken")
+    status, reply = experimenter(url, path, {"label": "x" * 65})
+    assert (status, reply["detail"]) == (422, "Participant ID: 1 to 64 characters")
     token = row["link"].removeprefix("/?resume=")
     with _ws(url) as ws:
         session, view = _hello(ws, token)
@@ -509,12 +623,43 @@ def test_participants_are_added_listed_and_withdrawn_on_the_command_line(tmp_pat
     added = _teleosand("participants", "add", db, "--label", "P-01", "--protocol", "ch5-virtual")
     assert added.returncode == 0, added.stderr
     assert added.stdout.startswith("participant 1 (P-01): /?resume=")
-    assert _teleosand("participants", "add", db, "--label", "P-01").returncode == 2
+    again = _teleosand("participants", "add", db, "--label", "P-01")
+    assert again.returncode == 2
+    assert "the participant ID 'P-01' is already taken" in again.stderr
     listed = _teleosand("participants", "list", db)
     assert "P-01" in listed.stdout
     gone = _teleosand("participants", "withdraw", db, "--number", "1")
     assert gone.returncode == 0, gone.stderr
     assert "withdrawn: 1" in _teleosand("participants", "list", db).stdout
+
+
+def test_the_participants_list_has_columns_and_the_experimenter_pages_words(
+    tmp_path: Path,
+) -> None:
+    from teleosand.experiments.session import ParticipantSession
+
+    db = tmp_path / "lab.sqlite"
+    long_id = "a-participant-id-of-forty-characters-xyz"
+    for label in ("P-01", long_id, "P-03"):
+        assert _teleosand("participants", "add", str(db), "--label", label).returncode == 0
+    protocol = load_builtin_protocol()
+    with Storage(db) as store:
+        (first,) = (p for p in store.participants() if p.label == "P-01")
+        ParticipantSession.resume(store, protocol, first.token).consent(True)
+        (third,) = (p for p in store.participants() if p.label == "P-03")
+        ParticipantSession.resume(store, protocol, third.token).consent(False)
+    lines = _teleosand("participants", "list", str(db)).stdout.splitlines()
+    head, rows = lines[0], lines[1:4]
+    assert head.split() == ["No.", "ID", "Status", "Order"]
+    at = head.index("Status")
+    assert [r[at:].split("[")[0].strip() for r in rows] == [
+        "in progress",
+        "not started",
+        "declined",
+    ]  # the words of the experimenter page (_participant_row's "status")
+    assert all(r[at - 2 : at] == "  " for r in rows)  # the longest ID does not run into it
+    assert long_id in rows[1]
+    assert {r.index("[") for r in rows} == {head.index("Order")}
 
 
 def test_the_report_of_one_participant_says_no_test_is_possible(tmp_path: Path) -> None:

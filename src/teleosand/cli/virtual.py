@@ -54,9 +54,16 @@ def _port(text: str) -> int:
 
 
 def _check_free(host: str, port: int) -> None:
-    """Raise :class:`AddressInUseError` now, not from inside the server, if the port is taken."""
+    """Raise :class:`AddressInUseError` now, not from inside the server, if the port is taken.
+
+    The probe binds as uvicorn does, with ``SO_REUSEADDR``: the connections of a server that
+    was just killed linger (``TIME_WAIT``, ``FIN_WAIT``) for up to a minute and must not keep
+    its restart off the port its participants' pages reconnect to; a listening socket still
+    refuses the bind.
+    """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind((host, port))
         except OSError as err:
@@ -98,10 +105,8 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
     _check_free(args.host, args.port)
     from ..experiments.storage import Storage
 
-    Storage(args.db).close()  # a bad path is refused here, in one line, not by the server
-    import secrets
-
-    key = secrets.token_urlsafe(24)
+    with Storage(args.db) as db:  # a bad path is refused here, in one line, not by the server
+        key = db.experimenter_key(new=args.new_key)
     base = f"http://{args.host}:{args.port}"
     print(f"teleosand virtual: {protocol.name}, data in {args.db}")
     print(f"experimenter: open {base}/experimenter#key={key} (keep this link to yourself)")
@@ -117,6 +122,7 @@ def _cmd_virtual(args: argparse.Namespace) -> int:
         experimenter_key=key,
         allowed_origins=args.allow_origin or None,
         spill_dir=args.spill_dir,
+        announce=lambda line: print(f"teleosand virtual: {line}", flush=True),
     )
     return 0
 
@@ -143,9 +149,14 @@ def _cmd_participants(args: argparse.Namespace) -> int:
             deleted = db.withdraw(args.number)
             print(f"participant {args.number} withdrawn: {deleted} trials and all answers deleted")
         else:
-            for p in db.participants():
-                state = "complete" if p.completed_at else "declined" if p.declined_at else "open"
-                print(f"{p.number:>4}  {p.label or '-':<16}{state:<10}{list(p.order)}")
+            # The status in the experimenter page's words; columns as wide as their longest.
+            rows = [("No.", "ID", "Status", "Order")] + [
+                (str(p.number), p.label or "-", p.status, str(list(p.order)))
+                for p in db.participants()
+            ]
+            widths = [max(len(r[k]) for r in rows) for k in range(3)]
+            for r in rows:
+                print(f"{r[0]:>{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:<{widths[2]}}  {r[3]}")
             withdrawn = db.withdrawn_numbers()
             if withdrawn:
                 print(f"withdrawn: {', '.join(map(str, withdrawn))}")
@@ -236,6 +247,12 @@ def add_parsers(subparsers: Any) -> None:
         metavar="ORIGIN",
         help="a page origin (https://host:port) allowed to open the websocket, repeatable "
         "(default: the server's own origin only)",
+    )
+    p.add_argument(
+        "--new-key",
+        action="store_true",
+        help="replace the experimenter's key kept in DB (the old experimenter link stops "
+        "working); without it a restart keeps the key, and an open experimenter page goes on",
     )
     p.add_argument(
         "--spill-dir",

@@ -59,10 +59,10 @@ from typing import Any, get_type_hints
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InvalidParameterError, SessionError, StorageError
+from ..errors import InvalidParameterError, ParticipantIdTakenError, SessionError, StorageError
 from ..parts import VariableCurvaturePart
 from ..teleop.loop import Frame, TeleopLog
-from .protocol import Protocol, fingerprint_of
+from .protocol import Condition, Protocol, fingerprint_of
 
 __all__ = [
     "COLUMNS",
@@ -221,6 +221,19 @@ class ParticipantRecord:
     declined_at: float | None
     completed_at: float | None
     label: str | None = None
+
+    @property
+    def status(self) -> str:
+        """Where the participant is, in the words the experimenter reads everywhere:
+        ``"declined"``, ``"complete"``, ``"not started"`` (no consent yet) or
+        ``"in progress"``."""
+        if self.declined_at is not None:
+            return "declined"
+        if self.completed_at is not None:
+            return "complete"
+        if self.consented_at is None:
+            return "not started"
+        return "in progress"
 
 
 @dataclass(frozen=True, slots=True)
@@ -544,6 +557,35 @@ class Storage:
         with self._lock:
             return list(self._db.execute(sql, tuple(args)).fetchall())
 
+    # -- the experimenter's key ----------------------------------------------------------
+
+    def experimenter_key(self, *, new: bool = False) -> str:
+        """The secret of the experimenter's page for this database, made at its first use.
+
+        It is kept in the ``meta`` table, so that a restarted server accepts the page that
+        is still open (no export holds it); ``new=True`` replaces it, and the old link stops
+        working.
+
+        Parameters
+        ----------
+        new : bool
+            Make a fresh key even if one is kept.
+
+        Returns
+        -------
+        str
+            32 URL-safe characters.
+        """
+        with self._transaction() as db:
+            row = db.execute("SELECT value FROM meta WHERE key = 'experimenter_key'").fetchone()
+            if row is not None and not new:
+                return str(row[0])
+            key = secrets.token_urlsafe(24)
+            db.execute(
+                "INSERT OR REPLACE INTO meta (key, value) VALUES ('experimenter_key', ?)", (key,)
+            )
+            return key
+
     # -- protocols and participants ------------------------------------------------------
 
     def register_protocol(self, protocol: Protocol) -> int:
@@ -605,9 +647,7 @@ class Storage:
                     ),
                 )
         except sqlite3.IntegrityError:
-            raise SessionError(
-                "participant ID", label, "not given to another participant"
-            ) from None
+            raise ParticipantIdTakenError(str(label)) from None
         record = self.participant(token)
         assert record is not None
         return record
@@ -915,7 +955,8 @@ class Storage:
         and its condition; times of day are ISO 8601 in UTC; resume tokens are never
         written. Depth maps are in micrometres with x (mm) across the first row and y (mm)
         down the first column; everything else is in the database's SI units (``t`` in a
-        sample is the trial's simulated time, s).
+        sample is the trial's simulated time, s). A participant's ``trial_order`` (condition
+        numbers) has its conditions by name beside it, in ``trial_order_names``.
         """
         out = Path(folder)
         (out / "depth").mkdir(parents=True, exist_ok=True)
@@ -926,7 +967,8 @@ class Storage:
             " tr.comparison"
         )
         tables = {
-            "participants": f"SELECT {who}, r.name AS protocol, p.trial_order, p.simulated,"
+            "participants": f"SELECT {who}, r.name AS protocol, p.trial_order,"
+            " p.protocol_id AS trial_order_names, p.simulated,"
             " p.created_at, p.consented_at, p.declined_at, p.completed_at"
             " FROM participants p JOIN protocols r ON r.id = p.protocol_id ORDER BY p.number",
             "trials": f"SELECT tr.id AS trial_id, {who}, {condition}, tr.condition_index,"
@@ -954,10 +996,16 @@ class Storage:
             " ORDER BY number",
         }
         with self._lock:
+            labels = {
+                int(pid): [Condition(**c).label for c in json.loads(text)["conditions"]]
+                for pid, text in self._db.execute("SELECT id, settings FROM protocols")
+            }
             for name, sql in tables.items():
                 cur = self._db.execute(sql)
                 head = [c[0] for c in cur.description]
                 times = [k for k, c in enumerate(head) if c.endswith("_at")]
+                # The order's condition numbers, and beside them the conditions by name.
+                named = head.index("trial_order_names") if name == "participants" else None
                 path = out / f"{name}.csv"
                 with path.open("w", newline="", encoding="utf-8") as fh:
                     w = csv.writer(fh)
@@ -966,6 +1014,9 @@ class Storage:
                         values = list(row)
                         for k in times:
                             values[k] = _iso(values[k])
+                        if named is not None:
+                            order = json.loads(values[named - 1])
+                            values[named] = "; ".join(labels[values[named]][i] for i in order)
                         w.writerow(values)
                 written.append(path)
         for trial in self.trials():

@@ -46,9 +46,15 @@ function send(msg) {
   if (ws && ws.readyState === WebSocket.OPEN) { ws.send(JSON.stringify(msg)); state.sent++; }
 }
 
-function showError(text) {
+// Routine events of a session, told calmly; the rest are problems, in red. Either way the
+// participant reads the server's sentence, not its code.
+const ROUTINE = new Set(["aborted", "taken-over", "paused"]);
+
+function showError(text, routine = false) {
   const box = $("error");
-  box.textContent = text;
+  box.textContent = text.charAt(0).toUpperCase() + text.slice(1) + (/[.!?]$/.test(text) ? "" : ".");
+  box.classList.toggle("calm", routine);
+  box.setAttribute("role", routine ? "status" : "alert");
   box.hidden = false;
   clearTimeout(showError.timer);
   showError.timer = setTimeout(() => { box.hidden = true; }, 6000);
@@ -140,10 +146,14 @@ function onMessage(msg) {
       state.errors.push(msg);
       if (msg.code === "taken-over") ended = "taken-over";
       if (msg.code === "unknown-session") {
+        // A link the server does not know (any more: withdrawn, or from another study) says
+        // so, and nothing else; the landing page's own text is for a visit without a link.
         localStorage.removeItem(TOKEN_KEY);
+        $("landing-join").textContent = "This link is no longer valid. Please ask the experimenter.";
+        $("status").textContent = "link not valid";
         show("landing");
       } else {
-        showError(`${msg.code}: ${msg.message}`);
+        showError(msg.message, ROUTINE.has(msg.code));
       }
       break;
   }
@@ -295,6 +305,16 @@ function finish() {
   confirmFinish(false);
   send({ type: "finish" });
 }
+// Enter presses Start on a test's introduction, unless another control has the focus (it
+// takes its own Enter) or the key is held from the Enter that finished the last test.
+window.addEventListener("keydown", (e) => {
+  if (e.code !== "Enter" && e.code !== "NumpadEnter") return;
+  if (state.view?.step !== "trial-intro" || $("intro").hidden || e.repeat) return;
+  const focus = document.activeElement;
+  if (focus && focus !== document.body && focus !== $("intro-start")) return;
+  e.preventDefault();
+  if (!$("intro-start").disabled) $("intro-start").click();
+});
 window.addEventListener("keydown", (e) => {
   if (state.view?.step !== "trial" || !state.setup) return;
   if (e.code === "Enter" || e.code === "NumpadEnter") {
