@@ -290,6 +290,8 @@ class ControllerNode:
             if topics.diagnostics
             else None
         )
+        # The first start after an install compiles the law's kernels: half a minute of silence.
+        rospy.loginfo("teleosand controller: warming up the removal law before the loop starts")
         self.warm_up_time = warm_up(config, part)
         self._record: IO[str] | None = None
         if s.record:
