@@ -135,14 +135,22 @@ def test_law_matches_an_independent_pass(name: str, surface: str) -> None:
                     float(rng.uniform(0.02, 0.3)))  # fmt: skip
 
 
-@pytest.mark.xfail(
+_MISSED_CROSSING = pytest.mark.xfail(
     reason="known to fail: on some saddles the scan misses crossings, so solutions counts 1 "
     "where a larger force also removes the depth (rect-rotary at k = (10, -3) 1/m, heading "
     "1.654 rad: 144.8 N returned and counted alone, 188.8 N removes the same depth)",
-    strict=False,
+    strict=True,
 )
-@pytest.mark.parametrize("surface", ["saddle", "concave", "concave-cylinder"])
-@pytest.mark.parametrize("name", ["rect-rotary", "rect-belt", "square-belt"])
+
+
+@pytest.mark.parametrize(
+    ("name", "surface"),
+    [
+        pytest.param(n, s, marks=_MISSED_CROSSING if (n, s) == ("rect-rotary", "saddle") else ())
+        for n in ("rect-rotary", "rect-belt", "square-belt")
+        for s in ("saddle", "concave", "concave-cylinder")
+    ],
+)
 def test_solutions_count_every_force(name: str, surface: str) -> None:
     tool = TOOLS[name]
     k1, k2 = SURFACES[surface]
