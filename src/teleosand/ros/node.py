@@ -253,6 +253,9 @@ class ControllerNode:
             s.force_sign,
         )
         self.orbital = OrbitalSpeedInput(topics.orbital_speed) if topics.orbital_speed else None
+        # The first start after an install compiles the law's kernels (the controller's law is
+        # built here, the warm-up below runs it): half a minute that must not look like a hang.
+        rospy.loginfo("teleosand controller: preparing the removal law before the loop starts")
         self.controller = RosTeleopController(config, self.orbital, self._on_step)
         travel = s.travel
         if travel is None:
@@ -290,8 +293,6 @@ class ControllerNode:
             if topics.diagnostics
             else None
         )
-        # The first start after an install compiles the law's kernels: half a minute of silence.
-        rospy.loginfo("teleosand controller: warming up the removal law before the loop starts")
         self.warm_up_time = warm_up(config, part)
         self._record: IO[str] | None = None
         if s.record:
