@@ -76,9 +76,9 @@ def _check_free(host: str, port: int) -> None:
 def _cmd_virtual(args: argparse.Namespace) -> int:
     """Serve the virtual sanding environment and its experiment protocol.
 
-    Serve the virtual sanding environment (thesis ch. 5-7) on a web page: the part from above and
-    the sander from the side (three.js), mouse, keyboard or gamepad, the protocol's slides, trials and questionnaire; every
-    finished trial is written to DB at once.
+    Serve the virtual sanding environment (thesis ch. 5-7) on a web page: the part from above
+    and the sander from the side (three.js), mouse, keyboard or gamepad, the protocol's slides,
+    trials and questionnaire; every finished trial is written to DB at once.
     """
     protocol = _protocol(args.protocol)
     if args.simulate:
