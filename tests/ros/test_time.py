@@ -182,8 +182,9 @@ def test_defaults_resolve_in_the_nodes_namespace(ros: Ros) -> None:
         procs.append(ros.plant(f"__ns:=/{cell}", name=f"plant-{cell}"))
         procs.append(ros.controller(f"__ns:=/{cell}", name=f"controller-{cell}"))
     remapped = ros.controller("__ns:=/cell3", "joy:=/gamepad", name="controller-cell3")
-    for proc in (*procs, remapped):
-        ros.wait_line(proc, "teleosand ")
+    for proc in (*procs, remapped):  # each one's start-up line: its topics are registered
+        kind = "plant" if "plant" in proc.name else "controller"
+        ros.wait_line(proc, f"teleosand {kind} at")
     state = ros.system_state()
     for cell in ("cell1", "cell2"):
         node = f"/{cell}/teleosand_controller"
