@@ -160,7 +160,10 @@ def test_solutions_count_every_force(name: str, surface: str) -> None:
                     float(rng.uniform(0.02, 0.3)), count_solutions=True)  # fmt: skip
 
 
+# Hours on two cores (the rotary tools' reference pass), so not in `make test-slow`: run it
+# with `pytest -m tool_sweep`.
 @pytest.mark.slow
+@pytest.mark.tool_sweep
 @pytest.mark.xfail(
     reason="known to fail: on some saddles the scan misses a crossing (a rectangular belt at "
     "k = (9.58, -5.70) 1/m gives 2203 N for 1718 N), and on strongly concave parts the "
