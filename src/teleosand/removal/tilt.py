@@ -43,6 +43,7 @@ from scipy.optimize import brentq, minimize_scalar
 from ..checks import FloatOrArray, non_negative, positive, scalar
 from ..errors import InvalidParameterError, ParameterOutOfRangeError, SolverError
 from . import _tilt_kernels as _k
+from .law import _preston
 from .sander import Preston, Sander
 from .speed import OrbitSpeed, SpeedModel
 from .validity import BeyondModel, check_beyond_model, within_model
@@ -473,10 +474,6 @@ def _load(
         raise InvalidParameterError(given, pair, "a pair of numbers (about x, about y)") from None
     unit = "rad" if given == "tilt" else "N m"
     return given, scalar(f"{given}[0]", first, unit), scalar(f"{given}[1]", second, unit)
-
-
-def _preston(preston: Preston | float) -> float:
-    return preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
 
 
 def depth_for_force_tilted(
