@@ -134,7 +134,7 @@ def test_a_solver_failure_is_a_bug_exit_4(
     def fail(*args: object, **kwargs: object) -> None:
         raise SolverError("brentq did not converge for these inputs")
 
-    monkeypatch.setattr(cli, "force_for_depth", fail)
+    monkeypatch.setattr(cli, "tool_force_for_depth", fail)
     assert main(["force", "--depth", "10um", "--speed", "0.1m/s"]) == EXIT_BUG
     err = capsys.readouterr().err
     assert err.strip() == "teleosand force: brentq did not converge for these inputs"

@@ -8,7 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from ..files.presets import DEFAULT_PRESET, load_preset, preset_names
-from ..removal import ContactCase, LawResult, depth_for_force, force_for_depth
+from ..removal import ContactCase, LawResult, tool_depth_for_force, tool_force_for_depth
 from ._options import command, quantity
 
 
@@ -35,13 +35,13 @@ def _add_law_arguments(p: argparse.ArgumentParser) -> None:
         "--preset",
         default=DEFAULT_PRESET,
         choices=preset_names(),
-        help=f"sander and Preston coefficient (default {DEFAULT_PRESET})",
+        help=f"tool and Preston coefficient (default {DEFAULT_PRESET})",
     )
     p.add_argument(
         "--width",
         default="exact",
         choices=("exact", "thesis"),
-        help="removal-width model (default exact)",
+        help="removal-width model (default exact; thesis: round orbital sanders only)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -72,7 +72,7 @@ def _print_law(r: LawResult, preset: str, as_json: bool) -> None:
 
 
 def _run_law(args: argparse.Namespace, law: Callable[..., LawResult], value: float) -> int:
-    """``force_for_depth`` or ``depth_for_force`` on the preset, printed."""
+    """The law on the preset's tool (any shape and kind), printed."""
     preset = load_preset(args.preset)
     r = law(
         value,
@@ -80,7 +80,7 @@ def _run_law(args: argparse.Namespace, law: Callable[..., LawResult], value: flo
         args.k1,
         args.k2,
         args.heading,
-        sander=preset.sander,
+        tool=preset.tool,
         preston=preset.preston,
         width=args.width,
     )
@@ -93,7 +93,7 @@ def _cmd_force(args: argparse.Namespace) -> int:
 
     Contact force that removes --depth in one pass.
     """
-    return _run_law(args, force_for_depth, args.depth)
+    return _run_law(args, tool_force_for_depth, args.depth)
 
 
 def _cmd_depth(args: argparse.Namespace) -> int:
@@ -101,7 +101,7 @@ def _cmd_depth(args: argparse.Namespace) -> int:
 
     Average depth one pass removes with contact --force.
     """
-    return _run_law(args, depth_for_force, args.force)
+    return _run_law(args, tool_depth_for_force, args.force)
 
 
 def add_parsers(sub: Any) -> None:

@@ -52,7 +52,7 @@ from typing import Any, Literal
 from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
 from ..errors import FieldError, InvalidParameterError
 from ..files.part import part_kind, part_table, read_part
-from ..files.presets import load_preset, preset_names
+from ..files.presets import load_preset, round_orbital_preset_names
 from ..files.reader import Fields, read_toml
 from ..parts import Part
 from ..removal import Preston, Sander
@@ -497,7 +497,9 @@ def parse_protocol(
     """Build a :class:`Protocol` from a parsed TOML table (``source`` names it in errors;
     ``base`` is the folder a ``kind = "scan"`` part's relative paths start from)."""
     r = Fields(data, source=source)
-    preset = r.text("preset", "thesis-curved", choices=preset_names())
+    preset = r.text(
+        "preset", "thesis-curved", choices=round_orbital_preset_names()
+    )  # the virtual pad is round
     seed = r.integer("seed", 0)
 
     c = r.sub("colours", {})
