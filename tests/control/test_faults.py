@@ -398,3 +398,67 @@ def test_max_future_must_be_below_max_input_age(future: float) -> None:
 
     with pytest.raises(InvalidParameterError, match=r"max_future.*max_input_age"):
         config(max_future=future)
+
+
+moment = st.one_of(st.floats(-0.02, 0.02), st.floats(-0.4, 0.4), st.just(0.0), finite)
+angle = st.one_of(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.just(0.0), finite)
+
+
+@st.composite
+def loaded_tick(draw: st.DrawFn) -> tuple[float, ControlInputs | None]:
+    """Mostly valid ticks in contact (flat or curved), with moments and a tilt drawn, some
+    of them broken: the stream reaches the tilted law and its faults."""
+    dt = draw(st.sampled_from([1e-3, 1e-3, 1e-3, 2e-3, 0.02, 0.08]))
+    if draw(st.integers(0, 40)) == 0:
+        return dt, None
+    if draw(st.booleans()):
+        k1 = k2 = 0.0
+    else:
+        k1 = draw(st.floats(-3.0, 5.0))
+        k2 = draw(st.floats(-3.0, k1))
+    heading = draw(st.floats(-math.pi, math.pi))
+    speed = draw(st.floats(0.0, 0.3))
+    pair = st.one_of(st.tuples(moment, moment), st.tuples(moment, moment), st.none())
+    tilt = st.one_of(st.tuples(angle, angle), st.tuples(angle, angle), st.none())
+    u = inputs(
+        0.0,
+        velocity=(speed * math.cos(heading), speed * math.sin(heading)),
+        k1=k1,
+        k2=k2,
+        k2_direction=draw(st.floats(-math.pi, math.pi)),
+        trigger=draw(st.floats(0.0, 1.0)),
+        mode=draw(st.sampled_from([Mode.DEPTH, Mode.FORCE])),
+        moments=draw(pair),
+        tilt=draw(tilt),
+        stamps=(("moments", -draw(st.sampled_from([0.0, 0.0, 0.0, 0.0, 0.01, 0.2]))),),
+    )
+    return dt, u
+
+
+@pytest.mark.parametrize("source", ["measured", "tilt"])
+@settings(max_examples=40, deadline=None)
+@given(stream=st.lists(loaded_tick(), min_size=1, max_size=60))
+def test_random_moments_and_tilts_keep_every_invariant(
+    source: str, stream: list[tuple[float, ControlInputs | None]]
+) -> None:
+    from teleosand.removal.tilt import tipping_force
+
+    ctl = TeleopController(
+        config(slew_rate=SLEW, min_force=FMIN, max_force=FMAX, max_input_age=AGE, moments=source)
+    )
+    t, f = 0.0, 0.0
+    for dt, u in stream:
+        t += dt
+        if u is not None:
+            u = on_clock(u, t)
+        cmd = ctl.step(t, u)
+        check(f, cmd, dt)
+        if not cmd.safe:
+            assert u is not None
+            assert cmd.force <= max_force_within_model(u.k1, u.k2, ctl.config.sander) + 1e-9
+            pair = u.moments if source == "measured" else u.tilt
+            assert pair is not None
+            assert all(math.isfinite(x) for x in pair)
+            if source == "measured":
+                assert cmd.force > tipping_force(*pair, sander=ctl.config.sander)
+        f = cmd.force

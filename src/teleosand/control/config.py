@@ -7,15 +7,27 @@ from dataclasses import dataclass, field
 
 from ..checks import at_least
 from ..errors import InvalidParameterError, ParameterOutOfRangeError
-from ..removal import Preston, Sander
+from ..removal import Preston, RoundPad, Sander, Tool
 from ..removal.law import WidthModel
+from ..removal.tool import BeltMotion, OrbitalMotion, RectangularPad, RotaryMotion
 from .detector import MotionCueDetector, StationaryDetector, load_default_detector
 
-__all__ = ["STATIONARY_METHODS", "TRIGGER_SCALES", "ControllerConfig", "TriggerScale"]
+__all__ = [
+    "MOMENT_SOURCES",
+    "STATIONARY_METHODS",
+    "TRIGGER_SCALES",
+    "ControllerConfig",
+    "TriggerScale",
+]
 
 #: The stationary detectors: the operator's commands checked against the measurement
 #: (:class:`~teleosand.control.MotionCueDetector`), or the thesis's mixture (sec. 5.2).
 STATIONARY_METHODS = ("cues", "thesis")
+
+#: Where the pad's moments come from: none (the level law), measured each tick
+#: (:attr:`ControlInputs.moments <teleosand.control.ControlInputs.moments>`), or a tilt held
+#: fixed (``ControllerConfig.tilt``) or measured each tick (``ControlInputs.tilt``).
+MOMENT_SOURCES = ("none", "measured", "tilt")
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,7 +68,12 @@ class ControllerConfig:
 
     Parameters
     ----------
-    sander : Sander
+    tool : Tool or Sander
+        The abrasive tool (:class:`~teleosand.removal.Tool`); a :class:`Sander` is its round
+        orbital tool (:meth:`Tool.from_sander <teleosand.removal.Tool.from_sander>`), and
+        :attr:`sander` gives it back. A round orbital tool uses the round law
+        (:class:`~teleosand.removal.BoundLaw`), any other the tool law
+        (:class:`~teleosand.removal.ToolLaw`).
     preston : Preston
     targets : TriggerScale
         Full-trigger depth and force; ch. 6's constant-curvature part (10 um, 18.5 N).
@@ -124,7 +141,25 @@ class ControllerConfig:
     max_overhang : float
         Share of the pad's diameter, 0 to 1, that may hang over the part's end; beyond it the
         controller commands the safe state (:attr:`CommandReason.OFF_PART
-        <teleosand.control.CommandReason.OFF_PART>`). The thesis allows 30 % (ch. 5).
+        <teleosand.control.CommandReason.OFF_PART>`). The thesis allows 30 % (ch. 5). The
+        cut contact at an end is that of a round pad: other tools take no part's end (an
+        input ``edge_distance`` is refused), and ``max_overhang`` does not apply to them.
+    pad_orientation : float or None
+        For a rectangular pad: the angle (rad) from the part frame's x axis to the pad's
+        length axis, held by the robot while the tool travels; each tick's angle to the
+        travel is then ``pad_orientation`` less the direction of the measured velocity. None
+        (the default) takes the tool's ``RectangularPad.angle`` as fixed relative to the
+        travel, whatever the direction. A round pad takes None.
+    moments : {"none", "measured", "tilt"}
+        ``"none"`` (the default): the level law. ``"measured"``: the inputs carry the two
+        moments about the pad face (:attr:`ControlInputs.moments
+        <teleosand.control.ControlInputs.moments>`) and depth control asks the tilted pad's
+        force (:func:`~teleosand.removal.force_for_depth_tilted`). ``"tilt"``: the pad is
+        held at a tilt, ``tilt`` if given, else each tick's ``ControlInputs.tilt``. Tilted
+        laws need an orbital or belt tool (a speed constant over the pad).
+    tilt : (float, float) or None
+        A fixed tilt ``(tilt_x, tilt_y)`` of the pad relative to the part's tangent plane,
+        rad (the pad frame of :mod:`teleosand.removal.tilt`), with ``moments="tilt"``.
 
     Examples
     --------
@@ -135,7 +170,7 @@ class ControllerConfig:
     (0.02, 100.0)
     """
 
-    sander: Sander
+    tool: Tool | Sander
     preston: Preston
     targets: TriggerScale = TRIGGER_SCALES["ch6-constant"]
     min_force: float = 0.0
@@ -157,10 +192,15 @@ class ControllerConfig:
     stationary_method: str = "cues"
     cues: MotionCueDetector = field(default_factory=MotionCueDetector)
     max_overhang: float = 0.3
+    pad_orientation: float | None = None
+    moments: str = "none"
+    tilt: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.sander, Sander):
-            raise InvalidParameterError("sander", self.sander, "a Sander")
+        if isinstance(self.tool, Sander):
+            object.__setattr__(self, "tool", Tool.from_sander(self.tool))
+        if not isinstance(self.tool, Tool):
+            raise InvalidParameterError("tool", self.tool, "a Tool or a Sander")
         if not isinstance(self.preston, Preston):
             raise InvalidParameterError("preston", self.preston, "a Preston")
         if not isinstance(self.targets, TriggerScale):
@@ -227,6 +267,104 @@ class ControllerConfig:
                 "max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)"
             )
         object.__setattr__(self, "max_overhang", overhang)
+        self._check_tool()
+
+    def _check_tool(self) -> None:
+        """What the tool allows: the thesis's width model, orientation, tilted law."""
+        tool = self.tool
+        assert isinstance(tool, Tool)
+        if self.width != "exact" and not tool.is_round_orbital:
+            raise InvalidParameterError(
+                "width", self.width, "'exact' for this tool (the thesis's width is a round pad's)"
+            )
+        if self.pad_orientation is not None:
+            if not isinstance(tool.shape, RectangularPad):
+                raise InvalidParameterError(
+                    "pad_orientation",
+                    self.pad_orientation,
+                    "absent (None) for a round pad: it has no orientation to hold",
+                )
+            angle = float(self.pad_orientation)
+            if not math.isfinite(angle):
+                raise ParameterOutOfRangeError("pad_orientation", angle, "a finite angle in rad")
+            object.__setattr__(self, "pad_orientation", angle)
+        if self.moments not in MOMENT_SOURCES:
+            raise InvalidParameterError("moments", self.moments, "'none', 'measured' or 'tilt'")
+        if self.tilt is not None:
+            if self.moments != "tilt":
+                raise InvalidParameterError(
+                    "tilt", self.tilt, "None unless moments = 'tilt' (a fixed tilt of the pad)"
+                )
+            try:
+                tx, ty = (float(x) for x in self.tilt)
+            except (TypeError, ValueError):
+                raise InvalidParameterError(
+                    "tilt", self.tilt, "a pair of angles (about x, about y) in rad"
+                ) from None
+            for name, x in (("tilt_x", tx), ("tilt_y", ty)):
+                if not (math.isfinite(x) and abs(x) < 0.5 * math.pi):
+                    raise ParameterOutOfRangeError(
+                        f"tilt.{name}", x, "finite and between -pi/2 and pi/2 rad"
+                    )
+            object.__setattr__(self, "tilt", (tx, ty))
+        if self.moments != "none" and isinstance(tool.kind, RotaryMotion):
+            raise InvalidParameterError(
+                "moments",
+                self.moments,
+                "'none' for a rotary tool (the tilted pad's law needs an abrasive speed "
+                "constant over the pad: an orbital or belt tool)",
+            )
+        if (
+            self.moments != "none"
+            and isinstance(tool.kind, OrbitalMotion)
+            and tool.kind.pad_speed > 0.0
+        ):
+            raise InvalidParameterError(
+                "moments",
+                self.moments,
+                "'none' for a rotating random-orbital pad (its abrasive speed varies over "
+                "the pad; the tilted law needs it constant)",
+            )
+
+    @property
+    def sander(self) -> Sander:
+        """The round orbital :class:`Sander` of :attr:`tool`, for what needs a round pad.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the tool is not a round orbital sander.
+        """
+        tool = self.tool
+        assert isinstance(tool, Tool)
+        if not tool.is_round_orbital:
+            raise InvalidParameterError(
+                "tool", tool, "a round orbital sander here (this needs the round pad's law)"
+            )
+        return tool.as_sander()
+
+    @property
+    def drive_speed(self) -> float | None:
+        """The tool's nominal drive speed, rad/s, that a measured ``orbital_speed`` compares
+        with: the orbital speed of an orbital tool, the spindle speed of a rotary tool; None
+        for a belt, whose speed (m/s) is no angular speed."""
+        tool = self.tool
+        assert isinstance(tool, Tool)
+        kind = tool.kind
+        if isinstance(kind, OrbitalMotion):
+            return kind.orbital_speed
+        if isinstance(kind, RotaryMotion):
+            return kind.spindle_speed
+        assert isinstance(kind, BeltMotion)
+        return None
+
+    @property
+    def pad_radius(self) -> float | None:
+        """The round pad's radius, m; None for a rectangular pad."""
+        tool = self.tool
+        assert isinstance(tool, Tool)
+        shape = tool.shape
+        return shape.radius if isinstance(shape, RoundPad) else None
 
     def is_fresh(self, age: float) -> bool:
         """Whether an input ``age`` s old passes the watchdog's freshness rule.

@@ -46,17 +46,26 @@ and stay invalid until fresh ones arrive.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
+from ..checks import CURVATURE_FLOOR
 from ..errors import TeleosandError
 from ..removal import (
     BoundLaw,
     ContactCase,
     Edge,
+    LawResult,
+    OrbitalMotion,
+    RectangularPad,
+    Sander,
+    Tool,
+    ToolLaw,
     force_for_depth_at_edge,
     max_force_at_edge,
     max_force_within_model,
     overhang_share,
 )
+from ..removal import tilt as _tilt
 from .config import ControllerConfig
 from .detector import MixtureTracker, MotionCueTracker
 from .signals import (
@@ -71,6 +80,9 @@ from .signals import (
 __all__ = ["TeleopController", "heading_between"]
 
 _HALF_PI = 0.5 * math.pi
+# What the tilted law's numerics may raise on inputs at their edges (a curvature or a speed
+# that underflows): the level law serves instead, or the safe state where a load is checked.
+_NUMERIC_ERRORS = (TeleosandError, ArithmeticError, ValueError, RuntimeError, IndexError)
 _UNIT_TOLERANCE = 1e-3  # a direction vector this far from unit length is a broken source
 _STICK_LIMIT = _TRIGGER_LIMIT = 1.0 + AXIS_TOLERANCE  # a driver's rounding reads as the end
 
@@ -154,11 +166,30 @@ class TeleopController:
         self._force = 0.0  # last command, N
         self._t: float | None = None
         c = config
-        self._omega0 = c.sander.orbital_speed
+        tool = c.tool
+        assert isinstance(tool, Tool)  # a Sander is normalised to its Tool
+        self._omega0 = c.drive_speed  # None for a belt
         self._targets = c.targets
         self._detector = c.detector
+        # the round pad's own helpers (edges, model bound) where the tool is that sander
+        self._sander: Sander | None = tool.as_sander() if tool.is_round_orbital else None
+        self._reach = _reach(tool)
         # validated once here; each tick checks only the inputs that change
-        self._law = BoundLaw(c.sander, c.preston, width=c.width, beyond_model="flag")
+        self._law: BoundLaw | ToolLaw
+        if self._sander is not None:
+            assert isinstance(tool.kind, OrbitalMotion)
+            self._speed_model = tool.kind.speed_model
+            self._law = BoundLaw(
+                self._sander,
+                c.preston,
+                speed_model=self._speed_model,
+                width=c.width,
+                beyond_model="flag",
+            )
+        else:
+            self._law = ToolLaw(tool, c.preston, width=c.width, beyond_model="flag")
+        self._turned: tuple[float, ToolLaw] | None = None  # the law at the last pad angle
+        self._proxy = _tilt_sander(tool)
         self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
         self._bound = math.inf
         self._ahead: dict[str, float] = {}  # per source, the stamp last refused as ahead
@@ -193,9 +224,186 @@ class TeleopController:
     def _model_bound(self, k1: float, k2: float) -> float:
         """Largest force within the pad model's bound at (k1, k2), N; kept while they hold."""
         if self._bound_at != (k1, k2):
-            self._bound = max_force_within_model(k1, k2, self.config.sander)
+            assert self._sander is not None
+            self._bound = max_force_within_model(k1, k2, self._sander)
             self._bound_at = (k1, k2)
         return self._bound
+
+    def _law_at(
+        self, vx: float, vy: float, speed: float, ex: float, ey: float
+    ) -> BoundLaw | ToolLaw:
+        """The law at this tick's pad angle to the travel (``pad_orientation``), or the one."""
+        held = self.config.pad_orientation
+        if held is None:
+            return self._law
+        travel = math.atan2(vy, vx) if speed > 0.0 else 0.0
+        angle = math.remainder(held - travel, 2.0 * math.pi)
+        if self._turned is None or self._turned[0] != angle:
+            assert isinstance(self._law, ToolLaw)
+            tool = self._law.tool
+            assert isinstance(tool.shape, RectangularPad)
+            turned = Tool(
+                RectangularPad(tool.shape.length, tool.shape.width, angle),
+                tool.kind,
+                tool.pad_modulus,
+                tool.pad_thickness,
+                tool.max_compression_fraction,
+            )
+            self._turned = (angle, ToolLaw(turned, self.config.preston, beyond_model="flag"))
+        return self._turned[1]
+
+    def _bound_for(
+        self, law: BoundLaw | ToolLaw, force: float, k1: float, k2: float, psi: float
+    ) -> float:
+        """The pad model's bound on the force, N: the round pad's closed form, or for other
+        tools the largest force up to ``max(force, last command)`` whose compression stays
+        within the tool's bound (inf where that whole range does)."""
+        if self._sander is not None:
+            return self._model_bound(k1, k2)
+        assert isinstance(law, ToolLaw)
+        top = max(force, self._force)
+        limit = law.tool.max_compression
+
+        def compression(f: float) -> float:
+            return float(law.depth_for_force(f, 1.0, k1, k2, psi).compression)
+
+        if top <= 0.0 or compression(top) <= limit:
+            return math.inf
+        lo, hi = 0.0, top  # the compression rises with the force
+        while hi - lo > 1e-6 * top:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if compression(mid) <= limit else (lo, mid)
+        return lo
+
+    def _load(self, inputs: ControlInputs) -> tuple[str, tuple[float, float]]:
+        """``("moments" | "tilt", pair)``: the load the configuration reads, validated."""
+        c = self.config
+        if c.moments == "measured":
+            assert inputs.moments is not None
+            return "moments", (float(inputs.moments[0]), float(inputs.moments[1]))
+        pair = c.tilt if c.tilt is not None else inputs.tilt
+        assert pair is not None
+        return "tilt", (float(pair[0]), float(pair[1]))
+
+    def _pad_frame(
+        self, law: BoundLaw | ToolLaw, pair: tuple[float, float], psi: float
+    ) -> tuple[tuple[float, float], float, tuple[float, float] | None]:
+        """The load in the tilted law's pad frame, the travel's angle from its x axis and the
+        rectangle (None for a round pad): a rectangle's x is its length axis."""
+        if not isinstance(law, ToolLaw) or not isinstance(law.tool.shape, RectangularPad):
+            return pair, psi, None
+        shape = law.tool.shape
+        beta = psi + shape.angle  # the length axis from the k2 direction
+        cb, sb = math.cos(beta), math.sin(beta)
+        turned = (cb * pair[0] + sb * pair[1], -sb * pair[0] + cb * pair[1])
+        return turned, -shape.angle, (shape.length, shape.width)
+
+    def _tilted_force(
+        self,
+        law: BoundLaw | ToolLaw,
+        depth: float,
+        speed: float,
+        k1: float,
+        k2: float,
+        psi: float,
+        inputs: ControlInputs,
+    ) -> tuple[float | None, str]:
+        """The tilted pad's force for ``depth`` (N), or None and why the level law serves."""
+        given, pair = self._load(inputs)
+        if pair == (0.0, 0.0):
+            return None, ""  # the tilted law at no load is the level law
+        load, heading, rectangle = self._pad_frame(law, pair, psi)
+        # the abrasive speed, m/s, constant over the pad (the configuration refused others)
+        if isinstance(law, ToolLaw):
+            v = float(law.speed_factor(speed))
+        else:
+            assert self._sander is not None
+            v = float(self._speed_model.mean_speed(self._sander, speed))
+        if not v > 0.0:
+            return None, "tilt: the abrasive does not move over the part: the level law"
+        kp = self.config.preston
+        pad = replace(self._proxy, eccentricity=v)  # its abrasive speed E * 1 rad/s is v
+        moments, tilt = (load, None) if given == "moments" else (None, load)
+        k1, k2 = _snapped(k1), _snapped(k2)
+        try:
+            if k1 == 0.0 and k2 == 0.0:
+                r = _tilt.force_for_depth_tilted(
+                    depth, speed, heading, moments=moments, tilt=tilt, sander=pad,
+                    preston=kp, rectangle=rectangle, beyond_model="flag",
+                )  # fmt: skip
+            elif rectangle is None and k2 > 0.0 and given == "tilt":
+                r = _tilt.force_on_curved(
+                    depth, speed, k1, k2, psi, tilt=load, sander=pad, preston=kp,
+                    beyond_model="flag",
+                )  # fmt: skip
+            else:
+                return None, (
+                    f"tilt: no tilted law for {given} on this part (k1 = {k1:.4g}, k2 = "
+                    f"{k2:.4g} 1/m, {'round' if rectangle is None else 'rectangular'} pad): "
+                    "the level law"
+                )
+        except _NUMERIC_ERRORS as err:
+            return None, f"tilt: {err}: the level law"
+        force = float(r.contact.force)
+        if not math.isfinite(force):
+            return None, "tilt: force not finite: the level law"
+        return force, ""
+
+    def _load_fault(
+        self,
+        law: BoundLaw | ToolLaw,
+        force: float,
+        k1: float,
+        k2: float,
+        psi: float,
+        inputs: ControlInputs,
+    ) -> str:
+        """Why ``force`` (N) cannot carry the measured moments or be held at the tilt, or "".
+
+        Measured moments tip the tool over at and below the tipping force; a tilted or
+        loaded pad must stay within its compression bound where the tilted contact is known
+        (flat parts; a round pad on doubly convex ones)."""
+        if force <= 0.0:
+            return ""
+        given, pair = self._load(inputs)
+        if pair == (0.0, 0.0):
+            return ""
+        load, _, rectangle = self._pad_frame(law, pair, psi)
+        pad = self._proxy
+        k1, k2 = _snapped(k1), _snapped(k2)
+        try:
+            if given == "moments":
+                tip = _tilt.tipping_force(*load, sander=pad, rectangle=rectangle)
+                if force <= tip:
+                    return (
+                        f"moments: ({pair[0]:.6g}, {pair[1]:.6g}) N m tip the tool over at "
+                        f"{force:.6g} N (a contact carries them above {tip:.6g} N)"
+                    )
+            moments, tilt = (load, None) if given == "moments" else (None, load)
+            if k1 == 0.0 and k2 == 0.0:
+                if given == "moments":
+                    contact = _tilt.contact_for_moments(
+                        force, *load, sander=pad, rectangle=rectangle, beyond_model="flag"
+                    )
+                else:
+                    contact = _tilt.contact_for_tilt(
+                        force, *load, sander=pad, rectangle=rectangle, beyond_model="flag"
+                    )
+            elif rectangle is None and k2 > 0.0:
+                contact = _tilt.contact_on_curved(
+                    force, k1, k2, moments=moments, tilt=tilt, sander=pad, beyond_model="flag"
+                )
+            else:
+                return ""  # no tilted contact known here: the level bound holds
+        except _NUMERIC_ERRORS as err:
+            return f"{given}: {err}"
+        if not contact.within_model:
+            return (
+                f"model: {force:.6g} N at {given} ({pair[0]:.6g}, {pair[1]:.6g}) compresses "
+                f"the pad {contact.compression * 1e3:.4g} mm, beyond its bound "
+                f"{pad.max_compression * 1e3:.4g} mm"
+            )
+        return ""
 
     def _invalid(self, inputs: ControlInputs) -> str:
         """What is wrong with the inputs, or "" if nothing is."""
@@ -246,12 +454,34 @@ class TeleopController:
         w = inputs.orbital_speed
         if w is not None and not (isinstance(w, float | int) and 0.0 <= w <= c.max_orbital_speed):
             return f"orbital_speed: {_shown(w)} outside [0, {c.max_orbital_speed:g}] rad/s"
-        return _invalid_edge(inputs)
+        if w is not None and self._omega0 is None:
+            return "orbital_speed: a belt has no orbital speed (its speed is the preset's)"
+        return _invalid_edge(inputs) or self._invalid_load(inputs)
+
+    def _invalid_load(self, inputs: ControlInputs) -> str:
+        """What is wrong with the moments or the tilt the configuration reads, or ""."""
+        source = self.config.moments
+        if source == "none" or (source == "tilt" and self.config.tilt is not None):
+            return ""
+        name, unit = ("moments", "N m") if source == "measured" else ("tilt", "rad")
+        pair = inputs.moments if source == "measured" else inputs.tilt
+        if pair is None:
+            return f"{name}: none measured (moments = {source!r} reads them each tick)"
+        try:
+            first, second = pair
+        except (TypeError, ValueError):
+            return f"{name}: not a pair of numbers"
+        a, b = _finite(first), _finite(second)
+        if a is None or b is None:
+            return f"{name}: not finite ({_shown(first)}, {_shown(second)}) {unit}"
+        if source == "tilt" and max(abs(a), abs(b)) >= _HALF_PI:
+            return f"tilt: ({a!r}, {b!r}) rad not between -pi/2 and pi/2"
+        return ""
 
     def _edge(self, inputs: ControlInputs, vx: float, vy: float) -> Edge | None:
         """The part's end in the pad's principal frame, if it reaches under the pad."""
         e = inputs.edge_distance
-        if e is None or float(e) >= self.config.sander.pad_radius:
+        if e is None or float(e) >= self._reach:
             return None
         d = inputs.k2_direction
         ex, ey = (math.cos(d), math.sin(d)) if isinstance(d, float | int) else (d[0], d[1])
@@ -370,8 +600,17 @@ class TeleopController:
             )
 
         edge = self._edge(inputs, vx, vy)
+        if edge is not None and self._sander is None:
+            return self._safe(
+                t,
+                CommandReason.OFF_PART,
+                f"the part's end {float(edge.distance) * 1e3:.4g} mm from the pad centre "
+                "reaches under the pad; the cut contact is modelled for a round orbital "
+                "pad only",
+            )
         if edge is not None:
-            share = overhang_share(edge.distance, c.sander.pad_radius)
+            assert self._sander is not None
+            share = overhang_share(edge.distance, self._sander.pad_radius)
             if share > c.max_overhang:
                 return self._safe(
                     t,
@@ -381,22 +620,27 @@ class TeleopController:
 
         case: ContactCase | None = None
         detail = ""
+        tilted = False
+        d = inputs.k2_direction
+        if isinstance(d, float | int):
+            ex, ey = math.cos(d), math.sin(d)
+        else:
+            ex, ey = float(d[0]), float(d[1])
+        k1, k2 = float(inputs.k1), float(inputs.k2)
+        # the travel's angle from the k2 direction, signed (a rectangle is not symmetric)
+        psi = math.atan2(ex * vy - ey * vx, ex * vx + ey * vy) if speed > 0.0 else 0.0
+        law = self._law_at(vx, vy, speed, ex, ey)
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
         elif self._detector is not None and stationary > c.stationary_threshold:
             requested, reason = trigger * self._targets.max_force, CommandReason.STATIONARY
         else:
-            d = inputs.k2_direction
-            if isinstance(d, float | int):
-                ex, ey = math.cos(d), math.sin(d)
-            else:
-                ex, ey = float(d[0]), float(d[1])
             depth = trigger * self._targets.max_depth
-            if w is not None:
-                # The law's abrasive speed E * omega_m scales with omega_m, so a measured
-                # orbital speed is the preset's sander with the depth scaled inversely; a
-                # sander slowed below the floor is not pressed harder still, which would
-                # slow it more: the law works at the floor.
+            if w is not None and self._omega0 is not None:
+                # The law's abrasive speed (E * omega_m, or omega r for a rotary tool) scales
+                # with the measured drive speed, so a measured one is the preset's tool with
+                # the depth scaled inversely; a tool slowed below the floor is not pressed
+                # harder still, which would slow it more: the law works at the floor.
                 floor = c.law_orbital_floor * self._omega0
                 depth *= self._omega0 / max(float(w), floor)
                 if w < floor:
@@ -405,42 +649,47 @@ class TeleopController:
                         f"({c.law_orbital_floor:g} of {self._omega0:g} rad/s): the law works "
                         f"at {floor:.6g} rad/s, removing less"
                     )
+            r: LawResult | None = None
             try:
-                if edge is None:
-                    r = self._law.force_for_depth(  # beyond the model: flagged, clamped below
-                        depth,
-                        speed,
-                        float(inputs.k1),
-                        float(inputs.k2),
-                        heading_between(vx, vy, ex, ey),
-                    )
-                else:
+                if edge is not None:
+                    assert self._sander is not None
                     r = force_for_depth_at_edge(
-                        depth,
-                        speed,
-                        float(inputs.k1),
-                        float(inputs.k2),
-                        math.atan2(ex * vy - ey * vx, ex * vx + ey * vy) if speed > 0.0 else 0.0,
-                        edge,
-                        sander=c.sander,
-                        preston=c.preston,
-                        beyond_model="flag",
-                    )
+                        depth, speed, k1, k2, psi, edge, sander=self._sander,
+                        preston=c.preston, beyond_model="flag",
+                    )  # fmt: skip
+                else:
+                    if c.moments != "none":
+                        force, note = self._tilted_force(law, depth, speed, k1, k2, psi, inputs)
+                        if force is not None:
+                            tilted = True
+                            r = LawResult(force, depth, 0.0, 0.0, ContactCase.FLAT, 1)
+                        detail = "; ".join(x for x in (detail, note) if x)
+                    if r is None:
+                        r = law.force_for_depth(  # beyond the model: flagged, clamped below
+                            depth,
+                            speed,
+                            k1,
+                            k2,
+                            heading_between(vx, vy, ex, ey) if self._sander else psi,
+                        )
             except TeleosandError as err:
                 return self._safe(t, CommandReason.INVALID_INPUT, f"law: {err}")
+            assert r is not None
             requested = float(r.force)
             if not math.isfinite(requested):
                 return self._safe(t, CommandReason.INVALID_INPUT, "law: force not finite")
             reason = CommandReason.DEPTH_CONTROL
-            case = ContactCase(int(r.case))
+            case = None if tilted else ContactCase(int(r.case))
 
         f = min(max(requested, c.min_force), c.max_force)
         saturated = f != requested
-        bound = self._model_bound(float(inputs.k1), float(inputs.k2))
+        try:
+            bound = self._bound_for(law, f, k1, k2, psi)
+        except TeleosandError as err:
+            return self._safe(t, CommandReason.INVALID_INPUT, f"model: {err}")
         if edge is not None:  # less of the pad carries the force
-            bound = min(
-                bound, max_force_at_edge(float(inputs.k1), float(inputs.k2), edge, c.sander)
-            )
+            assert self._sander is not None
+            bound = min(bound, max_force_at_edge(k1, k2, edge, self._sander))
         model_limited = f > bound
         if model_limited:
             if bound < c.min_force:  # the force unit cannot press this lightly
@@ -458,6 +707,11 @@ class TeleopController:
         # The pad model's bound is hard: falling to it at once is the safe direction, as the
         # safe state is, where the slew limit would keep pressing beyond the model.
         limited = min(max(f, lo), hi, bound)
+        if c.moments != "none":
+            problem = self._load_fault(law, limited, k1, k2, psi, inputs)
+            if problem:
+                note = "; ".join(x for x in (problem, detail) if x)
+                return self._safe(t, CommandReason.INVALID_INPUT, note)
         self._force = limited
         return ForceCommand(
             t,
@@ -470,7 +724,31 @@ class TeleopController:
             limited != f,
             detail,
             model_limited=model_limited,
+            tilted=tilted,
         )
+
+
+def _snapped(k: float) -> float:
+    """A curvature (1/m) below the law's floor as zero: a flat part to the tilted law."""
+    return 0.0 if abs(k) < CURVATURE_FLOOR else k
+
+
+def _reach(tool: Tool) -> float:
+    """How far from the pad centre the pad reaches, m: a part's end nearer is under it."""
+    shape = tool.shape
+    if isinstance(shape, RectangularPad):
+        return 0.5 * math.hypot(shape.length, shape.width)
+    return shape.radius
+
+
+def _tilt_sander(tool: Tool) -> Sander:
+    """The tilted law's pad: the tool's stiffness, bound and (round) radius; each tick sets
+    its eccentricity to the tool's abrasive speed (m/s) at an orbital speed of 1 rad/s."""
+    shape = tool.shape
+    radius = shape.radius if not isinstance(shape, RectangularPad) else 0.5 * shape.width
+    return Sander(
+        radius, 1.0, 1.0, tool.pad_modulus, tool.pad_thickness, tool.max_compression_fraction
+    )
 
 
 def _invalid_edge(inputs: ControlInputs) -> str:

@@ -138,6 +138,16 @@ class ControlInputs:
     edge_normal : tuple of float or None
         That end's outward unit normal in the part frame; None takes it along the
         direction of travel (an end met head on).
+    moments : tuple of float or None
+        The measured moments ``(M_x, M_y)`` of the contact pressure on the pad about the pad
+        face's centre, N m, in the part's principal frame at the tool: x along the k2
+        direction, y along k1, z out of the part into the tool (the frame of
+        :mod:`teleosand.removal.tilt`; :func:`~teleosand.removal.pad_load_from_wrench` moves a
+        sensor's wrench to the face). Read with ``ControllerConfig.moments = "measured"``;
+        its stamp goes in ``stamps`` as ``"moments"``.
+    tilt : tuple of float or None
+        The measured tilt ``(tilt_x, tilt_y)`` of the pad relative to the part's tangent
+        plane, rad, in that frame; read with ``moments = "tilt"`` and no fixed tilt.
     """
 
     velocity: tuple[float, float]
@@ -154,6 +164,8 @@ class ControlInputs:
     command_stamp: float | None = None
     edge_distance: float | None = None
     edge_normal: tuple[float, float] | None = None
+    moments: tuple[float, float] | None = None
+    tilt: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,6 +195,9 @@ class ForceCommand:
     model_limited : bool
         Whether the pad model's bound lowered the force: the largest force whose pad
         compression stays within ``sander.max_compression`` at the measured curvature.
+    tilted : bool
+        Whether the tilted pad's law gave the force (``ControllerConfig.moments`` not
+        ``"none"``); False where it fell back to the level law, which ``detail`` says.
     """
 
     t: float
@@ -195,6 +210,7 @@ class ForceCommand:
     slew_limited: bool = False
     detail: str = ""
     model_limited: bool = False
+    tilted: bool = False
 
     @property
     def safe(self) -> bool:

@@ -6,9 +6,16 @@ strings with their unit, unitless ones (``trigger_release``, ``max_overhang``,
 ``law_orbital_floor``, ``threshold``)
 plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
 
-    preset = "thesis-curved"          # sander and Preston coefficient
+    preset = "thesis-curved"          # tool and Preston coefficient (any preset's tool)
     targets = "ch6-constant"          # or a table: [targets] max_depth = "10um" ...
-    width = "exact"                   # or "thesis": the law's removal-width model
+    width = "exact"                   # or "thesis": the law's removal-width model (round pad)
+    pad_orientation = "30deg"         # a rectangular pad's length axis held on the part
+    moments = "none"                  # or "measured", or "tilt" (with tilt = [...] fixed)
+    tilt = ["0.5deg", "0deg"]         # a fixed tilt (about x, about y), with moments = "tilt"
+
+    [tool]                            # a tool of its own, in place of the preset's
+    shape = "rectangle"               # (the table of :mod:`teleosand.files.tool`)
+    ...
 
     [limits]
     min_force = "2N"
@@ -73,9 +80,11 @@ from ..control import (
     StationaryDetector,
     TriggerScale,
 )
+from ..control.config import MOMENT_SOURCES
 from ..errors import InvalidParameterError
 from .presets import DEFAULT_PRESET, load_preset, preset_names
 from .reader import Fields, Style, parse_toml, read_text
+from .tool import read_tool
 
 __all__ = [
     "controller_config_from_mapping",
@@ -114,6 +123,12 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "targets.max_depth": ("targets", "max_depth"),
     "targets.max_force": ("targets", "max_force"),
     "width": ("", "width"),
+    "tool": ("", "preset"),
+    "pad_orientation": ("", "pad_orientation"),
+    "moments": ("", "moments"),
+    "tilt": ("", "tilt"),
+    "tilt.tilt_x": ("", "tilt"),
+    "tilt.tilt_y": ("", "tilt"),
     "detector": ("stationary", "detector"),
     "stationary_method": ("stationary", "method"),
     "cues.command_lead": ("stationary", "command_lead"),
@@ -195,6 +210,15 @@ def _read(top: Fields, base: Path | None) -> ControllerConfig:
         raise top.error("targets", targets, allowed)
     if top.has("width"):
         kwargs["width"] = top.text("width", choices=("exact", "thesis"))
+    tool = preset.tool
+    if top.has("tool"):
+        tool = read_tool(top.sub("tool"))
+    if top.has("pad_orientation"):
+        kwargs["pad_orientation"] = top.quantity("pad_orientation", "rad")
+    if top.has("moments"):
+        kwargs["moments"] = top.text("moments", choices=MOMENT_SOURCES)
+    if top.has("tilt"):
+        kwargs["tilt"] = top.point("tilt", "rad")
     for section, keys in _SECTIONS.items():
         t = tables[section] = top.sub(section, {})
         for key, (unit, name) in keys.items():
@@ -220,7 +244,7 @@ def _read(top: Fields, base: Path | None) -> ControllerConfig:
     try:
         if cues:
             kwargs["cues"] = MotionCueDetector(**cues)
-        return ControllerConfig(preset.sander, preset.preston, **kwargs)
+        return ControllerConfig(tool, preset.preston, **kwargs)
     except InvalidParameterError as err:  # a value the configuration refuses: name its key
         section, key = _FIELDS.get(err.name, ("", err.name))
         t = tables.get(section, top)

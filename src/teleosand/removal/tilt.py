@@ -64,6 +64,7 @@ __all__ = [
     "force_on_curved",
     "pad_load_from_wrench",
     "slopes_for_tilt",
+    "tipping_force",
 ]
 
 _DEFAULT_SPEED = OrbitSpeed()
@@ -294,6 +295,37 @@ def _check_tip(face: PadFace, force: float, mx: float, my: float) -> tuple[float
     return ex, ey
 
 
+def _tipping(face: PadFace, mx: float, my: float) -> float:
+    if mx == 0.0 and my == 0.0:
+        return 0.0
+    if face.kind == "round":
+        return math.hypot(mx, my) / (0.5 * face.length)
+    return max(abs(my) / (0.5 * face.length), abs(mx) / (0.5 * face.width))
+
+
+def tipping_force(
+    moment_x: float,
+    moment_y: float,
+    *,
+    sander: Sander,
+    rectangle: Sequence[float] | None = None,
+) -> float:
+    """The force (N) at and below which no contact carries the moments: the tool tips over.
+
+    The centre of pressure ``(-M_y/F, M_x/F)`` reaches the face's rim at this force: ``|M| / R``
+    for a round face, ``max(|M_y| / (L/2), |M_x| / (W/2))`` for a rectangle ``L`` x ``W``.
+    Parameters as in :func:`contact_for_moments`; 0 without moments.
+
+    Examples
+    --------
+    >>> pad = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
+    >>> round(tipping_force(0.0, -1.0, sander=pad), 4)  # N: 1 N m over a 44 mm radius
+    22.7273
+    """
+    face = _face(sander, rectangle)
+    return _tipping(face, scalar("moment_x", moment_x, "N m"), scalar("moment_y", moment_y, "N m"))
+
+
 def contact_for_moments(
     force: float,
     moment_x: float,
@@ -457,9 +489,10 @@ def _removal_width(contact: TiltedContact, heading: float) -> float:
 def _average_depth(force: float, width: float, kp: float, v: float, travel: float) -> float:
     if force <= 0.0 or width <= 0.0:
         return 0.0
-    if travel == 0.0:
+    across = travel * width  # m^2/s; zero too where a subnormal speed underflows
+    if across == 0.0:
         return math.inf
-    return kp * v * force / (travel * width)
+    return kp * v * force / across
 
 
 def _load(
@@ -676,12 +709,7 @@ def force_for_depth_tilted(
         return result
 
     mx, my = first, second
-    if mx == 0.0 and my == 0.0:
-        tip = 0.0
-    elif face.kind == "round":
-        tip = math.hypot(mx, my) / (0.5 * face.length)
-    else:
-        tip = max(abs(my) / (0.5 * face.length), abs(mx) / (0.5 * face.width))
+    tip = _tipping(face, mx, my)
 
     def at(force: float) -> TiltedContact:
         return contact_for_moments(
@@ -706,7 +734,8 @@ def force_for_depth_tilted(
             full = 4.0 * math.hypot(mx, my) / (0.5 * face.length)
         else:
             full = 6.0 * abs(my) / face.length + 6.0 * abs(mx) / face.width
-        low = tip * (1.0 + 1e-6)
+        # just above tipping; a rectangle's sliver within _EDGE_MARGIN does not resolve
+        low = tip * (1.0 + 1e-6) if face.kind == "round" else tip / (1.0 - 2.0 * _EDGE_MARGIN)
         opt = minimize_scalar(
             lambda t: depth_at(low + (full - low) * t * t),
             bounds=(0.0, 1.0),
