@@ -116,15 +116,15 @@ def test_measured_moments_on_a_held_rectangular_pad_turn_into_its_frame() -> Non
     held, k2_angle, travel = 0.6, 0.25, -0.4  # rad from the part's x axis
     cfg = ControllerConfig(PALM, KP, slew_rate=FAST, targets=TargetsLow(), moments="measured",
                            pad_orientation=held)  # fmt: skip
-    mx, my = 0.3, -0.2  # N m, x along the k2 direction
+    mx, my = 0.3, -0.2  # N m about the part frame's axes
     v_l = 0.05
     u = inputs(velocity=(v_l * math.cos(travel), v_l * math.sin(travel)), k1=0.0, k2=0.0,
                k2_direction=k2_angle, moments=(mx, my), trigger=1.0)  # fmt: skip
     cmd = run(cfg, u)
     assert cmd.tilted
     F = cmd.force
-    beta = held - k2_angle  # the pad's length axis from the k2 direction
-    pad_m = (math.cos(beta) * mx + math.sin(beta) * my, -math.sin(beta) * mx + math.cos(beta) * my)
+    c, s = math.cos(held), math.sin(held)  # the pad's length axis from the part's x axis
+    pad_m = (c * mx + s * my, -s * mx + c * my)
     square = Sander(0.05, 1.0, 1.0, 672e3, 0.009)  # stiffness only: the rectangle is given
     plane = reference_plane(F, *pad_m, sander=square, rectangle=(0.114, 0.102))
     across = travel - held  # the travel from the pad's length axis
@@ -154,11 +154,12 @@ def test_a_small_held_tilt_on_a_curved_part_is_close_to_the_level_law() -> None:
     held = run(replace(base, moments="tilt", tilt=(1e-6, -1e-6)), inputs())
     assert held.tilted
     assert held.force == pytest.approx(level.force, rel=1e-4)
-    # a shifted ellipse inside the pad removes as the level one; cut by the rim it does not
-    inside = run(replace(base, moments="tilt", tilt=(0.0, 0.004)), inputs())
+    # about the part's x axis, here the k1 direction: the ellipse shifts along k2; inside
+    # the pad it removes as the level one, cut by the rim it does not
+    inside = run(replace(base, moments="tilt", tilt=(0.004, 0.0)), inputs())
     assert inside.tilted
     assert inside.force == pytest.approx(level.force, rel=1e-9)
-    cut = run(replace(base, moments="tilt", tilt=(0.0, 0.02)), inputs())
+    cut = run(replace(base, moments="tilt", tilt=(0.02, 0.0)), inputs())
     assert cut.tilted
     assert cut.force < 0.9 * level.force
 

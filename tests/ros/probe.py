@@ -7,7 +7,9 @@ process, so the pytest process itself never becomes a node. CONFIG holds::
      "joy": {"topic": "joy", "rate": 50, "script": [[t_from, axes, buttons], ...],
              "until": 6.0},
      "inject": [{"topic": "tool_twist", "from": 2.0, "until": 2.2, "rate": 400,
-                 "twist": [NaN, 0.0]}],
+                 "twist": [NaN, 0.0]},
+                {"topic": "pad_wrench", "from": 0.0, "until": 6.0, "rate": 200,
+                 "wrench": [[fx, fy, fz], [mx, my, mz]], "frame": "tool"}],
      "record": {"force_setpoint": "WrenchStamped", "status": "String", ...},
      "wait_for": ["force_setpoint"],
      "clock": {"rate": 200, "start": 1000.0,
@@ -98,7 +100,12 @@ def main() -> None:
     joy = cfg.get("joy")
     joy_pub = rospy.Publisher(joy["topic"], Joy, queue_size=100) if joy else None
     injects = [
-        (spec, rospy.Publisher(spec["topic"], TwistStamped, queue_size=100))
+        (
+            spec,
+            rospy.Publisher(
+                spec["topic"], WrenchStamped if "wrench" in spec else TwistStamped, queue_size=100
+            ),
+        )
         for spec in cfg.get("inject", [])
     ]
 
@@ -159,6 +166,15 @@ def main() -> None:
         for k, (spec, pub) in enumerate(injects):
             if spec["from"] <= t < spec["until"] and t >= next_inject[k]:
                 next_inject[k] += rates[k]
+                if "wrench" in spec:
+                    w = WrenchStamped()
+                    w.header.stamp = rospy.Time.now()
+                    w.header.frame_id = spec.get("frame", "tool")
+                    (fx, fy, fz), (mx, my, mz) = spec["wrench"]
+                    w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = fx, fy, fz
+                    w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = mx, my, mz
+                    pub.publish(w)
+                    continue
                 msg = TwistStamped()
                 msg.header.stamp = rospy.Time.now()
                 msg.header.frame_id = "part"

@@ -159,7 +159,7 @@ class ControllerConfig:
         laws need an orbital or belt tool (a speed constant over the pad).
     tilt : (float, float) or None
         A fixed tilt ``(tilt_x, tilt_y)`` of the pad relative to the part's tangent plane,
-        rad (the pad frame of :mod:`teleosand.removal.tilt`), with ``moments="tilt"``.
+        about the part frame's x and y axes, rad, with ``moments="tilt"``.
 
     Examples
     --------
@@ -357,6 +357,17 @@ class ControllerConfig:
             return kind.spindle_speed
         assert isinstance(kind, BeltMotion)
         return None
+
+    @property
+    def pad_reach(self) -> float:
+        """How far the pad reaches from its centre, m: the round pad's radius, a rectangle's
+        half-diagonal (a part's end nearer than this is under the pad)."""
+        tool = self.tool
+        assert isinstance(tool, Tool)
+        shape = tool.shape
+        if isinstance(shape, RectangularPad):
+            return 0.5 * math.hypot(shape.length, shape.width)
+        return shape.radius
 
     @property
     def pad_radius(self) -> float | None:

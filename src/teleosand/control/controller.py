@@ -173,7 +173,7 @@ class TeleopController:
         self._detector = c.detector
         # the round pad's own helpers (edges, model bound) where the tool is that sander
         self._sander: Sander | None = tool.as_sander() if tool.is_round_orbital else None
-        self._reach = _reach(tool)
+        self._reach = c.pad_reach
         # validated once here; each tick checks only the inputs that change
         self._law: BoundLaw | ToolLaw
         if self._sander is not None:
@@ -276,14 +276,19 @@ class TeleopController:
         return lo
 
     def _load(self, inputs: ControlInputs) -> tuple[str, tuple[float, float]]:
-        """``("moments" | "tilt", pair)``: the load the configuration reads, validated."""
+        """``("moments" | "tilt", pair)``: the load the configuration reads, validated, turned
+        from the part frame into the principal frame (x along the k2 direction)."""
         c = self.config
+        pair: tuple[float, float] | None
         if c.moments == "measured":
-            assert inputs.moments is not None
-            return "moments", (float(inputs.moments[0]), float(inputs.moments[1]))
-        pair = c.tilt if c.tilt is not None else inputs.tilt
-        assert pair is not None
-        return "tilt", (float(pair[0]), float(pair[1]))
+            given, pair = "moments", inputs.moments
+        else:
+            given, pair = "tilt", c.tilt if c.tilt is not None else inputs.tilt
+        assert pair is not None  # checked by _invalid_load
+        x, y = float(pair[0]), float(pair[1])
+        d = inputs.k2_direction
+        ex, ey = (math.cos(d), math.sin(d)) if isinstance(d, float | int) else (d[0], d[1])
+        return given, (ex * x + ey * y, -ey * x + ex * y)
 
     def _pad_frame(
         self, law: BoundLaw | ToolLaw, pair: tuple[float, float], psi: float
@@ -731,14 +736,6 @@ class TeleopController:
 def _snapped(k: float) -> float:
     """A curvature (1/m) below the law's floor as zero: a flat part to the tilted law."""
     return 0.0 if abs(k) < CURVATURE_FLOOR else k
-
-
-def _reach(tool: Tool) -> float:
-    """How far from the pad centre the pad reaches, m: a part's end nearer is under it."""
-    shape = tool.shape
-    if isinstance(shape, RectangularPad):
-        return 0.5 * math.hypot(shape.length, shape.width)
-    return shape.radius
 
 
 def _tilt_sander(tool: Tool) -> Sander:

@@ -140,14 +140,15 @@ class ControlInputs:
         direction of travel (an end met head on).
     moments : tuple of float or None
         The measured moments ``(M_x, M_y)`` of the contact pressure on the pad about the pad
-        face's centre, N m, in the part's principal frame at the tool: x along the k2
-        direction, y along k1, z out of the part into the tool (the frame of
-        :mod:`teleosand.removal.tilt`; :func:`~teleosand.removal.pad_load_from_wrench` moves a
-        sensor's wrench to the face). Read with ``ControllerConfig.moments = "measured"``;
-        its stamp goes in ``stamps`` as ``"moments"``.
+        face's centre, N m, about the part frame's x and y axes (as ``velocity``), z out of
+        the part into the tool (the conventions of :mod:`teleosand.removal.tilt`;
+        :func:`~teleosand.removal.tilt.pad_load_from_wrench` moves a sensor's wrench to the
+        face). Read with ``ControllerConfig.moments = "measured"``; the source's stamp goes
+        in ``stamps`` (as ``"moments"``).
     tilt : tuple of float or None
         The measured tilt ``(tilt_x, tilt_y)`` of the pad relative to the part's tangent
-        plane, rad, in that frame; read with ``moments = "tilt"`` and no fixed tilt.
+        plane about the part frame's x and y axes, rad; read with ``moments = "tilt"`` and
+        no fixed tilt.
     """
 
     velocity: tuple[float, float]

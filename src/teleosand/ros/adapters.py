@@ -415,6 +415,22 @@ class RosForceUnit(ForceUnit):
         self._wrench.publish(msg)
         self._scalar.publish(Float32(f))
 
+    def measured_wrench(
+        self,
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float], float] | None:
+        """``(force N, torque N m, stamp s)`` of the last measured wrench, in its own frame;
+        None before the first (or without a measured topic)."""
+        got = None if self._measured is None else self._measured.value
+        if got is None:
+            return None
+        msg, received = got
+        f, m = msg.wrench.force, msg.wrench.torque
+        return (
+            (float(f.x), float(f.y), float(f.z)),
+            (float(m.x), float(m.y), float(m.z)),
+            stamp_seconds(msg.header, received),
+        )
+
     def measured(self) -> ForceSample:
         self._require_open()
         got = None if self._measured is None else self._measured.value

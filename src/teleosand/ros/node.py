@@ -42,8 +42,9 @@ from ..control import (
     StickMapping,
 )
 from ..control import TeleopController as _Controller
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, TeleosandError
 from ..parts import Part
+from ..removal.tilt import pad_load_from_wrench
 from ..teleop.loop import TeleopLoop
 from ..teleop.operators import GamepadOperator, OperatorInput, StickMotion
 from ..teleop.run import part_curvature
@@ -130,6 +131,10 @@ class RosTeleopController(_Controller):
     config : ControllerConfig
     orbital_speed : callable, optional
         ``() -> (rad/s, stamp in s)`` or None before the first measurement.
+    moments : callable, optional
+        ``() -> ((M_x, M_y) in N m about the part frame's axes, stamp in s)`` or None before
+        the first measurement: the inputs' ``moments``, stamped as ``"moments"`` (a silent
+        wrench goes stale; none yet is refused by the controller, naming it).
     on_step : callable, optional
         ``on_step(t, inputs, command)`` after every step, with the inputs the step saw.
     """
@@ -139,10 +144,12 @@ class RosTeleopController(_Controller):
         config: ControllerConfig,
         orbital_speed: Callable[[], tuple[float, float] | None] | None = None,
         on_step: StepHook | None = None,
+        moments: Callable[[], tuple[tuple[float, float], float] | None] | None = None,
     ) -> None:
         super().__init__(config)
         self._orbital = orbital_speed
         self._on_step = on_step
+        self._moments = moments
 
     def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
         if inputs is not None and self._orbital is not None:
@@ -156,6 +163,10 @@ class RosTeleopController(_Controller):
                     orbital_speed=w[0],
                     stamps=(*inputs.stamps, ("orbital_speed", w[1])),
                 )
+        if inputs is not None and self._moments is not None:
+            m = self._moments()
+            if m is not None:
+                inputs = replace(inputs, moments=m[0], stamps=(*inputs.stamps, ("moments", m[1])))
         cmd = super().step(t, inputs)
         if self._on_step is not None:
             self._on_step(t, inputs, cmd)
@@ -193,6 +204,7 @@ def _inputs_record(u: ControlInputs | None) -> dict[str, Any] | None:
         "stamps": [[name, stamp] for name, stamp in u.stamps],
         "commanded_velocity": None if c is None else [c[0], c[1]],
         "command_stamp": u.command_stamp,
+        "moments": None if u.moments is None else [u.moments[0], u.moments[1]],
     }
 
 
@@ -256,12 +268,26 @@ class ControllerNode:
         # The first start after an install compiles the law's kernels (the controller's law is
         # built here, the warm-up below runs it): half a minute that must not look like a hang.
         rospy.loginfo("teleosand controller: preparing the removal law before the loop starts")
-        self.controller = RosTeleopController(config, self.orbital, self._on_step)
+        moments = None
+        if config.moments == "measured":
+            if not topics.force_measured:
+                raise InvalidParameterError(
+                    "~topics/force_measured",
+                    "",
+                    "a WrenchStamped topic with ~moments: measured (the moments are its torque)",
+                )
+            moments = self._pad_moments
+        elif config.moments == "tilt" and config.tilt is None:
+            raise InvalidParameterError(
+                "~tilt", None, "a fixed tilt [about x, about y] with ~moments: tilt (the node "
+                "has no tilt topic)",
+            )  # fmt: skip
+        self.controller = RosTeleopController(config, self.orbital, self._on_step, moments)
         travel = s.travel
         if travel is None:
             # As `teleosand teleop`: the whole pad on the part, with room for the robot to
             # brake from an instant stop of the commanded path.
-            travel = 0.5 * part.length - config.sander.pad_radius - 10e-3
+            travel = 0.5 * part.length - config.pad_reach - 10e-3
         if not travel > 0.0:
             raise InvalidParameterError(
                 "~operator/travel", travel, "> 0 m (the part is too short for the pad)"
@@ -326,6 +352,23 @@ class ControllerNode:
         self._thread = threading.Thread(target=self._run, name="teleop-loop", daemon=True)
         self.last_command: ForceCommand | None = None
 
+    def _pad_moments(self) -> tuple[tuple[float, float], float] | None:
+        """The measured wrench's moments about the pad face (N m) and its stamp (s)."""
+        got = self.force_unit.measured_wrench()
+        if got is None:
+            return None
+        force, torque, stamp = got
+        try:
+            load = pad_load_from_wrench(
+                force,
+                torque,
+                sensor_to_pad=self.settings.sensor_to_pad,
+                z_into_part=self.settings.wrench_z_into_part,
+            )
+        except TeleosandError:  # a NaN or infinite component: the controller refuses it
+            return (math.nan, math.nan), stamp
+        return (load.moment_x, load.moment_y), stamp
+
     # ------------------------------------------------------------------ loop
 
     def _on_step(self, t: float, inputs: ControlInputs | None, cmd: ForceCommand) -> None:
@@ -352,7 +395,10 @@ class ControllerNode:
                 "pose": None if robot is None else robot[1],
             },
             "force": cmd.force,
+            "requested": cmd.requested,
             "reason": cmd.reason.value,
+            "tilted": cmd.tilted,
+            "detail": cmd.detail,
             "stick": stick,
             "velocity_command": [v[0], v[1]],
         }

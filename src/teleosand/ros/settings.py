@@ -59,7 +59,18 @@ __all__ = [
 ]
 
 #: Top-level keys of the controller configuration file, read by :mod:`teleosand.files.controller`.
-TELEOP_KEYS = ("preset", "targets", "width", "limits", "watchdog", "stationary")
+TELEOP_KEYS = (
+    "preset",
+    "targets",
+    "width",
+    "limits",
+    "watchdog",
+    "stationary",
+    "tool",
+    "pad_orientation",
+    "moments",
+    "tilt",
+)
 
 #: What errors about the nodes' parameters name as their source.
 ROS_SOURCE = "ROS parameters"
@@ -103,7 +114,9 @@ class ControllerTopics:
         In, ``std_msgs/Float64``: the measured orbital speed, rad/s; off by default. Once
         configured it is a required input, stamped on arrival (it has no header).
     force_measured : str
-        In, ``geometry_msgs/WrenchStamped``: the force unit's measurement (logged only).
+        In, ``geometry_msgs/WrenchStamped``: the force unit's measurement (its ``force.z``
+        logged); with ``~moments: measured`` also the moments on the pad (its torque, moved to
+        the pad face by ``~sensor_to_pad``), a required input then, stamped by its header.
     force_setpoint : str
         Out, ``geometry_msgs/WrenchStamped``: the setpoint, N, on ``~force_axis`` with
         ``~force_sign`` (``wrench.force.z``, positive, by default).
@@ -197,6 +210,16 @@ class ControllerNodeSettings:
         +1 or -1: the setpoint's sign on that axis (``~force_sign``, +1).
     force_frame : str
         ``frame_id`` of the wrench setpoint (``~force_frame``, default ``tool_frame``).
+    sensor_to_pad : tuple of float
+        Position of the pad face centre relative to the measured wrench's origin, m, in the
+        wrench's frame (``~sensor_to_pad``, ``["0mm", "0mm", "-80mm"]`` for a sensor 80 mm
+        above the face in a frame whose z points out of the part; zero by default): the
+        measured torque is moved there (:func:`~teleosand.removal.tilt.pad_load_from_wrench`).
+        Read with ``~moments: measured``.
+    wrench_z_into_part : bool
+        Whether the measured wrench's frame has z pointing from the tool into the part
+        (``~wrench_z_into_part``, false): it is turned by pi about x into the controller's
+        frame (z out of the part). Its x and y axes are taken as the part frame's.
     topics : ControllerTopics
     joy : JoyMapping
         ``~joy/stick_axis``, ``~joy/invert_stick``, ``~joy/trigger_axis``,
@@ -229,6 +252,8 @@ class ControllerNodeSettings:
     force_axis: str = "z"
     force_sign: int = 1
     force_frame: str = "tool"
+    sensor_to_pad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wrench_z_into_part: bool = False
     topics: ControllerTopics = field(default_factory=ControllerTopics)
     joy: JoyMapping = field(default_factory=JoyMapping)
     status_rate: float = 10.0
@@ -280,6 +305,10 @@ class ControllerNodeSettings:
         sign = p.integer("force_sign", d.force_sign)
         if sign not in (1, -1):
             raise p.error("force_sign", sign, "+1 or -1")
+        offset = d.sensor_to_pad
+        if p.has("sensor_to_pad"):
+            x, y, z = p.vector("sensor_to_pad", "m")
+            offset = (x, y, z)
         settings = cls(
             rate=_positive(p, "rate", "Hz", d.rate),
             config=p.text("config", d.config),
@@ -300,6 +329,8 @@ class ControllerNodeSettings:
             force_axis=p.text("force_axis", d.force_axis, choices=FORCE_AXES),
             force_sign=sign,
             force_frame=p.text("force_frame", tool_frame),
+            sensor_to_pad=offset,
+            wrench_z_into_part=p.flag("wrench_z_into_part", d.wrench_z_into_part),
             topics=t,
             joy=joy,
             status_rate=_positive(p, "status_rate", "Hz", d.status_rate),

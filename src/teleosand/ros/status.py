@@ -22,8 +22,9 @@ numbers of the same tick in the fixed order of :data:`STATUS_VALUES`, for ``rqt_
     ``fully-constrained``), else null.
 ``stationary``, ``stationary_probability``
     Whether the sander counts as held still, and the filtered probability behind it.
-``saturated``, ``slew_limited``, ``model_limited``, ``detail``
-    As in :class:`~teleosand.control.ForceCommand`.
+``saturated``, ``slew_limited``, ``model_limited``, ``tilted``, ``detail``
+    As in :class:`~teleosand.control.ForceCommand`: ``tilted`` whether the tilted pad's law
+    (``~moments``) gave the force, ``detail`` why the level law served where it did not.
 ``mode``
     ``depth`` or ``force``, what the trigger sets.
 ``faults``, ``recent_faults``, ``last_error``
@@ -141,6 +142,7 @@ def status_payload(
         "saturated": cmd.saturated,
         "slew_limited": cmd.slew_limited,
         "model_limited": cmd.model_limited,
+        "tilted": cmd.tilted,
         "detail": cmd.detail,
         "mode": None if mode is None else mode.value,
         "faults": faults,

@@ -28,6 +28,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+from ..control import ControllerConfig
 from ..devices import SimClock
 from ..errors import DeviceError, InvalidParameterError
 from ..ros.pacing import Pacer
@@ -132,6 +133,29 @@ def refuse_ros1_only(settings: ControllerNodeSettings) -> None:
             )
 
 
+def refuse_measured_moments(settings: ControllerNodeSettings, config: ControllerConfig) -> None:
+    """Refuse the moments the ROS 2 node cannot measure: it reads no wrench torque and no
+    tilt topic. A fixed ``~tilt`` (``moments: tilt``) it honours, as the controller does."""
+    if config.moments == "measured":
+        raise InvalidParameterError(
+            "moments",
+            "measured",
+            "'none' or 'tilt' with a fixed ~tilt: the ROS 2 node reads no wrench torque "
+            "(measured moments are the ROS 1 node's)",
+        )
+    if config.moments == "tilt" and config.tilt is None:
+        raise InvalidParameterError(
+            "tilt", None, "a fixed tilt [about x, about y] with moments: tilt (no tilt topic)"
+        )
+    for key, default in (("sensor_to_pad", (0.0, 0.0, 0.0)), ("wrench_z_into_part", False)):
+        if getattr(settings, key) != default:
+            raise InvalidParameterError(
+                key,
+                getattr(settings, key),
+                f"{default!r}: the ROS 2 node reads no wrench torque (the ROS 1 node's option)",
+            )
+
+
 def merged_params(defaults: Mapping[str, Any], given: Mapping[str, Any]) -> dict[str, Any]:
     """``given`` over ``defaults``; a namespace merges key by key."""
     merged = dict(defaults)
@@ -173,6 +197,7 @@ class ControllerNode:
         self.settings = s = ControllerNodeSettings.from_params(rest)
         refuse_ros1_only(s)
         self.config = controller_config_from_params(rest, s.config or None)
+        refuse_measured_moments(s, self.config)
         part = load_part(s.part)
         self.names = names
         self.topics = {

@@ -228,7 +228,7 @@ class ControllerCore:
         )
         travel = s.travel
         if travel is None:  # as the ROS 1 node and `teleosand teleop`
-            travel = 0.5 * part.length - config.sander.pad_radius - 10e-3
+            travel = 0.5 * part.length - config.pad_reach - 10e-3
         if not travel > 0.0:
             raise InvalidParameterError(
                 "operator.travel", travel, "> 0 m (the part is too short for the pad)"

@@ -12,6 +12,7 @@ take inputs.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 from ..control import ControlInputs, ControllerConfig, Mode, TeleopController
 from ..parts import Part
@@ -48,7 +49,9 @@ def warm_up(config: ControllerConfig, part: Part) -> float:
         for velocity in ((0.1, 0.0), (0.07, 0.07), (0.0, 0.1)):
             for mode in (Mode.DEPTH, Mode.FORCE):
                 t += 1e-3
-                ctl.step(t, ControlInputs(velocity, k1, k2, direction, 1.0, mode, t))
+                # moments and a tilt, read where the configuration asks for the tilted law
+                u = ControlInputs(velocity, k1, k2, direction, 1.0, mode, t)
+                ctl.step(t, replace(u, moments=(0.01, 0.0), tilt=(0.001, 0.0)))
     return time.perf_counter() - t0
 
 
