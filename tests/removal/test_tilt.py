@@ -657,3 +657,62 @@ def test_curved_width_against_a_grid_and_the_inverse() -> None:
         assert back.contact.force == pytest.approx(15.0, rel=1e-9)
     with pytest.raises(ParameterOutOfRangeError, match="doubly convex"):
         contact_on_curved(10.0, 2.0, 0.0, tilt=(0.0, 0.001), sander=SMALL)
+
+
+@pytest.mark.parametrize(
+    ("depth", "heading", "mx", "my", "k1", "k2"),
+    [
+        (10e-6, 1.2, 0.05, -0.03, 2.0, 1.33),  # the ellipse onto the rim
+        (6e-6, 0.3, -0.08, 0.0, 5.0, 3.0),  # smaller ellipse, moment about the k2 axis
+        (20e-6, 2.5, 0.02, 0.1, 0.885, 0.59),  # larger force, the whole pad nearly touches
+    ],
+)
+def test_curved_inverse_at_fixed_moments_against_a_spring_grid(
+    depth: float, heading: float, mx: float, my: float, k1: float, k2: float
+) -> None:
+    from teleosand.removal.tilt import depth_on_curved, force_on_curved
+
+    r = force_on_curved(depth, 0.1, k1, k2, heading, moments=(mx, my), sander=SMALL,
+                        preston=KP)  # fmt: skip
+    F = r.contact.force
+    assert r.solutions == 2
+    # the spring grid's plane at that force and those moments, on the curved part
+    planes = []
+    for n in (200, 400):
+        x, y, area = _round_grid(SMALL.pad_radius, n)
+        z = 0.5 * (k2 * x * x + k1 * y * y)
+        planes.append(_grid_plane_curved(x, y, z, area, SMALL.stiffness, F, mx, my))
+    d, a, b = (4 * planes[1] - planes[0]) / 3
+    # its contact's extent across the travel on a fine Cartesian grid, and Preston's depth
+    R = SMALL.pad_radius
+    g = np.linspace(-R, R, 4001)
+    xx, yy = np.meshgrid(g, g, indexing="ij")
+    wet = (d + a * xx + b * yy - 0.5 * (k2 * xx**2 + k1 * yy**2) > 0.0) & (xx**2 + yy**2 <= R * R)
+    across = -math.sin(heading) * xx + math.cos(heading) * yy
+    extent = across[wet].max() - across[wet].min() + (g[1] - g[0])
+    want = KP * SMALL.eccentricity * SMALL.orbital_speed * F / (0.1 * extent)
+    assert want == pytest.approx(depth, rel=2e-3)
+    # the rising branch: a little more force removes more
+    more = depth_on_curved(1.01 * F, 0.1, k1, k2, heading, moments=(mx, my), sander=SMALL,
+                           preston=KP)  # fmt: skip
+    assert more.depth > depth
+
+
+def test_curved_inverse_refuses_a_depth_below_the_least_at_the_moments() -> None:
+    from teleosand.removal.tilt import depth_on_curved, force_on_curved
+
+    with pytest.raises(ParameterOutOfRangeError, match="least average depth") as err:
+        force_on_curved(1e-7, 0.1, 2.0, 1.33, 1.2, moments=(0.05, -0.03), sander=SMALL,
+                        preston=KP)  # fmt: skip
+    least = float(str(err.value).split(">= ")[1].split(" m")[0])
+    f_min = float(str(err.value).split("(at ")[1].split(" N")[0])
+    # no force on a scan from the tipping force up removes less than the least depth
+    tip = math.hypot(0.05, -0.03) / SMALL.pad_radius
+    for f in tip * np.geomspace(1.001, 30.0, 40):
+        r = depth_on_curved(float(f), 0.1, 2.0, 1.33, 1.2, moments=(0.05, -0.03), sander=SMALL,
+                            preston=KP, beyond_model="flag")  # fmt: skip
+        assert r.depth >= least * (1 - 1e-6)
+    # and just above the least force the depth is on the rising branch
+    r = force_on_curved(1.5 * least, 0.1, 2.0, 1.33, 1.2, moments=(0.05, -0.03), sander=SMALL,
+                        preston=KP, beyond_model="flag")  # fmt: skip
+    assert r.contact.force > f_min

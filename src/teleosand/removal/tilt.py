@@ -1247,15 +1247,27 @@ def force_on_curved(
     k2: float,
     heading: float = math.pi / 2,
     *,
-    tilt: Sequence[float] = (0.0, 0.0),
+    tilt: Sequence[float] | None = None,
+    moments: Sequence[float] | None = None,
     sander: Sander,
     preston: Preston | float,
     speed_model: SpeedModel = _DEFAULT_SPEED,
     beyond_model: BeyondModel = "raise",
 ) -> TiltedRemoval:
     """Contact force that removes average depth ``depth`` (m) on a doubly convex part with
-    the pad held at ``tilt`` (rad): the bracketed root in the offset of
-    :func:`depth_on_curved`, whose depth rises with the offset at a fixed tilt.
+    the pad held at ``tilt`` (rad) or pressed with ``moments`` (N m); neither is level.
+
+    Notes
+    -----
+    At a fixed tilt the depth rises with the offset: the bracketed root in the offset of
+    :func:`depth_on_curved`. At fixed moments, as on flat parts
+    (:func:`force_for_depth_tilted`), the depth grows without bound as the force falls to the
+    tipping force ``|M| / R`` (the contact shrinks to a point on the rim) and rises again at
+    large forces: its least value is found by a scan of the force (geometric, from just above
+    the tipping force) refined by a bounded scalar minimisation, and the force returned is the
+    root on the rising branch above it (``solutions`` = 2); a smaller depth is refused. Each
+    evaluation solves the contact by Newton's method on the quadrature (about 10 ms here),
+    so an inverse takes tenths of a second.
 
     Examples
     --------
@@ -1263,6 +1275,10 @@ def force_on_curved(
     >>> r = force_on_curved(10e-6, 0.1, 2.0, 1.33, sander=pad, preston=1.362e-9)
     >>> round(r.contact.force, 3)  # N: the level law's force
     21.532
+    >>> m = force_on_curved(10e-6, 0.1, 2.0, 1.33, 1.2, moments=(0.05, -0.03), sander=pad,
+    ...                     preston=1.362e-9)
+    >>> round(m.contact.force, 2), m.solutions  # N
+    (20.9, 2)
     """
     h = float(non_negative("depth", depth, "m"))
     kp = _preston(preston)
@@ -1271,9 +1287,13 @@ def force_on_curved(
     v = _speed(speed_model, sander, v_l)
     c1, c2 = _convex(k1, k2)
     beyond = check_beyond_model(beyond_model)
-    _, tx, ty = _load(None, tilt)
-    a, b = slopes_for_tilt(tx, ty)
+    given, first, second = _load(moments, tilt)
     R = sander.pad_radius
+    if given == "moments" and (first != 0.0 or second != 0.0):
+        return _force_on_curved_at_moments(
+            h, v_l, psi, first, second, c1, c2, sander, kp, v, beyond
+        )
+    a, b = slopes_for_tilt(first, second) if given == "tilt" else (0.0, 0.0)
 
     def at(d: float) -> TiltedContact:
         return _curved_contact(sander, d, a, b, c1, c2, "flag", "depth", h)
@@ -1297,3 +1317,72 @@ def force_on_curved(
     )
     contact = contact._replace(within_model=ok)
     return TiltedRemoval(contact, h, _curved_width(contact, psi, R), v)
+
+
+def _force_on_curved_at_moments(
+    h: float,
+    v_l: float,
+    psi: float,
+    mx: float,
+    my: float,
+    k1: float,
+    k2: float,
+    sander: Sander,
+    kp: float,
+    v: float,
+    beyond: BeyondModel,
+) -> TiltedRemoval:
+    """:func:`force_on_curved` at fixed, non-zero moments (see its Notes)."""
+    R = sander.pad_radius
+    tip = math.hypot(mx, my) / R
+    if h == 0.0 or v_l == 0.0:
+        raise ParameterOutOfRangeError(
+            "depth", h, "> 0 m at a travel speed > 0 where moments are applied"
+        )
+
+    def at(force: float) -> TiltedContact:
+        return contact_on_curved(
+            force, k1, k2, moments=(mx, my), sander=sander, beyond_model="flag"
+        )
+
+    def depth_at(force: float) -> float:
+        try:
+            c = at(force)
+        except SolverError:  # a sliver at the rim that Newton's steps do not resolve
+            return math.inf
+        return _average_depth(c.force, _curved_width(c, psi, R), kp, v, v_l)
+
+    low = tip * (1.0 + 1e-6)
+    high = max(8.0 * tip, 1e-6 * sander.stiffness * math.pi * R * R)
+    forces = low * (high / low) ** np.linspace(0.0, 1.0, 25)
+    depths = np.array([depth_at(float(f)) for f in forces])
+    while int(np.argmin(depths)) == len(forces) - 1 and depths[-1] < h:
+        forces = np.append(forces, 2.0 * forces[-1])  # still falling: the least lies above
+        depths = np.append(depths, depth_at(float(forces[-1])))
+    k = int(np.argmin(depths))
+    lo_f, hi_f = float(forces[max(k - 1, 0)]), float(forces[min(k + 1, len(forces) - 1)])
+    opt = minimize_scalar(
+        depth_at, bounds=(lo_f, hi_f), method="bounded", options={"xatol": 1e-9 * hi_f}
+    )
+    f_min = float(opt.x) if float(opt.fun) <= depths[k] else float(forces[k])
+    least = min(float(opt.fun), float(depths[k]))
+    if h < least:
+        raise ParameterOutOfRangeError(
+            "depth",
+            h,
+            f">= {least:.6g} m, the least average depth a pass at {v_l:.6g} m/s removes "
+            f"under moments ({mx:.6g}, {my:.6g}) N m on k1 = {k1:.6g}, k2 = {k2:.6g} 1/m "
+            f"(at {f_min:.6g} N)",
+        )
+    hi = max(2.0 * f_min, float(forces[-1]))
+    while depth_at(hi) < h:
+        hi *= 2.0
+    force = float(brentq(lambda f: depth_at(f) - h, f_min, hi, xtol=1e-12, rtol=1e-11))
+    contact = at(force)
+    ok = bool(
+        within_model(
+            contact.compression, h, sander=sander, name="depth", beyond_model=beyond, unit="m"
+        )
+    )
+    contact = contact._replace(within_model=ok)
+    return TiltedRemoval(contact, h, _curved_width(contact, psi, R), v, solutions=2)
