@@ -229,9 +229,7 @@ class TeleopController:
             self._bound_at = (k1, k2)
         return self._bound
 
-    def _law_at(
-        self, vx: float, vy: float, speed: float, ex: float, ey: float
-    ) -> BoundLaw | ToolLaw:
+    def _law_at(self, vx: float, vy: float, speed: float) -> BoundLaw | ToolLaw:
         """The law at this tick's pad angle to the travel (``pad_orientation``), or the one."""
         held = self.config.pad_orientation
         if held is None:
@@ -634,7 +632,7 @@ class TeleopController:
         k1, k2 = float(inputs.k1), float(inputs.k2)
         # the travel's angle from the k2 direction, signed (a rectangle is not symmetric)
         psi = math.atan2(ex * vy - ey * vx, ex * vx + ey * vy) if speed > 0.0 else 0.0
-        law = self._law_at(vx, vy, speed, ex, ey)
+        law = self._law_at(vx, vy, speed)
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
         elif self._detector is not None and stationary > c.stationary_threshold:
@@ -665,7 +663,7 @@ class TeleopController:
                 else:
                     if c.moments != "none":
                         force, note = self._tilted_force(law, depth, speed, k1, k2, psi, inputs)
-                        if force is not None:
+                        if force is not None:  # only its force is read below
                             tilted = True
                             r = LawResult(force, depth, 0.0, 0.0, ContactCase.FLAT, 1)
                         detail = "; ".join(x for x in (detail, note) if x)
