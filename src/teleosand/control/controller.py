@@ -190,6 +190,8 @@ class TeleopController:
             self._law = ToolLaw(tool, c.preston, width=c.width, beyond_model="flag")
         self._turned: tuple[float, ToolLaw] | None = None  # the law at the last pad angle
         self._proxy = _tilt_sander(tool)
+        # this tick's tilted solution: (force, contact), reused when the command is its force
+        self._solved: tuple[float, _tilt.TiltedContact] | None = None
         self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
         self._bound = math.inf
         self._ahead: dict[str, float] = {}  # per source, the stamp last refused as ahead
@@ -350,6 +352,7 @@ class TeleopController:
         force = float(r.contact.force)
         if not math.isfinite(force):
             return None, "tilt: force not finite: the level law"
+        self._solved = (force, r.contact)
         return force, ""
 
     def _load_fault(
@@ -383,7 +386,10 @@ class TeleopController:
                         f"{force:.6g} N (a contact carries them above {tip:.6g} N)"
                     )
             moments, tilt = (load, None) if given == "moments" else (None, load)
-            if k1 == 0.0 and k2 == 0.0:
+            solved = self._solved
+            if solved is not None and solved[0] == force:
+                contact = solved[1]  # the command is the tilted law's own solution
+            elif k1 == 0.0 and k2 == 0.0:
                 if given == "moments":
                     contact = _tilt.contact_for_moments(
                         force, *load, sander=pad, rectangle=rectangle, beyond_model="flag"
@@ -711,6 +717,8 @@ class TeleopController:
         # safe state is, where the slew limit would keep pressing beyond the model.
         limited = min(max(f, lo), hi, bound)
         if c.moments != "none":
+            if not tilted:
+                self._solved = None
             problem = self._load_fault(law, limited, k1, k2, psi, inputs)
             if problem:
                 note = "; ".join(x for x in (problem, detail) if x)
