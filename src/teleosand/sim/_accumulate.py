@@ -113,3 +113,99 @@ def contacts_for_forces(
         offset[k] = max(d, _kernels.min_offset(k2[k], R))
         case[k] = _kernels.classify(d, k1[k], k2[k], R)
     return offset, case
+
+
+@numba.njit(cache=True, nogil=True)
+def _row_span(
+    dy: float, ux: float, uy: float, a: float, b: float, rect: bool, half: float
+) -> tuple[float, float]:
+    """Range of ``dx`` (m) in ``[-half, half]`` where the row ``dy`` crosses the pad: the
+    rectangle ``|ux dx + uy dy| <= a``, ``|-uy dx + ux dy| <= b`` or the disk of radius a."""
+    lo = -half
+    hi = half
+    if not rect:
+        chord = math.sqrt(max(a * a - dy * dy, 0.0))
+        return max(lo, -chord), min(hi, chord)
+    # |c dx + e| <= h for (c, e, h) = (ux, uy dy, a) and (-uy, ux dy, b)
+    for c, e, h in ((ux, uy * dy, a), (-uy, ux * dy, b)):
+        if c == 0.0:
+            if abs(e) > h * (1.0 + 1e-12):
+                return 1.0, -1.0
+            continue
+        x0 = (-h - e) / c
+        x1 = (h - e) / c
+        lo = max(lo, min(x0, x1))
+        hi = min(hi, max(x0, x1))
+    return lo, hi
+
+
+@numba.njit(cache=True, nogil=True)
+def accumulate_tool(
+    depth: np.ndarray,
+    X: np.ndarray,
+    Y: np.ndarray,
+    spacing: float,
+    cx: np.ndarray,
+    cy: np.ndarray,
+    qa: np.ndarray,
+    qb: np.ndarray,
+    qc: np.ndarray,
+    offset: np.ndarray,
+    coef: np.ndarray,
+    half_x: np.ndarray,
+    half_y: np.ndarray,
+    active: np.ndarray,
+    ux: float,
+    uy: float,
+    a: float,
+    b: float,
+    rect: bool,
+    power: int,
+    stiffness: float,
+    start: int,
+    stop: int,
+) -> None:
+    """Add the removal of samples ``start <= k < stop`` of any pad to ``depth`` (in place).
+
+    The pad's length axis is ``(ux, uy)`` in the part frame; ``(qa, qb, qc)`` is the quadric
+    of the part in the pad frame (``q = (A u^2 + 2 B u v + C v^2) / 2``); a point at ``(u, v)``
+    on the pad gains ``coef * s * max(0, d - q) * r^power`` (``r`` its distance from the pad
+    centre). ``half_x``, ``half_y`` bound the contact region of each sample around its centre.
+    """
+    nx = X.size
+    ny = Y.size
+    x0 = X[0]
+    y0 = Y[0]
+    vx = -uy  # the pad's width axis
+    vy = ux
+    a2 = a * a
+    for k in range(start, stop):
+        if not active[k]:
+            continue
+        c = coef[k]
+        px = cx[k]
+        py = cy[k]
+        A = qa[k]
+        B2 = 2.0 * qb[k]
+        C = qc[k]
+        d = offset[k]
+        i0, i1 = _index_range(py - half_y[k], py + half_y[k], y0, spacing, ny)
+        for i in range(i0, i1 + 1):
+            dy = Y[i] - py
+            lo, hi = _row_span(dy, ux, uy, a, b, rect, half_x[k])
+            if hi < lo:
+                continue
+            j0, j1 = _index_range(px + lo, px + hi, x0, spacing, nx)
+            row = depth[i, j0 : j1 + 1]
+            xs = X[j0 : j1 + 1]
+            for j in range(xs.size):
+                dx = xs[j] - px
+                u = ux * dx + uy * dy
+                v = vx * dx + vy * dy
+                q = 0.5 * (A * u * u + B2 * u * v + C * v * v)
+                e = d - q
+                p = stiffness * (e if e > 0.0 else 0.0)
+                if power == 1:
+                    p = p * math.sqrt(u * u + v * v)
+                inside = (abs(u) <= a and abs(v) <= b) if rect else u * u + v * v <= a2
+                row[j] += c * p if inside else 0.0

@@ -34,21 +34,37 @@ from ..checks import curvature_pair, non_negative, positive
 from ..errors import FieldError, InvalidParameterError, ModelValidityError
 from ..parts import Part
 from ..removal import (
+    BeltMotion,
     ContactCase,
+    OrbitalMotion,
     OrbitSpeed,
     PadRotationSpeed,
     Preston,
+    RectangularPad,
     Sander,
     SpeedModel,
+    Tool,
+    ToolLaw,
     _overhang,
     pressure_field,
 )
+from ..removal import _tool_kernels as _tk
+from ..removal.tool_contact import offsets_for_forces, pad_geometry
 from . import _accumulate
 from .actuation import Actuation
-from .strategy import Strategy, ToolState
+from .strategy import Strategy, ToolState, angle_groups
 from .trajectory import Samples, Trajectory
 
-__all__ = ["Engine", "SimulationResult", "check_on_part", "grid_axis", "simulate"]
+__all__ = [
+    "Engine",
+    "SimulationResult",
+    "check_on_part",
+    "check_tool_on_part",
+    "grid_axis",
+    "pad_axis",
+    "simulate",
+    "tool_label",
+]
 
 Array = NDArray[np.float64]
 Engine = Literal["fast", "window", "reference"]
@@ -86,7 +102,9 @@ class SimulationResult:
     speed : ndarray
         Travel speed, m/s.
     heading : ndarray
-        Angle between travel and the ``k2`` principal direction, rad.
+        Angle between travel and the ``k2`` principal direction, rad: folded into
+        [0, pi/2] for a round orbital pad, whose removal is the same either way along a line;
+        the true angle from the k2 direction to the travel, in [-pi, pi), for other tools.
     k1, k2 : ndarray
         Principal curvatures under the pad centre, 1/m.
     force_command : ndarray
@@ -100,7 +118,7 @@ class SimulationResult:
     spacing : float
         Grid spacing, m.
     pad_radius : float
-        m.
+        The pad's radius, m; for a rectangular pad half its extent along the part's x axis.
     info : dict
         Descriptions of the part, trajectory, strategy, actuation, speed model and engine.
     """
@@ -230,19 +248,20 @@ def _edge_angles(samples: Samples, k2_dir: Array, heading: Array) -> Array:
 
 
 def _contact_bounds(
-    offset: Array, k1: Array, k2: Array, k2_dir: Array, R: float
+    offset: Array, k1: Array, k2: Array, k2_dir: Array, box_x: float, box_y: float
 ) -> tuple[Array, Array]:
     """Half-extents along x and y (m) of a box around each sample's contact region.
 
-    The pad's disk bounds every contact; an unconstrained contact is the smaller ellipse
-    ``k2 u^2 + k1 w^2 <= 2 d`` in the principal frame, whose box is tighter.
+    The pad's box (half-extents ``box_x``, ``box_y``) bounds every contact; an unconstrained
+    contact is the smaller ellipse ``k2 u^2 + k1 w^2 <= 2 d`` in the principal frame, whose
+    box is tighter.
     """
-    half_x = np.full(offset.shape, R)
-    half_y = np.full(offset.shape, R)
+    half_x = np.full(offset.shape, box_x)
+    half_y = np.full(offset.shape, box_y)
     convex = (k2 > 0.0) & (offset > 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        a_u = np.where(convex, np.sqrt(2.0 * offset / np.where(convex, k2, 1.0)), R)
-        a_w = np.where(convex, np.sqrt(2.0 * offset / np.where(convex, k1, 1.0)), R)
+        a_u = np.where(convex, np.sqrt(2.0 * offset / np.where(convex, k2, 1.0)), box_x)
+        a_w = np.where(convex, np.sqrt(2.0 * offset / np.where(convex, k1, 1.0)), box_x)
     ex, ey = k2_dir[:, 0], k2_dir[:, 1]
     ellipse_x = np.hypot(a_u * ex, a_w * ey)
     ellipse_y = np.hypot(a_u * ey, a_w * ex)
@@ -257,7 +276,8 @@ def simulate(
     trajectory: Trajectory,
     strategy: Strategy,
     *,
-    sander: Sander,
+    sander: Sander | None = None,
+    tool: Tool | None = None,
     preston: Preston | float,
     speed_model: SpeedModel | None = None,
     grid: float = 0.25e-3,
@@ -277,12 +297,24 @@ def simulate(
         The pad centre's path; its sample times are the simulator's time steps. The whole
         pad must stay on the part.
     strategy : Strategy
-    sander : Sander
+    sander : Sander, optional
+        The round random-orbital sander of the thesis (give this or ``tool``).
+    tool : Tool, optional
+        Any tool (:class:`~teleosand.removal.Tool`): round or rectangular pad, orbital, rotary
+        or belt. A rectangular pad's ``angle`` is read here as its orientation **on the
+        part**: the angle from the part's x axis to the pad's length axis, rad,
+        counter-clockwise seen from the tool; the tool holds it while it moves, so each
+        sample's angle to its own travel (the law's ``angle``) follows from the direction of
+        travel. A round orbital tool runs exactly as its :class:`Sander` (with the speed model
+        of its motion).
     preston : Preston or float
         Preston coefficient, m s^2/kg.
     speed_model : SpeedModel, optional
-        Mean abrasive speed; the thesis's ``OrbitSpeed()`` by default. A model that varies
-        over the pad (``PadRotationSpeed``) is applied point by point.
+        Mean abrasive speed of ``sander``; the thesis's ``OrbitSpeed()`` by default. A model
+        that varies over the pad (``PadRotationSpeed``) is applied point by point. A tool's
+        kind gives its own speed: ``c r^n`` with ``n = 1`` for a rotary tool (``omega r``
+        from the pad centre), the orbit's speed for an orbital palm sander and
+        ``|v_b b + v_l t|`` for a belt, constant over the pad.
     grid : float
         Grid spacing, m (0.25 mm by default; Table 4.1 needs <= 0.25 mm).
     actuation : Actuation, optional
@@ -298,7 +330,7 @@ def simulate(
     max_overhang : float
         Share of the pad's diameter, 0 to 1, that may hang over the part's ends
         (``x = +-length / 2``); 0 (the default) keeps the whole pad on the part. The thesis's
-        ch. 5 allows 0.3. Over an end the contact is cut by it
+        ch. 5 allows 0.3. Round orbital pads only. Over an end the contact is cut by it
         (:mod:`teleosand.removal.overhang`): the force presses on the part of the pad that is
         on the part, whose offset for the force rises, and nothing beyond the end is sanded.
 
@@ -329,11 +361,29 @@ def simulate(
     if engine not in ("fast", "window", "reference"):
         raise FieldError("engine", engine, "'fast', 'window' or 'reference'")
     kp = preston.coefficient if isinstance(preston, Preston) else Preston(preston).coefficient
-    model = OrbitSpeed() if speed_model is None else speed_model
     act = Actuation() if actuation is None else actuation
     overhang = float(non_negative("max_overhang", max_overhang, ""))
     if overhang >= 1.0:
         raise FieldError("max_overhang", overhang, ">= 0 and < 1 (a share of the pad diameter)")
+    if (sander is None) == (tool is None):
+        raise FieldError("tool", "both" if tool else "neither", "a sander or a tool, not both")
+    if tool is not None:
+        if not isinstance(tool, Tool):
+            raise FieldError("tool", repr(tool), "a teleosand.removal.Tool")
+        if speed_model is not None:
+            raise FieldError(
+                "speed_model", type(speed_model).__name__, "none with a tool (its kind says)"
+            )
+        if tool.is_round_orbital:
+            assert isinstance(tool.kind, OrbitalMotion)
+            sander, speed_model = tool.as_sander(), tool.kind.speed_model
+        else:
+            return _simulate_tool(
+                part, trajectory, strategy, tool, kp, spacing, act, engine, centreline_only,
+                progress, info, overhang,
+            )  # fmt: skip
+    assert sander is not None
+    model = OrbitSpeed() if speed_model is None else speed_model
     plan = _plan(part, trajectory, strategy, sander, kp, model, act, overhang)
 
     x = grid_axis(part.length, spacing)
@@ -352,6 +402,7 @@ def simulate(
         "strategy": strategy.label,
         "actuation": act.label,
         "speed_model": type(model).__name__,
+        "tool": tool_label(Tool.from_sander(sander)) if tool is None else tool_label(tool),
         "engine": chosen,
         **(info or {}),
     }
@@ -465,7 +516,7 @@ def _plan(
     else:
         abrasive = np.broadcast_to(np.asarray(model.mean_speed(sander, samples.speed)), force.shape)
     coef = np.ascontiguousarray(kp * abrasive * samples.weights())
-    half_x, half_y = _contact_bounds(offset, k1, k2, k2_dir, R)
+    half_x, half_y = _contact_bounds(offset, k1, k2, k2_dir, R, R)
     return _Plan(
         samples, k1, k2, k2_dir, heading, command, force, offset, case, coef, half_x, half_y
     )
@@ -539,3 +590,283 @@ def _span(axis: Array, centre: float, half: float) -> slice:
     i0 = math.floor((centre - half - axis[0]) / spacing) - 1
     i1 = math.ceil((centre + half - axis[0]) / spacing) + 1
     return slice(max(i0, 0), min(i1, axis.size - 1) + 1)
+
+
+# --- any tool --------------------------------------------------------------------------
+
+
+def tool_label(tool: Tool) -> str:
+    """A short description of a tool for tables and titles.
+
+    Examples
+    --------
+    >>> from teleosand.removal import BeltMotion, RectangularPad
+    >>> tool_label(Tool(RectangularPad(0.15, 0.075), BeltMotion(5.0), 672e3, 0.009))
+    'belt 5 m/s, 150 x 75 mm pad at 0 deg'
+    """
+    shape, kind = tool.shape, tool.kind
+    if isinstance(shape, RectangularPad):
+        pad = (
+            f"{shape.length * 1e3:g} x {shape.width * 1e3:g} mm pad at "
+            f"{math.degrees(shape.angle):g} deg"
+        )
+    else:
+        pad = f"{2e3 * shape.radius:g} mm round pad"
+    if isinstance(kind, OrbitalMotion):
+        spin = f", pad turning {kind.pad_speed:g} rad/s" if kind.pad_speed > 0.0 else ""
+        what = f"orbital E = {kind.eccentricity * 1e3:g} mm, {kind.orbital_speed:g} rad/s{spin}"
+    elif isinstance(kind, BeltMotion):
+        what = f"belt {kind.belt_speed:g} m/s"
+    else:
+        what = f"rotary {kind.spindle_speed:g} rad/s"
+    return f"{what}, {pad}"
+
+
+def pad_axis(tool: Tool) -> tuple[float, float]:
+    """Unit vector of the pad's length axis in the part frame (``(1, 0)`` for a round pad):
+    the rectangular pad's ``angle`` read as its orientation on the part, exact along the
+    part's axes."""
+    angle = tool.shape.angle if isinstance(tool.shape, RectangularPad) else 0.0
+    c, s = math.cos(angle), math.sin(angle)
+    return (0.0 if abs(c) < 1e-15 else c, 0.0 if abs(s) < 1e-15 else s)
+
+
+def _footprint(tool: Tool) -> tuple[float, float]:
+    """Half-extents (m) along the part's x and y of the box around the pad."""
+    shape = tool.shape
+    if not isinstance(shape, RectangularPad):
+        return shape.radius, shape.radius
+    ux, uy = pad_axis(tool)
+    a, b = 0.5 * shape.length, 0.5 * shape.width
+    return a * abs(ux) + b * abs(uy), a * abs(uy) + b * abs(ux)
+
+
+def check_tool_on_part(part: Part, samples: Samples, tool: Tool) -> None:
+    """Raise :class:`FieldError` naming ``trajectory`` if the tool's pad leaves the part.
+
+    The pad is held at its orientation on the part (see :func:`simulate`); its whole
+    footprint must stay on the part at every sample.
+    """
+    if tool.is_round_orbital or not isinstance(tool.shape, RectangularPad):
+        radius = tool.shape.radius if not isinstance(tool.shape, RectangularPad) else 0.0
+        check_on_part(part, samples, radius)
+        return
+    hx, hy = _footprint(tool)
+    tol = 1e-9 * max(part.length, part.width)  # as Part.contains forgives
+    inside = (np.abs(samples.x) + hx <= 0.5 * part.length + tol) & (
+        np.abs(samples.y) + hy <= 0.5 * part.width + tol
+    )
+    if not inside.all():
+        k = int(np.argmin(inside))
+        raise FieldError(
+            "trajectory",
+            f"pad centre at ({samples.x[k] * 1e3:.6g}, {samples.y[k] * 1e3:.6g}) mm "
+            f"at t = {samples.t[k]:.6g} s",
+            f"a path that keeps the {2e3 * hx:.6g} x {2e3 * hy:.6g} mm footprint of the pad "
+            f"on the {part.length * 1e3:g} x {part.width * 1e3:g} mm part "
+            f"(|x| <= {(0.5 * part.length - hx) * 1e3:.6g} mm, "
+            f"|y| <= {(0.5 * part.width - hy) * 1e3:.6g} mm)",
+        )
+
+
+def _wrap(angle: Array) -> Array:
+    """Angles into [-pi, pi), rad."""
+    return np.asarray(np.mod(angle + math.pi, 2.0 * math.pi) - math.pi)
+
+
+def tool_angles(samples: Samples, k2_dir: Array, tool: Tool) -> tuple[Array, Array]:
+    """Each sample's (heading, alpha), rad: the angle from the k2 direction to the travel and
+    from the travel to the pad's length axis (the law's angles), unfolded.
+
+    A sample at rest travels, by convention, along the k1 direction (heading pi/2).
+    """
+    theta2 = np.arctan2(k2_dir[:, 1], k2_dir[:, 0])
+    moving = (samples.vx != 0.0) | (samples.vy != 0.0)
+    travel = np.where(moving, np.arctan2(samples.vy, samples.vx), theta2 + 0.5 * math.pi)
+    ux, uy = pad_axis(tool)
+    return _wrap(travel - theta2), _wrap(math.atan2(uy, ux) - travel)
+
+
+@dataclass(frozen=True, slots=True)
+class _ToolPlan:
+    samples: Samples
+    k1: Array
+    k2: Array
+    k2_dir: Array
+    heading: Array
+    alpha: Array
+    command: Array
+    force: Array
+    offset: Array
+    case: NDArray[np.int8]
+    coef: Array  # k_p * c * quadrature weight, m/Pa (times m^-n for a rotary tool)
+    quad: tuple[Array, Array, Array]  # (A, B, C) of the part in the pad frame, 1/m
+    half_x: Array
+    half_y: Array
+
+
+def _tool_plan(
+    part: Part, trajectory: Trajectory, strategy: Strategy, tool: Tool, kp: float,
+    act: Actuation,
+) -> _ToolPlan:  # fmt: skip
+    samples = trajectory.samples()
+    check_tool_on_part(part, samples, tool)
+    curv = part.curvature(samples.x, samples.y)
+    try:
+        c1, c2 = curvature_pair(curv.k1, curv.k2)
+    except InvalidParameterError as err:  # a Part subclass broke its contract
+        raise FieldError("part", f"{err.name} = {err.value!r}", err.allowed) from None
+    k1 = np.ascontiguousarray(np.broadcast_to(c1, samples.t.shape), dtype=np.float64)
+    k2 = np.ascontiguousarray(np.broadcast_to(c2, samples.t.shape), dtype=np.float64)
+    k2_dir = np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
+    heading, alpha = tool_angles(samples, k2_dir, tool)
+    state = ToolState(samples.speed, k1, k2, heading, pad_angle=alpha)
+    command = np.asarray(
+        strategy.forces(state, sander=None, preston=Preston(kp), speed_model=None, tool=tool),
+        dtype=np.float64,
+    )
+    force = act.apply(samples.t, command)
+    bad = ~np.isfinite(force) | (force < 0.0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise FieldError(
+            "strategy",
+            f"force {force[k]!r} N at t = {samples.t[k]:.6g} s",
+            "a strategy whose forces are finite and >= 0 N",
+        )
+    pad = pad_geometry(tool)
+    offset, compression, case = offsets_for_forces(force, k1, k2, heading, alpha, pad)
+    beyond = compression > tool.max_compression * (1.0 + 1e-9)
+    if beyond.any():
+        k = int(np.argmax(beyond))
+        raise ModelValidityError(
+            f"strategy force at sample {k} (t = {samples.t[k]:.6g} s)",
+            float(force[k]),
+            compression=float(compression[k]),
+            limit=tool.max_compression,
+        )
+    factor = np.empty(force.shape)
+    for law_tool, group in angle_groups(alpha, tool):
+        factor[group] = ToolLaw(law_tool, kp).speed_factor(samples.speed[group])
+    coef = np.ascontiguousarray(kp * factor * samples.weights())
+    beta = heading + alpha  # from the k2 direction to the pad's length axis
+    qa, qb, qc = np.empty(force.shape), np.empty(force.shape), np.empty(force.shape)
+    for k in range(force.size):
+        qa[k], qb[k], qc[k] = _tk.quadric(float(k1[k]), float(k2[k]), float(beta[k]))
+    box_x, box_y = _footprint(tool)
+    half_x, half_y = _contact_bounds(offset, k1, k2, k2_dir, box_x, box_y)
+    return _ToolPlan(
+        samples, k1, k2, k2_dir, heading, alpha, command, force, offset, case, coef,
+        (qa, qb, qc), half_x, half_y,
+    )  # fmt: skip
+
+
+def _simulate_tool(
+    part: Part, trajectory: Trajectory, strategy: Strategy, tool: Tool, kp: float,
+    spacing: float, act: Actuation, engine: Engine, centreline_only: bool,
+    progress: ProgressCallback | None, info: Mapping[str, str] | None, overhang: float,
+) -> SimulationResult:  # fmt: skip
+    if overhang > 0.0:
+        raise FieldError(
+            "max_overhang", overhang, "0 for this tool (the cut contact over an end is "
+            "modelled for round orbital pads only)",
+        )  # fmt: skip
+    plan = _tool_plan(part, trajectory, strategy, tool, kp, act)
+    x = grid_axis(part.length, spacing)
+    y = np.zeros(1) if centreline_only else grid_axis(part.width, spacing)
+    depth = np.zeros((y.size, x.size))
+    if engine == "fast":
+        _accumulate_tool_fast(depth, x, y, spacing, plan, tool, progress)
+    else:
+        _accumulate_tool_numpy(depth, x, y, plan, tool, engine == "window", progress)
+    meta = {
+        "part": part.label,
+        "trajectory": trajectory.label,
+        "strategy": strategy.label,
+        "actuation": act.label,
+        "speed_model": type(tool.kind).__name__,
+        "tool": tool_label(tool),
+        "engine": engine,
+        **(info or {}),
+    }
+    s = plan.samples
+    return SimulationResult(
+        x=x,
+        y=y,
+        depth=depth,
+        t=s.t,
+        pad_x=s.x,
+        pad_y=s.y,
+        speed=s.speed,
+        heading=plan.heading,
+        k1=plan.k1,
+        k2=plan.k2,
+        force_command=plan.command,
+        force=plan.force,
+        offset=plan.offset,
+        case=plan.case,
+        spacing=spacing,
+        pad_radius=_footprint(tool)[0],
+        info=meta,
+    )
+
+
+def _accumulate_tool_fast(
+    depth: Array, x: Array, y: Array, spacing: float, plan: _ToolPlan, tool: Tool,
+    progress: ProgressCallback | None,
+) -> None:  # fmt: skip
+    """The compiled engine for any tool, in chunks of samples so that progress is reported."""
+    s = plan.samples
+    pad = pad_geometry(tool)
+    ux, uy = pad_axis(tool)
+    active = plan.force > 0.0
+    qa, qb, qc = plan.quad
+    n = s.t.size
+    for start in range(0, n, _CHUNK):
+        stop = min(start + _CHUNK, n)
+        _accumulate.accumulate_tool(
+            depth, x, y, spacing, s.x, s.y, qa, qb, qc, plan.offset, plan.coef, plan.half_x,
+            plan.half_y, active, ux, uy, pad.a, pad.b, pad.shape == _tk.RECT, pad.power,
+            pad.stiffness, start, stop,
+        )  # fmt: skip
+        if progress is not None:
+            progress(stop, n)
+
+
+def _accumulate_tool_numpy(
+    depth: Array, x: Array, y: Array, plan: _ToolPlan, tool: Tool, windowed: bool,
+    progress: ProgressCallback | None,
+) -> None:  # fmt: skip
+    """The straightforward engine for any tool: at every sample the pressure
+    ``s * max(0, d - q)`` over the whole grid (or the pad's box), ``q`` written in the
+    principal frame, kept on the pad's shape, times the abrasive speed's ``r^n``; kept as
+    the yardstick of the compiled engine."""
+    s = plan.samples
+    pad = pad_geometry(tool)
+    ux, uy = pad_axis(tool)
+    n = s.t.size
+    every = (slice(None), slice(None))
+    for k in range(n):
+        if plan.force[k] > 0.0:
+            rows, cols = every
+            if windowed:
+                rows = _span(y, s.y[k], plan.half_y[k])
+                cols = _span(x, s.x[k], plan.half_x[k])
+            dx = x[cols][None, :] - s.x[k]
+            dy = y[rows][:, None] - s.y[k]
+            u = ux * dx + uy * dy  # along the pad's length axis
+            v = -uy * dx + ux * dy  # across it
+            if pad.shape == _tk.RECT:
+                on_pad = (np.abs(u) <= pad.a) & (np.abs(v) <= pad.b)
+            else:
+                on_pad = u * u + v * v <= pad.a * pad.a
+            ex, ey = plan.k2_dir[k]
+            along_k2 = ex * dx + ey * dy
+            along_k1 = -ey * dx + ex * dy
+            q = 0.5 * (plan.k2[k] * along_k2**2 + plan.k1[k] * along_k1**2)
+            p = pad.stiffness * np.maximum(plan.offset[k] - q, 0.0)
+            if pad.power == 1:
+                p = p * np.sqrt(u * u + v * v)
+            depth[rows, cols] += np.where(on_pad, plan.coef[k] * p, 0.0)
+        if progress is not None and ((k + 1) % _CHUNK == 0 or k + 1 == n):
+            progress(k + 1, n)

@@ -9,7 +9,7 @@ whole trajectory at once.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,8 +20,11 @@ from ..errors import FieldError
 from ..removal import (
     Edge,
     Preston,
+    RectangularPad,
     Sander,
     SpeedModel,
+    Tool,
+    ToolLaw,
     WidthModel,
     contact_for_offset,
     force_for_depth,
@@ -35,6 +38,7 @@ __all__ = [
     "GivenForces",
     "Strategy",
     "ToolState",
+    "angle_groups",
 ]
 
 Array = NDArray[np.float64]
@@ -51,14 +55,20 @@ class ToolState:
     k1, k2 : ndarray
         Principal curvatures under the pad centre, 1/m.
     heading : ndarray
-        Angle between the direction of travel and the ``k2`` principal direction, rad, in
-        [0, pi/2] (the removal is the same travelling either way along a line).
+        Angle between the direction of travel and the ``k2`` principal direction, rad: for
+        the round orbital sander in [0, pi/2] (its removal is the same travelling either way
+        along a line); for any other tool the true angle from the k2 direction to the
+        travel, in [-pi, pi).
     edge_distance : ndarray or None
         Signed distance from the pad centre to the nearer end of the part, m (positive on the
         part); None where no sample's pad reaches over an end.
     edge_angle : ndarray or None
         Angle from the ``k2`` principal direction to that end's outward normal, rad, in the
         frame in which ``heading`` is folded into [0, pi/2].
+    pad_angle : ndarray or None
+        For a tool other than the round orbital sander: the angle from the travel to the
+        pad's length axis, rad (the law's ``angle``, from the pad's orientation on the part);
+        None for the sander.
     """
 
     speed: Array
@@ -67,6 +77,7 @@ class ToolState:
     heading: Array
     edge_distance: Array | None = None
     edge_angle: Array | None = None
+    pad_angle: Array | None = None
 
 
 class Strategy(ABC):
@@ -74,9 +85,21 @@ class Strategy(ABC):
 
     @abstractmethod
     def forces(
-        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+        self,
+        state: ToolState,
+        *,
+        sander: Sander | None,
+        preston: Preston,
+        speed_model: SpeedModel | None,
+        tool: Tool | None = None,
     ) -> Array:
-        """Force commands, N, one per sample of ``state``."""
+        """Force commands, N, one per sample of ``state``.
+
+        The simulator passes either the round orbital ``sander`` and its ``speed_model``
+        (``tool`` None) or any other ``tool`` (``sander`` and ``speed_model`` None; the law
+        is then :class:`~teleosand.removal.ToolLaw`, asked with each sample's
+        ``state.pad_angle``).
+        """
 
     @property
     @abstractmethod
@@ -104,7 +127,13 @@ class ConstantForce(Strategy):
         return f"constant force {self.force:g} N"
 
     def forces(
-        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+        self,
+        state: ToolState,
+        *,
+        sander: Sander | None,
+        preston: Preston,
+        speed_model: SpeedModel | None,
+        tool: Tool | None = None,
     ) -> Array:
         return np.full(state.speed.shape, self.force)
 
@@ -139,7 +168,13 @@ class GivenForces(Strategy):
         return self.name
 
     def forces(
-        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+        self,
+        state: ToolState,
+        *,
+        sander: Sander | None,
+        preston: Preston,
+        speed_model: SpeedModel | None,
+        tool: Tool | None = None,
     ) -> Array:
         if state.speed.shape != np.shape(self.force):
             raise FieldError(
@@ -184,8 +219,18 @@ class DepthControl(Strategy):
         return f"depth control {self.depth * 1e6:g} um{suffix}"
 
     def forces(
-        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+        self,
+        state: ToolState,
+        *,
+        sander: Sander | None,
+        preston: Preston,
+        speed_model: SpeedModel | None,
+        tool: Tool | None = None,
     ) -> Array:
+        if tool is not None:
+            return _tool_forces(state, tool, preston, self.depth, self.width)
+        assert sander is not None
+        assert speed_model is not None
         r = force_for_depth(
             self.depth,
             state.speed,
@@ -257,8 +302,20 @@ class ConstantRemovalRate(Strategy):
         return f"removal rate {self.rate * 1e6:g} um/s per area"
 
     def forces(
-        self, state: ToolState, *, sander: Sander, preston: Preston, speed_model: SpeedModel
+        self,
+        state: ToolState,
+        *,
+        sander: Sander | None,
+        preston: Preston,
+        speed_model: SpeedModel | None,
+        tool: Tool | None = None,
     ) -> Array:
+        if tool is not None:
+            raise FieldError(
+                "strategy", self.label, "a round orbital sander for a constant removal rate"
+            )
+        assert sander is not None
+        assert speed_model is not None
         v = np.broadcast_to(
             np.asarray(speed_model.mean_speed(sander, state.speed), dtype=np.float64),
             state.speed.shape,
@@ -290,3 +347,31 @@ def _force_for_mean_pressure(pressure: float, k1: float, k2: float, *, sander: S
         step *= 2.0
     d = brentq(excess, lo, hi, xtol=1e-15, rtol=1e-13)
     return contact_for_offset(d, k1, k2, sander=sander).force
+
+
+def _tool_forces(
+    state: ToolState, tool: Tool, preston: Preston, depth: float, width: WidthModel
+) -> Array:
+    """Depth control with any tool: :class:`~teleosand.removal.ToolLaw` at every sample,
+    asked with the sample's own angle between travel and pad (samples grouped by it)."""
+    if state.pad_angle is None:
+        raise FieldError("state.pad_angle", None, "each sample's angle to the pad, rad")
+    force = np.empty(state.speed.shape)
+    for law_tool, group in angle_groups(state.pad_angle, tool):
+        law = ToolLaw(law_tool, preston, width=width, beyond_model="flag")
+        r = law.force_for_depth(
+            depth, state.speed[group], state.k1[group], state.k2[group], state.heading[group]
+        )
+        force[group] = r.force
+    return force
+
+
+def angle_groups(alpha: Array, tool: Tool) -> list[tuple[Tool, NDArray[np.bool_]]]:
+    """The samples grouped by their angle to the travel, each with the law's tool for it
+    (the rectangular pad at that angle); a round pad's law does not depend on it."""
+    if not isinstance(tool.shape, RectangularPad):
+        return [(tool, np.ones(alpha.shape, dtype=bool))]
+    return [
+        (replace(tool, shape=replace(tool.shape, angle=float(a))), alpha == a)
+        for a in np.unique(alpha)
+    ]
