@@ -220,3 +220,50 @@ def test_a_rectangular_pad_must_stay_on_the_part_and_has_no_overhang() -> None:
     with pytest.raises(FieldError, match="tool"):
         simulate(FlatPart(0.36, 0.16), Sinusoid(0.05, 4.0, 1, 50.0), ConstantForce(10.0),
                  preston=KP)  # fmt: skip
+
+
+def test_constant_removal_rate_holds_the_rate_per_area_with_any_tool() -> None:
+    """On a flat part the pressure is F / area everywhere on the pad: the rate per area is
+    k_p p v for a palm pad, and k_p p omega (2R/3) for a round rotary pad (the mean radius of
+    a disk)."""
+    from teleosand.sim import ConstantRemovalRate
+
+    part, traj = FlatPart(0.36, 0.16), Sinusoid(0.07, 4.0, 1, 20.0)
+    palm = Tool(RectangularPad(0.09, 0.06, 0.3), OrbitalMotion(0.0008, 1466.0), E, T)
+    rate = 20e-6
+    r = simulate(part, traj, ConstantRemovalRate(rate), tool=palm, preston=KP, grid=2e-3)
+    np.testing.assert_allclose(r.force, rate / (KP * 0.0008 * 1466.0) * 0.09 * 0.06, rtol=1e-6)
+    R, omega = 0.05, 209.0
+    disk = Tool(RoundPad(R), RotaryMotion(omega), E, T)
+    r = simulate(part, traj, ConstantRemovalRate(rate), tool=disk, preston=KP, grid=2e-3)
+    p = rate / (KP * omega * 2.0 * R / 3.0)
+    np.testing.assert_allclose(r.force, p * math.pi * R * R, rtol=1e-6)
+
+
+def test_constant_removal_rate_on_a_belt_follows_the_belt_speed() -> None:
+    """Belt along the travel: v = v_b + v_l one way and |v_b - v_l| the other."""
+    from teleosand.sim import ConstantRemovalRate
+
+    vb, rate = 1.0, 20e-6
+    belt = Tool(RectangularPad(0.1, 0.05), BeltMotion(vb), E, T)
+    r = simulate(FlatPart(0.4, 0.16), Sinusoid(0.1, 4.0, 1, 20.0), ConstantRemovalRate(rate),
+                 tool=belt, preston=KP, grid=2e-3)  # fmt: skip
+    v = vb + np.where(np.cos(r.heading) > 0.0, 1.0, -1.0) * r.speed
+    np.testing.assert_allclose(r.force, rate / (KP * np.abs(v)) * 0.1 * 0.05, rtol=1e-6)
+
+
+def test_constant_removal_rate_on_a_cylinder_holds_the_mean_pressure() -> None:
+    """Curved: the force over the contact area found by counting grid cells under pressure."""
+    from teleosand.sim import ConstantRemovalRate
+
+    palm = Tool(RectangularPad(0.09, 0.06), OrbitalMotion(0.0008, 1466.0), E, T)
+    part = ConstantCurvaturePart(0.36, 0.16, 0.0, 4.0)
+    rate = 20e-6
+    r = simulate(part, straight_pass(0.02, 0.05, rate=50.0), ConstantRemovalRate(rate),
+                 tool=palm, preston=KP, grid=2e-3)  # fmt: skip
+    d = float(r.offset[0])
+    h = 2e-5
+    _, v = np.meshgrid(np.arange(-0.045 + h / 2, 0.045, h), np.arange(-0.03 + h / 2, 0.03, h))
+    area = ((d - 0.5 * 4.0 * v**2) > 0.0).sum() * h * h  # k1 = 4 /m across the travel
+    mean_pressure = float(r.force[0]) / area
+    assert mean_pressure == pytest.approx(rate / (KP * 0.0008 * 1466.0), rel=1e-3)

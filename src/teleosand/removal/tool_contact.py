@@ -13,16 +13,18 @@ by ``heading + alpha``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import brentq
 
 from . import _tool_kernels as _tk
 from .tool import RotaryMotion, RoundPad, Tool
 
-__all__ = ["PadGeometry", "offsets_for_forces", "pad_geometry"]
+__all__ = ["PadGeometry", "force_for_mean_rate", "offsets_for_forces", "pad_geometry"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,3 +136,52 @@ def offsets_for_forces(
         f, c1, c2, psi, al, pad.shape, pad.a, pad.b, pad.stiffness, pad.power
     )
     return offset, compression, case
+
+
+def force_for_mean_rate(g: float, k1: float, k2: float, beta: float, pad: PadGeometry) -> float:
+    """Contact force (N) whose contact carries ``g`` of the speed-weighted pressure per area.
+
+    ``g`` is the integral of ``p r^n`` over the contact divided by the contact's area (Pa,
+    or Pa m for a rotary tool, ``n = 1``): a removal rate per unit area over Preston's
+    coefficient and the speed factor ``c`` (thesis sec. 8.2.7 for any tool). The area is the
+    force's derivative in the offset over the stiffness, by central differences.
+
+    Parameters
+    ----------
+    g : float
+        Target, Pa (``n = 0``) or Pa m (``n = 1``), > 0.
+    k1, k2 : float
+        Principal curvatures, 1/m, ``k1 >= k2``.
+    beta : float
+        Angle from the k2 principal direction to the pad's length axis, rad.
+    pad : PadGeometry
+
+    Examples
+    --------
+    >>> from teleosand.removal import OrbitalMotion, RectangularPad, Tool
+    >>> palm = Tool(RectangularPad(0.1, 0.05), OrbitalMotion(0.001, 1200.0), 672e3, 0.009)
+    >>> round(force_for_mean_rate(2000.0, 0.0, 0.0, 0.0, pad_geometry(palm)), 6)  # p * area
+    10.0
+    """
+    A, B, C = _tk.quadric(k1, k2, beta)
+    onset, full = _tk.offset_limits(pad.shape, pad.a, pad.b, A, B, C)
+    s = pad.stiffness
+
+    def weighted(d: float, n: int) -> float:
+        return float(_tk.weighted_force(d, pad.shape, pad.a, pad.b, A, B, C, s, n, k1, k2, beta))
+
+    def excess(d: float) -> float:
+        h = 1e-6 * (d - onset)
+        area = (weighted(d + h, 0) - weighted(d - h, 0)) / (2.0 * h * s)
+        return weighted(d, pad.power) / area - g if area > 0.0 else -g
+
+    scale = max(full - onset, 1e-9)
+    step = max(2.0 * g / s, 1e-9) if pad.power == 0 else scale
+    hi = onset + step
+    while excess(hi) < 0.0:
+        hi += step
+        step *= 2.0
+        if not math.isfinite(hi):  # pragma: no cover - excess grows without bound
+            raise ValueError(f"no offset carries {g!r}")
+    d = brentq(excess, onset + 1e-9 * scale, hi, xtol=1e-15, rtol=1e-12)
+    return weighted(d, 0)

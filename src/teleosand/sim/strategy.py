@@ -30,6 +30,7 @@ from ..removal import (
     force_for_depth,
     force_for_depth_at_edge,
 )
+from ..removal.tool_contact import force_for_mean_rate, pad_geometry
 
 __all__ = [
     "ConstantForce",
@@ -274,7 +275,10 @@ class ConstantRemovalRate(Strategy):
     The force is chosen so that ``k_p * v * force / area = rate``: the mean contact pressure
     is held at ``rate / (k_p v)``, whatever the curvature does to the contact area. On a
     flat part (or any part of constant curvature) this is a constant force; unlike depth
-    control it ignores the travel speed.
+    control it ignores the travel speed. With any other tool the removal rate is that of the
+    abrasive's own speed over the contact, ``k_p * integral(p v) / area = rate``
+    (:func:`~teleosand.removal.tool_contact.force_for_mean_rate`): for a belt the speed
+    ``|v_b b + v_l t|`` depends on the travel, so the force does too.
 
     Parameters
     ----------
@@ -311,9 +315,7 @@ class ConstantRemovalRate(Strategy):
         tool: Tool | None = None,
     ) -> Array:
         if tool is not None:
-            raise FieldError(
-                "strategy", self.label, "a round orbital sander for a constant removal rate"
-            )
+            return _tool_rate_forces(state, tool, preston, self.rate)
         assert sander is not None
         assert speed_model is not None
         v = np.broadcast_to(
@@ -375,3 +377,23 @@ def angle_groups(alpha: Array, tool: Tool) -> list[tuple[Tool, NDArray[np.bool_]
         (replace(tool, shape=replace(tool.shape, angle=float(a))), alpha == a)
         for a in np.unique(alpha)
     ]
+
+
+def _tool_rate_forces(state: ToolState, tool: Tool, preston: Preston, rate: float) -> Array:
+    """A constant removal rate per unit contact area with any tool, sample by sample."""
+    if state.pad_angle is None:
+        raise FieldError("state.pad_angle", None, "each sample's angle to the pad, rad")
+    pad = pad_geometry(tool)
+    factor = np.empty(state.speed.shape)
+    for law_tool, group in angle_groups(state.pad_angle, tool):
+        factor[group] = ToolLaw(law_tool, preston).speed_factor(state.speed[group])
+    target = rate / (preston.coefficient * factor)
+    beta = state.heading + state.pad_angle
+    out = np.empty(state.speed.shape)
+    cache: dict[tuple[float, float, float, float], float] = {}
+    for i in np.ndindex(out.shape):
+        key = (float(target[i]), float(state.k1[i]), float(state.k2[i]), float(beta[i]))
+        if key not in cache:
+            cache[key] = force_for_mean_rate(*key, pad)
+        out[i] = cache[key]
+    return out
