@@ -3,6 +3,11 @@
 Runs the eight built-in Table 4.1 scenarios (four parts, constant force and depth control),
 measures the centreline's RMS variation over the span the pad centre passes, sets it beside
 the thesis's numbers and checks the contact cases that sec. 4.2-4.4 describe.
+
+``teleosand validate --tools`` runs the scenarios like Table 4.1 for the other tools
+(:data:`~teleosand.files.scenario.TOOL_VALIDATION`: a palm sander, a rotary polisher and a
+belt sander on a flat part and three curved ones) and sets depth control beside constant
+force with the same metric; there is no published reference for them.
 """
 
 from __future__ import annotations
@@ -14,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import FieldError
-from .files.scenario import TABLE_4_1, Scenario, load_builtin
+from .files.scenario import TABLE_4_1, TOOL_VALIDATION, Scenario, load_builtin
 from .removal import ContactCase
 from .sim import DepthControl, SimulationResult
 from .sim import metrics as m
@@ -24,12 +29,16 @@ __all__ = [
     "EXPECTED_CASES",
     "TOLERANCE",
     "Cell",
+    "ToolCell",
     "all_within",
     "promised_depth",
     "record",
     "run_table_4_1",
+    "run_tools",
     "table_text",
+    "tools_table_text",
     "write_figures",
+    "write_tool_figures",
 ]
 
 TOLERANCE = 0.03  # relative, per cell: the acceptance of issue 3
@@ -108,6 +117,7 @@ def record(scenario: Scenario, result: SimulationResult) -> dict[str, Any]:
     line = m.centreline_variation(result, where)
     out: dict[str, Any] = {
         "scenario": scenario.name,
+        "tool": scenario.tool_label,
         "part": scenario.part.label,
         "strategy": scenario.strategy.label,
         "part_label": scenario.part.label,
@@ -200,6 +210,9 @@ def table_text(cells: Sequence[Cell]) -> str:
             f"   (thesis cells {100 * theirs:+5.1f} %)"
         )
     lines.append("")
+    for label in dict.fromkeys(c.scenario.tool_label for c in cells):
+        lines.append(f"tool {label}")
+    lines.append("")
     n_ok = sum(c.within_tolerance for c in cells)
     lines.append(f"{n_ok} of {len(cells)} cells within {100 * TOLERANCE:g} % of the thesis.")
     wrong = [c.part for c in cells if c.cases_as_described is False]
@@ -257,3 +270,125 @@ def all_within(cells: Sequence[Cell]) -> bool:
 def _finite_or_none(x: float) -> float | None:
     """JSON has no NaN (a profile with no removal): map it to null."""
     return x if math.isfinite(x) else None
+
+
+# --- the other tools ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class ToolCell:
+    """One tool on one part: constant force and depth control, measured alike."""
+
+    tool: str
+    part: str
+    force: Cell
+    depth: Cell
+    mean_depth_error: float
+    """RMS of the depth controller's mean depth across the part over the depth it promises,
+    less 1, over the span less a pad's half-extent at each end (where every point is passed
+    by the whole pad on each pass)."""
+    force_inner: m.Variation
+    """Constant force's centreline variation over that inner region."""
+    depth_inner: m.Variation
+    """Depth control's centreline variation over that inner region."""
+
+    @property
+    def ratio(self) -> float:
+        """Depth control's RMS variation over constant force's."""
+        return self.depth.centreline.rms / self.force.centreline.rms
+
+
+def run_tools(
+    *,
+    grid: float | None = None,
+    overrides: Sequence[str] = (),
+    engine: Engine = "fast",
+    progress: Callable[[str], Callable[[int, int], None] | None] | None = None,
+) -> list[ToolCell]:
+    """Simulate the scenarios of :data:`~teleosand.files.scenario.TOOL_VALIDATION`."""
+    cells: dict[tuple[str, str, str], Cell] = {}
+    for tool, part, strategy, name in TOOL_VALIDATION:
+        scenario = load_builtin(name, overrides)
+        if grid is not None:
+            scenario = replace(scenario, grid=grid)
+        result = scenario.run(engine=engine, progress=progress(name) if progress else None)
+        where = m.region(result, "span")
+        cells[(tool, part, strategy)] = Cell(
+            part, strategy, scenario, result, where, m.centreline_variation(result, where)
+        )
+    out = []
+    for tool, part in dict.fromkeys((tool, part) for tool, part, _, _ in TOOL_VALIDATION):
+        depth = cells[(tool, part, "depth")]
+        target = promised_depth(depth.scenario)
+        assert target is not None
+        force = cells[(tool, part, "force")]
+        inner = m.region(depth.result, "span-less-radius")
+        error = m.mean_depth_error(depth.result, inner, target)
+        inner_force = m.centreline_variation(force.result, m.region(force.result, inner.name))
+        inner_depth = m.centreline_variation(depth.result, inner)
+        out.append(ToolCell(tool, part, force, depth, error, inner_force, inner_depth))
+    return out
+
+
+def tools_table_text(cells: Sequence[ToolCell]) -> str:
+    """The table of ``teleosand validate --tools``."""
+    lines = [
+        "Scenarios like thesis Table 4.1 for other tools (sec. 8.2.8): RMS variation of the",
+        "centreline depth, normalised to its maximum, about the maximum, over |x| <= A.",
+        "No published reference: depth control is set beside constant force.",
+        "",
+        f"{'':<18}{'over |x| <= A':^24}{'less a half-pad':^18}",
+        f"{'tool':<8}{'part':<10}{'force':>8}{'depth':>8}{'ratio':>8}{'force':>9}{'depth':>9}"
+        f"{'mean err':>10}   cases (depth control)",
+    ]
+    tools: dict[str, str] = {}
+    for c in cells:
+        tools.setdefault(c.tool, c.depth.scenario.tool_label)
+        lines.append(
+            f"{c.tool:<8}{c.part:<10}{c.force.centreline.rms:>8.4f}{c.depth.centreline.rms:>8.4f}"
+            f"{c.ratio:>8.3f}{c.force_inner.rms:>9.4f}{c.depth_inner.rms:>9.4f}"
+            f"{100 * c.mean_depth_error:>9.2f}%   {_cases(c.depth)}"
+        )
+    lines.append("")
+    lines += [
+        "force, depth: RMS variation under constant force and depth control, over the span",
+        "the pad centre passes and over it less the pad's half-extent along x at each end",
+        "(where the whole pad passes every point each way); ratio: depth over force, span;",
+        "mean err: RMS error of depth control's mean depth across the part against the",
+        "depth it promises, over the span less a half-pad.",
+    ]
+    lines.append("")
+    for tool, label in tools.items():
+        lines.append(f"{tool:<8}{label}")
+    return "\n".join(lines)
+
+
+def write_tool_figures(cells: Sequence[ToolCell], folder: str | Path) -> list[Path]:
+    """One PNG per tool: depth maps under constant force and depth control and the
+    centreline profiles, one row per part.
+
+    Raises
+    ------
+    MissingExtraError
+        matplotlib is not installed (the ``plots`` extra); nothing is written.
+    """
+    from .sim import plots  # matplotlib: the [plots] extra
+
+    out = Path(folder)
+    by_tool: dict[str, list[ToolCell]] = {}
+    for c in cells:
+        by_tool.setdefault(c.tool, []).append(c)
+    written = []
+    for tool, group in by_tool.items():
+        rows = [
+            (
+                c.force.scenario.part.label,
+                (c.force.scenario.strategy.label, c.force.result),
+                (c.depth.scenario.strategy.label, c.depth.result),
+                c.force.region,
+            )
+            for c in group
+        ]
+        title = group[0].depth.scenario.tool_label
+        written.append(plots.plot_tool_comparison(rows, out / f"tools-{tool}.png", title))
+    return written

@@ -195,3 +195,104 @@ def test_a_scenario_may_let_the_pad_over_the_ends(tmp_path: Path) -> None:
     # over the end the same force presses on less of the pad: 15 % over, 9 % less area
     assert r.offset.max() > 1.08 * r.offset.min()
     assert _error(tmp_path, GOOD, "part.max_overhang=1.5").name == "part.max_overhang"
+
+
+TOOL_GOOD = """\
+name = "palm test"
+preset = "palm-quarter-sheet"
+grid = "2mm"
+
+[part]
+kind = "flat"
+length = "400mm"
+width = "150mm"
+
+[trajectory]
+kind = "sinusoid"
+amplitude = "100mm"
+period = "4s"
+periods = 1
+sample_rate = "50Hz"
+
+[strategy]
+kind = "depth"
+depth = "5um"
+"""
+
+BELT_TABLE = """
+[tool]
+shape = "rectangle"
+length = "150mm"
+width = "75mm"
+angle = "90deg"
+kind = "belt"
+belt_speed = "5m/s"
+pad_modulus = "672kPa"
+pad_thickness = "9mm"
+"""
+
+
+def test_a_scenario_names_a_tool_preset(tmp_path: Path) -> None:
+    from teleosand.removal import OrbitalMotion, RectangularPad
+
+    s = load_scenario(_write(tmp_path, TOOL_GOOD))
+    assert isinstance(s.preset.tool.shape, RectangularPad)
+    assert isinstance(s.preset.tool.kind, OrbitalMotion)
+    assert s.tool_label.startswith("palm-quarter-sheet: orbital")
+    r = s.run()
+    assert r.info["tool"].endswith("114 x 102 mm pad at 0 deg")
+    assert r.depth.max() > 0.0
+
+
+def test_a_tool_table_replaces_the_presets_tool_and_keeps_its_coefficient(
+    tmp_path: Path,
+) -> None:
+    from teleosand.removal import BeltMotion
+
+    s = load_scenario(_write(tmp_path, TOOL_GOOD + BELT_TABLE))
+    assert isinstance(s.preset.tool.kind, BeltMotion)
+    assert s.preset.tool.shape.angle == pytest.approx(math.pi / 2)  # type: ignore[union-attr]
+    assert s.preset.preston.coefficient == pytest.approx(1.362e-9)
+    assert "with a [tool] table" in s.tool_label
+    text = TOOL_GOOD.replace('preset = "palm-quarter-sheet"\n', "preston = 2e-9\n") + BELT_TABLE
+    s = load_scenario(_write(tmp_path, text))
+    assert s.preset.preston.coefficient == 2e-9
+    assert s.tool_label.startswith("[tool] table: belt 5 m/s")
+
+
+def test_orientation_turns_the_presets_pad_on_the_part(tmp_path: Path) -> None:
+    s = load_scenario(_write(tmp_path, TOOL_GOOD), ["orientation=30deg"])
+    assert s.preset.tool.shape.angle == pytest.approx(math.radians(30))  # type: ignore[union-attr]
+    assert "at 30 deg" in s.run().info["tool"]
+
+
+@pytest.mark.parametrize(
+    ("text", "overrides", "field"),
+    [
+        (TOOL_GOOD, ["speed_model=elliptic"], "speed_model"),
+        (TOOL_GOOD, ["part.max_overhang=0.2"], "part.max_overhang"),
+        (TOOL_GOOD, ["preset=rotary-polisher-125", "orientation=10deg"], "orientation"),
+        (TOOL_GOOD + BELT_TABLE, ["orientation=10deg"], "orientation"),
+        (TOOL_GOOD + BELT_TABLE, ["preset="], "preston"),
+        (TOOL_GOOD, ["preset="], "preset"),
+        (TOOL_GOOD + BELT_TABLE, ["tool.belt_speed=5mm"], "tool.belt_speed"),
+        (TOOL_GOOD, ["part.width=100mm"], "trajectory"),  # the 102 mm pad does not fit
+    ],
+)
+def test_tool_errors_name_the_field(
+    tmp_path: Path, text: str, overrides: list[str], field: str
+) -> None:
+    err = _error(tmp_path, text, *overrides)
+    assert err.name == field, str(err)
+
+
+def test_the_tool_scenarios_are_built_in() -> None:
+    from teleosand.files.scenario import TOOL_VALIDATION
+
+    names = builtin_names()
+    assert len(TOOL_VALIDATION) == 24
+    for tool, _, _, name in TOOL_VALIDATION:
+        assert name in names
+        s = load_builtin(name)
+        preset = {"palm": "palm-quarter-sheet", "rotary": "rotary-polisher-125", "belt": "belt-75"}
+        assert s.preset.name == preset[tool]

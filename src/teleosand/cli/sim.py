@@ -54,13 +54,16 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
     Run the eight Table 4.1 scenarios (four parts, constant force and depth control), print
     them beside the thesis's numbers and write figures. Exits 1 if a cell is more than 3 % off
-    or the contact cases differ from the thesis's account.
+    or the contact cases differ from the thesis's account. With --tools, run the scenarios
+    like Table 4.1 for a palm sander, a rotary polisher and a belt sander instead.
     """
     from tqdm import tqdm
 
     from .. import validation
     from ..files.scenario import TABLE_4_1
 
+    if args.tools:
+        return _validate_tools(args)
     with _progress_bars(not args.no_progress) as make:
         overall = tqdm(
             total=len(TABLE_4_1),
@@ -106,6 +109,33 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0 if validation.all_within(cells) else 1
 
 
+def _validate_tools(args: argparse.Namespace) -> int:
+    """``validate --tools``: the table of depth control against constant force per tool."""
+    from .. import validation
+
+    with _progress_bars(not args.no_progress) as make:
+        cells = validation.run_tools(
+            grid=args.grid, overrides=args.set, engine=args.engine, progress=make
+        )
+    print(validation.tools_table_text(cells))
+    if not args.no_figures:
+        try:
+            written = validation.write_tool_figures(cells, args.out)
+        except MissingExtraError as err:
+            print(f"\nfigures skipped: {err}")
+        else:
+            print(f"\n{len(written)} figures in {args.out}/")
+    if args.json:
+        records = []
+        for c in cells:
+            for cell in (c.force, c.depth):
+                rec = validation.record(cell.scenario, cell.result)
+                rec.update(tool=c.tool, tool_label=cell.scenario.tool_label)
+                records.append(rec)
+        _write_json(args.json, records)
+    return 0
+
+
 def _load_any_scenario(name: str, overrides: Sequence[str]) -> Any:
     from ..files.scenario import builtin_names, load_builtin, load_scenario
 
@@ -135,6 +165,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         result = scenario.run(engine=args.engine, progress=make(scenario.name))
     rec = validation.record(scenario, result)
     print(f"scenario     {scenario.name}" + (f" ({scenario.source})" if scenario.source else ""))
+    print(f"{'tool':<13}{scenario.tool_label}")
     for key in ("part", "trajectory", "strategy"):
         print(f"{key:<13}{rec[key]}")
     if scenario.actuation is not None:
@@ -227,6 +258,11 @@ def add_parsers(sub: Any) -> None:
         help="folder for the PNG figures (default out/validate)",
     )
     p.add_argument("--no-figures", action="store_true", help="do not draw figures")
+    p.add_argument(
+        "--tools",
+        action="store_true",
+        help="the scenarios like Table 4.1 for a palm, a rotary and a belt sander instead",
+    )
     _add_run_arguments(p)
     p = command(sub, "simulate", _cmd_simulate)
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file or built-in name")

@@ -1,6 +1,6 @@
 """Scenario files: a simulation described in TOML, with units written out.
 
-A scenario names a preset (sander and Preston coefficient), a part, a trajectory, a
+A scenario names a preset (a tool and a Preston coefficient), a part, a trajectory, a
 strategy and, optionally, the actuation's non-idealities, the metric region and a reference
 result. Every dimensional value is a string with its unit (``"104mm"``, ``"4s"``,
 ``"18.5N"``, ``"10um"``, ``"2/m"``), parsed here, at the edge, by the one reader of
@@ -13,8 +13,19 @@ diameter (a plain number, 0 by default) that may hang over the part's ends (see
 numbers and wrong units, non-finite values and a trajectory that takes the pad off the part
 raise :class:`~teleosand.errors.FieldError` naming the field (``part.length``) and the file.
 
-The scenarios of thesis Table 4.1 ship in ``teleosand/files/scenarios/``; see
-:func:`builtin_names`.
+**The tool.** ``preset = "..."`` names a built-in preset (the thesis's round orbital sanders,
+``palm-quarter-sheet``, ``rotary-polisher-125``, ``belt-75``); a ``[tool]`` table
+(:func:`teleosand.files.tool.read_tool`) describes a tool instead, and with a preset it
+replaces the preset's tool while the preset still gives the Preston coefficient. A top-level
+``preston`` (a plain number, m s^2/kg) gives or replaces the coefficient; without a preset it
+is required. A rectangular pad's orientation on the part is the table's ``angle``, read as
+the angle from the part's x axis to the pad's length axis (the pad holds it while it moves;
+see :func:`teleosand.sim.simulate`); with a preset's tool, ``orientation = "30deg"`` at the
+top level sets it. ``speed_model`` (``"orbit"``, ``"elliptic"``, ``"pad-rotation"``) and
+``part.max_overhang`` are for round orbital sanders only; another tool's kind says its speed.
+
+The scenarios of thesis Table 4.1 ship in ``teleosand/files/scenarios/``, with scenarios like
+them for the other tools (``tools-*``); see :func:`builtin_names`.
 
 Examples
 --------
@@ -35,7 +46,15 @@ from typing import Any
 
 from ..errors import FieldError, InvalidParameterError
 from ..parts import Part
-from ..removal import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel
+from ..removal import (
+    EllipticSpeed,
+    OrbitSpeed,
+    PadRotationSpeed,
+    Preston,
+    RectangularPad,
+    SpeedModel,
+    Tool,
+)
 from ..sim import (
     Actuation,
     ConstantForce,
@@ -49,15 +68,17 @@ from ..sim import (
     TrapezoidalMotion,
     simulate,
 )
-from ..sim.engine import Engine, check_on_part
+from ..sim.engine import Engine, check_on_part, check_tool_on_part, tool_label
 from ..sim.metrics import REGION_NAMES
 from .part import parse_part, read_part
 from .presets import Preset, load_preset, preset_names
 from .reader import Fields, parse_toml, read_text, read_toml
+from .tool import read_tool
 from .units import parse_quantity
 
 __all__ = [
     "TABLE_4_1",
+    "TOOL_VALIDATION",
     "Reference",
     "Scenario",
     "builtin_names",
@@ -76,6 +97,15 @@ TABLE_4_1: tuple[tuple[str, str, str], ...] = tuple(
 )
 
 
+# (tool, part, strategy, built-in scenario) of the scenarios like Table 4.1 for the other tools.
+TOOL_VALIDATION: tuple[tuple[str, str, str, str], ...] = tuple(
+    (tool, part, strategy, f"tools-{tool}-{part}-{strategy}")
+    for tool in ("palm", "rotary", "belt")
+    for part in ("flat", "convex", "gentle", "cylinder")
+    for strategy in ("force", "depth")
+)
+
+
 @dataclass(frozen=True, slots=True)
 class Reference:
     """A published result the scenario should reproduce: the RMS variation of the
@@ -87,7 +117,12 @@ class Reference:
 
 @dataclass(frozen=True, slots=True)
 class Scenario:
-    """A simulation, fully described (SI units inside)."""
+    """A simulation, fully described (SI units inside).
+
+    ``preset`` holds the tool that runs (a ``[tool]`` table's, or the named preset's) and the
+    Preston coefficient; ``speed_model`` is that of a round orbital sander (another tool's
+    kind gives its own speed).
+    """
 
     name: str
     description: str
@@ -112,6 +147,21 @@ class Scenario:
         progress: Callable[[int, int], None] | None = None,
     ) -> SimulationResult:
         """Simulate the scenario (see :func:`teleosand.sim.simulate`)."""
+        tool = self.preset.tool
+        if not tool.is_round_orbital:
+            return simulate(
+                self.part,
+                self.trajectory,
+                self.strategy,
+                tool=tool,
+                preston=self.preset.preston,
+                grid=self.grid,
+                actuation=self.actuation,
+                engine=engine,
+                centreline_only=centreline_only,
+                progress=progress,
+                info={"scenario": self.name, "preset": self.preset.name},
+            )
         return simulate(
             self.part,
             self.trajectory,
@@ -127,6 +177,11 @@ class Scenario:
             info={"scenario": self.name, "preset": self.preset.name},
             max_overhang=self.max_overhang,
         )
+
+    @property
+    def tool_label(self) -> str:
+        """What runs: the preset's name (or "[tool] table") and the tool's description."""
+        return f"{self.preset.name}: {tool_label(self.preset.tool)}"
 
 
 def _trajectory(t: Fields, base: Path | None) -> Trajectory:
@@ -214,6 +269,45 @@ def _speed_model(t: Fields) -> SpeedModel:
     return EllipticSpeed() if kind == "elliptic" else OrbitSpeed()
 
 
+def _preset(top: Fields) -> Preset:
+    """The tool and Preston coefficient: the preset, its tool replaced by a ``[tool]`` table,
+    its coefficient by ``preston``; the pad's ``orientation`` on the part."""
+    named = load_preset(top.text("preset", choices=preset_names())) if top.has("preset") else None
+    has_table = top.has("tool")
+    if named is None and not has_table:
+        raise top.error("preset", None, f"a preset ({', '.join(preset_names())}) or a [tool] table")
+    if has_table:
+        tool = read_tool(top.sub("tool"))
+    else:
+        assert named is not None
+        tool = named.tool
+    if top.has("preston"):
+        preston = Preston(top.number("preston", low=0.0, strict=True))
+    elif named is not None:
+        preston = named.preston
+    else:
+        raise top.error("preston", None, "a Preston coefficient in m s^2/kg (e.g. 1.362e-9) "
+                        "with a [tool] table and no preset")  # fmt: skip
+    if top.has("orientation"):
+        if has_table:
+            raise top.error("orientation", top.raw("orientation"), "absent with a [tool] table "
+                            "(its angle is the pad's orientation on the part)")  # fmt: skip
+        if not isinstance(tool.shape, RectangularPad):
+            raise top.error("orientation", top.raw("orientation"), "absent for a round pad")
+        angle = top.quantity("orientation", "rad")
+        tool = Tool(
+            RectangularPad(tool.shape.length, tool.shape.width, angle),
+            tool.kind,
+            tool.pad_modulus,
+            tool.pad_thickness,
+            tool.max_compression_fraction,
+        )
+    if named is not None and not has_table:
+        return Preset(named.name, named.description, tool, preston)
+    label = f"{named.name} with a [tool] table" if named is not None else "[tool] table"
+    return Preset(label, "", tool, preston)
+
+
 def parse_scenario(
     data: Mapping[str, Any], *, source: str | None = None, base: Path | None = None
 ) -> Scenario:
@@ -226,8 +320,12 @@ def parse_scenario(
     try:
         name = top.text("name")
         description = top.text("description", "")
-        preset = load_preset(top.text("preset", choices=preset_names()))
+        preset = _preset(top)
         grid = top.quantity("grid", "m", "0.25mm")
+        round_orbital = preset.tool.is_round_orbital
+        if not round_orbital and top.has("speed_model"):
+            allowed = "absent for this tool (its kind gives the abrasive speed)"
+            raise top.error("speed_model", top.raw("speed_model"), allowed)
         speed_model = _speed_model(top)
         part_table = top.sub("part")
         part = read_part(part_table, base)
@@ -236,6 +334,9 @@ def parse_scenario(
             raise part_table.error(
                 "max_overhang", overhang, ">= 0 and < 1 (a share of the pad's diameter)"
             )
+        if overhang > 0.0 and not round_orbital:
+            allowed = "0 for this tool (the cut contact over an end: round orbital pads only)"
+            raise part_table.error("max_overhang", overhang, allowed)
         part_table.finish()
         trajectory = _trajectory(top.sub("trajectory"), base)
         strategy = _strategy(top.sub("strategy"))
@@ -252,7 +353,10 @@ def parse_scenario(
             reference = Reference(ref.number("rms"), ref.text("source", ""))
             ref.finish()
         top.finish()
-        check_on_part(part, trajectory.samples(), preset.sander.pad_radius, overhang)
+        if round_orbital:
+            check_on_part(part, trajectory.samples(), preset.sander.pad_radius, overhang)
+        else:
+            check_tool_on_part(part, trajectory.samples(), preset.tool)
     except FieldError as err:
         if err.source is None and source is not None:
             raise FieldError(err.name, err.value, err.allowed, source=source) from None

@@ -21,7 +21,13 @@ with optional_imports("plots"):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-__all__ = ["plot_centrelines", "plot_depth_maps", "plot_forces", "plot_mean_depths"]
+__all__ = [
+    "plot_centrelines",
+    "plot_depth_maps",
+    "plot_forces",
+    "plot_mean_depths",
+    "plot_tool_comparison",
+]
 
 Labelled = Sequence[tuple[str, SimulationResult]]
 
@@ -127,3 +133,46 @@ def plot_forces(results: Labelled, path: str | Path, title: str = "") -> Path:
     return _finish_line_plot(
         fig, ax, path, title, "t (s)", "contact force (N)", markerscale=4, loc="lower right"
     )
+
+
+def plot_tool_comparison(
+    rows: Sequence[tuple[str, tuple[str, SimulationResult], tuple[str, SimulationResult], Region]],
+    path: str | Path,
+    title: str = "",
+) -> Path:
+    """Constant force against depth control, one row per part: the two depth maps (one
+    colour scale per row) and the two centrelines, each normalised to its maximum in the
+    region (shaded), as thesis Table 4.1 measures them.
+
+    ``rows`` holds ``(part label, (label, force result), (label, depth result), region)``.
+    """
+    fig = Figure(figsize=(13.0, 2.3 * len(rows) + 0.7), layout="constrained")
+    axes = fig.subplots(len(rows), 3, squeeze=False, width_ratios=(1.0, 1.0, 0.9))
+    for (part, force, depth, where), (ax_f, ax_d, ax_c) in zip(rows, axes, strict=True):
+        top = max(float(force[1].depth.max()), float(depth[1].depth.max())) * 1e6
+        image = None
+        for ax, (label, r) in ((ax_f, force), (ax_d, depth)):
+            extent = (r.x[0] * 1e3, r.x[-1] * 1e3, r.y[0] * 1e3, r.y[-1] * 1e3)
+            image = ax.imshow(
+                r.depth * 1e6, origin="lower", extent=extent, aspect="equal", cmap="viridis",
+                vmin=0.0, vmax=top,
+            )  # fmt: skip
+            ax.set_title(f"{part}\n{label}", fontsize=8)
+            ax.set_ylabel("y (mm)", fontsize=8)
+            ax.tick_params(labelsize=7)
+        assert image is not None
+        fig.colorbar(image, ax=[ax_f, ax_d], label="depth (um)", shrink=0.9)
+        ax_c.axvspan(where.x_min * 1e3, where.x_max * 1e3, color="0.92")
+        for (label, r), style in ((force, "-"), (depth, "--")):
+            inside = (r.x >= where.x_min - 1e-9) & (r.x <= where.x_max + 1e-9)
+            peak = float(r.centreline[inside].max()) or 1.0
+            ax_c.plot(r.x * 1e3, r.centreline / peak, style, label=label)
+        ax_c.set_ylim(0.0, 1.05)
+        ax_c.set_ylabel("depth / max", fontsize=8)
+        ax_c.tick_params(labelsize=7)
+        ax_c.legend(fontsize=7, loc="best")
+    for ax in axes[-1]:
+        ax.set_xlabel("x (mm)", fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
