@@ -296,3 +296,25 @@ def test_the_tool_scenarios_are_built_in() -> None:
         s = load_builtin(name)
         preset = {"palm": "palm-quarter-sheet", "rotary": "rotary-polisher-125", "belt": "belt-75"}
         assert s.preset.name == preset[tool]
+
+
+def test_a_round_orbital_tool_table_brings_its_own_speed_model(tmp_path: Path) -> None:
+    from teleosand.removal import PadRotationSpeed
+
+    table = """
+[tool]
+shape = "round"
+diameter = "57mm"
+kind = "orbital"
+eccentricity = "4.7mm"
+orbital_speed = "350rad/s"
+pad_speed = "40rad/s"
+pad_modulus = "672kPa"
+pad_thickness = "9mm"
+"""
+    s = load_scenario(_write(tmp_path, GOOD + table))
+    assert s.speed_model == PadRotationSpeed(40.0)
+    err = _error(
+        tmp_path, GOOD.replace('grid = "1mm"', 'grid = "1mm"\nspeed_model = "orbit"') + table
+    )
+    assert err.name == "speed_model"

@@ -22,7 +22,8 @@ is required. A rectangular pad's orientation on the part is the table's ``angle`
 the angle from the part's x axis to the pad's length axis (the pad holds it while it moves;
 see :func:`teleosand.sim.simulate`); with a preset's tool, ``orientation = "30deg"`` at the
 top level sets it. ``speed_model`` (``"orbit"``, ``"elliptic"``, ``"pad-rotation"``) and
-``part.max_overhang`` are for round orbital sanders only; another tool's kind says its speed.
+``part.max_overhang`` are for round orbital sanders only; another tool's kind says its speed,
+as a ``[tool]`` table's orbital kind does (``pad_speed``, ``travel``).
 
 The scenarios of thesis Table 4.1 ship in ``teleosand/files/scenarios/``, with scenarios like
 them for the other tools (``tools-*``); see :func:`builtin_names`.
@@ -48,6 +49,7 @@ from ..errors import FieldError, InvalidParameterError
 from ..parts import Part
 from ..removal import (
     EllipticSpeed,
+    OrbitalMotion,
     OrbitSpeed,
     PadRotationSpeed,
     Preston,
@@ -323,10 +325,15 @@ def parse_scenario(
         preset = _preset(top)
         grid = top.quantity("grid", "m", "0.25mm")
         round_orbital = preset.tool.is_round_orbital
-        if not round_orbital and top.has("speed_model"):
+        from_table = top.has("tool")
+        if (from_table or not round_orbital) and top.has("speed_model"):
             allowed = "absent for this tool (its kind gives the abrasive speed)"
             raise top.error("speed_model", top.raw("speed_model"), allowed)
-        speed_model = _speed_model(top)
+        kind = preset.tool.kind
+        if from_table and isinstance(kind, OrbitalMotion):
+            speed_model = kind.speed_model  # pad_speed and travel of the table's tool
+        else:
+            speed_model = _speed_model(top)
         part_table = top.sub("part")
         part = read_part(part_table, base)
         overhang = part_table.number("max_overhang", 0.0, low=0.0)

@@ -16,6 +16,14 @@ Engines: ``"reference"`` evaluates the pressure over the whole grid at every sam
 others; ``"window"`` does the same on the pad's bounding box only; ``"fast"`` (the default)
 visits only the points under the pad in compiled code. All three give the same depth map to
 the last bit (pad-varying speed models run ``"window"`` when ``"fast"`` is asked for).
+
+Any other :class:`~teleosand.removal.Tool` (``simulate(..., tool=...)``): the pressure
+``s * max(0, d - q)`` over the pad's own shape, held at its orientation on the part, times the
+abrasive speed of its kind (``omega r`` per point for a rotary tool, constant over the pad for
+a palm sander or a belt, whose speed depends on each sample's angle to the travel); the
+offsets come from :mod:`teleosand.removal.tool_contact`. The compiled engine and the
+straightforward one agree there to rounding (the quadric is written in the pad frame in one,
+in the principal frame in the other).
 """
 
 from __future__ import annotations
@@ -356,6 +364,15 @@ def simulate(
     ...              sander=pad, preston=1.362e-9, grid=1e-3)
     >>> r.depth.shape, round(float(r.depth.max()) * 1e6, 2)  # um
     ((91, 301), 26.6)
+
+    Any tool; a rectangular pad's ``angle`` is its orientation on the part:
+
+    >>> from teleosand.removal import BeltMotion, RectangularPad, Tool
+    >>> belt = Tool(RectangularPad(0.15, 0.075, angle=0.0), BeltMotion(5.0), 672e3, 0.009)
+    >>> r = simulate(FlatPart(0.4, 0.1), Sinusoid(0.12, 4.0, 1, 200.0), ConstantForce(20.0),
+    ...              tool=belt, preston=1.362e-9, grid=1e-3)
+    >>> r.info["tool"], round(float(r.depth.max()) * 1e6, 2)  # um
+    ('belt 5 m/s, 150 x 75 mm pad at 0 deg', 28.15)
     """
     spacing = positive("grid", grid, "m")
     if engine not in ("fast", "window", "reference"):
