@@ -664,9 +664,8 @@ def check_tool_on_part(part: Part, samples: Samples, tool: Tool) -> None:
     The pad is held at its orientation on the part (see :func:`simulate`); its whole
     footprint must stay on the part at every sample.
     """
-    if tool.is_round_orbital or not isinstance(tool.shape, RectangularPad):
-        radius = tool.shape.radius if not isinstance(tool.shape, RectangularPad) else 0.0
-        check_on_part(part, samples, radius)
+    if not isinstance(tool.shape, RectangularPad):
+        check_on_part(part, samples, tool.shape.radius)
         return
     hx, hy = _footprint(tool)
     tol = 1e-9 * max(part.length, part.width)  # as Part.contains forgives
