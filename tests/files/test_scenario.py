@@ -260,8 +260,8 @@ def test_a_tool_table_replaces_the_presets_tool_and_keeps_its_coefficient(
     assert s.tool_label.startswith("[tool] table: belt 5 m/s")
 
 
-def test_orientation_turns_the_presets_pad_on_the_part(tmp_path: Path) -> None:
-    s = load_scenario(_write(tmp_path, TOOL_GOOD), ["orientation=30deg"])
+def test_pad_orientation_turns_the_presets_pad_on_the_part(tmp_path: Path) -> None:
+    s = load_scenario(_write(tmp_path, TOOL_GOOD), ["pad_orientation=30deg"])
     assert s.preset.tool.shape.angle == pytest.approx(math.radians(30))  # type: ignore[union-attr]
     assert "at 30 deg" in s.run().info["tool"]
 
@@ -271,8 +271,8 @@ def test_orientation_turns_the_presets_pad_on_the_part(tmp_path: Path) -> None:
     [
         (TOOL_GOOD, ["speed_model=elliptic"], "speed_model"),
         (TOOL_GOOD, ["part.max_overhang=0.2"], "part.max_overhang"),
-        (TOOL_GOOD, ["preset=rotary-polisher-125", "orientation=10deg"], "orientation"),
-        (TOOL_GOOD + BELT_TABLE, ["orientation=10deg"], "orientation"),
+        (TOOL_GOOD, ["preset=rotary-polisher-125", "pad_orientation=10deg"], "pad_orientation"),
+        (TOOL_GOOD + BELT_TABLE, ["pad_orientation=10deg"], "pad_orientation"),
         (TOOL_GOOD + BELT_TABLE, ["preset="], "preston"),
         (TOOL_GOOD, ["preset="], "preset"),
         (TOOL_GOOD + BELT_TABLE, ["tool.belt_speed=5mm"], "tool.belt_speed"),

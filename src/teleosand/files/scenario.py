@@ -20,10 +20,11 @@ replaces the preset's tool while the preset still gives the Preston coefficient.
 ``preston`` (a plain number, m s^2/kg) gives or replaces the coefficient; without a preset it
 is required. A rectangular pad's orientation on the part is the table's ``angle``, read as
 the angle from the part's x axis to the pad's length axis (the pad holds it while it moves;
-see :func:`teleosand.sim.simulate`); with a preset's tool, ``orientation = "30deg"`` at the
-top level sets it. ``speed_model`` (``"orbit"``, ``"elliptic"``, ``"pad-rotation"``) and
-``part.max_overhang`` are for round orbital sanders only; another tool's kind says its speed,
-as a ``[tool]`` table's orbital kind does (``pad_speed``, ``travel``).
+see :func:`teleosand.sim.simulate`); with a preset's tool, ``pad_orientation = "30deg"`` at
+the top level sets it (the key the controller configuration uses for the same thing).
+``speed_model`` (``"orbit"``, ``"elliptic"``, ``"pad-rotation"``) and ``part.max_overhang``
+are for round orbital sanders only; another tool's kind says its speed, as a ``[tool]``
+table's orbital kind does (``pad_speed``, ``travel``).
 
 The scenarios of thesis Table 4.1 ship in ``teleosand/files/scenarios/``, with scenarios like
 them for the other tools (``tools-*``); see :func:`builtin_names`.
@@ -273,7 +274,7 @@ def _speed_model(t: Fields) -> SpeedModel:
 
 def _preset(top: Fields) -> Preset:
     """The tool and Preston coefficient: the preset, its tool replaced by a ``[tool]`` table,
-    its coefficient by ``preston``; the pad's ``orientation`` on the part."""
+    its coefficient by ``preston``; the pad's ``pad_orientation`` on the part."""
     named = load_preset(top.text("preset", choices=preset_names())) if top.has("preset") else None
     has_table = top.has("tool")
     if named is None and not has_table:
@@ -290,13 +291,15 @@ def _preset(top: Fields) -> Preset:
     else:
         raise top.error("preston", None, "a Preston coefficient in m s^2/kg (e.g. 1.362e-9) "
                         "with a [tool] table and no preset")  # fmt: skip
-    if top.has("orientation"):
+    if top.has("pad_orientation"):
         if has_table:
-            raise top.error("orientation", top.raw("orientation"), "absent with a [tool] table "
-                            "(its angle is the pad's orientation on the part)")  # fmt: skip
+            raise top.error(
+                "pad_orientation", top.raw("pad_orientation"),
+                "absent with a [tool] table (its angle is the pad's orientation on the part)",
+            )  # fmt: skip
         if not isinstance(tool.shape, RectangularPad):
-            raise top.error("orientation", top.raw("orientation"), "absent for a round pad")
-        angle = top.quantity("orientation", "rad")
+            raise top.error("pad_orientation", top.raw("pad_orientation"), "absent for a round pad")
+        angle = top.quantity("pad_orientation", "rad")
         tool = Tool(
             RectangularPad(tool.shape.length, tool.shape.width, angle),
             tool.kind,
