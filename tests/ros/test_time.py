@@ -225,6 +225,22 @@ def test_a_misspelt_parameter_is_refused_and_does_not_block_the_next_start(ros: 
     ros.wait_line(good, "teleosand controller at 100 Hz")
 
 
+def test_a_refused_nested_parameter_leaves_no_empty_table_to_refuse_the_next_start(
+    ros: Ros,
+) -> None:
+    # `_tool/belt_speed:=5` alone is no tool (a [tool] table needs its shape): refused. Its
+    # removal must take the `~tool` namespace it created with it, or the empty table left on
+    # the server reads as a [tool] table without a shape and refuses every later start.
+    ros.roscore()
+    bad = ros.controller("_preset:=belt-75", "_tool/belt_speed:=5m/s", name="controller-tool")
+    ros.wait_exit(bad, 30.0)
+    assert bad.popen.returncode == 2
+    assert "~tool/shape" in bad.text(), bad.text()[-2000:]
+    assert not ros.has_param("/teleosand_controller/tool")
+    good = ros.controller("_preset:=belt-75")
+    ros.wait_line(good, "teleosand controller at 100 Hz", 120.0)
+
+
 def test_a_recorded_session_played_with_its_clock_gives_fresh_inputs_and_distinct_ticks(
     ros: Ros,
 ) -> None:

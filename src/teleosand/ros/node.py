@@ -678,6 +678,15 @@ def run_node(name: str, ros_args: Sequence[str], build: Callable[[], _Spinning])
         for param in command_line_params(ros_args):
             with contextlib.suppress(KeyError):
                 rospy.delete_param(param)
+            # `_tool/x:=...` also made the namespace `~tool`; left empty, it would read as a
+            # table of its own (an empty [tool] refuses every later start)
+            parent = param.rpartition("/")[0]
+            while parent not in ("", "~"):
+                with contextlib.suppress(KeyError):
+                    if rospy.get_param(parent) != {}:
+                        break
+                    rospy.delete_param(parent)
+                parent = parent.rpartition("/")[0]
         rospy.signal_shutdown(str(err))
         raise
     node.spin()
