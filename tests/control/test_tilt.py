@@ -290,5 +290,5 @@ def test_the_config_file_reads_the_moments_and_a_fixed_tilt() -> None:
     assert parse_controller_config('moments = "measured"').moments == "measured"
     with pytest.raises(InvalidParameterError, match=r"c\.toml: moments"):
         parse_controller_config('moments = "guessed"', source="c.toml")
-    with pytest.raises(InvalidParameterError, match=r"c\.toml: tilt"):
+    with pytest.raises(InvalidParameterError, match=r"c\.toml: tilt.*must be absent"):
         parse_controller_config('tilt = ["1deg", "0deg"]', source="c.toml")

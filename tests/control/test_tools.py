@@ -78,8 +78,13 @@ def test_a_sander_and_its_round_orbital_tool_command_the_same_forces() -> None:
 
 def test_the_sander_of_another_tool_is_refused_with_the_reason() -> None:
     cfg = ControllerConfig(PALM, KP)
-    with pytest.raises(InvalidParameterError, match="round orbital sander"):
+    with pytest.raises(InvalidParameterError, match="round orbital sander") as err:
         _ = cfg.sander
+    # the tool in words, not its dataclass's repr, and what to choose instead
+    text = str(err.value)
+    assert "'a 114 x 102 mm rectangular orbital pad'" in text, text
+    assert "Tool(" not in text, text
+    assert "thesis-curved" in text, text
     assert cfg.pad_radius is None
     assert ControllerConfig(DISK, KP).pad_radius == 0.0625
 

@@ -293,7 +293,9 @@ class ControllerConfig:
         if self.tilt is not None:
             if self.moments != "tilt":
                 raise InvalidParameterError(
-                    "tilt", self.tilt, "None unless moments = 'tilt' (a fixed tilt of the pad)"
+                    "tilt",
+                    self.tilt,
+                    "absent (None) unless moments = 'tilt' (a fixed tilt of the pad)",
                 )
             try:
                 tx, ty = (float(x) for x in self.tilt)
@@ -339,7 +341,10 @@ class ControllerConfig:
         assert isinstance(tool, Tool)
         if not tool.is_round_orbital:
             raise InvalidParameterError(
-                "tool", tool, "a round orbital sander here (this needs the round pad's law)"
+                "tool",
+                _described(tool),
+                "a round orbital sander here (this needs the round pad's law), e.g. the "
+                "preset 'thesis-curved' or 'thesis-flat'",
             )
         return tool.as_sander()
 
@@ -391,3 +396,14 @@ class ControllerConfig:
         (True, False, True, False)
         """
         return -self.max_future <= age <= self.max_input_age
+
+
+def _described(tool: Tool) -> str:
+    """The tool in words, for messages: ``"a 114 x 102 mm rectangular orbital pad"``."""
+    shape = tool.shape
+    kind = {OrbitalMotion: "orbital", RotaryMotion: "rotary", BeltMotion: "belt"}[type(tool.kind)]
+    if isinstance(shape, RectangularPad):
+        size = f"{shape.length * 1e3:.4g} x {shape.width * 1e3:.4g} mm rectangular"
+    else:
+        size = f"{2e3 * shape.radius:.4g} mm round"
+    return f"a {size} {kind} pad"
