@@ -101,6 +101,8 @@ def test_a_measured_moment_changes_the_setpoint_as_the_tilted_law_says(ros: Ros)
         }
     )
     ros.wait_line(probe, "started")
+    # the start-up line says where the required moments come from
+    ros.wait_line(ros.procs[2], "moments from the torque of /pad_wrench", 60.0)
     ros.wait_exit(probe, 40.0)
     ros.stop(ros.procs[2])
     data = json.loads(out.read_text(encoding="utf-8"))

@@ -578,8 +578,14 @@ class ControllerNode:
             if s.tool_pose_source == "tf"
             else f"{_resolved(t.twist)}, {_resolved(t.pose)}"
         )
+        # the moments are a required input: name where they come from, or that none do
+        moments = (
+            f"; moments from the torque of {_resolved(t.force_measured)}"
+            if self.controller.config.moments == "measured"
+            else ""
+        )
         rospy.loginfo(
-            "teleosand controller at %g Hz on %s: %s, %s -> %s, %s, %s; status %s "
+            "teleosand controller at %g Hz on %s: %s, %s -> %s, %s, %s; status %s%s "
             "(warm-up %.0f ms)",
             s.rate,
             "ROS time (/clock)" if self.sim_time else "the wall clock",
@@ -589,6 +595,7 @@ class ControllerNode:
             _resolved(t.force_setpoint_scalar),
             _resolved(t.twist_command),
             self.status_publisher.resolved_name,
+            moments,
             self.warm_up_time * 1e3,
         )
         rospy.spin()
