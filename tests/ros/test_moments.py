@@ -170,3 +170,41 @@ def test_a_measured_moment_changes_the_setpoint_as_the_tilted_law_says(ros: Ros)
         w = grid_width(plane, lateral, R=FLAT.pad_radius, rect=None)
         depth = 1.362e-9 * FLAT.eccentricity * FLAT.orbital_speed * F / (v * w)
         assert depth == pytest.approx(u["trigger"] * 10e-6, rel=5e-4)
+
+
+def test_a_broken_wrench_lifts_the_pad_and_the_log_names_its_component(ros: Ros) -> None:
+    record = ros.tmp / "record.jsonl"
+    ros.roscore()
+    ros.plant("_rate:=200Hz")
+    node = ros.controller(
+        f"_rate:={RATE:g}Hz",
+        "_part:=table41-flat-depth",
+        f"_record:={record}",
+        "_preset:=thesis-flat",
+        "_moments:=measured",
+        "_topics/force_measured:=pad_wrench",
+    )
+    probe, _ = ros.probe(
+        {
+            "duration": 2.0,
+            "joy": {"topic": "joy", "rate": 50, "script": [[0.0, *joy(stick=0.6, trigger=1.0)]]},
+            "inject": [
+                {
+                    "topic": "pad_wrench",
+                    "from": 0.0,
+                    "until": 2.0,
+                    "rate": 100,
+                    "wrench": [[0.0, 0.0, 20.0], [0.0, math.nan, 0.0]],
+                }
+            ],
+            "wait_for": ["force_setpoint"],
+        }
+    )
+    ros.wait_exit(probe, 60.0)
+    ros.wait_line(node, "the wrench on /pad_wrench: torque[1] = nan", 10.0)
+    ros.stop(node)
+    rows = [r for r in read_record(record) if r["inputs"] is not None]
+    assert rows
+    assert all(r["force"] == 0.0 for r in rows)
+    # while the broken wrench is fresh, the status says the moments are not finite
+    assert any(r["detail"] == "moments: not finite (nan, nan) N m" for r in rows)

@@ -365,7 +365,14 @@ class ControllerNode:
                 sensor_to_pad=self.settings.sensor_to_pad,
                 z_into_part=self.settings.wrench_z_into_part,
             )
-        except TeleosandError:  # a NaN or infinite component: the controller refuses it
+        except TeleosandError as err:  # a NaN or infinite component: the controller refuses it
+            # the status can only say the moments are not finite; say which component was
+            rospy.logwarn_throttle(
+                5.0,
+                "teleosand controller: the wrench on %s: %s; zero force",
+                _resolved(self.settings.topics.force_measured),
+                err,
+            )
             return (math.nan, math.nan), stamp
         return (load.moment_x, load.moment_y), stamp
 
