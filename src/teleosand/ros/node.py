@@ -365,7 +365,14 @@ class ControllerNode:
                 sensor_to_pad=self.settings.sensor_to_pad,
                 z_into_part=self.settings.wrench_z_into_part,
             )
-        except TeleosandError:  # a NaN or infinite component: the controller refuses it
+        except TeleosandError as err:  # a NaN or infinite component: the controller refuses it
+            # the status can only say the moments are not finite; say which component was
+            rospy.logwarn_throttle(
+                5.0,
+                "teleosand controller: the wrench on %s: %s; zero force",
+                _resolved(self.settings.topics.force_measured),
+                err,
+            )
             return (math.nan, math.nan), stamp
         return (load.moment_x, load.moment_y), stamp
 
@@ -578,8 +585,14 @@ class ControllerNode:
             if s.tool_pose_source == "tf"
             else f"{_resolved(t.twist)}, {_resolved(t.pose)}"
         )
+        # the moments are a required input: name where they come from, or that none do
+        moments = (
+            f"; moments from the torque of {_resolved(t.force_measured)}"
+            if self.controller.config.moments == "measured"
+            else ""
+        )
         rospy.loginfo(
-            "teleosand controller at %g Hz on %s: %s, %s -> %s, %s, %s; status %s "
+            "teleosand controller at %g Hz on %s: %s, %s -> %s, %s, %s; status %s%s "
             "(warm-up %.0f ms)",
             s.rate,
             "ROS time (/clock)" if self.sim_time else "the wall clock",
@@ -589,6 +602,7 @@ class ControllerNode:
             _resolved(t.force_setpoint_scalar),
             _resolved(t.twist_command),
             self.status_publisher.resolved_name,
+            moments,
             self.warm_up_time * 1e3,
         )
         rospy.spin()
@@ -678,6 +692,15 @@ def run_node(name: str, ros_args: Sequence[str], build: Callable[[], _Spinning])
         for param in command_line_params(ros_args):
             with contextlib.suppress(KeyError):
                 rospy.delete_param(param)
+            # `_tool/x:=...` also made the namespace `~tool`; left empty, it would read as a
+            # table of its own (an empty [tool] refuses every later start)
+            parent = param.rpartition("/")[0]
+            while parent not in ("", "~"):
+                with contextlib.suppress(KeyError):
+                    if rospy.get_param(parent) != {}:
+                        break
+                    rospy.delete_param(parent)
+                parent = parent.rpartition("/")[0]
         rospy.signal_shutdown(str(err))
         raise
     node.spin()
