@@ -100,7 +100,7 @@ def _full(tool: Tool, k1: float, k2: float, heading: float) -> float:
 
 
 def check_point(tool: Tool, k1: float, k2: float, heading: float, share: float, v_l: float,
-                n: int = 160, count_solutions: bool = False) -> None:  # fmt: skip
+                n: int = 1000, count_solutions: bool = False) -> None:  # fmt: skip
     """The law against the independent pass at the offset ``share`` of the way from the onset
     of contact to 1.3 times the full-pad offset."""
     lo = toolcheck.onset(tool, k1, k2, heading)
@@ -113,13 +113,20 @@ def check_point(tool: Tool, k1: float, k2: float, heading: float, share: float, 
     fwd = law.depth_for_force(ref.force, v_l, k1, k2, heading)
     assert fwd.depth == pytest.approx(h, rel=1e-4)
     inv = law.force_for_depth(h, v_l, k1, k2, heading)
-    # the smallest force that removes the depth: it removes it, and is not above this one
-    assert inv.force <= ref.force * (1 + 1e-4)
+    # the smallest force that removes the depth: it removes it, and is not above this one,
+    # unless the offset is the top of a hump of the depth, which the reference overshoots by
+    # less than its own error: then no force near this one reaches the depth
+    if inv.force > ref.force * (1 + 1e-4):
+        near = law.depth_for_force(ref.force * (1 + np.linspace(-1e-4, 1e-4, 21)), v_l, k1, k2,
+                                   heading).depth  # fmt: skip
+        assert h * (1 - 1e-7) <= near.max() < h
+        assert law.depth_for_force(inv.force, v_l, k1, k2, heading).depth == pytest.approx(h)
+        return  # the top touches the depth: no crossing there to count
     again = law.depth_for_force(inv.force, v_l, k1, k2, heading)
     assert again.depth == pytest.approx(h, rel=1e-6)
     if inv.force >= ref.force * (1 - 1e-4):
         assert inv.compression == pytest.approx(max(d - lo, 0.0), rel=1e-3, abs=1e-9)
-    if count_solutions:  # a smaller force than this one: then there are several
+    if count_solutions:  # another force than this one: then there are several
         assert inv.solutions > 1 or inv.force == pytest.approx(ref.force, rel=1e-4)
 
 
@@ -135,18 +142,10 @@ def test_law_matches_an_independent_pass(name: str, surface: str) -> None:
                     float(rng.uniform(0.02, 0.3)))  # fmt: skip
 
 
-_MISSED_CROSSING = pytest.mark.xfail(
-    reason="known to fail: on some saddles the scan misses crossings, so solutions counts 1 "
-    "where a larger force also removes the depth (rect-rotary at k = (10, -3) 1/m, heading "
-    "1.654 rad: 144.8 N returned and counted alone, 188.8 N removes the same depth)",
-    strict=True,
-)
-
-
 @pytest.mark.parametrize(
     ("name", "surface"),
     [
-        pytest.param(n, s, marks=_MISSED_CROSSING if (n, s) == ("rect-rotary", "saddle") else ())
+        (n, s)
         for n in ("rect-rotary", "rect-belt", "square-belt")
         for s in ("saddle", "concave", "concave-cylinder")
     ],
@@ -160,34 +159,49 @@ def test_solutions_count_every_force(name: str, surface: str) -> None:
                     float(rng.uniform(0.02, 0.3)), count_solutions=True)  # fmt: skip
 
 
-# Hours on two cores (the rotary tools' reference pass), so not in `make test-slow`: run it
-# with `pytest -m tool_sweep`.
+_CLASSES = ("flat", "convex", "cylinder", "saddle", "concave")
+
+
+def _curvatures(kind: str, big: float, small: float) -> tuple[float, float]:
+    return {
+        "flat": (0.0, 0.0),
+        "convex": (big, small),
+        "cylinder": (big, 0.0),
+        "saddle": (big, -small),
+        "concave": (-small, -big),
+    }[kind]
+
+
 @pytest.mark.slow
-@pytest.mark.tool_sweep
-@pytest.mark.xfail(
-    reason="known to fail: on some saddles the scan misses a crossing (a rectangular belt at "
-    "k = (9.58, -5.70) 1/m gives 2203 N for 1718 N), and on strongly concave parts the "
-    "120-cell grid differs from the law by 1.0-1.7e-4",
-    strict=False,
-)
+@pytest.mark.parametrize("kind", _CLASSES)
 @pytest.mark.parametrize("name", list(TOOLS))
-def test_law_matches_an_independent_pass_sweep(name: str) -> None:
-    """500 random points per tool, spread over every surface class."""
+def test_law_matches_an_independent_pass_sweep(name: str, kind: str) -> None:
+    """500 random points per tool and surface class against the independent pass."""
     tool = TOOLS[name]
-    rng = np.random.default_rng(7)
-    for i in range(500):
-        kind = i % 5
+    rng = np.random.default_rng(zlib.crc32(f"sweep/{name}/{kind}".encode()))
+    for _ in range(500):
         big = rng.uniform(0.0, 20.0)
         small = rng.uniform(0.0, big)
-        k1, k2 = [
-            (0.0, 0.0),
-            (big, small),  # convex
-            (big, 0.0),  # cylinder
-            (big, -small),  # saddle
-            (-small, -big),  # concave
-        ][kind]
+        k1, k2 = _curvatures(kind, big, small)
         check_point(tool, k1, k2, float(rng.uniform(0, math.pi)), float(rng.uniform(0.08, 1.0)),
-                    float(rng.uniform(0.02, 0.3)), n=120)  # fmt: skip
+                    float(rng.uniform(0.02, 0.3)))  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("name", "point"),
+    [
+        # a hump the sampled scan missed: 2203 N returned where 1718 N removes the depth
+        ("rect-belt", (9.583929897792496, -5.699418110037471, 2.071173517458395,
+                       0.36212673161776215, 0.28917823652620794)),
+        ("square-rotary", (9.745285098256458, -4.4300909146696075, 1.2746320039307784,
+                           0.22803190125221656, 0.10268694765767625)),
+        # strongly concave: a 120-cell grid reference was off by 1.0-1.7e-4
+        ("square-belt", (-1.7506863971409632, -2.1405006998533604, 2.90239089114681,
+                         0.17318941504647656, 0.08986544938467607)),
+    ],
+)  # fmt: skip
+def test_points_the_sampled_scan_missed(name: str, point: tuple[float, ...]) -> None:
+    check_point(TOOLS[name], *point, count_solutions=True)
 
 
 @pytest.mark.parametrize("surface", list(SURFACES))

@@ -41,7 +41,9 @@ FULL = _kernels.FULL
 
 _jit = numba.njit(cache=True, fastmath=False, nogil=True)
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(20)
-_PIECE = 6  # samples per smooth piece of the offset's range where the contact can split
+_BB_RTOL = 1e-9  # relative gap of the ratio's bounds at which an interval is not split
+_BB_DTOL = 1e-14  # relative width of the offset's range at which an interval is not split
+_BB_STACK = 128  # intervals held at once: one more per halving, 2^-47 of the range at most
 _MAX_BREAKS = 24
 
 
@@ -499,7 +501,14 @@ def _brent(
     k1: float, k2: float, A: float, B: float, C: float, s: float, n: int, heading: float,
     alpha: float,
 ) -> float:  # fmt: skip
-    """Brent's bracketed root of ``ratio(d) - g`` on [lo, hi]."""
+    """Brent's bracketed root of ``ratio(d) - g`` on [lo, hi].
+
+    The same iteration as :func:`._kernels._brent`, on this module's ratio, kept as a second
+    copy on purpose: a root finder shared through a function argument (numba's dispatcher
+    type, the function's parameters as a tuple) made its callers hold dynamic globals with
+    numba 0.68, so they were no longer cached and each process would compile the laws
+    afresh.
+    """
     xa, fa = lo, f_lo
     xb, fb = hi, f_hi
     xc, fc = xa, fa
@@ -635,8 +644,8 @@ def law(
                                             s, n, heading, alpha)  # fmt: skip
         count = 1
     if count == 0 or (k2 < 0.0 and d_all >= full):
-        d_first, found = _first_root(g, lo, full, shape, a, b, k1, k2, A, B, C, s, n, heading,
-                                     alpha)  # fmt: skip
+        d_first, found = _crossings(g, lo, full, shape, a, b, k1, k2, A, B, C, s, n, heading,
+                                    alpha)  # fmt: skip
         if found > 0:
             d = d_first
             count += found
@@ -686,115 +695,98 @@ def _offset_for_force(
 
 
 @_jit
-def _samples(
-    lo: float, full: float, shape: int, a: float, b: float, k1: float, k2: float, A: float,
-    B: float, C: float, heading: float,
-) -> np.ndarray:  # fmt: skip
-    """Offsets scanned in [lo, full], increasing: ``_PIECE`` samples on every piece between
-    the offsets where the width or the force changes form (the conic reaches a corner of the
-    pad or the lowest point of an edge), and one just below each such node, where a hump
-    that ends at a kink is caught."""
-    nodes = np.empty(10)
-    nodes[0] = lo
-    nodes[1] = full
-    m = 2
+def _chord(shape: int, a: float, b: float, alpha: float) -> float:
+    """Longest chord of the pad along the travel (m): the chord through the centre, the pad
+    being convex and centrally symmetric; the travel is ``(cos alpha, -sin alpha)`` in the
+    pad frame."""
     if shape == ROUND:
-        # one region where k2 >= 0: the rim meets the conic only at the range's ends
-        split = np.empty(0) if k2 >= 0.0 else _kernels.split_nodes(k1, k2, a, heading)
-        for i in range(split.size):
-            if lo < split[i] < full:
-                nodes[m] = split[i]
-                m += 1
-    else:
-        # q(-p) = q(p): two corners and two edges say it all
-        for x in (_q(a, b, A, B, C), _q(a, -b, A, B, C)):
-            if lo < x < full:
-                nodes[m] = x
-                m += 1
-        if C != 0.0 and abs(B * a / C) <= b:
-            x = _q(a, -B * a / C, A, B, C)
-            if lo < x < full:
-                nodes[m] = x
-                m += 1
-        if A != 0.0 and abs(B * b / A) <= a:
-            x = _q(-B * b / A, b, A, B, C)
-            if lo < x < full:
-                nodes[m] = x
-                m += 1
-    nodes = np.sort(nodes[:m])
-    gap = 1e-9 * (full - lo)
-    out = np.empty((m - 1) * (_PIECE + 1) + 1)
-    k = 0
-    for p in range(m - 1):
-        x0 = nodes[p]
-        x1 = nodes[p + 1]
-        for i in range(_PIECE):
-            out[k] = x0 + (x1 - x0) * i / _PIECE
-            k += 1
-        out[k] = max(x1 - gap, x0 + (x1 - x0) * (_PIECE - 0.5) / _PIECE)
-        k += 1
-    out[k] = nodes[m - 1]
-    return out[: k + 1]
+        return 2.0 * a
+    c = abs(math.cos(alpha))
+    sn = abs(math.sin(alpha))
+    return min(2.0 * a / c if c > 0.0 else math.inf, 2.0 * b / sn if sn > 0.0 else math.inf)
 
 
 @_jit
-def _first_root(
+def _crossings(
     g: float, lo: float, full: float, shape: int, a: float, b: float, k1: float, k2: float,
     A: float, B: float, C: float, s: float, n: int, heading: float, alpha: float,
 ) -> tuple[float, int]:  # fmt: skip
-    """(first offset in (lo, full) where the ratio reaches ``g``, number of crossings there),
-    by a scan of the offset with the interior extremes refined (golden section), so that a
-    hump that crosses ``g`` between two samples is not missed."""
-    xs = _samples(lo, full, shape, a, b, k1, k2, A, B, C, heading)
-    rs = np.empty(xs.size)
-    for i in range(xs.size):
-        rs[i] = ratio(xs[i], shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g
-    rs[0] = -g
-    xe = xs.copy()
-    re = rs.copy()
-    for i in range(1, xs.size - 1):
-        rise_in = rs[i] - rs[i - 1]
-        rise_out = rs[i + 1] - rs[i]
-        # a sampled hump within a quarter of the target of it is refined: one that could
-        # reach the target between two samples
-        if rise_in * rise_out < 0.0 and abs(rs[i]) < 0.25 * g:
-            sign = 1.0 if rise_in > 0.0 else -1.0
-            x0 = xs[i - 1]
-            x3 = xs[i + 1]
-            gold = 0.5 * (3.0 - math.sqrt(5.0))
-            x1 = x0 + gold * (x3 - x0)
-            x2 = x3 - gold * (x3 - x0)
-            f1 = sign * (ratio(x1, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g)
-            f2 = sign * (ratio(x2, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g)
-            for _ in range(60):
-                if f1 > f2:
-                    x3, x2, f2 = x2, x1, f1
-                    x1 = x0 + gold * (x3 - x0)
-                    f1 = sign * (ratio(x1, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g)
-                else:
-                    x0, x1, f1 = x1, x2, f2
-                    x2 = x3 - gold * (x3 - x0)
-                    f2 = sign * (ratio(x2, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g)
-                if x3 - x0 <= 1e-12 * (full - lo):
-                    break
-            xm, fm = (x1, f1) if f1 > f2 else (x2, f2)
-            if fm > sign * rs[i]:
-                xe[i] = xm
-                re[i] = sign * fm
-    first = -1.0
+    """(first offset in (lo, full] where the ratio reaches ``g``, number of offsets in
+    (lo, full) where ``ratio - g`` changes sign), found with certainty by branch and bound.
+
+    Bounds: the speed-weighted force ``S(d)`` and the width ``w(d)`` both never decrease
+    with the offset (the pressure ``s max(0, d - q)`` does not at any point, and the contact
+    region ``{q <= d}`` only grows, so its projection does too). On ``[d0, d1]`` therefore
+    ``S(d0) / w(d1) <= ratio(d) <= S(d1) / w(d0)``. Where ``w(d0)`` vanishes (the onset) a
+    second upper bound holds: ``S(d) <= s (d - lo) r_max^n area(d)`` and the contact's area
+    is at most its width times the pad's longest chord ``L`` along the travel, so
+    ``ratio(d) <= s (d - lo) r_max^n L``.
+
+    The range is split in halves, the lower half searched first; an interval is dropped
+    when its upper bound is below ``g`` (no offset in it reaches ``g``) or its lower bound
+    above it (no sign change), and kept whole when its bounds are within ``_BB_RTOL g`` of
+    each other (or it is ``_BB_DTOL`` of the range wide, where the width jumps). So every
+    offset below the returned one has a ratio below ``g (1 + _BB_RTOL)``: no crossing that
+    rises more than that above the target is missed. In the first interval whose ends
+    straddle ``g`` Brent's method finds the crossing to rounding. A kept interval counts one
+    crossing when its ends are on either side of ``g`` and none otherwise (a hump that
+    touches ``g`` by less than the tolerance).
+    """
+    if g <= 0.0 or full <= lo:
+        return lo, 0
+    r_n = 1.0
+    if n == 1:
+        r_n = a if shape == ROUND else math.hypot(a, b)
+    onset_slope = s * r_n * _chord(shape, a, b, alpha)
+    beta = heading + alpha
+    span = full - lo
+    d_tol = _BB_DTOL * span
+    # the stack of intervals: ends, S and w at each; the lower half on top
+    st = np.empty((_BB_STACK, 6))
+    st[0, 0] = lo
+    st[0, 1] = 0.0
+    st[0, 2] = width(lo, shape, a, b, k1, k2, A, B, C, heading, alpha)
+    st[0, 3] = full
+    st[0, 4] = weighted_force(full, shape, a, b, A, B, C, s, n, k1, k2, beta)
+    st[0, 5] = width(full, shape, a, b, k1, k2, A, B, C, heading, alpha)
+    top = 1
+    first = math.nan
     count = 0
-    for i in range(1, xe.size):
-        if (re[i - 1] < 0.0) != (re[i] < 0.0):
-            count += 1
-            if first < 0.0 and count == 1:
-                if re[i] == 0.0:
-                    first = xe[i]
-                else:
-                    first = _brent(g, xe[i - 1], xe[i], re[i - 1], re[i], shape, a, b, k1, k2,
-                                   A, B, C, s, n, heading, alpha)  # fmt: skip
+    while top > 0:
+        top -= 1
+        d0, S0, w0, d1, S1, w1 = st[top, 0], st[top, 1], st[top, 2], st[top, 3], st[top, 4], \
+            st[top, 5]  # fmt: skip
+        upper = onset_slope * (d1 - lo)
+        if w0 > 0.0:
+            upper = min(upper, S1 / w0)
+        if upper < g:
+            continue
+        lower = S0 / w1 if w1 > 0.0 else 0.0
+        if lower > g:
+            continue
+        r0 = S0 / w0 - g if w0 > 0.0 else -g
+        r1 = S1 / w1 - g if w1 > 0.0 else -g
+        if upper - lower <= _BB_RTOL * g or d1 - d0 <= d_tol or top + 2 > _BB_STACK:
+            if (r0 < 0.0) != (r1 < 0.0):
+                count += 1
+                if count == 1:
+                    if r1 == 0.0:
+                        first = d1
+                    else:
+                        first = _brent(g, d0, d1, r0, r1, shape, a, b, k1, k2, A, B, C, s, n,
+                                       heading, alpha)  # fmt: skip
+            continue
+        m = 0.5 * (d0 + d1)
+        Sm = weighted_force(m, shape, a, b, A, B, C, s, n, k1, k2, beta)
+        wm = width(m, shape, a, b, k1, k2, A, B, C, heading, alpha)
+        st[top, 0], st[top, 1], st[top, 2] = m, Sm, wm
+        st[top, 3], st[top, 4], st[top, 5] = d1, S1, w1
+        st[top + 1, 0], st[top + 1, 1], st[top + 1, 2] = d0, S0, w0
+        st[top + 1, 3], st[top + 1, 4], st[top + 1, 5] = m, Sm, wm
+        top += 2
     if count == 0:
         return full, 0
-    return first if first >= lo else lo, count
+    return first, count
 
 
 @_jit
@@ -802,8 +794,9 @@ def _count_roots(
     g: float, lo: float, full: float, shape: int, a: float, b: float, k1: float, k2: float,
     A: float, B: float, C: float, s: float, n: int, heading: float, alpha: float,
 ) -> int:  # fmt: skip
-    """How many offsets have ratio ``g`` (split contact), read off the same scan."""
-    _, found = _first_root(g, lo, full, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha)
+    """How many offsets have ratio ``g``: the sign changes below the full pad
+    (:func:`_crossings`) and the root above it, where the ratio rises linearly."""
+    _, found = _crossings(g, lo, full, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha)
     M, Q = full_moments(shape, a, b, A, B, C, n)
     w_full = width(full + 1.0, shape, a, b, k1, k2, A, B, C, heading, alpha)
     if (g * w_full / s + Q) / M >= full:
