@@ -36,7 +36,7 @@ test: setup            ## the default suite (no `slow`, `ros`, `ros2` or `browse
 	$(BIN)/pytest -m "not slow and not ros and not ros2 and not browser"
 
 test-slow: setup       ## the long randomised sweeps, and a clean install without extras
-	$(BIN)/pytest -m "slow and not tool_sweep and not ros and not ros2 and not browser"
+	$(BIN)/pytest -m "slow and not ros and not ros2 and not browser"
 
 test-all: setup        ## everything, including the long randomised sweeps
 	$(BIN)/pytest

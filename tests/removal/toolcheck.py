@@ -23,7 +23,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from teleosand.removal.tool import BeltMotion, OrbitalMotion, RectangularPad, RotaryMotion, Tool
+from teleosand.removal.tool import (
+    BeltMotion,
+    OrbitalMotion,
+    RectangularPad,
+    RotaryMotion,
+    RoundPad,
+    Tool,
+)
 
 
 @dataclass(frozen=True)
@@ -112,7 +119,7 @@ def _line_ends(tool: Tool, xi: float, nrm: np.ndarray, tng: np.ndarray) -> tuple
 
 def _lowest_many(tool, xis, nrm, tng, k1, k2, beta) -> np.ndarray:  # type: ignore[no-untyped-def]
     """Lowest height of the part along each line xi * nrm + eta * tng inside the pad (inf
-    where the line misses the pad): 401 samples, the sampled minimum's bracket then narrowed
+    where the line misses the pad): 101 samples, the sampled minimum's bracket then narrowed
     by golden section (the height along a line is unimodal: a quadratic)."""
     ends = np.array([_line_ends(tool, float(x), nrm, tng) for x in xis])
     lo, hi = ends[:, 0], ends[:, 1]
@@ -122,7 +129,7 @@ def _lowest_many(tool, xis, nrm, tng, k1, k2, beta) -> np.ndarray:  # type: igno
     def z(eta: np.ndarray) -> np.ndarray:
         return _height(xis * nrm[0] + eta * tng[0], xis * nrm[1] + eta * tng[1], k1, k2, beta)
 
-    grid = np.linspace(0.0, 1.0, 401)
+    grid = np.linspace(0.0, 1.0, 101)
     eta = lo[:, None] + (hi - lo)[:, None] * grid[None, :]
     zz = _height(xis[:, None] * nrm[0] + eta * tng[0], xis[:, None] * nrm[1] + eta * tng[1],
                  k1, k2, beta)  # fmt: skip
@@ -133,7 +140,7 @@ def _lowest_many(tool, xis, nrm, tng, k1, k2, beta) -> np.ndarray:  # type: igno
     gold = 0.5 * (3.0 - math.sqrt(5.0))
     c, e = a + gold * (b - a), b - gold * (b - a)
     zc, ze = z(c), z(e)
-    for _ in range(70):
+    for _ in range(50):
         left = zc < ze
         b = np.where(left, e, b)
         a = np.where(left, a, c)
@@ -212,11 +219,10 @@ def width(tool: Tool, k1: float, k2: float, heading: float, d: float, scan: int 
     return total
 
 
-def onset(tool: Tool, k1: float, k2: float, heading: float, n: int = 100) -> float:
-    """Lowest point of the part under the pad (to the grid's resolution, then refined)."""
+def onset(tool: Tool, k1: float, k2: float, heading: float) -> float:
+    """Lowest point of the part under the pad: the height is a quadratic form, so it is
+    lowest at the centre (0) or on the pad's boundary, sampled at 20001 points."""
     beta = _frame(tool, heading)
-    U, V, _ = _grid(tool, n)
-    z = _height(U, V, k1, k2, beta)
     shape = tool.shape
     if isinstance(shape, RectangularPad):
         a, b = 0.5 * shape.length, 0.5 * shape.width
@@ -228,7 +234,7 @@ def onset(tool: Tool, k1: float, k2: float, heading: float, n: int = 100) -> flo
     else:
         th = np.linspace(0, 2 * math.pi, 20001)
         cands = [_height(shape.radius * np.cos(th), shape.radius * np.sin(th), k1, k2, beta)]
-    return float(min(z.min(), *(c.min() for c in cands), 0.0))
+    return float(min(*(c.min() for c in cands), 0.0))
 
 
 def _speed_of_radius(tool: Tool, v_l: float, travel: np.ndarray) -> tuple[str, float]:
@@ -244,19 +250,44 @@ def _speed_of_radius(tool: Tool, v_l: float, travel: np.ndarray) -> tuple[str, f
 
 
 def _rotating_speed(tool: Tool, r: np.ndarray) -> np.ndarray:
-    """Mean over the relative phase of |E omega_m e^(i phi) + r omega_p|, trapezoidal in the
-    phase: the integrand is periodic and analytic (r omega_p < E omega_m on the pad), so the
-    error falls as (r omega_p / E omega_m)^m with m phases: 32 reach rounding here (0.2^32)."""
+    """Mean over the relative phase of |E omega_m e^(i phi) + r omega_p|: trapezoidal in the
+    phase (the integrand is periodic and analytic, r omega_p < E omega_m on the pad, so the
+    error falls as (r omega_p / E omega_m)^m with m phases: 32 reach rounding here, 0.2^32),
+    as a function of r interpolated at 33 Chebyshev points over the pad's radius (it is
+    analytic in r, so the interpolant converges geometrically too)."""
     kind = tool.kind
+    shape = tool.shape
     assert isinstance(kind, OrbitalMotion)
+    assert isinstance(shape, RoundPad)
     phases = np.linspace(0.0, 2.0 * math.pi, 32, endpoint=False)
     orbit = kind.eccentricity * kind.orbital_speed
-    vx = orbit * np.cos(phases) + kind.pad_speed * r[..., None]
-    vy = orbit * np.sin(phases)
-    return np.mean(np.hypot(vx, vy), axis=-1)
+
+    def mean_speed(rr: np.ndarray) -> np.ndarray:
+        vx = orbit * np.cos(phases) + kind.pad_speed * rr[..., None]
+        return np.mean(np.hypot(vx, orbit * np.sin(phases)), axis=-1)
+
+    fit = np.polynomial.chebyshev.Chebyshev.interpolate(mean_speed, 32, domain=[0.0, shape.radius])
+    return fit(r)
 
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+
+
+def _poly_primitive(v: np.ndarray, e0: np.ndarray, c1: np.ndarray, c2: np.ndarray) -> np.ndarray:
+    """A primitive in v of the penetration e0 - c1 v - c2 v^2."""
+    return e0 * v - c1 * v * v / 2.0 - c2 * v**3 / 3.0
+
+
+def _radius_primitive(
+    v: np.ndarray, u: np.ndarray, e0: np.ndarray, c1: np.ndarray, c2: np.ndarray
+) -> np.ndarray:
+    """A primitive in v of (e0 - c1 v - c2 v^2) hypot(u, v), u != 0."""
+    uu = np.abs(u)
+    r = np.hypot(u, v)
+    j0 = 0.5 * (v * r + uu * uu * np.arcsinh(v / uu))
+    j1 = r**3 / 3.0
+    j2 = v * r**3 / 4.0 - uu * uu * j0 / 4.0
+    return e0 * j0 - c1 * j1 - c2 * j2
 
 
 def _line_integrals(
@@ -291,25 +322,14 @@ def _line_integrals(
         mid = 0.5 * (v0 + v1)
         on = (v1 > v0) & (e0 - c1 * mid - c2 * mid * mid > 0.0)
         v0, v1 = np.where(on, v0, 0.0), np.where(on, v1, 0.0)
-
-        def prim(v: np.ndarray) -> np.ndarray:
-            return e0 * v - c1 * v * v / 2.0 - c2 * v**3 / 3.0
-
-        f = prim(v1) - prim(v0)
+        f = _poly_primitive(v1, e0, c1, c2) - _poly_primitive(v0, e0, c1, c2)
         force += f
         if kind == "const":
             removal += c * f
         elif kind == "radius":
-            uu = np.abs(u)
-
-            def rad(v: np.ndarray) -> np.ndarray:
-                r = np.hypot(u, v)
-                j0 = 0.5 * (v * r + uu * uu * np.arcsinh(v / uu))
-                j1 = r**3 / 3.0
-                j2 = v * r**3 / 4.0 - uu * uu * j0 / 4.0
-                return e0 * j0 - c1 * j1 - c2 * j2
-
-            removal += c * (rad(v1) - rad(v0))
+            removal += c * (
+                _radius_primitive(v1, u, e0, c1, c2) - _radius_primitive(v0, u, e0, c1, c2)
+            )
         else:
             h = 0.5 * (v1 - v0)
             vv = 0.5 * (v0 + v1)[:, None] + h[:, None] * _GL_X[None, :]

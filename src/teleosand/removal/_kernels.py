@@ -25,6 +25,7 @@ pad; the kernels then reduce to the closed forms.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numba
@@ -452,70 +453,84 @@ def depth_ratio(
     return weighted_force(d, k1, k2, R, s, weights) / w
 
 
-@_jit
-def _brent(
-    g: float,
-    lo: float,
-    hi: float,
-    f_lo: float,
-    f_hi: float,
-    k1: float,
-    k2: float,
-    R: float,
-    s: float,
-    heading: float,
-    mode: int,
-    weights: np.ndarray,
-) -> float:
-    """Brent's bracketed root of ``depth_ratio(d) - g`` on [lo, hi], to ~1e-13 relative."""
-    a, b = lo, hi
-    fa, fb = f_lo, f_hi
-    c, fc = a, fa
-    e = b - a
-    dd = e
-    for _ in range(200):
-        if (fb > 0.0) == (fc > 0.0):
-            c, fc = a, fa
-            e = b - a
-            dd = e
-        if abs(fc) < abs(fb):
-            a, fa = b, fb
-            b, fb = c, fc
-            c, fc = a, fa
-        tol = 2e-14 * abs(b) + 1e-300
-        m = 0.5 * (c - b)
-        if abs(m) <= tol or fb == 0.0:
-            return b
-        if abs(e) >= tol and abs(fa) > abs(fb):
-            r = fb / fa
-            if a == c:  # secant
-                p = 2.0 * m * r
-                q = 1.0 - r
-            else:  # inverse quadratic interpolation
-                q0 = fa / fc
-                r0 = fb / fc
-                p = r * (2.0 * m * q0 * (q0 - r0) - (b - a) * (r0 - 1.0))
-                q = (q0 - 1.0) * (r0 - 1.0) * (r - 1.0)
-            if p > 0.0:
-                q = -q
-            else:
-                p = -p
-            if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
-                e = dd
-                dd = p / q
+def root_finder(fn: Any) -> Callable[..., float]:
+    """The compiled bracketed root finder of ``fn(d, *params) - g`` (Brent's method).
+
+    ``fn`` is a compiled function of the offset and its parameters; the finder returned is
+    ``root(params, g, lo, hi, f_lo, f_hi)``, with ``f_lo`` and ``f_hi`` the values of
+    ``fn - g`` at the ends (of opposite signs), and returns the root to ~1e-13 relative. One
+    finder serves the round law and the other tools' law: ``fn`` is bound when the finder is
+    compiled, so the call into it is direct (a function passed as an argument would be a
+    Python object at run time, and nothing that calls it could be cached).
+    """
+
+    @_jit
+    def root(
+        params: Any, g: float, lo: float, hi: float, f_lo: float, f_hi: float
+    ) -> float:  # fmt: skip
+        a, b = lo, hi
+        fa, fb = f_lo, f_hi
+        c, fc = a, fa
+        e = b - a
+        dd = e
+        for _ in range(200):
+            if (fb > 0.0) == (fc > 0.0):
+                c, fc = a, fa
+                e = b - a
+                dd = e
+            if abs(fc) < abs(fb):
+                a, fa = b, fb
+                b, fb = c, fc
+                c, fc = a, fa
+            tol = 2e-14 * abs(b) + 1e-300
+            m = 0.5 * (c - b)
+            if abs(m) <= tol or fb == 0.0:
+                return b
+            if abs(e) >= tol and abs(fa) > abs(fb):
+                r = fb / fa
+                if a == c:  # secant
+                    p = 2.0 * m * r
+                    q = 1.0 - r
+                else:  # inverse quadratic interpolation
+                    q0 = fa / fc
+                    r0 = fb / fc
+                    p = r * (2.0 * m * q0 * (q0 - r0) - (b - a) * (r0 - 1.0))
+                    q = (q0 - 1.0) * (r0 - 1.0) * (r - 1.0)
+                if p > 0.0:
+                    q = -q
+                else:
+                    p = -p
+                if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
+                    e = dd
+                    dd = p / q
+                else:
+                    dd = m
+                    e = m
             else:
                 dd = m
                 e = m
-        else:
-            dd = m
-            e = m
-        a, fa = b, fb
-        if abs(dd) > tol:
-            b += dd
-        else:
-            b += tol if m > 0.0 else -tol
-        fb = depth_ratio(b, k1, k2, R, s, heading, mode, weights) - g
-    return b
+            a, fa = b, fb
+            if abs(dd) > tol:
+                b += dd
+            else:
+                b += tol if m > 0.0 else -tol
+            fb = fn(b, *params) - g
+        return b
+
+    return root
+
+
+@_jit
+def _plain_ratio(
+    d: float, k1: float, k2: float, R: float, s: float, heading: float, mode: int
+) -> float:
+    """:func:`depth_ratio` for a speed constant over the pad (the empty weights a constant
+    here rather than a member of the finder's parameters)."""
+    return depth_ratio(d, k1, k2, R, s, heading, mode, NO_WEIGHTS)
+
+
+_ratio_root = root_finder(depth_ratio)
+_plain_root = root_finder(_plain_ratio)
 
 
 @_jit
@@ -582,7 +597,7 @@ def _offset_for_ratio_from(
     f_hi = depth_ratio(above, k1, k2, R, s, heading, mode, weights) - g
     if f_hi <= 0.0:
         return above
-    return _brent(g, below, above, f_lo, f_hi, k1, k2, R, s, heading, mode, weights)
+    return _ratio_root((k1, k2, R, s, heading, mode, weights), g, below, above, f_lo, f_hi)
 
 
 @_jit
@@ -615,7 +630,7 @@ def _plain_offset_from(
     f_hi = depth_ratio(hi, k1, k2, R, s, heading, mode, NO_WEIGHTS) - g
     if f_hi <= 0.0:
         return hi
-    return _brent(g, lo, hi, f_lo, f_hi, k1, k2, R, s, heading, mode, NO_WEIGHTS)
+    return _plain_root((k1, k2, R, s, heading, mode), g, lo, hi, f_lo, f_hi)
 
 
 # Samples per smooth piece of the split-contact range; the pieces end at the width's kinks,
@@ -919,8 +934,8 @@ def first_offset_for_ratio(
                 if r[i] == 0.0:
                     first = x[i]
                 else:
-                    first = _brent(
-                        g, x[i - 1], x[i], r[i - 1], r[i], k1, k2, R, s, heading, mode, weights
+                    first = _ratio_root(
+                        (k1, k2, R, s, heading, mode, weights), g, x[i - 1], x[i], r[i - 1], r[i]
                     )
     if r[n - 1] < 0.0:  # one more root above the split range, where the ratio rises
         count += 1

@@ -364,6 +364,8 @@ def full_moments(
         M = 2.0 * math.pi * a ** (n + 2.0) / (n + 2.0)
         Q = 0.5 * math.pi * (A + C) * a ** (n + 4.0) / (n + 4.0)
         return M, Q
+    if n == 0:  # the B u v term integrates to zero over the centred rectangle
+        return 4.0 * a * b, 2.0 * a * b * (A * a * a + C * b * b) / 3.0
     corner = math.atan2(b, a)
     edges = (0.0, corner, math.pi - corner, math.pi)
     M = 0.0
@@ -495,68 +497,7 @@ def ratio(
     return weighted_force(d, shape, a, b, A, B, C, s, n, k1, k2, beta) / w
 
 
-@_jit
-def _brent(
-    g: float, lo: float, hi: float, f_lo: float, f_hi: float, shape: int, a: float, b: float,
-    k1: float, k2: float, A: float, B: float, C: float, s: float, n: int, heading: float,
-    alpha: float,
-) -> float:  # fmt: skip
-    """Brent's bracketed root of ``ratio(d) - g`` on [lo, hi].
-
-    The same iteration as :func:`._kernels._brent`, on this module's ratio, kept as a second
-    copy on purpose: a root finder shared through a function argument (numba's dispatcher
-    type, the function's parameters as a tuple) made its callers hold dynamic globals with
-    numba 0.68, so they were no longer cached and each process would compile the laws
-    afresh.
-    """
-    xa, fa = lo, f_lo
-    xb, fb = hi, f_hi
-    xc, fc = xa, fa
-    e = xb - xa
-    step = e
-    for _ in range(200):
-        if (fb > 0.0) == (fc > 0.0):
-            xc, fc = xa, fa
-            e = xb - xa
-            step = e
-        if abs(fc) < abs(fb):
-            xa, fa = xb, fb
-            xb, fb = xc, fc
-            xc, fc = xa, fa
-        tol = 2e-14 * abs(xb) + 1e-300
-        half = 0.5 * (xc - xb)
-        if abs(half) <= tol or fb == 0.0:
-            return xb
-        if abs(e) >= tol and abs(fa) > abs(fb):
-            r = fb / fa
-            if xa == xc:
-                p = 2.0 * half * r
-                q = 1.0 - r
-            else:
-                q0 = fa / fc
-                r0 = fb / fc
-                p = r * (2.0 * half * q0 * (q0 - r0) - (xb - xa) * (r0 - 1.0))
-                q = (q0 - 1.0) * (r0 - 1.0) * (r - 1.0)
-            if p > 0.0:
-                q = -q
-            else:
-                p = -p
-            if 2.0 * p < min(3.0 * half * q - abs(tol * q), abs(e * q)):
-                e = step
-                step = p / q
-            else:
-                step = half
-                e = half
-        else:
-            step = half
-            e = half
-        xa, fa = xb, fb
-        if abs(step) > tol:
-            xb += step
-        else:
-            xb += tol if half > 0.0 else -tol
-        fb = ratio(xb, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g
-    return xb
+_root = _kernels.root_finder(ratio)
 
 
 @_jit
@@ -640,8 +581,8 @@ def law(
     if count == 0 and k2 >= 0.0:
         # one region: the ratio rises with the offset (the tests check it on random parts)
         f_hi = ratio(full, shape, a, b, k1, k2, A, B, C, s, n, heading, alpha) - g
-        d = full if f_hi <= 0.0 else _brent(g, lo, full, -g, f_hi, shape, a, b, k1, k2, A, B, C,
-                                            s, n, heading, alpha)  # fmt: skip
+        params = (shape, a, b, k1, k2, A, B, C, s, n, heading, alpha)
+        d = full if f_hi <= 0.0 else _root(params, g, lo, full, -g, f_hi)
         count = 1
     if count == 0 or (k2 < 0.0 and d_all >= full):
         d_first, found = _crossings(g, lo, full, shape, a, b, k1, k2, A, B, C, s, n, heading,
@@ -652,6 +593,9 @@ def law(
         elif count == 0:  # rounding at the top of the range
             d = full
             count = 1
+    if d >= full:  # the whole pad: the force is linear in the offset
+        M0, Q0 = (M, Q) if n == 0 else full_moments(shape, a, b, A, B, C, 0)
+        return s * (d * M0 - Q0), d - lo, g, w_full, classify(d, lo, full, k1, k2, d_unc), count
     w = width(d, shape, a, b, k1, k2, A, B, C, heading, alpha)
     f = weighted_force(d, shape, a, b, A, B, C, s, 0, k1, k2, beta)
     return f, max(0.0, d - lo), g, w, classify(d, lo, full, k1, k2, d_unc), count
@@ -773,8 +717,8 @@ def _crossings(
                     if r1 == 0.0:
                         first = d1
                     else:
-                        first = _brent(g, d0, d1, r0, r1, shape, a, b, k1, k2, A, B, C, s, n,
-                                       heading, alpha)  # fmt: skip
+                        params = (shape, a, b, k1, k2, A, B, C, s, n, heading, alpha)
+                        first = _root(params, g, d0, d1, r0, r1)
             continue
         m = 0.5 * (d0 + d1)
         Sm = weighted_force(m, shape, a, b, A, B, C, s, n, k1, k2, beta)
