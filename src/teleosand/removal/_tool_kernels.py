@@ -45,6 +45,7 @@ _BB_RTOL = 1e-9  # relative gap of the ratio's bounds at which an interval is no
 _BB_DTOL = 1e-14  # relative width of the offset's range at which an interval is not split
 _BB_STACK = 128  # intervals held at once: one more per halving, 2^-47 of the range at most
 _MAX_BREAKS = 24
+_MIN_GRADE = 2.0**-40  # first graded step, as a share of the piece, where an end is a zero
 
 
 @_jit
@@ -338,14 +339,15 @@ def weighted_force(
         for i in range(nz):
             d0 = min(d0, abs(zeros[i] - t0))
             d1 = min(d1, abs(zeros[i] - t1))
+        # an end on the zero itself starts at 2^-40 of the piece: the doubling must end
         lo = t0
-        step = d0
+        step = max(d0, span * _MIN_GRADE)
         while step < 0.25 * span and lo + step < tm:
             total += _piece(lo, lo + step, d, shape, a, b, k1, k2, beta, n, False)
             lo += step
             step *= 2.0
         hi = t1
-        step = d1
+        step = max(d1, span * _MIN_GRADE)
         while step < 0.25 * span and hi - step > tm:
             total += _piece(hi - step, hi, d, shape, a, b, k1, k2, beta, n, False)
             hi -= step
