@@ -109,6 +109,8 @@ def _line_ends(tool: Tool, xi: float, nrm: np.ndarray, tng: np.ndarray) -> tuple
                 continue
             s1, s2 = (-lim - p0[i]) / tng[i], (lim - p0[i]) / tng[i]
             lo, hi = max(lo, min(s1, s2)), min(hi, max(s1, s2))
+        if 0.0 < lo - hi <= 1e-12 * (abs(lo) + abs(hi)):  # through a corner, but for rounding
+            hi = lo
         return lo, hi
     R = shape.radius
     if abs(xi) >= R:
@@ -198,6 +200,11 @@ def width(tool: Tool, k1: float, k2: float, heading: float, d: float, scan: int 
     else:
         ext = shape.radius
     xs = np.linspace(-ext, ext, scan + 1)
+    if isinstance(shape, RectangularPad):
+        # the lines through the corners too: a corner's lobe can be narrower than the spacing
+        a, b = 0.5 * shape.length, 0.5 * shape.width
+        corners = [su * a * nrm[0] + sv * b * nrm[1] for su in (-1, 1) for sv in (-1, 1)]
+        xs = np.unique(np.clip(np.concatenate([xs, corners]), -ext, ext))
     gap = _lowest_many(tool, xs, nrm, tng, k1, k2, beta) - d
     inside = gap <= 0.0
 
