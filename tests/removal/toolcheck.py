@@ -186,10 +186,12 @@ def _lowest_one(tool, xi, nrm, tng, k1, k2, beta) -> float:  # type: ignore[no-u
     return min(zs[i], zc, ze)
 
 
-def width(tool: Tool, k1: float, k2: float, heading: float, d: float, scan: int = 200) -> float:
+def width(tool: Tool, k1: float, k2: float, heading: float, d: float, scan: int = 1000) -> float:
     """Measure of the lateral positions whose line along the travel meets the contact: lines
     scanned across the pad, each end of a run of touching lines solved (Brent) on the lowest
-    height along the line, which is continuous in the line's position."""
+    height along the line, which is continuous in the line's position. A lobe or a gap
+    between lobes narrower than the lines' spacing escapes it: hence 1001 lines and the lines
+    through a rectangle's corners."""
     beta = _frame(tool, heading)
     alpha = beta - heading
     tng = np.array([math.cos(alpha), -math.sin(alpha)])  # travel in the pad frame
