@@ -318,3 +318,20 @@ pad_thickness = "9mm"
         tmp_path, GOOD.replace('grid = "1mm"', 'grid = "1mm"\nspeed_model = "orbit"') + table
     )
     assert err.name == "speed_model"
+
+
+@pytest.mark.parametrize(
+    ("text", "overrides", "fragment"),
+    [
+        (TOOL_GOOD, ["part.width=100mm"], "wider than the part across y (102 mm > 100 mm)"),
+        (TOOL_GOOD, ["part.length=100mm"], "longer than the part along x (114 mm > 100 mm)"),
+        (GOOD, ["part.width=50mm"], "wider than the part across y (57 mm > 50 mm)"),
+    ],
+)
+def test_a_pad_larger_than_the_part_is_said_to_fit_nowhere(
+    tmp_path: Path, text: str, overrides: list[str], fragment: str
+) -> None:
+    err = _error(tmp_path, text, *overrides)
+    assert err.name == "trajectory"
+    assert fragment in str(err)
+    assert "<= -" not in str(err)  # no bound the pad centre could never meet

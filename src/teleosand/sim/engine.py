@@ -234,10 +234,30 @@ def check_on_part(
             f"pad centre at ({samples.x[k] * 1e3:.6g}, {samples.y[k] * 1e3:.6g}) mm "
             f"at t = {samples.t[k]:.6g} s",
             f"a path that keeps the {2e3 * pad_radius:g} mm pad on the "
-            f"{part.length * 1e3:g} x {part.width * 1e3:g} mm part{over} "
-            f"(|x| <= {(0.5 * part.length - reach) * 1e3:.6g} mm, "
-            f"|y| <= {(0.5 * part.width - pad_radius) * 1e3:.6g} mm)",
+            f"{part.length * 1e3:g} x {part.width * 1e3:g} mm part{over}"
+            + _reach(part, reach, pad_radius, 2.0 * pad_radius, 2.0 * pad_radius),
         )
+
+
+def _reach(part: Part, hx: float, hy: float, along: float, across: float) -> str:
+    """Where the pad centre may go on ``part`` with the pad's half-extents ``hx``, ``hy`` (m)
+    kept on it, or, if it fits nowhere, why: the pad's ``along`` x or ``across`` y (m) is
+    larger than the part."""
+    too = []
+    if hx > 0.5 * part.length:
+        too.append(
+            f"longer than the part along x ({along * 1e3:.6g} mm > {part.length * 1e3:g} mm)"
+        )
+    if hy > 0.5 * part.width:
+        too.append(
+            f"wider than the part across y ({across * 1e3:.6g} mm > {part.width * 1e3:g} mm)"
+        )
+    if too:
+        return f"; none does: the pad is {' and '.join(too)}; use a larger part or a smaller pad"
+    return (
+        f" (|x| <= {(0.5 * part.length - hx) * 1e3:.6g} mm, "
+        f"|y| <= {(0.5 * part.width - hy) * 1e3:.6g} mm)"
+    )
 
 
 def _edge_angles(samples: Samples, k2_dir: Array, heading: Array) -> Array:
@@ -679,9 +699,8 @@ def check_tool_on_part(part: Part, samples: Samples, tool: Tool) -> None:
             f"pad centre at ({samples.x[k] * 1e3:.6g}, {samples.y[k] * 1e3:.6g}) mm "
             f"at t = {samples.t[k]:.6g} s",
             f"a path that keeps the {2e3 * hx:.6g} x {2e3 * hy:.6g} mm footprint of the pad "
-            f"on the {part.length * 1e3:g} x {part.width * 1e3:g} mm part "
-            f"(|x| <= {(0.5 * part.length - hx) * 1e3:.6g} mm, "
-            f"|y| <= {(0.5 * part.width - hy) * 1e3:.6g} mm)",
+            f"on the {part.length * 1e3:g} x {part.width * 1e3:g} mm part"
+            + _reach(part, hx, hy, 2.0 * hx, 2.0 * hy),
         )
 
 
