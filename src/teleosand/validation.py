@@ -21,7 +21,7 @@ from typing import Any
 from .errors import FieldError
 from .files.scenario import TABLE_4_1, TOOL_VALIDATION, Scenario, load_builtin
 from .removal import ContactCase
-from .sim import DepthControl, SimulationResult
+from .sim import DepthControl, SimulationResult, Sinusoid
 from .sim import metrics as m
 from .sim.engine import Engine
 
@@ -337,7 +337,7 @@ def tools_table_text(cells: Sequence[ToolCell]) -> str:
         "centreline depth, normalised to its maximum, about the maximum, over |x| <= A.",
         "No published reference: depth control is set beside constant force.",
         "",
-        f"{'':<18}{'over |x| <= A':^24}{'less a half-pad':^18}",
+        f"{'':<18}{'over |x| <= A':^24}{'less a half-pad':^18}".rstrip(),
         f"{'tool':<8}{'part':<10}{'force':>8}{'depth':>8}{'ratio':>8}{'force':>9}{'depth':>9}"
         f"{'mean err':>10}   cases (depth control)",
     ]
@@ -355,12 +355,34 @@ def tools_table_text(cells: Sequence[ToolCell]) -> str:
         "the pad centre passes and over it less the pad's half-extent along x at each end",
         "(where the whole pad passes every point each way); ratio: depth over force, span;",
         "mean err: RMS error of depth control's mean depth across the part against the",
-        "depth it promises, over the span less a half-pad.",
+        "depth it promises, over the span less a half-pad; cases: the contact cases depth",
+        "control met (partially = partially constrained, fully = fully constrained). The",
+        "constant force on each part is depth control's mean force there. The force and",
+        "depth columns are fractions of the maximum depth (no unit).",
     ]
     lines.append("")
+    lines += _part_lines(cells)
+    lines.append("")
+    runs = {c.tool: _run_on(c.depth) for c in cells}
     for tool, label in tools.items():
-        lines.append(f"{tool:<8}{label}")
+        lines += [f"{tool:<8}{label}", runs[tool]]
     return "\n".join(lines)
+
+
+def _part_lines(cells: Sequence[ToolCell]) -> list[str]:
+    """One line per part: its curvatures."""
+    curvature: dict[str, str] = {}
+    for c in cells:
+        label = c.depth.scenario.part.label.split(", ", 1)
+        curvature.setdefault(c.part, label[1] if len(label) > 1 else "k = 0")
+    return [f"{name:<10}{k}" for name, k in curvature.items()]
+
+
+def _run_on(cell: Cell) -> str:
+    """``"  on 400 x 120 mm parts, A = 135 mm"``: the part's size and a sinusoid's amplitude."""
+    part, traj = cell.scenario.part, cell.scenario.trajectory
+    text = f"{'':<8}on {part.length * 1e3:g} x {part.width * 1e3:g} mm parts"
+    return text + (f", A = {traj.amplitude * 1e3:g} mm" if isinstance(traj, Sinusoid) else "")
 
 
 def write_tool_figures(cells: Sequence[ToolCell], folder: str | Path) -> list[Path]:

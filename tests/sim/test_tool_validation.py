@@ -30,6 +30,21 @@ def test_every_tool_and_part_is_run_with_both_strategies(cells: list[ToolCell]) 
     assert "belt-75: belt 5 m/s, 150 x 75 mm pad at 0 deg" in text
 
 
+def test_the_table_says_what_its_rows_and_columns_are(cells: list[ToolCell]) -> None:
+    """A reader of the table alone learns each part, each tool's amplitude A, the force
+    constant force ran at and what the cases column's short names stand for."""
+    text = tools_table_text(cells)
+    assert "\nconvex    k = (2, 1.33) 1/m\n" in text
+    assert "\ncylinder  k = (3, 0) 1/m\n" in text
+    for c in cells:
+        part = c.depth.scenario.part
+        assert f"on {part.length * 1e3:g} x {part.width * 1e3:g} mm parts" in text
+    for amplitude in ("A = 135 mm", "A = 130 mm", "A = 120 mm"):
+        assert amplitude in text
+    assert "mean force" in text
+    assert "partially = partially constrained" in text
+
+
 def test_on_curved_parts_depth_control_is_far_more_even(cells: list[ToolCell]) -> None:
     """Under constant force the removal is deepest where the pad slows and turns; the law's
     force falls with the speed there. Over the span, depth control's RMS variation is below
