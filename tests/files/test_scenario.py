@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from teleosand.errors import FieldError, InvalidParameterError
@@ -335,3 +336,47 @@ def test_a_pad_larger_than_the_part_is_said_to_fit_nowhere(
     assert err.name == "trajectory"
     assert fragment in str(err)
     assert "<= -" not in str(err)  # no bound the pad centre could never meet
+
+
+TRAPEZOIDAL = """\
+name = "one stroke"
+preset = "PRESET"
+grid = "1mm"
+
+[part]
+kind = "flat"
+length = "500mm"
+width = "200mm"
+
+[trajectory]
+kind = "trapezoidal"
+start = ["START", "0mm"]
+end = ["END", "0mm"]
+max_speed = "50mm/s"
+max_acceleration = "10m/s^2"
+sample_rate = "1kHz"
+
+[strategy]
+kind = "constant-force"
+force = "20N"
+"""
+
+
+@pytest.mark.parametrize(
+    ("preset", "start", "abrasive_speed", "area", "length"),
+    [
+        ("palm-quarter-sheet", "-150mm", 0.8e-3 * 14000 * 2 * math.pi / 60, 0.114 * 0.102, 0.114),
+        ("belt-75", "-150mm", 5.0 + 0.05, 0.150 * 0.075, 0.150),  # with the belt
+        ("belt-75", "150mm", 5.0 - 0.05, 0.150 * 0.075, 0.150),  # against it
+    ],
+)
+def test_a_constant_speed_stroke_removes_what_preston_gives_by_hand(
+    tmp_path: Path, preset: str, start: str, abrasive_speed: float, area: float, length: float
+) -> None:
+    """The docs' hand check: k_p v_a F / A for the L / v the whole pad spends over a point."""
+    end = start[1:] if start.startswith("-") else "-" + start
+    text = TRAPEZOIDAL.replace("PRESET", preset).replace("START", start).replace("END", end)
+    r = load_scenario(_write(tmp_path, text)).run()
+    centre = r.depth[np.argmin(np.abs(r.y)), np.argmin(np.abs(r.x))]
+    by_hand = 1.362e-9 * abrasive_speed * 20.0 / area * (length / 0.05)
+    assert centre == pytest.approx(by_hand, rel=2e-3)
