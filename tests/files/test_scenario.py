@@ -287,6 +287,23 @@ def test_tool_errors_name_the_field(
     assert err.name == field, str(err)
 
 
+@pytest.mark.parametrize(
+    ("text", "overrides", "fragment"),
+    [
+        (TOOL_GOOD + BELT_TABLE, ["preset="], "the field is missing"),
+        (
+            TOOL_GOOD,
+            ["preset=rotary-polisher-125", "pad_orientation=10deg"],
+            "round pad of rotary-polisher-125 (a round pad is the same at every orientation",
+        ),
+    ],
+)
+def test_tool_errors_say_why(
+    tmp_path: Path, text: str, overrides: list[str], fragment: str
+) -> None:
+    assert fragment in str(_error(tmp_path, text, *overrides))
+
+
 def test_the_tool_scenarios_are_built_in() -> None:
     from teleosand.files.scenario import TOOL_VALIDATION
 

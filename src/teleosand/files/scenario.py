@@ -289,8 +289,9 @@ def _preset(top: Fields) -> Preset:
     elif named is not None:
         preston = named.preston
     else:
-        raise top.error("preston", None, "a Preston coefficient in m s^2/kg (e.g. 1.362e-9) "
-                        "with a [tool] table and no preset")  # fmt: skip
+        raise top.error("preston", None, "given (the field is missing): a Preston coefficient "
+                        "in m s^2/kg (e.g. 1.362e-9) is needed with a [tool] table and no "
+                        "preset")  # fmt: skip
     if top.has("pad_orientation"):
         if has_table:
             raise top.error(
@@ -298,7 +299,12 @@ def _preset(top: Fields) -> Preset:
                 "absent with a [tool] table (its angle is the pad's orientation on the part)",
             )  # fmt: skip
         if not isinstance(tool.shape, RectangularPad):
-            raise top.error("pad_orientation", top.raw("pad_orientation"), "absent for a round pad")
+            raise top.error(
+                "pad_orientation", top.raw("pad_orientation"),
+                f"absent for the round pad of {named.name if named else 'the [tool] table'} "
+                "(a round pad is the same at every orientation; pad_orientation turns a "
+                "rectangular or square one)",
+            )  # fmt: skip
         angle = top.quantity("pad_orientation", "rad")
         tool = Tool(
             RectangularPad(tool.shape.length, tool.shape.width, angle),
