@@ -8,6 +8,7 @@ import pytest
 
 from teleosand.errors import FieldError, InvalidParameterError
 from teleosand.files.reader import Fields
+from teleosand.files.units import parse_quantity
 
 
 def _error(call: object, *args: object, **kwargs: object) -> FieldError:
@@ -161,3 +162,10 @@ def test_layers_merge_key_by_key_and_errors_name_the_source_of_the_value() -> No
     assert over.raw("targets") == "ch6-constant"
     under = Fields.layered([({"t": {"x": "1mm"}}, "a"), ({"t": "name"}, "b")])
     assert under.sub("t").quantity("x", "m") == 0.001
+
+
+def test_a_bare_angle_is_told_to_say_degrees() -> None:
+    with pytest.raises(FieldError, match=r"write 30 with one, e\.g\. '30deg'"):
+        Fields({"angle": 30}, path="tool").quantity("angle", "rad")
+    with pytest.raises(InvalidParameterError, match=r"e\.g\. '30deg'"):
+        parse_quantity("30", "rad", name="--heading", require_unit=True)

@@ -52,7 +52,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..errors import FieldError, InvalidParameterError
-from .units import parse_quantity
+from .units import EXAMPLE_SUFFIX, parse_quantity
 
 __all__ = ["Fields", "Style", "parse_toml", "read_text", "read_toml"]
 
@@ -74,8 +74,6 @@ _QUANTITIES: dict[str, tuple[str, str]] = {
     "rad/s": ("an angular speed", "350rad/s"),
     "Pa": ("a pressure", "672kPa"),
 }
-# How an SI unit is written right after a number ("2/m", not "21/m").
-_SUFFIX = {"1/m": "/m"}
 _MISSING: Any = object()
 
 Layer = tuple[Mapping[str, Any], str | None]
@@ -443,7 +441,7 @@ def _quantity(
     bare = _bare_number(value)
     if bare is not None:
         if math.isfinite(float(bare)):
-            written = f"{bare}{_SUFFIX.get(unit, unit)}"
+            written = f"{bare}{EXAMPLE_SUFFIX.get(unit, unit)}"
             allowed = f"{what} with its unit; the unit is missing: write {bare} with one, e.g. "
             raise FieldError(name, value, f"{allowed}{written!r}", source=source)
         allowed = f"{what} with its unit, e.g. {example!r} (the unit is missing)"

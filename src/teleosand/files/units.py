@@ -37,7 +37,9 @@ _SCALE: dict[str, dict[str, str]] = {
     "s": {"s": "1", "ms": "1e-3", "min": "60"},
     "Hz": {"Hz": "1", "kHz": "1e3"},
 }
-_SUFFIX = {"1/m": "/m"}  # "2/m" reads better than "21/m"
+# The unit a missing-unit message suggests, where not the SI unit itself: "2/m" reads better
+# than "21/m", and angles are written in degrees more often than in radians.
+EXAMPLE_SUFFIX = {"1/m": "/m", "rad": "deg"}
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
@@ -79,7 +81,7 @@ a number with its unit; the unit is missing: write 10 with one, e.g. '10um'
     number, suffix = match.group(1), match.group(2)
     if suffix == "":
         if require_unit:
-            written = f"{number}{example_unit or _SUFFIX.get(unit, unit)}"
+            written = f"{number}{example_unit or EXAMPLE_SUFFIX.get(unit, unit)}"
             raise InvalidParameterError(
                 name,
                 text,
