@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from ..checks import positive
 from ..errors import ParameterOutOfRangeError
@@ -61,22 +62,9 @@ class Sander:
     max_compression_fraction: float = 0.5
 
     def __post_init__(self) -> None:
-        for name, unit in (
-            ("pad_radius", "m"),
-            ("eccentricity", "m"),
-            ("orbital_speed", "rad/s"),
-            ("pad_modulus", "Pa"),
-            ("pad_thickness", "m"),
-        ):
+        for name, unit in (("pad_radius", "m"), ("eccentricity", "m"), ("orbital_speed", "rad/s")):
             object.__setattr__(self, name, positive(f"sander.{name}", getattr(self, name), unit))
-        fraction = positive("sander.max_compression_fraction", self.max_compression_fraction, "")
-        if fraction > 1.0:
-            raise ParameterOutOfRangeError(
-                "sander.max_compression_fraction",
-                fraction,
-                "> 0 and <= 1 (a share of the pad thickness)",
-            )
-        object.__setattr__(self, "max_compression_fraction", fraction)
+        check_pad(self, "sander")
 
     @property
     def stiffness(self) -> float:
@@ -115,3 +103,19 @@ class Preston:
         object.__setattr__(
             self, "coefficient", positive("preston.coefficient", self.coefficient, "m s^2/kg")
         )
+
+
+def check_pad(owner: Any, prefix: str) -> None:
+    """Check and normalise ``owner``'s linear-elastic pad fields in place (a frozen
+    dataclass's ``pad_modulus``, ``pad_thickness``, ``max_compression_fraction``), naming
+    them ``prefix.field`` in errors."""
+    for name, unit in (("pad_modulus", "Pa"), ("pad_thickness", "m")):
+        object.__setattr__(owner, name, positive(f"{prefix}.{name}", getattr(owner, name), unit))
+    fraction = positive(f"{prefix}.max_compression_fraction", owner.max_compression_fraction, "")
+    if fraction > 1.0:
+        raise ParameterOutOfRangeError(
+            f"{prefix}.max_compression_fraction",
+            fraction,
+            "> 0 and <= 1 (a share of the pad thickness)",
+        )
+    object.__setattr__(owner, "max_compression_fraction", fraction)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from ..checks import non_negative, positive, scalar
 from ..errors import InvalidParameterError, ParameterOutOfRangeError
-from .sander import Sander
+from .sander import Sander, check_pad
 from .speed import EllipticSpeed, OrbitSpeed, PadRotationSpeed, SpeedModel
 
 __all__ = [
@@ -259,16 +259,7 @@ class Tool:
                 self.kind.pad_speed,
                 "0 for a rectangular pad (a palm sander's pad does not turn)",
             )
-        for name, unit in (("pad_modulus", "Pa"), ("pad_thickness", "m")):
-            object.__setattr__(self, name, positive(f"tool.{name}", getattr(self, name), unit))
-        fraction = positive("tool.max_compression_fraction", self.max_compression_fraction, "")
-        if fraction > 1.0:
-            raise ParameterOutOfRangeError(
-                "tool.max_compression_fraction",
-                fraction,
-                "> 0 and <= 1 (a share of the pad thickness)",
-            )
-        object.__setattr__(self, "max_compression_fraction", fraction)
+        check_pad(self, "tool")
 
     @classmethod
     def from_sander(cls, sander: Sander, *, pad_speed: float = 0.0, travel: bool = False) -> Tool:

@@ -443,26 +443,7 @@ def simulate(
         "engine": chosen,
         **(info or {}),
     }
-    s = plan.samples
-    return SimulationResult(
-        x=x,
-        y=y,
-        depth=depth,
-        t=s.t,
-        pad_x=s.x,
-        pad_y=s.y,
-        speed=s.speed,
-        heading=plan.heading,
-        k1=plan.k1,
-        k2=plan.k2,
-        force_command=plan.command,
-        force=plan.force,
-        offset=plan.offset,
-        case=plan.case,
-        spacing=spacing,
-        pad_radius=sander.pad_radius,
-        info=meta,
-    )
+    return _result(plan, x, y, depth, spacing, sander.pad_radius, meta)
 
 
 @dataclass(frozen=True, slots=True)
@@ -496,16 +477,7 @@ def _plan(
     R = sander.pad_radius
     samples = trajectory.samples()
     check_on_part(part, samples, R, max_overhang)
-    curv = part.curvature(samples.x, samples.y)
-    try:
-        # The law's own normalisation (a curvature below 1e-9 1/m is zero), so that the
-        # contact, the pressure and the strategies all see the curvatures the law sees.
-        c1, c2 = curvature_pair(curv.k1, curv.k2)
-    except InvalidParameterError as err:  # a Part subclass broke its contract
-        raise FieldError("part", f"{err.name} = {err.value!r}", err.allowed) from None
-    k1 = np.ascontiguousarray(np.broadcast_to(c1, samples.t.shape), dtype=np.float64)
-    k2 = np.ascontiguousarray(np.broadcast_to(c2, samples.t.shape), dtype=np.float64)
-    k2_dir = np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
+    k1, k2, k2_dir = _curvatures(part, samples)
     heading = _headings(samples, k2_dir)
 
     edge = np.ascontiguousarray(part.end_distance(samples.x), dtype=np.float64)
@@ -521,15 +493,7 @@ def _plan(
         strategy.forces(state, sander=sander, preston=Preston(kp), speed_model=model),
         dtype=np.float64,
     )
-    force = act.apply(samples.t, command)
-    bad = ~np.isfinite(force) | (force < 0.0)
-    if bad.any():
-        k = int(np.argmax(bad))
-        raise FieldError(
-            "strategy",
-            f"force {force[k]!r} N at t = {samples.t[k]:.6g} s",
-            "a strategy whose forces are finite and >= 0 N",
-        )
+    force = _force_on_part(act, samples, command)
     offset, case = _accumulate.contacts_for_forces(force, k1, k2, R, sander.stiffness)
     compression = offset - np.minimum(k2, 0.0) * (R * R / 2.0)
     if over.any():
@@ -538,15 +502,7 @@ def _plan(
             force[over], k1[over], k2[over], R, sander.stiffness, edge_angle[over], edge[over]
         )
         offset[over], case[over], compression[over] = cut_offset, cut_case, cut_comp
-    beyond = compression > sander.max_compression * (1.0 + 1e-9)
-    if beyond.any():
-        k = int(np.argmax(beyond))
-        raise ModelValidityError(
-            f"strategy force at sample {k} (t = {samples.t[k]:.6g} s)",
-            float(force[k]),
-            compression=float(compression[k]),
-            limit=sander.max_compression,
-        )
+    _refuse_beyond_model(samples, force, compression, sander.max_compression)
 
     if isinstance(model, PadRotationSpeed):
         abrasive = np.ones(force.shape)  # applied point by point, by radius
@@ -556,6 +512,74 @@ def _plan(
     half_x, half_y = _contact_bounds(offset, k1, k2, k2_dir, R, R)
     return _Plan(
         samples, k1, k2, k2_dir, heading, command, force, offset, case, coef, half_x, half_y
+    )
+
+
+def _curvatures(part: Part, samples: Samples) -> tuple[Array, Array, Array]:
+    """(k1, k2, k2 direction) under each sample's pad centre, contiguous float arrays."""
+    curv = part.curvature(samples.x, samples.y)
+    try:
+        # The law's own normalisation (a curvature below 1e-9 1/m is zero), so that the
+        # contact, the pressure and the strategies all see the curvatures the law sees.
+        c1, c2 = curvature_pair(curv.k1, curv.k2)
+    except InvalidParameterError as err:  # a Part subclass broke its contract
+        raise FieldError("part", f"{err.name} = {err.value!r}", err.allowed) from None
+    k1 = np.ascontiguousarray(np.broadcast_to(c1, samples.t.shape), dtype=np.float64)
+    k2 = np.ascontiguousarray(np.broadcast_to(c2, samples.t.shape), dtype=np.float64)
+    return k1, k2, np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
+
+
+def _force_on_part(act: Actuation, samples: Samples, command: Array) -> Array:
+    """The strategy's commands after the actuation; a non-finite or negative force names
+    the strategy."""
+    force = act.apply(samples.t, command)
+    bad = ~np.isfinite(force) | (force < 0.0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise FieldError(
+            "strategy",
+            f"force {force[k]!r} N at t = {samples.t[k]:.6g} s",
+            "a strategy whose forces are finite and >= 0 N",
+        )
+    return force
+
+
+def _refuse_beyond_model(samples: Samples, force: Array, compression: Array, limit: float) -> None:
+    """Raise :class:`ModelValidityError` at the first sample compressed beyond ``limit`` (m)."""
+    beyond = compression > limit * (1.0 + 1e-9)
+    if beyond.any():
+        k = int(np.argmax(beyond))
+        raise ModelValidityError(
+            f"strategy force at sample {k} (t = {samples.t[k]:.6g} s)",
+            float(force[k]),
+            compression=float(compression[k]),
+            limit=limit,
+        )
+
+
+def _result(
+    plan: _Plan | _ToolPlan, x: Array, y: Array, depth: Array, spacing: float,
+    pad_radius: float, meta: Mapping[str, str],
+) -> SimulationResult:  # fmt: skip
+    s = plan.samples
+    return SimulationResult(
+        x=x,
+        y=y,
+        depth=depth,
+        t=s.t,
+        pad_x=s.x,
+        pad_y=s.y,
+        speed=s.speed,
+        heading=plan.heading,
+        k1=plan.k1,
+        k2=plan.k2,
+        force_command=plan.command,
+        force=plan.force,
+        offset=plan.offset,
+        case=plan.case,
+        spacing=spacing,
+        pad_radius=pad_radius,
+        info=meta,
     )
 
 
@@ -746,40 +770,17 @@ def _tool_plan(
 ) -> _ToolPlan:  # fmt: skip
     samples = trajectory.samples()
     check_tool_on_part(part, samples, tool)
-    curv = part.curvature(samples.x, samples.y)
-    try:
-        c1, c2 = curvature_pair(curv.k1, curv.k2)
-    except InvalidParameterError as err:  # a Part subclass broke its contract
-        raise FieldError("part", f"{err.name} = {err.value!r}", err.allowed) from None
-    k1 = np.ascontiguousarray(np.broadcast_to(c1, samples.t.shape), dtype=np.float64)
-    k2 = np.ascontiguousarray(np.broadcast_to(c2, samples.t.shape), dtype=np.float64)
-    k2_dir = np.ascontiguousarray(curv.k2_direction, dtype=np.float64)
+    k1, k2, k2_dir = _curvatures(part, samples)
     heading, alpha = tool_angles(samples, k2_dir, tool)
     state = ToolState(samples.speed, k1, k2, heading, pad_angle=alpha)
     command = np.asarray(
         strategy.forces(state, sander=None, preston=Preston(kp), speed_model=None, tool=tool),
         dtype=np.float64,
     )
-    force = act.apply(samples.t, command)
-    bad = ~np.isfinite(force) | (force < 0.0)
-    if bad.any():
-        k = int(np.argmax(bad))
-        raise FieldError(
-            "strategy",
-            f"force {force[k]!r} N at t = {samples.t[k]:.6g} s",
-            "a strategy whose forces are finite and >= 0 N",
-        )
+    force = _force_on_part(act, samples, command)
     pad = pad_geometry(tool)
     offset, compression, case = offsets_for_forces(force, k1, k2, heading, alpha, pad)
-    beyond = compression > tool.max_compression * (1.0 + 1e-9)
-    if beyond.any():
-        k = int(np.argmax(beyond))
-        raise ModelValidityError(
-            f"strategy force at sample {k} (t = {samples.t[k]:.6g} s)",
-            float(force[k]),
-            compression=float(compression[k]),
-            limit=tool.max_compression,
-        )
+    _refuse_beyond_model(samples, force, compression, tool.max_compression)
     factor = np.empty(force.shape)
     for law_tool, group in angle_groups(alpha, tool):
         factor[group] = ToolLaw(law_tool, kp).speed_factor(samples.speed[group])
@@ -824,26 +825,7 @@ def _simulate_tool(
         "engine": engine,
         **(info or {}),
     }
-    s = plan.samples
-    return SimulationResult(
-        x=x,
-        y=y,
-        depth=depth,
-        t=s.t,
-        pad_x=s.x,
-        pad_y=s.y,
-        speed=s.speed,
-        heading=plan.heading,
-        k1=plan.k1,
-        k2=plan.k2,
-        force_command=plan.command,
-        force=plan.force,
-        offset=plan.offset,
-        case=plan.case,
-        spacing=spacing,
-        pad_radius=_footprint(tool)[0],
-        info=meta,
-    )
+    return _result(plan, x, y, depth, spacing, _footprint(tool)[0], meta)
 
 
 def _accumulate_tool_fast(
