@@ -1,0 +1,13 @@
+"""Studies on the simulator for the process engineer: measurements, calibration, cycle time,
+sweeps.
+
+One module a task, each above :mod:`teleosand.sim` and :mod:`teleosand.files`:
+
+- :mod:`.measure`: a measured coupon beside the simulation of the same run;
+- :mod:`.calibrate`: the Preston coefficient (and pad modulus) fitted to measured coupons;
+- :mod:`.cycletime`: the fastest settings that sand a part to a depth within a tolerance;
+- :mod:`.sweep`: a parameter study of a scenario on a Dask cluster, into Parquet.
+
+The modules import nothing from each other's packages' internals; import the one you need
+(``from teleosand.study import sweep``).
+"""
