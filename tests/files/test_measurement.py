@@ -7,8 +7,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleosand.errors import FieldError, FileFormatError, InvalidInputError
-from teleosand.files.measurement import read_profile, write_profile
+from teleosand.errors import FieldError, FileFormatError, InvalidInputError, ScanError
+from teleosand.files.measurement import (
+    read_profile,
+    read_scan_difference,
+    scan_difference,
+    write_profile,
+)
+from teleosand.geometry.registration import RigidTransform
+from teleosand.geometry.synthetic import surface_of
+from teleosand.parts import ConstantCurvaturePart
 from teleosand.sim.measured import MeasuredProfile
 
 INCH = 0.0254
@@ -130,3 +138,132 @@ def test_a_missing_file_is_a_field_error(tmp_path: Path) -> None:
     err = _error(tmp_path / "nowhere.csv")
     assert isinstance(err, FieldError)
     assert "a readable file" in str(err)
+
+
+# ---------------------------------------------------------------- two scans
+
+PART = ConstantCurvaturePart(0.25, 0.06, 2.0, 1.33)
+
+
+def _removal(x: np.ndarray) -> np.ndarray:
+    """A removal profile with the ends' dip and a bump, m."""
+    return 12e-6 * (1.0 + 0.3 * np.cos(2 * np.pi * x / 0.08)) * np.exp(-((x / 0.1) ** 6))
+
+
+def _surface_points(
+    rng: np.random.Generator, step: float, removal: bool, sigma: float
+) -> np.ndarray:
+    """Points of the part's top on a jittered grid of ``step``, lowered along the normal by
+    the removal if asked, with ``sigma`` of noise in z."""
+    surf = surface_of(PART)
+    gx, gy = np.meshgrid(np.arange(-0.12, 0.12, step), np.arange(-0.008, 0.008, step))
+    x = gx.ravel() + rng.uniform(-0.4, 0.4, gx.size) * step
+    y = gy.ravel() + rng.uniform(-0.4, 0.4, gx.size) * step
+    z, zx, zy, *_ = surf.derivatives(x, y)
+    p = np.column_stack([x, y, z])
+    if removal:
+        n = np.column_stack([-zx, -zy, np.ones_like(z)])
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        p -= _removal(x)[:, None] * n
+    p[:, 2] += rng.normal(0.0, sigma, x.size)
+    return p
+
+
+@pytest.mark.parametrize(("sigma", "rms", "largest"), [(0.0, 1e-8, 3e-8), (1e-6, 0.4e-6, 1.2e-6)])
+def test_the_difference_of_two_scans_recovers_the_removal_along_the_normal(
+    sigma: float, rms: float, largest: float
+) -> None:
+    # 1 um of noise over the ~80 points of the coarser scan in each 4 x 6 mm fit: ~0.25 um.
+    # Without noise, 1e-8 m holds only along the normal: the heights' difference is
+    # 1/cos(slope) more, 1.6 % (0.13 um) at x = 90 mm on this 2/m part.
+    rng = np.random.default_rng(11)
+    before = _surface_points(rng, 0.4e-3, False, sigma)
+    after = _surface_points(rng, 0.55e-3, True, sigma)  # another sampling
+    p = scan_difference(before, after, spacing=2e-3, band=3e-3)
+    assert -0.121 < p.x.min() < -0.116
+    assert 0.116 < p.x.max() < 0.121
+    assert np.allclose(np.diff(p.x), 2e-3)
+    error = p.depth - _removal(p.x)
+    assert float(np.sqrt(np.mean(error**2))) < rms
+    assert float(np.abs(error).max()) < largest
+
+
+def test_scans_registered_by_fiducials_and_a_transform_from_a_coupon_file(
+    tmp_path: Path,
+) -> None:
+    trimesh = pytest.importorskip("trimesh")
+    rng = np.random.default_rng(5)
+    before = _surface_points(rng, 0.5e-3, False, 1e-6)
+    after = _surface_points(rng, 0.6e-3, True, 1e-6)
+    # The after scan seen 0.4 deg tilted and 0.7 mm off: four fiducials on the fixture fix it.
+    pose = RigidTransform.from_euler("xyz", [0.4, -0.2, 0.3], [7e-4, -3e-4, 2e-4], degrees=True)
+    marks = np.array([[-0.14, -0.05, -0.02], [0.14, -0.05, -0.02], [0.14, 0.05, -0.02],
+                      [-0.14, 0.05, 0.0]])  # fmt: skip
+    seen = pose.apply(marks) + rng.normal(0.0, 0.5e-6, marks.shape)
+    # The before scan in a scanner frame a known transform takes back.
+    scanner = RigidTransform.from_euler("xyz", [180.0, 0.0, 25.0], [0.1, 0.02, 0.5], degrees=True)
+    trimesh.PointCloud(scanner.apply(before) * 1e3).export(tmp_path / "before.ply")
+    trimesh.PointCloud(pose.apply(after) * 1e3).export(tmp_path / "after.ply")
+    back = scanner.inverse()
+    from scipy.spatial.transform import Rotation
+
+    angles = Rotation.from_matrix(back.rotation).as_euler("xyz", degrees=True)
+    lines = [
+        'spacing = "2mm"',
+        'band = "3mm"',
+        "[before]",
+        'file = "before.ply"',
+        'unit = "mm"',
+        "[before.transform]",
+        f"rotation = {[f'{a:.12f}deg' for a in angles]}",
+        f"translation = {[f'{v * 1e3:.9f}mm' for v in back.translation]}",
+        "[after]",
+        'file = "after.ply"',
+        'unit = "mm"',
+    ]
+    for a, b in zip(seen, marks, strict=True):
+        lines += [
+            "[[after.fiducials]]",
+            f"scan = {[f'{v * 1e3:.6f}mm' for v in a]}",
+            f"part = {[f'{v * 1e3:.6f}mm' for v in b]}",
+        ]
+    coupon = tmp_path / "coupon.toml"
+    coupon.write_text("\n".join(lines) + "\n")
+    p = read_scan_difference(coupon)
+    error = p.depth - _removal(p.x)
+    assert float(np.sqrt(np.mean(error**2))) < 0.45e-6
+    assert float(np.abs(error).max()) < 1.5e-6
+    assert p.source == str(coupon)
+    # Without the fiducials, the offset alone reads as tens of micrometres of removal.
+    coupon.write_text("\n".join(lines[:-12]) + "\n")
+    wrong = read_scan_difference(coupon)
+    assert float(np.abs(wrong.depth - _removal(wrong.x)).max()) > 20e-6
+
+
+@pytest.mark.parametrize(
+    ("text", "says"),
+    [
+        ('[before]\nfile = "b.ply"\n', "after = None"),
+        ('spasing = "2mm"\n[before]\nfile = "b.ply"\n[after]\nfile = "a.ply"\n', "spacing"),
+        ('[before]\nfile = "nothere.ply"\n[after]\nfile = "a.ply"\n', "no such file"),
+        ('[before]\nfile = "b.ply"\nunit = "ft"\n[after]\nfile = "a.ply"\n', "one of 'm'"),
+    ],
+)
+def test_a_bad_coupon_file_names_the_key(tmp_path: Path, text: str, says: str) -> None:
+    trimesh = pytest.importorskip("trimesh")
+    rng = np.random.default_rng(0)
+    for name in ("b.ply", "a.ply"):
+        trimesh.PointCloud(_surface_points(rng, 2e-3, False, 0.0)).export(tmp_path / name)
+    coupon = _write(tmp_path, text, "coupon.toml")
+    with pytest.raises(FieldError) as info:
+        read_scan_difference(coupon)
+    assert str(info.value).startswith(f"{coupon}: ")
+    assert says in str(info.value)
+
+
+def test_scans_that_do_not_overlap_are_refused() -> None:
+    rng = np.random.default_rng(1)
+    before = _surface_points(rng, 1e-3, False, 0.0)
+    after = before + np.array([0.3, 0.0, 0.0])
+    with pytest.raises(ScanError, match="scans that overlap along the centreline"):
+        scan_difference(before, after)

@@ -28,7 +28,14 @@ two columns and their units, then one reading a line::
 
 Every bad input is a :class:`~teleosand.errors.FileFormatError` (an empty file, no header,
 too few readings) or a :class:`~teleosand.errors.FieldError` (a bad header, unit or cell)
-naming the file, the line and the column.
+naming the file, the line and the column. :func:`write_profile` writes the same format.
+
+**Two scans** of a coupon, before and after sanding, give the removal too:
+:func:`scan_difference` takes the heights of the surface before minus those after, along the
+surface's normal, by local quadric fits about the centreline on a common grid (the scans may
+sample the surface differently); :func:`read_scan_difference` reads the two scans a coupon
+file names and registers each into the part frame with the keys of a part table of kind
+``scan`` (a transform or fiducials).
 
 Examples
 --------
@@ -48,10 +55,14 @@ import re
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from ..errors import FieldError, FileFormatError, InvalidParameterError
+from ..errors import FieldError, FileFormatError, InvalidParameterError, ScanError
+from ..geometry.io import read_points
+from ..geometry.registration import fit_fiducials
 from ..sim.measured import MeasuredProfile
-from .reader import read_text
+from .reader import Fields, read_text, read_toml
+from .scan import SCAN_UNITS, registration_keys
 from .units import parse_quantity
 
 __all__ = [
@@ -59,6 +70,8 @@ __all__ = [
     "LENGTH_UNITS",
     "POSITION_NAMES",
     "read_profile",
+    "read_scan_difference",
+    "scan_difference",
     "write_profile",
 ]
 
@@ -268,6 +281,191 @@ def write_profile(path: str | Path, profile: MeasuredProfile) -> None:
     for x, d in zip(profile.x, profile.depth, strict=True):
         out.append(f"{_decimal(x * 1e3)},{_decimal(d * 1e6)}")
     Path(path).write_text("\n".join(out) + "\n", encoding="utf-8")
+
+
+# ---------------------------------------------------------------- two scans
+
+
+def scan_difference(
+    before: ArrayLike,
+    after: ArrayLike,
+    *,
+    spacing: float = 2e-3,
+    band: float = 3e-3,
+    window: float | None = None,
+    min_points: int = 12,
+    source: str = "",
+) -> MeasuredProfile:
+    """The removal along the centreline between two scans of a coupon, in the part frame.
+
+    At each position of a grid along x, both surfaces are fitted by a local quadric
+    ``z = a + b dx + c y + d dx^2 + e dx y + f y^2`` (least squares) to the points within
+    ``window / 2`` of it along x and within ``band`` of the centreline ``y = 0``; the removal
+    there is the difference of the fitted heights, ``a_before - a_after``, times the cosine of
+    the before surface's slope ``1 / sqrt(1 + b^2 + c^2)``: the depth along the surface's
+    normal, as the simulator's depth is.
+
+    Parameters
+    ----------
+    before, after : array_like, shape (N, 3) and (M, 3)
+        The surface before and after sanding, part frame (x along the part, y across it, z
+        out of the surface), m. The samplings may differ.
+    spacing : float
+        Spacing of the profile's positions, m; the grid runs over the x-range both scans
+        cover, centred on ``x = 0``.
+    band : float
+        Half-width about ``y = 0`` of the points fitted, m (the thesis's indicator has a
+        ball tip of about 3 mm, App. A.4).
+    window : float, optional
+        Length along x of the points fitted at each position, m; ``2 * spacing`` by default.
+    min_points : int
+        Fewest points of each scan a fit takes (>= 6); positions with fewer are left out.
+    source : str
+        The profile's ``source``.
+
+    Returns
+    -------
+    MeasuredProfile
+        Depth (m, positive where material was removed) at the positions where both scans
+        have enough points.
+
+    Raises
+    ------
+    ScanError
+        A scan is not (N, 3) finite points, or fewer than two positions can be fitted.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> x, y = rng.uniform(-0.05, 0.05, (2, 4000)), rng.uniform(-0.005, 0.005, (2, 4000))
+    >>> z = 0.5 * (x**2) - 10e-6 * np.cos(20 * x) * np.array([[0.0], [1.0]])
+    >>> p = scan_difference(np.column_stack([x[0], y[0], z[0]]),
+    ...                     np.column_stack([x[1], y[1], z[1]]), spacing=0.01)
+    >>> bool(np.allclose(p.depth, 10e-6 * np.cos(20 * p.x), atol=0.05e-6))
+    True
+    """
+    if not (np.isfinite(spacing) and spacing > 0.0):
+        raise InvalidParameterError("spacing", spacing, "> 0 m")
+    if not (np.isfinite(band) and band > 0.0):
+        raise InvalidParameterError("band", band, "> 0 m")
+    half = 0.5 * (2.0 * spacing if window is None else window)
+    if not (np.isfinite(half) and half > 0.0):
+        raise InvalidParameterError("window", window, "> 0 m")
+    if min_points < 6:
+        raise InvalidParameterError("min_points", min_points, "at least 6 (a quadric's terms)")
+    pts = [_scan_points(name, v) for name, v in (("before", before), ("after", after))]
+    pts = [p[np.abs(p[:, 1]) <= band] for p in pts]
+    low = max((float(p[:, 0].min()) if p.size else np.inf) for p in pts)
+    high = min((float(p[:, 0].max()) if p.size else -np.inf) for p in pts)
+    grid = np.arange(math.ceil(low / spacing), math.floor(high / spacing) + 1) * spacing
+    xs, depths = [], []
+    for x0 in grid:
+        fits = [_local_fit(p, x0, half, min_points) for p in pts]
+        if fits[0] is None or fits[1] is None:
+            continue
+        (a0, bx, cy), (a1, _, _) = fits[0], fits[1]
+        xs.append(float(x0))
+        depths.append((a0 - a1) / math.sqrt(1.0 + bx * bx + cy * cy))
+    if len(xs) < 2:
+        raise ScanError(
+            "scans",
+            f"{len(xs)} position(s) with {min_points} points of each scan within {band * 1e3:.3g}"
+            f" mm of y = 0",
+            "scans that overlap along the centreline over at least two positions: check the "
+            "registration, the unit, band and spacing",
+        )
+    return MeasuredProfile(np.array(xs), np.array(depths), source=source)
+
+
+def _scan_points(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    pts = np.asarray(value, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] == 0:
+        raise ScanError(name, f"an array of shape {pts.shape}", "points of shape (N, 3), m")
+    if not np.isfinite(pts).all():
+        raise ScanError(name, "non-finite points", "finite coordinates, m")
+    return pts
+
+
+def _local_fit(
+    pts: NDArray[np.float64], x0: float, half: float, min_points: int
+) -> tuple[float, float, float] | None:
+    """(height, slope along x, slope across) at ``(x0, 0)`` of the quadric through the points
+    within ``half`` of ``x0``; None with fewer than ``min_points``."""
+    near = pts[np.abs(pts[:, 0] - x0) <= half]
+    if near.shape[0] < min_points:
+        return None
+    dx, y = (near[:, 0] - x0) / half, near[:, 1]
+    scale = max(float(np.abs(y).max()), 1e-12)
+    yn = y / scale
+    design = np.column_stack([np.ones_like(dx), dx, yn, dx * dx, dx * yn, yn * yn])
+    coef, *_ = np.linalg.lstsq(design, near[:, 2], rcond=None)
+    return float(coef[0]), float(coef[1]) / half, float(coef[2]) / scale
+
+
+def read_scan_difference(path: str | Path) -> MeasuredProfile:
+    """The removal between the two scans a coupon file names (TOML), in the part frame.
+
+    ::
+
+        spacing = "2mm"          # the profile's positions (default 2mm)
+        band = "3mm"             # half-width about y = 0 fitted (default 3mm)
+        window = "4mm"           # length along x fitted at each position (default 2 spacing)
+
+        [before]
+        file = "before.ply"      # any scan geometry.io reads; relative to this file
+        unit = "mm"              # the file's length unit: m (default), mm, cm, in
+        drop_invalid = false     # drop non-finite returns instead of refusing the file
+        [before.transform]       # scanner -> part frame, or [[before.fiducials]], or neither
+        rotation = ["180deg", "0deg", "0deg"]
+        translation = ["0mm", "0mm", "500mm"]
+
+        [after]
+        file = "after.ply"
+        [[after.fiducials]]      # as in a part table of kind "scan"
+        scan = ["-12.1mm", "40.3mm", "512.7mm"]
+        part = ["-180mm", "-60mm", "-45mm"]
+
+    Each scan is registered with the keys a part table of kind ``scan`` takes
+    (:mod:`teleosand.files.scan`), then :func:`scan_difference` takes the removal.
+
+    Raises
+    ------
+    FieldError
+        A missing, misspelt or bad key, an unreadable scan, a bad registration.
+    """
+    p = Path(path)
+    table = Fields(read_toml(p, "coupon file"), source=str(p))
+    spacing = table.quantity("spacing", "m", "2mm", low=0.0, strict=True)
+    band = table.quantity("band", "m", "3mm", low=0.0, strict=True)
+    window = table.quantity("window", "m", 2.0 * spacing, low=0.0, strict=True)
+    scans = [_registered(table.sub(side), p.parent) for side in ("before", "after")]
+    table.finish()
+    try:
+        return scan_difference(*scans, spacing=spacing, band=band, window=window, source=str(p))
+    except ScanError as err:
+        raise FieldError("after", err.value, err.allowed, source=str(p)) from None
+
+
+def _registered(t: Fields, base: Path) -> NDArray[np.float64]:
+    """The points of one side's scan, in the part frame."""
+    name = t.text("file")
+    path = Path(name) if Path(name).is_absolute() else base / name
+    unit = t.text("unit", "m", choices=SCAN_UNITS)
+    drop_invalid = t.flag("drop_invalid", False)
+    transform, fiducials = registration_keys(t)
+    t.finish()
+    try:
+        points = read_points(path, scale=parse_quantity(f"1{unit}", "m"), drop_invalid=drop_invalid)
+    except FileFormatError as err:
+        raise t.error("file", name, f"a point cloud or mesh file ({err})") from None
+    except InvalidParameterError as err:
+        raise t.error("file", name, f"{err.allowed} ({err.value})") from None
+    if fiducials is not None:
+        try:
+            transform = fit_fiducials(*fiducials).transform
+        except InvalidParameterError as err:
+            raise t.error("fiducials", "as given", f"{err.allowed} ({err.value})") from None
+    return points if transform is None else transform.apply(points)
 
 
 def _decimal(value: float) -> str:

@@ -46,7 +46,7 @@ from ..geometry.registration import RegisteredScan, RigidTransform, register_sca
 from .reader import Fields
 from .units import parse_quantity
 
-__all__ = ["SCAN_UNITS", "ScanPart", "read_scan_part"]
+__all__ = ["SCAN_UNITS", "ScanPart", "read_scan_part", "registration_keys"]
 
 #: The length units a scan file may be written in.
 SCAN_UNITS = ("m", "mm", "cm", "in")
@@ -108,6 +108,29 @@ def _transform(t: Fields) -> RigidTransform:
         raise t.error("axes", axes, err.allowed) from None
 
 
+def registration_keys(
+    t: Fields,
+) -> tuple[RigidTransform | None, tuple[np.ndarray, np.ndarray] | None]:
+    """The table's ``[transform]`` or ``[[fiducials]]`` (see the module): (transform, None),
+    (None, (scan points, part points)) in m, or (None, None) for a scan in the part frame."""
+    if t.has("transform") and t.has("fiducials"):
+        raise t.error("fiducials", "given with a transform", "absent when transform is given")
+    if t.has("transform"):
+        sub = t.sub("transform")
+        transform = _transform(sub)
+        sub.finish()
+        return transform, None
+    if t.has("fiducials"):
+        entries = t.tables("fiducials")
+        scan_pts, part_pts = [], []
+        for e in entries:
+            scan_pts.append(e.vector("scan", "m"))
+            part_pts.append(e.vector("part", "m"))
+            e.finish()
+        return None, (np.array(scan_pts).reshape(-1, 3), np.array(part_pts).reshape(-1, 3))
+    return None, None
+
+
 def read_scan_part(t: Fields, length: float, width: float, base: Path | None) -> ScanPart:
     """The part of a ``kind = "scan"`` table (see the module), its ``kind``, ``length`` and
     ``width`` already read; ``base`` is the folder relative paths start from."""
@@ -120,22 +143,7 @@ def read_scan_part(t: Fields, length: float, width: float, base: Path | None) ->
     fixture = t.flag("fixture", True)
     threshold = t.quantity("fixture_threshold", "m", "3mm", low=0.0, strict=True)
     drop_invalid = t.flag("drop_invalid", False)
-    transform = None
-    fiducials = None
-    if t.has("transform") and t.has("fiducials"):
-        raise t.error("fiducials", "given with a transform", "absent when transform is given")
-    if t.has("transform"):
-        sub = t.sub("transform")
-        transform = _transform(sub)
-        sub.finish()
-    elif t.has("fiducials"):
-        entries = t.tables("fiducials")
-        scan_pts, part_pts = [], []
-        for e in entries:
-            scan_pts.append(e.vector("scan", "m"))
-            part_pts.append(e.vector("part", "m"))
-            e.finish()
-        fiducials = (np.array(scan_pts).reshape(-1, 3), np.array(part_pts).reshape(-1, 3))
+    transform, fiducials = registration_keys(t)
     reference = None
     ref_path = None
     if t.has("reference"):
