@@ -71,6 +71,7 @@ __all__ = [
     "POSITION_NAMES",
     "read_profile",
     "read_scan_difference",
+    "read_scan_pair",
     "scan_difference",
     "write_profile",
 ]
@@ -444,6 +445,27 @@ def read_scan_difference(path: str | Path) -> MeasuredProfile:
         return scan_difference(*scans, spacing=spacing, band=band, window=window, source=str(p))
     except ScanError as err:
         raise FieldError("after", err.value, err.allowed, source=str(p)) from None
+
+
+def read_scan_pair(
+    before: str | Path,
+    after: str | Path,
+    *,
+    unit: str = "m",
+    spacing: float = 2e-3,
+    band: float = 3e-3,
+    window: float | None = None,
+) -> MeasuredProfile:
+    """:func:`scan_difference` of two scan files already in the part frame, in ``unit``
+    (m, mm, cm or in); a scan in another frame needs a coupon file
+    (:func:`read_scan_difference`)."""
+    if unit not in SCAN_UNITS:
+        raise InvalidParameterError("unit", unit, f"one of {', '.join(SCAN_UNITS)}")
+    scale = parse_quantity(f"1{unit}", "m")
+    scans = [read_points(p, scale=scale) for p in (before, after)]
+    return scan_difference(
+        *scans, spacing=spacing, band=band, window=window, source=f"{before} - {after}"
+    )
 
 
 def _registered(t: Fields, base: Path) -> NDArray[np.float64]:
