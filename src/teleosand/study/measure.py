@@ -220,11 +220,16 @@ def simulated_at(result: SimulationResult, x: ArrayLike) -> Array:
 def lowpass(x: ArrayLike, values: ArrayLike, cutoff: float) -> Array:
     """``values`` at the positions ``x`` (m) with spatial frequencies above ``cutoff`` removed.
 
-    The profile is interpolated onto a uniform grid of its median spacing, the straight line
-    through its ends is taken out and the rest continued as an odd function over twice the
-    span (so that the FFT's periodic continuation has neither a jump nor a kink: a sine
-    series), the components above ``cutoff`` (cycles per metre) of its real FFT are set to
-    zero, and the result, line added back, is interpolated at ``x``.
+    The profile is interpolated onto a uniform grid of its median spacing; the straight line
+    through its first and last readings is taken out, and the rest (zero at both ends)
+    continued as an odd function over twice the span, so that the FFT's periodic continuation
+    has neither a jump nor a kink (a sine series); the components above ``cutoff`` (cycles
+    per metre) of its real FFT are set to zero, and the result, line added back, is
+    interpolated at ``x``. A smooth shape well below the cutoff is kept, ends included (to
+    rounding if it does not bend at the ends, else to a fraction of a percent at a quarter
+    of the cutoff); the first and last readings are kept as they are, noise included, and
+    the noise of each fades from the filtered profile over about a cutoff wavelength from
+    its end (the thesis's regions leave a pad radius or more of the coupon's ends out).
 
     Parameters
     ----------
@@ -258,9 +263,10 @@ def lowpass(x: ArrayLike, values: ArrayLike, cutoff: float) -> Array:
     step = float(np.median(np.diff(xs)))
     n = max(round(span / step) + 1, 3)
     u = np.linspace(xs[0], xs[-1], n)
-    line = vs[0] + (vs[-1] - vs[0]) * (u - xs[0]) / span
-    rest = np.interp(u, xs, vs) - line  # zero at both ends
-    odd = np.concatenate([rest, -rest[-2:0:-1]])  # period 2 * span, no jump, no kink
+    resampled = np.interp(u, xs, vs)
+    line = vs[0] + (vs[-1] - vs[0]) * (u - u[0]) / span
+    rest = resampled - line
+    odd = np.concatenate([rest, -rest[-2:0:-1]])  # period 2 * span: a sine series
     spectrum = np.fft.rfft(odd)
     spectrum[np.fft.rfftfreq(odd.size, d=span / (n - 1)) > cutoff] = 0.0
     smooth = np.fft.irfft(spectrum, odd.size)[:n] + line
