@@ -220,6 +220,7 @@ def test_measure_two_scans_in_the_part_frame(
             ">= 3.571 1/m (one wave over the 280 mm profile)",
         ),
         (["measure", "far.csv", "--against", NAME], "a position on the simulated part"),
+        (["measure", "--scans", "none.toml", "--against", NAME], "coupon file = 'none.toml'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(
