@@ -46,6 +46,14 @@ def test_a_drop_indicator_file_in_inches(tmp_path: Path) -> None:
     assert p.source == str(path)
 
 
+def test_a_spreadsheet_export_with_a_byte_order_mark_reads(tmp_path: Path) -> None:
+    path = tmp_path / "excel.csv"
+    path.write_text("\ufeffx [cm],depth [mil]\r\n-1,1\r\n1,2\r\n", encoding="utf-8")
+    p = read_profile(path)
+    assert p.x.tolist() == [-0.01, 0.01]
+    assert p.depth.tolist() == pytest.approx([2.54e-5, 5.08e-5], rel=1e-15)
+
+
 def test_a_profilometer_file_in_mm_and_um_columns_swapped(tmp_path: Path) -> None:
     path = _write(
         tmp_path,
@@ -94,6 +102,7 @@ def _error(path: Path) -> InvalidInputError:
         ("x [mm],depth [um]\n0,1\n1,abc\n", 3, "a number (the unit is the column's)"),
         ("x [mm],depth [um]\n0,1\nnan,2\n", 3, "a finite number"),
         ("x [mm],depth [um]\n0,1\n1,inf\n", 3, "a finite number"),
+        ("x [mm],depth [um]\n0,1\n1_000,2\n", 3, "a decimal number"),
         ("x [mm],depth [um]\n0,1\n1\n", 3, "two cells separated by a comma"),
         ("x [mm],depth [um]\n0,1\n5,2\n0.0,3\n", 4, "line 2 has the same position"),
         ("# resolution: 0.0001\nx [mm],depth [um]\n0,1\n1,2\n", 1, "the unit is missing"),

@@ -13,6 +13,7 @@ import math
 from typing import Any
 
 from ..errors import InvalidParameterError
+from ..files.scan import SCAN_UNITS
 from ._options import command, quantity
 from .sim import _load_any_scenario, _write_json
 
@@ -155,7 +156,7 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--before", metavar="SCAN", help="scan before sanding, in the part frame")
     p.add_argument("--after", metavar="SCAN", help="scan after sanding, in the part frame")
     p.add_argument(
-        "--unit", default="m", choices=("m", "mm", "cm", "in"),
+        "--unit", default="m", choices=SCAN_UNITS,
         help="length unit of --before and --after (default m)",
     )  # fmt: skip
     quantity(p, "--spacing", "m", example_unit="mm", default=2e-3,

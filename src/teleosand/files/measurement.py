@@ -161,7 +161,12 @@ def _cell(text: str, unit: str, column: str, where: str) -> float:
         ) from None
     if not math.isfinite(value):
         raise FieldError(f"column {column!r}", text, "a finite number", source=where)
-    return parse_quantity(f"{text.strip()}{unit}", "m")
+    try:
+        return parse_quantity(f"{text.strip()}{unit}", "m")
+    except InvalidParameterError:  # a form float() takes and people do not write: 1_000
+        raise FieldError(
+            f"column {column!r}", text, "a decimal number such as 12.5 or 1.2e-3", source=where
+        ) from None
 
 
 def read_profile(path: str | Path) -> MeasuredProfile:
@@ -186,7 +191,7 @@ def read_profile(path: str | Path) -> MeasuredProfile:
         An empty file, a file without a header, fewer than two readings.
     """
     p = Path(path)
-    text = read_text(p, "measurement file")
+    text = read_text(p, "measurement file").removeprefix("\ufeff")  # a spreadsheet's BOM
     header: tuple[int, str, int, str] | None = None
     names: list[str] = []
     resolution: float | None = None
@@ -444,7 +449,7 @@ def read_scan_difference(path: str | Path) -> MeasuredProfile:
     try:
         return scan_difference(*scans, spacing=spacing, band=band, window=window, source=str(p))
     except ScanError as err:
-        raise FieldError("after", err.value, err.allowed, source=str(p)) from None
+        raise FieldError("before/after", err.value, err.allowed, source=str(p)) from None
 
 
 def read_scan_pair(
