@@ -105,7 +105,8 @@ def _header(text: str, where: str) -> tuple[int, str, int, str]:
     """(position column, its unit, removal column, its unit) of the header line ``text``."""
     cells = [c.strip() for c in text.split(",")]
     allowed = (
-        f"a header naming two columns with their units, e.g. 'x [mm],depth [um]': the "
+        f"a header naming two comma-separated columns with their units, e.g. "
+        f"'x [mm],depth [um]': the "
         f"position ({' or '.join(POSITION_NAMES)}) and the removal ({' or '.join(DEPTH_NAMES)})"
     )
     if len(cells) != 2:

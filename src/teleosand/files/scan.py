@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import FieldError, FileFormatError, InvalidParameterError
 from ..geometry import ScannedPart
@@ -110,7 +111,7 @@ def _transform(t: Fields) -> RigidTransform:
 
 def registration_keys(
     t: Fields,
-) -> tuple[RigidTransform | None, tuple[np.ndarray, np.ndarray] | None]:
+) -> tuple[RigidTransform | None, tuple[NDArray[np.float64], NDArray[np.float64]] | None]:
     """The table's ``[transform]`` or ``[[fiducials]]`` (see the module): (transform, None),
     (None, (scan points, part points)) in m, or (None, None) for a scan in the part frame."""
     if t.has("transform") and t.has("fiducials"):
