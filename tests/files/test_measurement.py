@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from teleosand.errors import FieldError, FileFormatError, InvalidInputError, ScanError
 from teleosand.files.measurement import (
@@ -82,6 +84,28 @@ def test_write_then_read_gives_the_profile_back(tmp_path: Path, resolution: floa
     else:
         assert back.resolution == pytest.approx(resolution, rel=1e-15)
     assert back.source == "synthetic coupon"
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    x=st.lists(
+        st.floats(-10.0, 10.0, allow_nan=False, allow_subnormal=False),
+        min_size=2,
+        max_size=20,
+        unique=True,
+    ),
+    depth=st.floats(-1e-3, 1e-3, allow_nan=False, allow_subnormal=False),
+)
+def test_any_profile_comes_back_from_its_file(x: list[float], depth: float) -> None:
+    import tempfile
+
+    profile = MeasuredProfile(x, np.linspace(-depth, depth, len(x)) ** 2 + depth)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "p.csv"
+        write_profile(path, profile)
+        back = read_profile(path)
+    np.testing.assert_allclose(back.x, profile.x, rtol=4e-16, atol=1e-300)
+    np.testing.assert_allclose(back.depth, profile.depth, rtol=4e-16, atol=1e-300)
 
 
 def _error(path: Path) -> InvalidInputError:
