@@ -14,6 +14,7 @@ from teleosand.files.measurement import (
     read_profile,
     read_scan_difference,
     scan_difference,
+    scan_difference_map,
     write_profile,
 )
 from teleosand.geometry.registration import RigidTransform
@@ -220,6 +221,35 @@ def test_the_difference_of_two_scans_recovers_the_removal_along_the_normal(
     error = p.depth - _removal(p.x)
     assert float(np.sqrt(np.mean(error**2))) < rms
     assert float(np.abs(error).max()) < largest
+
+
+def test_the_map_of_two_scans_recovers_a_removal_that_varies_across_the_part() -> None:
+    rng = np.random.default_rng(12)
+    surf = surface_of(PART)
+
+    def removal(x: np.ndarray, y: np.ndarray) -> np.ndarray:  # more on the +y side
+        return _removal(x) * (1.0 + 20.0 * y)
+
+    scans = []
+    for step, removed in ((0.4e-3, False), (0.5e-3, True)):
+        gx, gy = np.meshgrid(np.arange(-0.06, 0.06, step), np.arange(-0.02, 0.02, step))
+        x = gx.ravel() + rng.uniform(-0.4, 0.4, gx.size) * step
+        y = gy.ravel() + rng.uniform(-0.4, 0.4, gx.size) * step
+        z, zx, zy, *_ = surf.derivatives(x, y)
+        p = np.column_stack([x, y, z])
+        if removed:
+            n = np.column_stack([-zx, -zy, np.ones_like(z)])
+            p -= removal(x, y)[:, None] * n / np.linalg.norm(n, axis=1, keepdims=True)
+        scans.append(p)
+    m = scan_difference_map(*scans, spacing=4e-3)
+    assert m.depth.shape == (m.y.size, m.x.size) == (10, 30)  # -60..56 mm, -20..16 mm
+    assert np.isfinite(m.depth).all()
+    gx, gy = np.meshgrid(m.x, m.y)
+    assert np.abs(m.depth - removal(gx, gy)).max() < 1e-8
+    # The centreline row is what scan_difference gives along y = 0.
+    line = scan_difference(*scans, spacing=4e-3, band=4e-3)
+    row = m.depth[int(np.argmin(np.abs(m.y)))]
+    np.testing.assert_allclose(line.depth, row[np.isin(m.x, line.x)], atol=1e-8)
 
 
 def test_scans_registered_by_fiducials_and_a_transform_from_a_coupon_file(

@@ -33,7 +33,8 @@ naming the file, the line and the column. :func:`write_profile` writes the same 
 **Two scans** of a coupon, before and after sanding, give the removal too:
 :func:`scan_difference` takes the heights of the surface before minus those after, along the
 surface's normal, by local quadric fits about the centreline on a common grid (the scans may
-sample the surface differently); :func:`read_scan_difference` reads the two scans a coupon
+sample the surface differently), and :func:`scan_difference_map` the same over the surface
+both cover; :func:`read_scan_difference` reads the two scans a coupon
 file names and registers each into the part frame with the keys of a part table of kind
 ``scan`` (a transform or fiducials).
 
@@ -52,6 +53,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -69,10 +71,12 @@ __all__ = [
     "DEPTH_NAMES",
     "LENGTH_UNITS",
     "POSITION_NAMES",
+    "RemovalMap",
     "read_profile",
     "read_scan_difference",
     "read_scan_pair",
     "scan_difference",
+    "scan_difference_map",
     "write_profile",
 ]
 
@@ -367,12 +371,10 @@ def scan_difference(
     grid = np.arange(math.ceil(low / spacing), math.floor(high / spacing) + 1) * spacing
     xs, depths = [], []
     for x0 in grid:
-        fits = [_local_fit(p, x0, half, min_points) for p in pts]
-        if fits[0] is None or fits[1] is None:
-            continue
-        (a0, bx, cy), (a1, _, _) = fits[0], fits[1]
-        xs.append(float(x0))
-        depths.append((a0 - a1) / math.sqrt(1.0 + bx * bx + cy * cy))
+        d = _normal_depth(*(_local_fit(p, float(x0), 0.0, half, band, min_points) for p in pts))
+        if math.isfinite(d):
+            xs.append(float(x0))
+            depths.append(d)
     if len(xs) < 2:
         raise ScanError(
             "scans",
@@ -394,19 +396,120 @@ def _scan_points(name: str, value: ArrayLike) -> NDArray[np.float64]:
 
 
 def _local_fit(
-    pts: NDArray[np.float64], x0: float, half: float, min_points: int
+    pts: NDArray[np.float64],
+    x0: float,
+    y0: float,
+    half_x: float,
+    half_y: float,
+    min_points: int,
 ) -> tuple[float, float, float] | None:
-    """(height, slope along x, slope across) at ``(x0, 0)`` of the quadric through the points
-    within ``half`` of ``x0``; None with fewer than ``min_points``."""
-    near = pts[np.abs(pts[:, 0] - x0) <= half]
+    """(height, slope along x, slope across) at ``(x0, y0)`` of the quadric through the
+    points within ``half_x`` and ``half_y`` of it; None with fewer than ``min_points``."""
+    near = pts[(np.abs(pts[:, 0] - x0) <= half_x) & (np.abs(pts[:, 1] - y0) <= half_y)]
     if near.shape[0] < min_points:
         return None
-    dx, y = (near[:, 0] - x0) / half, near[:, 1]
-    scale = max(float(np.abs(y).max()), 1e-12)
-    yn = y / scale
+    dx, dy = (near[:, 0] - x0) / half_x, near[:, 1] - y0
+    scale = max(float(np.abs(dy).max()), 1e-12)
+    yn = dy / scale
     design = np.column_stack([np.ones_like(dx), dx, yn, dx * dx, dx * yn, yn * yn])
     coef, *_ = np.linalg.lstsq(design, near[:, 2], rcond=None)
-    return float(coef[0]), float(coef[1]) / half, float(coef[2]) / scale
+    return float(coef[0]), float(coef[1]) / half_x, float(coef[2]) / scale
+
+
+def _normal_depth(
+    before: tuple[float, float, float] | None, after: tuple[float, float, float] | None
+) -> float:
+    """The removal between two local fits along the before surface's normal, m; NaN if
+    either fit is missing."""
+    if before is None or after is None:
+        return math.nan
+    (a0, bx, cy), (a1, _, _) = before, after
+    return (a0 - a1) / math.sqrt(1.0 + bx * bx + cy * cy)
+
+
+@dataclass(frozen=True, slots=True)
+class RemovalMap:
+    """The removal over a coupon's surface between two scans, on a grid.
+
+    Attributes
+    ----------
+    x, y : ndarray
+        Grid coordinates in the part frame, m.
+    depth : ndarray
+        Removal at ``(x[j], y[i])`` in ``depth[i, j]``, m, along the surface's normal; NaN
+        where a scan has too few points to fit.
+    """
+
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    depth: NDArray[np.float64]
+
+
+def scan_difference_map(
+    before: ArrayLike,
+    after: ArrayLike,
+    *,
+    spacing: float = 2e-3,
+    window: float | None = None,
+    min_points: int = 12,
+) -> RemovalMap:
+    """The removal between two scans over the surface both cover, on a grid of ``spacing``.
+
+    The fits of :func:`scan_difference`, about every grid point over a square ``window``
+    (``2 * spacing`` by default) instead of the centreline's band.
+
+    Parameters
+    ----------
+    before, after : array_like, shape (N, 3) and (M, 3)
+        The surface before and after sanding, part frame, m.
+    spacing : float
+        Grid spacing, m; the grid is centred on the part frame's origin.
+    window : float, optional
+        Side of the square of points fitted about each grid point, m.
+    min_points : int
+        Fewest points of each scan a fit takes (>= 6).
+
+    Returns
+    -------
+    RemovalMap
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(1)
+    >>> x, y = rng.uniform(-0.03, 0.03, (2, 6000)), rng.uniform(-0.02, 0.02, (2, 6000))
+    >>> z = 0.4 * x**2 - 5e-6 * (1 + 100 * y) * np.array([[0.0], [1.0]])
+    >>> m = scan_difference_map(np.column_stack([x[0], y[0], z[0]]),
+    ...                         np.column_stack([x[1], y[1], z[1]]), spacing=0.01)
+    >>> m.depth.shape, bool(np.allclose(m.depth, 5e-6 * (1 + 100 * m.y)[:, None], atol=2e-9))
+    ((3, 5), True)
+    """
+    if not (np.isfinite(spacing) and spacing > 0.0):
+        raise InvalidParameterError("spacing", spacing, "> 0 m")
+    half = 0.5 * (2.0 * spacing if window is None else window)
+    if not (np.isfinite(half) and half > 0.0):
+        raise InvalidParameterError("window", window, "> 0 m")
+    if min_points < 6:
+        raise InvalidParameterError("min_points", min_points, "at least 6 (a quadric's terms)")
+    pts = [_scan_points(name, v) for name, v in (("before", before), ("after", after))]
+    axes = []
+    for k in (0, 1):
+        low = max(float(p[:, k].min()) for p in pts)
+        high = min(float(p[:, k].max()) for p in pts)
+        steps = np.arange(math.ceil(low / spacing), math.floor(high / spacing) + 1)
+        axes.append(np.asarray(steps * spacing, dtype=np.float64))
+    gx, gy = axes
+    if gx.size < 2 or gy.size < 1:
+        raise ScanError(
+            "scans", "scans that overlap over less than two grid points",
+            "scans of the same surface: check the registration and the unit",
+        )  # fmt: skip
+    depth = np.full((gy.size, gx.size), np.nan)
+    for j, x0 in enumerate(gx):
+        columns = [p[np.abs(p[:, 0] - x0) <= half] for p in pts]
+        for i, y0 in enumerate(gy):
+            fits = [_local_fit(c, float(x0), float(y0), half, half, min_points) for c in columns]
+            depth[i, j] = _normal_depth(*fits)
+    return RemovalMap(gx, gy, depth)
 
 
 def read_scan_difference(path: str | Path) -> MeasuredProfile:
