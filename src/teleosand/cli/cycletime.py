@@ -115,8 +115,8 @@ def add_parsers(sub: Any) -> None:
         choices=("span", "span-less-radius", "span-less-diameter"),
         help="where the depth is judged (default: the scenario's)",
     )
-    quantity(p, "--grid", "m", example_unit="mm", default=1e-3,
-             help="grid spacing of the search (default 1mm)")  # fmt: skip
+    quantity(p, "--grid", "m", example_unit="mm", default=0.5e-3,
+             help="grid spacing of the search (default 0.5mm)")  # fmt: skip
     quantity(p, "--sample-rate", "Hz", default=100.0,
              help="trajectory sample rate of the search (default 100Hz)")  # fmt: skip
     p.add_argument(

@@ -29,9 +29,13 @@ give at the fastest, most curved samples shortens the cycle and costs evenness. 
 trade-off of depth control; constant force trades only through the force itself (the contact
 grows with it) and the motion.
 
-Removal is accumulated on a coarse grid at a modest sample rate (1 mm, 100 Hz by default) so
-that a whole front takes seconds; :func:`resolution_check` re-runs a setting at the
-thesis's 0.25 mm and 1 kHz to say what the coarsening changed.
+Removal is accumulated on a coarse grid at a modest sample rate (0.5 mm, 100 Hz by default)
+so that a whole front takes seconds; :func:`resolution_check` re-runs a setting at the
+thesis's 0.25 mm and 1 kHz to say what the coarsening changed. Keep the region's ends on grid
+points (the thesis's strokes, ``A - R`` = 56.5 mm and 59.5 mm, need 0.5 mm): the metric
+takes the points inside the region, and where the depth is steep at its ends a region cut
+short by half a cell moves the RMS by several per cent (6 % for constant force on the
+variable-curvature part at 1 mm).
 """
 
 from __future__ import annotations
@@ -70,6 +74,7 @@ if TYPE_CHECKING:
 __all__ = [
     "PROFILES",
     "STRATEGIES",
+    "Clipped",
     "CycleProblem",
     "CycleTimeResult",
     "Evaluation",
@@ -177,7 +182,7 @@ class CycleProblem:
     region : {"span", "span-less-radius", "span-less-diameter"}
         Where the depth is judged (:func:`teleosand.sim.metrics.region`).
     grid : float
-        Grid spacing of the centreline, m.
+        Grid spacing of the centreline, m; one that puts the region's ends on grid points.
     sample_rate : float
         Samples per second of every trajectory, Hz.
     centre_x, centre_y : float
@@ -197,7 +202,7 @@ class CycleProblem:
     tolerance: float
     limits: Limits = field(default_factory=Limits)
     region: m.RegionName = "span-less-radius"
-    grid: float = 1e-3
+    grid: float = 0.5e-3
     sample_rate: float = 100.0
     centre_x: float = 0.0
     centre_y: float = 0.0
@@ -224,7 +229,7 @@ class CycleProblem:
         depth: float,
         tolerance: float,
         limits: Limits | None = None,
-        grid: float = 1e-3,
+        grid: float = 0.5e-3,
         sample_rate: float = 100.0,
     ) -> CycleProblem:
         """The problem of a scenario's part, sander, stroke and metric region.
@@ -368,11 +373,29 @@ class Motion:
 
 
 @dataclass(frozen=True, slots=True)
-class _Clipped(Strategy):
-    """Another strategy's commands, clipped to the force unit's maximum force (N)."""
+class Clipped(Strategy):
+    """Another strategy's commands, clipped to the force unit's maximum force.
+
+    Parameters
+    ----------
+    inner : Strategy
+        The strategy whose commands are clipped.
+    max_force : float
+        Largest force the unit applies, N.
+
+    Examples
+    --------
+    >>> Clipped(DepthControl(20e-6), 60.0).label
+    'depth control 20 um, at most 60 N'
+    """
 
     inner: Strategy
     max_force: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.inner, Strategy):
+            raise FieldError("strategy", repr(self.inner), "a teleosand.sim.Strategy")
+        object.__setattr__(self, "max_force", positive("max_force", self.max_force, "N"))
 
     @property
     def label(self) -> str:
@@ -449,7 +472,7 @@ class Evaluation:
 def _strategy(problem: CycleProblem, name: StrategyName, parameter: float) -> Strategy:
     if name == "constant-force":
         return ConstantForce(parameter)
-    return _Clipped(DepthControl(parameter), problem.limits.max_force)
+    return Clipped(DepthControl(parameter), problem.limits.max_force)
 
 
 def _run(

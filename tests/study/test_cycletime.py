@@ -1,0 +1,226 @@
+"""Cycle time: the optimiser against an exhaustive grid, the limits, the solved depth, the
+infeasible tolerance, the coarse resolution against a fine one, and the command."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teleosand.cli import main
+from teleosand.errors import FieldError, InvalidParameterError
+from teleosand.files.scenario import load_builtin
+from teleosand.sim import ConstantForce, DepthControl, simulate
+from teleosand.study import cycletime as ct
+
+DEPTH = 30e-6
+
+
+@pytest.fixture(scope="module")
+def curved() -> ct.CycleProblem:
+    """The variable-curvature part of thesis sec. 6.1 at a small study's resolution."""
+    return ct.CycleProblem.from_scenario(
+        load_builtin("variable-curvature-depth"),
+        depth=DEPTH,
+        tolerance=1.5e-6,
+        grid=2e-3,
+        sample_rate=50.0,
+    )
+
+
+@pytest.fixture(scope="module")
+def small(curved: ct.CycleProblem) -> ct.CycleTimeResult:
+    return ct.cycle_time(curved, max_passes=4, times=6)
+
+
+def _independent_quality(problem: ct.CycleProblem, e: ct.Evaluation) -> tuple[float, float]:
+    """Mean depth and RMS about it (m) of a setting, from a run made here and numpy's own
+    trapezoidal integrals over the region |x - c| <= A - (shrink) R."""
+    traj = e.motion.trajectory(problem)
+    if e.strategy == "constant-force":
+        strategy = ConstantForce(e.parameter)
+    else:
+        strategy = ct.Clipped(DepthControl(e.parameter), problem.limits.max_force)
+    r = simulate(
+        problem.part, traj, strategy, sander=problem.sander, preston=problem.preston,
+        speed_model=problem.speed_model, grid=problem.grid, centreline_only=True,
+    )  # fmt: skip
+    shrink = {"span": 0.0, "span-less-radius": 1.0, "span-less-diameter": 2.0}[problem.region]
+    half = problem.amplitude - shrink * problem.sander.pad_radius
+    inside = np.abs(r.x - problem.centre_x) <= half + 1e-9
+    x, h = r.x[inside], r.depth[0, inside]
+    length = float(x[-1] - x[0])
+    mean = float(np.trapezoid(h, x)) / length
+    rms = math.sqrt(float(np.trapezoid((h - mean) ** 2, x)) / length)
+    return mean, rms
+
+
+def test_the_fastest_settings_reach_the_depth_within_the_tolerance(
+    curved: ct.CycleProblem, small: ct.CycleTimeResult
+) -> None:
+    for name in ct.STRATEGIES:
+        best = small.fastest(name)
+        mean, rms = _independent_quality(curved, best)
+        assert mean == pytest.approx(DEPTH, rel=2e-4)
+        assert rms == pytest.approx(best.rms, rel=1e-6)
+        assert rms <= curved.tolerance
+        # nothing evaluated within the tolerance is faster
+        ok = [e for e in small.evaluations if e.strategy == name and e.within(curved.tolerance)]
+        assert best.time == min(e.time for e in ok)
+
+
+def test_every_feasible_setting_keeps_the_limits(curved: ct.CycleProblem) -> None:
+    lim = ct.Limits(max_force=35.0, min_force=2.0, max_speed=0.2, max_acceleration=0.5)
+    pb = replace(curved, limits=lim, tolerance=4e-6)
+    result = ct.cycle_time(pb, max_passes=4, times=5)
+    feasible = [e for e in result.evaluations if e.feasible]
+    assert feasible
+    assert any(not e.feasible for e in result.evaluations)
+    for e in feasible:
+        s = e.motion.trajectory(pb).samples()
+        # speed and acceleration of the samples themselves, by differences
+        assert s.speed.max() <= lim.max_speed * (1 + 1e-9)
+        accel = np.abs(np.diff(s.vx) / np.diff(s.t))
+        assert accel.max() <= lim.max_acceleration * (1 + 1e-6)
+        assert e.force_max <= lim.max_force * (1 + 1e-9)
+        assert e.force_min >= lim.min_force * (1 - 1e-12)
+        assert e.time == pytest.approx(s.duration, abs=1.5 / pb.sample_rate)
+    assert max(e.force_max for e in feasible if e.strategy == "depth-control") == pytest.approx(
+        lim.max_force
+    )  # depth control clipped at the unit's maximum on its fastest settings
+
+
+def test_the_optimiser_agrees_with_an_exhaustive_search(curved: ct.CycleProblem) -> None:
+    pb = replace(curved, tolerance=2.0e-6)
+    found = ct.cycle_time(pb, profiles=("sinusoid",), max_passes=2, times=6, refine=8)
+    lim, A = pb.limits, pb.amplitude
+    w = min(lim.max_speed / A, math.sqrt(lim.max_acceleration / A))
+    periods = np.geomspace(2 * math.pi / w, 4 * 2 * math.pi / w, 97)
+    step = periods[1] / periods[0] - 1.0
+    for name in ct.STRATEGIES:
+        every = [ct.evaluate(pb, name, ct.Motion.sinusoid(A, float(T), 1)) for T in periods]
+        ok = [e.time for e in every if e.within(pb.tolerance)]
+        opt = found.best[name]
+        if not ok:
+            assert opt is None
+            continue
+        assert opt is not None
+        # the exhaustive grid's best lies within one of its steps of the optimiser's
+        assert opt.time <= min(ok) * (1 + 1e-9)
+        assert opt.time >= min(ok) / (1 + step) * (1 - 1e-9)
+
+
+def test_depth_is_solved_not_scaled_on_a_curved_part(curved: ct.CycleProblem) -> None:
+    motion = ct.Motion.sinusoid(curved.amplitude, 4.0, 1)
+    f1 = ct.evaluate(curved, "constant-force", motion)
+    f2 = ct.evaluate(replace(curved, depth=0.5 * DEPTH), "constant-force", motion)
+    assert f1.mean_depth == pytest.approx(DEPTH, rel=2e-4)
+    assert f2.mean_depth == pytest.approx(0.5 * DEPTH, rel=2e-4)
+    # An elliptic (unconstrained) contact of offset d carries F ~ d^2 and leaves a centreline
+    # depth ~ integral of (d - k1 x^2 / 2) dx ~ d^(3/2): depth ~ F^(3/4), so half the depth
+    # takes 2^(-4/3) of the force, not half of it.
+    assert f2.parameter / f1.parameter == pytest.approx(0.5 ** (4 / 3), rel=0.02)
+    assert f2.parameter / f1.parameter < 0.45
+
+
+def test_the_front_is_the_non_dominated_set(small: ct.CycleTimeResult) -> None:
+    for name, front in small.fronts.items():
+        mine = [e for e in small.evaluations if e.strategy == name and e.feasible]
+        for e in mine:
+            dominated = any(
+                o.time <= e.time and o.rms <= e.rms and (o.time < e.time or o.rms < e.rms)
+                for o in mine
+            )
+            assert (e in front) != dominated or any(
+                f.time == e.time and f.rms == e.rms for f in front
+            )
+        times = [e.time for e in front]
+        assert times == sorted(times)
+
+
+def test_a_tolerance_out_of_reach_says_the_best_reachable(curved: ct.CycleProblem) -> None:
+    pb = replace(curved, tolerance=1e-9)
+    with pytest.raises(InvalidParameterError, match="lowest RMS variation") as info:
+        ct.cycle_time(pb, max_passes=2, times=4)
+    reach = float(re.search(r">= ([0-9.e+-]+) um", str(info.value)).group(1)) * 1e-6
+    assert reach > pb.tolerance
+    again = ct.cycle_time(replace(pb, tolerance=reach * 1.001), max_passes=2, times=4)
+    assert any(b is not None for b in again.best.values())
+
+
+def test_a_strategy_that_cannot_reach_says_so(small: ct.CycleTimeResult) -> None:
+    tight = min(e.rms for e in small.fronts["depth-control"])
+    cf_low = min(e.rms for e in small.fronts["constant-force"])
+    assert tight < cf_low  # depth control reaches a variation constant force does not
+    pb = replace(small.problem, tolerance=0.5 * (tight + cf_low))
+    r = ct.cycle_time(pb, max_passes=4, times=6)
+    assert r.best["constant-force"] is None
+    with pytest.raises(InvalidParameterError, match="constant-force reached"):
+        r.fastest("constant-force")
+    rows = ct.ratio_rows(r, [pb.tolerance])
+    assert math.isnan(rows[0].constant_force)
+    assert math.isfinite(rows[0].depth_control)
+
+
+def test_the_default_resolution_stays_within_1_percent_of_the_thesis_grid(
+    curved: ct.CycleProblem, small: ct.CycleTimeResult
+) -> None:
+    """0.5 mm and 100 Hz (the study's default) against 0.25 mm and 1 kHz (Table 4.1's)."""
+    pb = replace(curved, grid=0.5e-3, sample_rate=100.0)
+    for name in ct.STRATEGIES:
+        e = ct.evaluate(pb, name, small.fastest(name).motion)
+        c = ct.resolution_check(pb, e, grid=0.25e-3, sample_rate=1000.0)
+        assert abs(c.rms_change) < 0.01
+        assert abs(c.depth_change) < 1e-3
+
+
+def test_motions_and_problems_refuse_what_they_cannot_be() -> None:
+    with pytest.raises(FieldError, match="even"):
+        ct.Motion("sinusoid", 3, 0.1, 0.1)
+    with pytest.raises(FieldError, match="whole number"):
+        ct.Motion("trapezoidal", 0, 0.1, 0.1)
+    with pytest.raises(InvalidParameterError, match="max_force"):
+        ct.Limits(max_force=10.0, min_force=10.0)
+    with pytest.raises(FieldError, match="round random-orbital"):
+        ct.CycleProblem.from_scenario(
+            load_builtin("tools-belt-flat-force"), depth=DEPTH, tolerance=1e-6
+        )
+
+
+def test_a_trapezoidal_duration_is_its_samples(curved: ct.CycleProblem) -> None:
+    for mo in (ct.Motion("trapezoidal", 3, 0.1, 0.5), ct.Motion("trapezoidal", 2, 0.3, 0.2)):
+        s = mo.trajectory(replace(curved, sample_rate=2000.0)).samples()
+        assert mo.duration(curved.amplitude) == pytest.approx(s.duration, abs=1e-3)
+        assert float(s.x.max() - s.x.min()) == pytest.approx(2 * curved.amplitude)
+
+
+def test_the_command_prints_the_table_and_writes_json_and_figure(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fig, out = tmp_path / "front.png", tmp_path / "front.json"
+    code = main([
+        "cycle-time", "table41-flat-force", "--depth", "20um", "--tolerance", "3um",
+        "--region", "span-less-radius", "--grid", "2mm", "--sample-rate", "50Hz",
+        "--max-passes", "2", "--max-force", "50N", "--no-check", "--no-progress",
+        "--figure", str(fig), "--json", str(out),
+    ])  # fmt: skip
+    text = capsys.readouterr().out
+    assert code == 0
+    assert "time at equal RMS variation" in text
+    assert "depth-control" in text
+    data = json.loads(out.read_text())
+    assert data["problem"]["max_force_N"] == 50.0
+    assert data["best"]["constant-force"]["force_N"] <= 50.0
+    assert fig.stat().st_size > 10_000
+
+
+def test_the_command_refuses_a_bare_number(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["cycle-time", "table41-flat-force", "--depth", "20", "--tolerance", "3um"])
+    assert info.value.code == 2
+    assert "--depth" in capsys.readouterr().err
