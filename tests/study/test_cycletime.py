@@ -224,3 +224,42 @@ def test_the_command_refuses_a_bare_number(capsys: pytest.CaptureFixture[str]) -
         main(["cycle-time", "table41-flat-force", "--depth", "20", "--tolerance", "3um"])
     assert info.value.code == 2
     assert "--depth" in capsys.readouterr().err
+
+
+def test_the_command_draws_its_bar_on_a_terminal_only(tmp_path: Path) -> None:
+    import fcntl
+    import os
+    import pty
+    import struct
+    import subprocess
+    import sys
+    import termios
+
+    cmd = [
+        sys.executable, "-m", "teleosand", "cycle-time", "table41-flat-force", "--depth", "20um",
+        "--tolerance", "3um", "--grid", "2mm", "--sample-rate", "50Hz", "--max-passes", "2",
+        "--no-check",
+    ]  # fmt: skip
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+    chunks = []
+    try:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=follower)
+        os.close(follower)
+        while True:  # read while it runs: a closed terminal may drop what was not read
+            try:
+                data = os.read(leader, 65536)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+        assert proc.wait(timeout=120) == 0
+    finally:
+        os.close(leader)
+    drawn = b"".join(chunks).decode("utf-8", "replace")
+    assert "cycle time" in drawn
+    assert "setting" in drawn
+    piped = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True)
+    assert piped.stderr == ""
+    assert "time at equal RMS variation" in piped.stdout

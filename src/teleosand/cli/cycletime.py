@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 from typing import Any
 
 from ._options import command, quantity
-from .sim import _load_any_scenario, _progress_bars, _write_json
+from .sim import _load_any_scenario, _write_json
 
 
 def _cmd_cycle_time(args: argparse.Namespace) -> int:
@@ -21,6 +22,8 @@ def _cmd_cycle_time(args: argparse.Namespace) -> int:
     robot's limits. Print each strategy's fastest setting and the ratio of their times at
     equal RMS variation (thesis sec. 8.2.6); draw the Pareto front with --figure.
     """
+    from tqdm import tqdm
+
     from ..errors import MissingExtraError
     from ..study import cycletime as ct
 
@@ -42,10 +45,22 @@ def _cmd_cycle_time(args: argparse.Namespace) -> int:
     if args.region is not None:
         problem = dataclasses.replace(problem, region=args.region)
     profiles = ct.PROFILES if args.profile == "both" else (args.profile,)
-    with _progress_bars(not args.no_progress) as make:
+    # disable=None: no bar where stderr is not a terminal (logs, CI, pipes)
+    bar = tqdm(
+        total=0, desc="cycle time", unit="setting", leave=False, file=sys.stderr,
+        disable=True if args.no_progress else None,
+    )  # fmt: skip
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    try:
         result = ct.cycle_time(
-            problem, profiles=profiles, max_passes=args.max_passes, progress=make("settings")
+            problem, profiles=profiles, max_passes=args.max_passes, progress=update
         )
+    finally:
+        bar.close()
     print(ct.table_text(result))
     checks = []
     if not args.no_check:

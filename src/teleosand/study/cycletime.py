@@ -24,7 +24,7 @@ is its mean and the *RMS variation* its RMS about that mean, in m
 maximum) is reported beside it.
 
 **Depth control and the force limit.** The force unit cannot exceed its maximum force, so
-depth control's command is clipped there: asking for more depth per pass than the unit can
+depth control's command is clipped there (:class:`Clipped`): asking for more depth per pass than the unit can
 give at the fastest, most curved samples shortens the cycle and costs evenness. That is the
 trade-off of depth control; constant force trades only through the force itself (the contact
 grows with it) and the motion.
@@ -859,7 +859,7 @@ def cycle_time(
     for pr in profiles:
         if pr not in PROFILES:
             raise FieldError("profiles", pr, f"one of {', '.join(PROFILES)}")
-    if "sinusoid" in profiles and list(profiles) == ["sinusoid"] and max_passes < 2:
+    if tuple(profiles) == ("sinusoid",) and max_passes < 2:
         raise FieldError("max_passes", max_passes, ">= 2 for a sinusoid (two passes a period)")
 
     # a trapezoidal profile spends less time beyond the region than a sinusoid: start lower
@@ -871,7 +871,7 @@ def cycle_time(
         for mo in _grid_motions(problem, pr, grid_times, max_passes)
         for s in strategies
     ]
-    total = len(plan) + refine * len(strategies) * len(profiles) * 2
+    total = len(plan) + max(refine, 0) * len(strategies) * len(profiles)
     done = 0
     evaluations: list[Evaluation] = []
     for s, mo in plan:
