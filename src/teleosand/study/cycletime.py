@@ -24,10 +24,10 @@ is its mean and the *RMS variation* its RMS about that mean, in m
 maximum) is reported beside it.
 
 **Depth control and the force limit.** The force unit cannot exceed its maximum force, so
-depth control's command is clipped there (:class:`Clipped`): asking for more depth per pass than the unit can
-give at the fastest, most curved samples shortens the cycle and costs evenness. That is the
-trade-off of depth control; constant force trades only through the force itself (the contact
-grows with it) and the motion.
+depth control's command is clipped there (:class:`Clipped`): asking for more depth per pass
+than the unit can give at the fastest, most curved samples shortens the cycle and costs
+evenness. That is the trade-off of depth control; constant force trades only through the
+force itself (the contact grows with it) and the motion.
 
 Removal is accumulated on a coarse grid at a modest sample rate (0.5 mm, 100 Hz by default)
 so that a whole front takes seconds; :func:`resolution_check` re-runs a setting at the
