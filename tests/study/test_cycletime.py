@@ -15,7 +15,7 @@ import pytest
 from teleosand.cli import main
 from teleosand.errors import FieldError, InvalidParameterError
 from teleosand.files.scenario import load_builtin
-from teleosand.sim import ConstantForce, DepthControl, simulate
+from teleosand.sim import ConstantForce, DepthControl, TrapezoidalMotion, simulate
 from teleosand.study import cycletime as ct
 
 DEPTH = 30e-6
@@ -263,3 +263,63 @@ def test_the_command_draws_its_bar_on_a_terminal_only(tmp_path: Path) -> None:
     piped = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True)
     assert piped.stderr == ""
     assert "time at equal RMS variation" in piped.stdout
+
+
+def test_the_pad_models_compression_bound_limits_the_force() -> None:
+    """A flat part presses the whole pad evenly: the force at the bound is s d_max pi R^2."""
+    scenario = load_builtin("table41-flat-force")
+    soft = replace(scenario.preset.sander, max_compression_fraction=0.01)
+    pb = replace(
+        ct.CycleProblem.from_scenario(
+            scenario, depth=20e-6, tolerance=3e-6, grid=2e-3, sample_rate=50.0
+        ),
+        sander=soft,
+        region="span-less-radius",
+    )
+    bound = soft.stiffness * soft.max_compression * math.pi * soft.pad_radius**2  # N
+    assert bound < pb.limits.max_force
+    result = ct.cycle_time(pb, max_passes=2, times=6)
+    refused = [e for e in result.evaluations if "beyond the pad model" in e.reason]
+    assert refused
+    for e in result.evaluations:
+        if e.feasible:
+            assert e.force_max <= bound * (1 + 1e-9)
+    fastest = min(e.time for e in result.evaluations if e.feasible)
+    assert any(e.force_max > 0.9 * bound for e in result.evaluations if e.time == fastest)
+
+
+def test_a_trapezoidal_scenario_gives_its_stroke(curved: ct.CycleProblem) -> None:
+    scenario = load_builtin("variable-curvature-depth")
+    stroke = TrapezoidalMotion((-0.06, -0.01), (0.02, 0.05), 0.1, 0.5, None, 2)
+    pb = ct.CycleProblem.from_scenario(
+        replace(scenario, trajectory=stroke), depth=DEPTH, tolerance=1e-6
+    )
+    assert pb.amplitude == pytest.approx(0.05)
+    assert (pb.centre_x, pb.centre_y) == pytest.approx((-0.02, 0.02))
+    s = ct.Motion("trapezoidal", 1, 0.1, 0.5).trajectory(pb).samples()
+    assert (s.x[0], s.y[0], s.x[-1], s.y[-1]) == pytest.approx((-0.06, -0.01, 0.02, 0.05))
+
+
+def test_depth_control_halves_the_time_to_the_thesis_strokes_quality() -> None:
+    """Thesis sec. 8.2.6: depth control "could cut cycle times in half while maintaining the
+    original quality" on a part of non-constant curvature. The original: constant force on
+    the thesis's stroke, one 4 s period of the sinusoid."""
+    pb = ct.CycleProblem.from_scenario(
+        load_builtin("variable-curvature-depth"), depth=DEPTH, tolerance=1.5e-6
+    )
+    original = ct.evaluate(pb, "constant-force", ct.Motion.sinusoid(pb.amplitude, 4.0, 1))
+    assert original.feasible
+    result = ct.cycle_time(replace(pb, tolerance=original.rms), profiles=("sinusoid",))
+    assert result.fastest("depth-control").time / original.time < 0.6
+    assert result.fastest("depth-control").rms <= original.rms
+
+
+def test_depth_control_gains_nothing_on_a_flat_part_held_by_the_force() -> None:
+    pb = ct.CycleProblem.from_scenario(
+        load_builtin("table41-flat-force"), depth=DEPTH, tolerance=1.5e-6
+    )
+    result = ct.cycle_time(replace(pb, region="span-less-radius"), max_passes=4, times=8)
+    (row,) = ct.ratio_rows(result, [1.5e-6])
+    assert row.ratio == pytest.approx(1.0, abs=0.05)
+    for name in ct.STRATEGIES:  # both at the force unit's maximum
+        assert result.fastest(name).force_max == pytest.approx(60.0, rel=0.01)

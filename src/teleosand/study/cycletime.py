@@ -901,20 +901,27 @@ def cycle_time(
 
 def _shortest_time(problem: CycleProblem) -> float:
     """Sanding time (s) at which constant force at the maximum force gives the depth:
-    depth grows in proportion to the time at a force, so one run of a sinusoid says it."""
+    depth grows in proportion to the time at a force, so one run of a sinusoid says it.
+
+    Where the maximum force compresses the pad beyond its model, the largest force of the
+    halvings of it that does not stands for it (the pad, not the unit, then limits)."""
     A, lim = problem.amplitude, problem.limits
     period = max(
         2.0 * math.pi * A / lim.max_speed, 2.0 * math.pi * math.sqrt(A / lim.max_acceleration)
     )
     motion = Motion.sinusoid(A, period, 1)
-    try:
-        result = _run(problem, "constant-force", lim.max_force, motion)
-    except ModelValidityError as err:
-        raise InvalidParameterError(
-            "limits.max_force", lim.max_force, f"a force within the pad model ({err.allowed})"
-        ) from None
-    mean = _quality(result, problem)[0]
-    return max(period * problem.depth / mean, 0.5 * period)
+    force = lim.max_force
+    for _ in range(30):
+        try:
+            result = _run(problem, "constant-force", force, motion)
+        except ModelValidityError:
+            force *= 0.5
+            continue
+        mean = _quality(result, problem)[0]
+        return max(period * problem.depth / mean, 0.5 * period)
+    raise InvalidParameterError(
+        "limits.max_force", lim.max_force, "a force whose contact the pad model holds"
+    )
 
 
 def _refined(
