@@ -224,6 +224,22 @@ def test_the_command_refuses_a_bare_number(capsys: pytest.CaptureFixture[str]) -
         main(["cycle-time", "table41-flat-force", "--depth", "20", "--tolerance", "3um"])
     assert info.value.code == 2
     assert "--depth" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:
+        main(["cycle-time", "table41-flat-force", "--depth", "20um", "--tolerance", "3um",
+              "--max-passes", "0"])  # fmt: skip
+    assert info.value.code == 2
+    assert "--max-passes" in capsys.readouterr().err
+
+
+def test_the_command_says_the_best_reachable_and_exits_2(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code = main([
+        "cycle-time", "table41-flat-force", "--depth", "20um", "--tolerance", "0.001um",
+        "--grid", "2mm", "--sample-rate", "50Hz", "--max-passes", "2", "--no-progress",
+    ])  # fmt: skip
+    assert code == 2
+    assert "the lowest RMS variation" in capsys.readouterr().err
 
 
 def test_the_command_draws_its_bar_on_a_terminal_only(tmp_path: Path) -> None:

@@ -94,6 +94,16 @@ def _cmd_cycle_time(args: argparse.Namespace) -> int:
     return 0
 
 
+def _passes(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return n
+
+
 def add_parsers(sub: Any) -> None:
     """Add ``cycle-time`` to the ``teleosand`` sub-command parser."""
     p = command(sub, "cycle-time", _cmd_cycle_time)
@@ -122,7 +132,11 @@ def add_parsers(sub: Any) -> None:
         help="speed profiles searched (default both)",
     )
     p.add_argument(
-        "--max-passes", type=int, default=8, metavar="N", help="most passes searched (default 8)"
+        "--max-passes",
+        type=_passes,
+        default=8,
+        metavar="N",
+        help="most passes searched (default 8)",
     )
     p.add_argument(
         "--region",
