@@ -74,6 +74,7 @@ nav:
       - Other tools: tools.md
       - Simulator and Table 4.1: simulator.md
       - Measured coupons beside the simulation: measurements.md
+      - Cycle time and the Pareto front: cycle-time.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
       - ROS integration: ros.md
