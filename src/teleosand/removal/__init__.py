@@ -38,6 +38,7 @@ from .tool import (
 )
 from .tool_law import ToolLaw, tool_depth_for_force, tool_force_for_depth
 from .validity import BeyondModel, max_force_within_model
+from .wear import PaperHistory, TimeWear, VolumeWear, WearModel, efficiency, paper_history
 
 __all__ = [
     "BeltMotion",
@@ -56,6 +57,7 @@ __all__ = [
     "OrbitalMotion",
     "PadRotationSpeed",
     "PadShape",
+    "PaperHistory",
     "ParameterOutOfRangeError",
     "Preston",
     "RectangularPad",
@@ -65,9 +67,12 @@ __all__ = [
     "SolverError",
     "SpeedModel",
     "TeleosandError",
+    "TimeWear",
     "Tool",
     "ToolKind",
     "ToolLaw",
+    "VolumeWear",
+    "WearModel",
     "WidthModel",
     "contact_at_edge",
     "contact_for_force",
@@ -75,12 +80,14 @@ __all__ = [
     "contact_for_offset",
     "depth_for_force",
     "depth_for_force_at_edge",
+    "efficiency",
     "force_for_depth",
     "force_for_depth_at_edge",
     "max_force_at_edge",
     "max_force_within_model",
     "mean_circle_speed",
     "overhang_share",
+    "paper_history",
     "pressure_field",
     "tool_depth_for_force",
     "tool_force_for_depth",
