@@ -28,12 +28,12 @@ its mean efficiency over the step is the exponential's mean.
 
 Examples
 --------
->>> w = VolumeWear(floor=0.4, volume_scale=20e-9)  # 20 mm^3
->>> round(efficiency(w, 0.0), 3), round(efficiency(w, 20e-9), 3), efficiency(w, 1.0)
+>>> w = VolumeWear(floor=0.4, volume_scale=10e-6)  # 10 cm^3
+>>> round(efficiency(w, 0.0), 3), round(efficiency(w, 10e-6), 3), efficiency(w, 1.0)
 (1.0, 0.621, 0.4)
->>> h = paper_history(w, [10e-9, 10e-9], [1.0, 1.0])  # a fresh sheet would remove 10 mm^3
->>> [round(v * 1e9, 3) for v in h.used.tolist()], round(h.removed * 1e9, 3)
-([8.81, 16.036], 16.036)
+>>> h = paper_history(w, [5e-6, 5e-6], [60.0, 60.0])  # a fresh sheet: 5 cm^3 a minute
+>>> [round(v * 1e6, 3) for v in h.used.tolist()], round(h.removed * 1e6, 3)
+([4.405, 8.018], 8.018)
 """
 
 from __future__ import annotations
@@ -75,8 +75,8 @@ class VolumeWear:
 
     Examples
     --------
-    >>> VolumeWear(0.4, 20e-9).unit
-    'm^3'
+    >>> VolumeWear(0.4, 10e-6).label
+    'wear to 0.4 over 10 cm^3 removed'
     """
 
     floor: float
@@ -96,7 +96,7 @@ class VolumeWear:
     @property
     def label(self) -> str:
         """A short description for tables and titles."""
-        return f"wear to {self.floor:g} over {self.volume_scale * 1e9:.4g} mm^3"
+        return f"wear to {self.floor:g} over {self.volume_scale * 1e6:.4g} cm^3 removed"
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,7 +170,7 @@ def efficiency(model: WearModel, used: float) -> float:
 
     Examples
     --------
-    >>> round(efficiency(VolumeWear(0.4, 20e-9), 40e-9), 4)
+    >>> round(efficiency(VolumeWear(0.4, 10e-6), 20e-6), 4)
     0.4812
     """
     scale = _scale(model)

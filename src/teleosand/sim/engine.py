@@ -31,9 +31,9 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import ClassVar, Literal
+from typing import ClassVar, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,11 +53,15 @@ from ..removal import (
     SpeedModel,
     Tool,
     ToolLaw,
+    WearModel,
     _overhang,
+    paper_history,
     pressure_field,
 )
 from ..removal import _tool_kernels as _tk
+from ..removal.tool import RotaryMotion
 from ..removal.tool_contact import offsets_for_forces, pad_geometry
+from ..removal.wear import PaperHistory, check_used
 from . import _accumulate
 from .actuation import Actuation
 from .strategy import Strategy, ToolState, angle_groups
@@ -78,6 +82,7 @@ Array = NDArray[np.float64]
 Engine = Literal["fast", "window", "reference"]
 ProgressCallback = Callable[[int, int], None]
 
+_P = TypeVar("_P", "_Plan", "_ToolPlan")
 _CHUNK = 256  # samples per compiled call, so that progress can be reported
 
 
@@ -129,6 +134,13 @@ class SimulationResult:
         The pad's radius, m; for a rectangular pad half its extent along the part's x axis.
     info : dict
         Descriptions of the part, trajectory, strategy, actuation, speed model and engine.
+    efficiency : ndarray or None
+        With a wear model: the sheet's mean removal efficiency over each sample, 0 to 1
+        (:mod:`teleosand.removal.wear`); None without one.
+    paper_used : float or None
+        With a wear model: the sheet's state after the last sample (m^3 removed, or s of
+        sanding), to continue a session with (``simulate(..., paper_used=r.paper_used)``);
+        None without one.
     """
 
     x: Array
@@ -148,6 +160,8 @@ class SimulationResult:
     spacing: float
     pad_radius: float
     info: Mapping[str, str] = field(default_factory=dict)
+    efficiency: Array | None = None
+    paper_used: float | None = None
 
     #: Names of the array attributes, in the order :meth:`save` writes them.
     ARRAYS: ClassVar[tuple[str, ...]] = (
@@ -191,7 +205,14 @@ class SimulationResult:
     def save(self, path: str | Path) -> None:
         """Write the result to a compressed ``.npz`` file."""
         arrays = {name: getattr(self, name) for name in self.ARRAYS}
-        meta = {"spacing": self.spacing, "pad_radius": self.pad_radius, "info": dict(self.info)}
+        meta: dict[str, object] = {
+            "spacing": self.spacing,
+            "pad_radius": self.pad_radius,
+            "info": dict(self.info),
+        }
+        if self.efficiency is not None:
+            arrays["efficiency"] = self.efficiency
+            meta["paper_used"] = self.paper_used
         np.savez_compressed(Path(path), meta=np.array(json.dumps(meta)), **arrays)
 
     @classmethod
@@ -200,11 +221,15 @@ class SimulationResult:
         with np.load(Path(path), allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             arrays = {name: np.array(data[name]) for name in cls.ARRAYS}
+            worn = np.array(data["efficiency"]) if "efficiency" in data else None
+        used = meta.get("paper_used")
         return cls(
             **arrays,
             spacing=float(meta["spacing"]),
             pad_radius=float(meta["pad_radius"]),
             info={str(k): str(v) for k, v in meta["info"].items()},
+            efficiency=worn,
+            paper_used=None if used is None else float(used),
         )
 
 
@@ -315,6 +340,8 @@ def simulate(
     progress: ProgressCallback | None = None,
     info: Mapping[str, str] | None = None,
     max_overhang: float = 0.0,
+    wear: WearModel | None = None,
+    paper_used: float = 0.0,
 ) -> SimulationResult:
     """Simulate sanding ``part`` along ``trajectory`` with forces chosen by ``strategy``.
 
@@ -361,6 +388,17 @@ def simulate(
         ch. 5 allows 0.3. Round orbital pads only. Over an end the contact is cut by it
         (:mod:`teleosand.removal.overhang`): the force presses on the part of the pad that is
         on the part, whose offset for the force rises, and nothing beyond the end is sanded.
+    wear : VolumeWear or TimeWear, optional
+        The sheet dulls as it sands (:mod:`teleosand.removal.wear`): each sample's removal
+        is scaled by the sheet's mean efficiency over it, the state integrated exactly over
+        the samples from the volume a fresh sheet would remove, ``k_p F v w`` (``w`` the
+        sample's quadrature weight). None (the default): a fresh sheet throughout, the
+        removal of a simulation without wear to the last bit. Needs an abrasive speed
+        constant over the pad (not ``PadRotationSpeed``, not a rotary tool).
+    paper_used : float
+        The sheet's state before the first sample (m^3 removed for :class:`VolumeWear`, s of
+        sanding for :class:`TimeWear`): a session continues with the last result's
+        ``paper_used``.
 
     Returns
     -------
@@ -393,6 +431,16 @@ def simulate(
     ...              tool=belt, preston=1.362e-9, grid=1e-3)
     >>> r.info["tool"], round(float(r.depth.max()) * 1e6, 2)  # um
     ('belt 5 m/s, 150 x 75 mm pad at 0 deg', 28.15)
+
+    A fresh sheet that wears to 40 % with 1 cm^3 removed, and the volume it removed, cm^3:
+
+    >>> from teleosand.removal import VolumeWear
+    >>> r = simulate(FlatPart(0.3, 0.09), Sinusoid(0.104, 4.0, 1, 200.0), ConstantForce(40.0),
+    ...              sander=pad, preston=1.362e-9, grid=1e-3, wear=VolumeWear(0.4, 1e-6))
+    >>> round(float(r.efficiency[0]), 3), round(float(r.efficiency[-1]), 3)
+    (1.0, 0.833)
+    >>> round(r.paper_used * 1e6, 4), round(float(r.depth.sum()) * 1e-6 * 1e6, 4)
+    (0.326, 0.3256)
     """
     spacing = positive("grid", grid, "m")
     if engine not in ("fast", "window", "reference"):
@@ -417,11 +465,18 @@ def simulate(
         else:
             return _simulate_tool(
                 part, trajectory, strategy, tool, kp, spacing, act, engine, centreline_only,
-                progress, info, overhang,
+                progress, info, overhang, wear, paper_used,
             )  # fmt: skip
     assert sander is not None
     model = OrbitSpeed() if speed_model is None else speed_model
+    if wear is not None and isinstance(model, PadRotationSpeed):
+        raise FieldError(
+            "wear", wear.label, "none with a speed model that varies over the pad "
+            "(PadRotationSpeed): the sheet's volume rate needs an abrasive speed constant "
+            "over it",
+        )  # fmt: skip
     plan = _plan(part, trajectory, strategy, sander, kp, model, act, overhang)
+    plan, history = _worn(plan, wear, paper_used)
 
     x = grid_axis(part.length, spacing)
     y = np.zeros(1) if centreline_only else grid_axis(part.width, spacing)
@@ -443,7 +498,22 @@ def simulate(
         "engine": chosen,
         **(info or {}),
     }
-    return _result(plan, x, y, depth, spacing, sander.pad_radius, meta)
+    return _result(plan, x, y, depth, spacing, sander.pad_radius, meta, history)
+
+
+def _worn(plan: _P, wear: WearModel | None, used: float) -> tuple[_P, PaperHistory | None]:
+    """The plan with each sample's removal scaled by the sheet's mean efficiency over it,
+    and the sheet's history; the plan itself without a wear model."""
+    if wear is None:
+        return plan, None
+    try:
+        start = check_used(wear, used)
+    except InvalidParameterError as err:
+        raise FieldError(err.name, err.value, err.allowed) from None
+    # coef * force is the volume a fresh sheet removes in the sample (the pressure
+    # integrates to the force over the contact), m^3
+    history = paper_history(wear, plan.coef * plan.force, plan.samples.weights(), start)
+    return replace(plan, coef=np.ascontiguousarray(plan.coef * history.efficiency)), history
 
 
 @dataclass(frozen=True, slots=True)
@@ -559,7 +629,7 @@ def _refuse_beyond_model(samples: Samples, force: Array, compression: Array, lim
 
 def _result(
     plan: _Plan | _ToolPlan, x: Array, y: Array, depth: Array, spacing: float,
-    pad_radius: float, meta: Mapping[str, str],
+    pad_radius: float, meta: Mapping[str, str], history: PaperHistory | None,
 ) -> SimulationResult:  # fmt: skip
     s = plan.samples
     return SimulationResult(
@@ -580,6 +650,8 @@ def _result(
         spacing=spacing,
         pad_radius=pad_radius,
         info=meta,
+        efficiency=None if history is None else history.efficiency,
+        paper_used=None if history is None else history.end,
     )
 
 
@@ -801,13 +873,20 @@ def _simulate_tool(
     part: Part, trajectory: Trajectory, strategy: Strategy, tool: Tool, kp: float,
     spacing: float, act: Actuation, engine: Engine, centreline_only: bool,
     progress: ProgressCallback | None, info: Mapping[str, str] | None, overhang: float,
+    wear: WearModel | None, paper_used: float,
 ) -> SimulationResult:  # fmt: skip
     if overhang > 0.0:
         raise FieldError(
             "max_overhang", overhang, "0 for this tool (the cut contact over an end is "
             "modelled for round orbital pads only)",
         )  # fmt: skip
+    if wear is not None and isinstance(tool.kind, RotaryMotion):
+        raise FieldError(
+            "wear", wear.label, "none with a rotary tool: the sheet's volume rate needs an "
+            "abrasive speed constant over the pad (an orbital or belt tool)",
+        )  # fmt: skip
     plan = _tool_plan(part, trajectory, strategy, tool, kp, act)
+    plan, history = _worn(plan, wear, paper_used)
     x = grid_axis(part.length, spacing)
     y = np.zeros(1) if centreline_only else grid_axis(part.width, spacing)
     depth = np.zeros((y.size, x.size))
@@ -825,7 +904,7 @@ def _simulate_tool(
         "engine": engine,
         **(info or {}),
     }
-    return _result(plan, x, y, depth, spacing, _footprint(tool)[0], meta)
+    return _result(plan, x, y, depth, spacing, _footprint(tool)[0], meta, history)
 
 
 def _accumulate_tool_fast(
