@@ -10,6 +10,7 @@ from ..errors import InvalidParameterError, ParameterOutOfRangeError
 from ..removal import Preston, RoundPad, Sander, Tool
 from ..removal.law import WidthModel
 from ..removal.tool import BeltMotion, OrbitalMotion, RectangularPad, RotaryMotion
+from ..removal.wear import TimeWear, VolumeWear, WearModel, check_used
 from .detector import MotionCueDetector, StationaryDetector, load_default_detector
 
 __all__ = [
@@ -160,6 +161,18 @@ class ControllerConfig:
     tilt : (float, float) or None
         A fixed tilt ``(tilt_x, tilt_y)`` of the pad relative to the part's tangent plane,
         about the part frame's x and y axes, rad, with ``moments="tilt"``.
+    wear : VolumeWear or TimeWear or None
+        The sheet's wear (:mod:`teleosand.removal.wear`): the controller tracks the sheet's
+        state from its own commands (Preston's volume ``k_p F v dt`` of each tick's force
+        held since the last, at the measured speed) and asks the law in depth mode for
+        ``depth / eta``, exact on every surface since the removal is linear in ``k_p``.
+        None (the default): a sheet that does not wear. Needs an abrasive speed constant
+        over the pad (an orbital pad that does not turn, or a belt).
+    paper_used : float
+        The sheet's state at start (m^3 removed for :class:`~teleosand.removal.VolumeWear`,
+        s of sanding for :class:`~teleosand.removal.TimeWear`); 0 for a fresh sheet.
+        :meth:`TeleopController.paper_changed
+        <teleosand.control.TeleopController.paper_changed>` sets it again.
 
     Examples
     --------
@@ -195,6 +208,8 @@ class ControllerConfig:
     pad_orientation: float | None = None
     moments: str = "none"
     tilt: tuple[float, float] | None = None
+    wear: WearModel | None = None
+    paper_used: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.tool, Sander):
@@ -268,6 +283,26 @@ class ControllerConfig:
             )
         object.__setattr__(self, "max_overhang", overhang)
         self._check_tool()
+        self._check_wear()
+
+    def _check_wear(self) -> None:
+        """A wear model the controller can track, and the sheet's state at start."""
+        if self.wear is None:
+            object.__setattr__(self, "paper_used", at_least("paper_used", self.paper_used, ""))
+            return
+        if not isinstance(self.wear, VolumeWear | TimeWear):
+            raise InvalidParameterError("wear", self.wear, "a VolumeWear, a TimeWear or None")
+        kind = self.tool.kind if isinstance(self.tool, Tool) else None
+        if isinstance(kind, RotaryMotion) or (
+            isinstance(kind, OrbitalMotion) and kind.pad_speed > 0.0
+        ):
+            raise InvalidParameterError(
+                "wear",
+                self.wear.label,
+                "None for this tool: the sheet's volume rate needs an abrasive speed constant "
+                "over the pad (an orbital pad that does not turn, or a belt)",
+            )
+        object.__setattr__(self, "paper_used", check_used(self.wear, self.paper_used))
 
     def _check_tool(self) -> None:
         """What the tool allows: the thesis's width model, orientation, tilted law."""

@@ -29,6 +29,13 @@ Each :meth:`TeleopController.step` runs, in order:
    ``max_slew_gap``. The model's bound is hard: where the curvature lowers it faster than
    the slew rate, the command falls to it at once (the safe direction).
 
+With a wear model (``ControllerConfig.wear``) the controller keeps the sheet's state: each
+tick with valid inputs adds what the last command, held since the last tick, removed at the
+measured speed (Preston's volume, the exact step of :func:`~teleosand.removal.paper_history`),
+and depth mode asks the law for the depth divided by the sheet's efficiency. Where that asks
+more than the limits allow, the limits win and the command's ``detail`` says so.
+:meth:`TeleopController.paper_changed` starts a new sheet.
+
 Safe-state policy: the command drops to zero in the tick that detects the fault, not slewed.
 Zero force retracts the pad, which is always safe; slewing down would keep pressing on the
 part for ``force / slew_rate`` (up to 0.12 s at the defaults) on inputs known to be bad, and
@@ -66,6 +73,7 @@ from ..removal import (
     overhang_share,
 )
 from ..removal import tilt as _tilt
+from ..removal.wear import VolumeWear, WearModel, check_used, efficiency
 from .config import ControllerConfig
 from .detector import MixtureTracker, MotionCueTracker
 from .signals import (
@@ -195,6 +203,8 @@ class TeleopController:
         self._bound_at: tuple[float, float] | None = None  # curvatures of the cached bound
         self._bound = math.inf
         self._ahead: dict[str, float] = {}  # per source, the stamp last refused as ahead
+        self._paper = c.paper_used  # the sheet's state: m^3 removed, or s of sanding
+        self._eta = 1.0 if c.wear is None else efficiency(c.wear, self._paper)
 
     @property
     def force(self) -> float:
@@ -211,8 +221,63 @@ class TeleopController:
         """
         return self._ahead.get(name) == stamp
 
+    @property
+    def paper_used(self) -> float:
+        """The sheet's state as the controller tracks it: the volume it has removed, m^3
+        (:class:`~teleosand.removal.VolumeWear`), or its sanding time, s
+        (:class:`~teleosand.removal.TimeWear`); 0 without a wear model."""
+        return self._paper
+
+    @property
+    def efficiency(self) -> float:
+        """The sheet's removal efficiency as the controller estimates it, 0 to 1 (1 without
+        a wear model)."""
+        return self._eta
+
+    def paper_changed(self, used: float = 0.0) -> None:
+        """A new sheet on the pad (``used`` 0), or a used one of state ``used`` (m^3 or s,
+        as the wear model's unit).
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``used`` is negative or not finite.
+        """
+        wear = self.config.wear
+        if wear is None:
+            return
+        self._paper = check_used(wear, used)
+        self._eta = efficiency(wear, self._paper)
+
+    def _wear_tick(self, wear: WearModel, dt: float, speed: float, law: BoundLaw | ToolLaw,
+                   w: object) -> None:  # fmt: skip
+        """Add what the last command removed over ``dt`` (s) at the measured ``speed``."""
+        force = self._force
+        if dt <= 0.0 or force <= 0.0:
+            return
+        if self._sander is not None:
+            v = float(self._speed_model.mean_speed(self._sander, speed))
+        else:
+            assert isinstance(law, ToolLaw)
+            v = float(law.speed_factor(speed))
+        if isinstance(w, float | int) and self._omega0 is not None:
+            v *= float(w) / self._omega0  # the abrasive speed scales with the drive's
+        a = wear.floor
+        if isinstance(wear, VolumeWear):  # paper_history's exact step, inline: per-tick cost
+            scale = wear.volume_scale
+            fresh = self.config.preston.coefficient * force * v * dt
+            s = a * fresh / scale
+            g = -math.expm1(-s) / a if a > 0.0 else fresh / scale
+            decay = math.exp(-self._paper / scale)
+            self._paper += a * fresh + scale * math.log1p((1.0 - a) * decay * g)
+            self._eta = a + (1.0 - a) * math.exp(-self._paper / scale)
+        else:
+            self._paper += dt
+            self._eta = a + (1.0 - a) * math.exp(-self._paper / wear.time_constant)
+
     def reset(self) -> None:
-        """Back to the state before the first tick: zero force, detector history cleared."""
+        """Back to the state before the first tick: zero force, detector history cleared
+        (the sheet's state is kept: :meth:`paper_changed` changes the sheet)."""
         self._force = 0.0
         self._t = None
         self._filter.reset()
@@ -591,6 +656,8 @@ class TeleopController:
 
         vx, vy = float(inputs.velocity[0]), float(inputs.velocity[1])
         speed = math.hypot(vx, vy)
+        if c.wear is not None:
+            self._wear_tick(c.wear, dt, speed, self._law_at(vx, vy, speed), inputs.orbital_speed)
         stationary = 0.0
         if self._detector is not None:
             stationary = self._filter.update(
@@ -658,6 +725,8 @@ class TeleopController:
                         f"({c.law_orbital_floor:g} of {self._omega0:g} rad/s): the law works "
                         f"at {floor:.6g} rad/s, removing less"
                     )
+            if c.wear is not None:
+                depth /= max(self._eta, _MIN_EFFICIENCY)  # removal is linear in k_p
             r: LawResult | None = None
             try:
                 if edge is not None:
@@ -700,6 +769,14 @@ class TeleopController:
             assert self._sander is not None
             bound = min(bound, max_force_at_edge(k1, k2, edge, self._sander))
         model_limited = f > bound
+        worn = reason is CommandReason.DEPTH_CONTROL and c.wear is not None and self._eta < 1.0
+        if worn and (requested > c.max_force or model_limited):
+            limit = f"max_force {c.max_force:g} N" if requested > c.max_force else "the pad model"
+            note = (
+                f"wear: the sheet at efficiency {self._eta:.3g} asks {requested:.6g} N, beyond "
+                f"{limit}: the limit holds, removing less"
+            )
+            detail = "; ".join(x for x in (detail, note) if x)
         if model_limited:
             if bound < c.min_force:  # the force unit cannot press this lightly
                 return self._safe(
@@ -737,6 +814,11 @@ class TeleopController:
             model_limited=model_limited,
             tilted=tilted,
         )
+
+
+# The smallest efficiency compensated: a sheet worn to nothing would ask an unbounded depth;
+# the force limits stop it long before (a 10^6-fold depth).
+_MIN_EFFICIENCY = 1e-6
 
 
 def _snapped(k: float) -> float:
