@@ -13,6 +13,11 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     moments = "none"                  # or "measured", or "tilt" (with tilt = [...] fixed)
     tilt = ["0.5deg", "0deg"]         # a fixed tilt (about x, about y), with moments = "tilt"
 
+    [wear]                            # the sheet dulls: depth control compensates
+    floor = 0.4                       # (the table of :mod:`teleosand.files.wear`)
+    volume_scale = "10cm^3"
+    used = "0cm^3"
+
     [tool]                            # a tool of its own, in place of the preset's
     shape = "rectangle"               # (the table of :mod:`teleosand.files.tool`)
     ...
@@ -85,6 +90,7 @@ from ..errors import InvalidParameterError
 from .presets import DEFAULT_PRESET, load_preset, preset_names
 from .reader import Fields, Style, parse_toml, read_text
 from .tool import read_tool
+from .wear import read_wear
 
 __all__ = [
     "controller_config_from_mapping",
@@ -129,6 +135,8 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "tilt": ("", "tilt"),
     "tilt.tilt_x": ("", "tilt"),
     "tilt.tilt_y": ("", "tilt"),
+    "wear": ("wear", "model"),
+    "paper_used": ("wear", "used"),
     "detector": ("stationary", "detector"),
     "stationary_method": ("stationary", "method"),
     "cues.command_lead": ("stationary", "command_lead"),
@@ -219,6 +227,9 @@ def _read(top: Fields, base: Path | None) -> ControllerConfig:
         kwargs["moments"] = top.text("moments", choices=MOMENT_SOURCES)
     if top.has("tilt"):
         kwargs["tilt"] = top.point("tilt", "rad")
+    if top.has("wear"):
+        tables["wear"] = top.sub("wear")
+        kwargs["wear"], kwargs["paper_used"] = read_wear(tables["wear"])
     for section, keys in _SECTIONS.items():
         t = tables[section] = top.sub(section, {})
         for key, (unit, name) in keys.items():

@@ -73,6 +73,7 @@ _QUANTITIES: dict[str, tuple[str, str]] = {
     "m/s^2": ("an acceleration", "0.252m/s^2"),
     "rad/s": ("an angular speed", "350rad/s"),
     "Pa": ("a pressure", "672kPa"),
+    "m^3": ("a volume", "10cm^3"),
 }
 _MISSING: Any = object()
 

@@ -26,6 +26,10 @@ the top level sets it (the key the controller configuration uses for the same th
 are for round orbital sanders only; another tool's kind says its speed, as a ``[tool]``
 table's orbital kind does (``pad_speed``, ``travel``).
 
+**The sheet's wear.** A ``[wear]`` table (:mod:`teleosand.files.wear`: ``floor = 0.4``,
+``volume_scale = "10cm^3"``, ``used = "2cm^3"``) makes the sheet dull as it sands (see
+:func:`teleosand.sim.simulate`'s ``wear``); without one the sheet stays fresh.
+
 The scenarios of thesis Table 4.1 ship in ``teleosand/files/scenarios/``, with scenarios like
 them for the other tools (``tools-*``); see :func:`builtin_names`.
 
@@ -57,6 +61,7 @@ from ..removal import (
     RectangularPad,
     SpeedModel,
     Tool,
+    WearModel,
 )
 from ..sim import (
     Actuation,
@@ -78,6 +83,7 @@ from .presets import Preset, load_preset, preset_names
 from .reader import Fields, parse_toml, read_text, read_toml
 from .tool import read_tool
 from .units import parse_quantity
+from .wear import read_wear
 
 __all__ = [
     "TABLE_4_1",
@@ -141,6 +147,8 @@ class Scenario:
     reference: Reference | None
     source: str | None
     max_overhang: float = 0.0
+    wear: WearModel | None = None
+    paper_used: float = 0.0
 
     def run(
         self,
@@ -164,6 +172,8 @@ class Scenario:
                 centreline_only=centreline_only,
                 progress=progress,
                 info={"scenario": self.name, "preset": self.preset.name},
+                wear=self.wear,
+                paper_used=self.paper_used,
             )
         return simulate(
             self.part,
@@ -179,6 +189,8 @@ class Scenario:
             progress=progress,
             info={"scenario": self.name, "preset": self.preset.name},
             max_overhang=self.max_overhang,
+            wear=self.wear,
+            paper_used=self.paper_used,
         )
 
     @property
@@ -368,6 +380,7 @@ def parse_scenario(
             ref = top.sub("reference")
             reference = Reference(ref.number("rms"), ref.text("source", ""))
             ref.finish()
+        wear, paper_used = read_wear(top.sub("wear")) if top.has("wear") else (None, 0.0)
         top.finish()
         if round_orbital:
             check_on_part(part, trajectory.samples(), preset.sander.pad_radius, overhang)
@@ -394,6 +407,8 @@ def parse_scenario(
         reference=reference,
         source=source,
         max_overhang=overhang,
+        wear=wear,
+        paper_used=paper_used,
     )
 
 

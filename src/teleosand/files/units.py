@@ -36,10 +36,11 @@ _SCALE: dict[str, dict[str, str]] = {
     "rad/s": {"rad/s": "1", "rpm": "2pi/60", "Hz": "2pi"},
     "s": {"s": "1", "ms": "1e-3", "min": "60"},
     "Hz": {"Hz": "1", "kHz": "1e3"},
+    "m^3": {"m^3": "1", "cm^3": "1e-6", "mm^3": "1e-9", "m3": "1", "cm3": "1e-6", "mm3": "1e-9"},
 }
 # The unit a missing-unit message suggests, where not the SI unit itself: "2/m" reads better
 # than "21/m", and angles are written in degrees more often than in radians.
-EXAMPLE_SUFFIX = {"1/m": "/m", "rad": "deg"}
+EXAMPLE_SUFFIX = {"1/m": "/m", "rad": "deg", "m^3": "cm^3"}
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
