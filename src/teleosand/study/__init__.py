@@ -1,12 +1,14 @@
 """Studies on the simulator for the process engineer: measurements, calibration, cycle time,
-sweeps.
+sweeps, sandpaper wear.
 
 One module a task, each above :mod:`teleosand.sim` and :mod:`teleosand.files`:
 
 - :mod:`.measure`: a measured coupon beside the simulation of the same run;
 - :mod:`.calibrate`: the Preston coefficient (and pad modulus) fitted to measured coupons;
 - :mod:`.cycletime`: the fastest settings that sand a part to a depth within a tolerance;
-- :mod:`.sweep`: a parameter study of a scenario on a Dask cluster, into Parquet.
+- :mod:`.sweep`: a parameter study of a scenario on a Dask cluster, into Parquet;
+- :mod:`.wear`: sandpaper wear fitted from coupons on one sheet, and a long depth-control
+  session on a dulling sheet with and without the controller's compensation.
 
 The modules import nothing from each other's packages' internals; import the one you need
 (``from teleosand.study import sweep``).
