@@ -72,6 +72,7 @@ nav:
       - The removal law: removal-law.md
       - A tilted pad, moments and lift-off: tilt.md
       - Other tools: tools.md
+      - Sandpaper wear: wear.md
       - Simulator and Table 4.1: simulator.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
