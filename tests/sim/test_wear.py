@@ -61,8 +61,8 @@ def test_round_pad_grid_volume_is_the_sheets_ode() -> None:
     expected = _ode_volume(WEAR, lambda s: float(_force(np.array(s))) * orbit, PERIOD)
     assert r.efficiency is not None
     assert r.efficiency[-1] < 0.5  # the sheet wore well down
-    assert _grid_volume(r) == pytest.approx(expected, rel=3e-3)  # the grid's quadrature
-    assert r.paper_used == pytest.approx(expected, rel=1e-4)  # the samples' quadrature
+    assert _grid_volume(r) == pytest.approx(expected, rel=2e-3)  # the grid's quadrature
+    assert r.paper_used == pytest.approx(expected, rel=1e-6)  # the samples' quadrature
 
 
 def test_palm_sander_grid_volume_is_the_sheets_ode() -> None:
@@ -76,7 +76,8 @@ def test_palm_sander_grid_volume_is_the_sheets_ode() -> None:
     r = simulate(part, traj, GivenForces(_force(t)), tool=palm, preston=KP, grid=0.5e-3,
                  wear=WEAR)  # fmt: skip
     expected = _ode_volume(WEAR, lambda s: float(_force(np.array(s))) * 2.5, PERIOD)
-    assert _grid_volume(r) == pytest.approx(expected, rel=3e-3)
+    assert _grid_volume(r) == pytest.approx(expected, rel=1e-3)
+    assert r.paper_used == pytest.approx(expected, rel=1e-6)
 
 
 def test_time_wear_scales_every_point_by_the_sheets_efficiency() -> None:

@@ -345,11 +345,18 @@ def _interior(x: Array, amplitude: float, pad_radius: float) -> NDArray[np.bool_
 
 
 def _pass_forces(ctl: TeleopController, part: Part, trajectory: Sinusoid, t0: float) -> Array:
-    """The controller's force at each sample of one pass, ticking at the sample times."""
+    """The controller's force at each sample of one pass, ticking at the sample times.
+
+    A pass after the first starts where the last ended: its first sample is the last one's
+    tick, whose command it holds (ticking it again could read as a clock stepping back by a
+    rounding error of ``t0``, the safe state).
+    """
     s = trajectory.samples()
     curv = part.curvature(s.x, s.y)
     forces = np.empty(s.t.size)
-    for k in range(s.t.size):
+    first = 0 if t0 == 0.0 else 1
+    forces[0] = ctl.force
+    for k in range(first, s.t.size):
         t = t0 + float(s.t[k])
         u = ControlInputs(
             (float(s.vx[k]), float(s.vy[k])),
