@@ -64,3 +64,19 @@ def test_controller_wear_table_refused_for_a_rotary_tool() -> None:
     with pytest.raises(FieldError, match=r"c\.toml: wear\.model") as info:
         parse_controller_config(text, source="c.toml")
     assert "abrasive speed constant" in str(info.value)
+
+
+def test_scenario_wear_refused_for_a_rotary_tool() -> None:
+    with pytest.raises(FieldError, match=r"tools-rotary-flat-force\.toml: wear = ") as info:
+        load_builtin("tools-rotary-flat-force", ["wear.floor=0.4", "wear.volume_scale=1cm^3"])
+    assert "abrasive speed constant" in str(info.value)
+
+
+def test_ros_parameters_name_the_wear_key() -> None:
+    from teleosand.files.controller import controller_config_from_mapping
+
+    with pytest.raises(FieldError, match="~wear/volume_scale") as info:
+        controller_config_from_mapping(
+            {"wear": {"floor": 0.4, "volume_scale": 10}}, source="ROS parameters", style="ros"
+        )
+    assert "cm^3" in str(info.value)

@@ -5,5 +5,6 @@ quantities with their units, unknown keys refused, fields named in errors); :mod
 parses quantities with units; :mod:`.part` the part tables that scenarios, protocols and the
 ROS ``~part`` file share; :mod:`.presets` the built-in sanders; :mod:`.scenario` simulation
 scenarios (the Table 4.1 cells ship in ``scenarios/``); :mod:`.controller` the teleoperation
-controller's configuration, from a file or from ROS parameters.
+controller's configuration, from a file or from ROS parameters; :mod:`.wear` the ``[wear]``
+table of a sheet that dulls, which both read.
 """

@@ -59,6 +59,7 @@ from ..removal import (
     PadRotationSpeed,
     Preston,
     RectangularPad,
+    RotaryMotion,
     SpeedModel,
     Tool,
     WearModel,
@@ -381,6 +382,14 @@ def parse_scenario(
             reference = Reference(ref.number("rms"), ref.text("source", ""))
             ref.finish()
         wear, paper_used = read_wear(top.sub("wear")) if top.has("wear") else (None, 0.0)
+        if wear is not None and (
+            isinstance(kind, RotaryMotion) or isinstance(speed_model, PadRotationSpeed)
+        ):
+            allowed = (
+                "absent for this tool: the sheet's volume rate needs an abrasive speed "
+                "constant over the pad (an orbital pad that does not turn, or a belt)"
+            )
+            raise top.error("wear", wear.label, allowed)
         top.finish()
         if round_orbital:
             check_on_part(part, trajectory.samples(), preset.sander.pad_radius, overhang)
