@@ -34,8 +34,9 @@ def _add_law_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--preset",
         default=DEFAULT_PRESET,
-        choices=preset_names(),
-        help=f"tool and Preston coefficient (default {DEFAULT_PRESET})",
+        metavar="NAME|FILE.toml",
+        help=f"tool and Preston coefficient: {', '.join(preset_names())}, or a preset file "
+        f"such as calibrate --out writes (default {DEFAULT_PRESET})",
     )
     p.add_argument(
         "--width",

@@ -74,7 +74,7 @@ from ..sim import (
 from ..sim.engine import Engine, check_on_part, check_tool_on_part, tool_label
 from ..sim.metrics import REGION_NAMES
 from .part import parse_part, read_part
-from .presets import Preset, load_preset, preset_names
+from .presets import Preset, is_preset_file, load_preset, preset_names
 from .reader import Fields, parse_toml, read_text, read_toml
 from .tool import read_tool
 from .units import parse_quantity
@@ -272,13 +272,27 @@ def _speed_model(t: Fields) -> SpeedModel:
     return EllipticSpeed() if kind == "elliptic" else OrbitSpeed()
 
 
-def _preset(top: Fields) -> Preset:
-    """The tool and Preston coefficient: the preset, its tool replaced by a ``[tool]`` table,
+def _preset(top: Fields, base: Path | None) -> Preset:
+    """The tool and Preston coefficient: the preset (a built-in name, or a preset file's path
+    relative to ``base``, the scenario's folder), its tool replaced by a ``[tool]`` table,
     its coefficient by ``preston``; the pad's ``pad_orientation`` on the part."""
-    named = load_preset(top.text("preset", choices=preset_names())) if top.has("preset") else None
+    named = None
+    if top.has("preset"):
+        choice = top.text("preset")
+        if choice not in preset_names() and not is_preset_file(choice):
+            allowed = f"one of {', '.join(map(repr, preset_names()))}, or a preset file (.toml)"
+            raise top.error("preset", choice, allowed)
+        try:
+            named = load_preset(choice, base=base)
+        except FieldError as err:  # the file's own error, and where it was named
+            where = f"{top.source}: preset: " if top.source else "preset: "
+            raise FieldError(
+                err.name, err.value, err.allowed, source=f"{where}{err.source}"
+            ) from None
     has_table = top.has("tool")
     if named is None and not has_table:
-        raise top.error("preset", None, f"a preset ({', '.join(preset_names())}) or a [tool] table")
+        allowed = f"a preset ({', '.join(preset_names())}, or a preset file) or a [tool] table"
+        raise top.error("preset", None, allowed)
     if has_table:
         tool = read_tool(top.sub("tool"))
     else:
@@ -331,7 +345,7 @@ def parse_scenario(
     try:
         name = top.text("name")
         description = top.text("description", "")
-        preset = _preset(top)
+        preset = _preset(top, base)
         grid = top.quantity("grid", "m", "0.25mm")
         round_orbital = preset.tool.is_round_orbital
         from_table = top.has("tool")
