@@ -1,0 +1,42 @@
+"""The acceptance study of the Preston calibration: its 95 % interval's coverage over 100
+seeded trials (``scripts/calibration_coverage.py`` prints the same study at more sizes)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from teleosand.files.scenario import load_builtin
+from teleosand.study.calibrate import calibrate, synthetic_coupons
+
+KP = 1.5e-9  # m s^2/kg
+
+
+@pytest.mark.slow
+def test_the_95_percent_interval_holds_the_true_coefficient_95_times_in_100() -> None:
+    """100 trials of two coupons on the flat part of Table 4.1, one at constant force and
+    one under depth control, read like the thesis's drop indicator (5 mm ruler marks with
+    0.5 mm position error, 1 um noise, 0.002 mm steps); trial ``i`` seeded ``[2026, i]``,
+    fixed before the study was first run.
+
+    A correct 95 % interval holds the true k_p in ``X ~ Binomial(100, 0.95)`` trials: at
+    least 95 of 100 only with probability ~0.6 if its coverage is exactly nominal, so that
+    bar fails a correct interval two times in five. This set gave 94. The test asserts
+    instead what a correct interval meets with probability 0.97 (``X >= 90``) and, sharper,
+    the interval's scale: the errors ``(k - k_true)`` over the interval's half-width times
+    the t quantile have unit standard deviation (within 0.8 to 1.2, about +-3 standard
+    errors over 100 trials). Sets of 400 trials gave coverage 0.955 to 0.96 and standard
+    deviations 0.99 (``scripts/calibration_coverage.py``).
+    """
+    scenarios = [load_builtin("table41-flat-force"), load_builtin("table41-flat-depth")]
+    hits, z = 0, []
+    for i in range(100):
+        coupons = synthetic_coupons(scenarios, preston=KP, rng=np.random.default_rng([2026, i]))
+        cal = calibrate(coupons, position_error=0.5e-3)
+        lo, hi = cal.preston_interval
+        hits += lo <= KP <= hi
+        z.append((cal.preston - KP) / (0.5 * (hi - lo)) * stats.t.ppf(0.975, cal.dof))
+    assert hits >= 90
+    assert 0.8 <= float(np.std(z, ddof=1)) <= 1.2
+    assert abs(float(np.mean(z))) < 0.3  # unbiased: within 3 standard errors of 0
