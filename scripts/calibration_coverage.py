@@ -7,9 +7,13 @@ A = 104 mm, 40.85 N) and read like the thesis's drop indicator (App. A.4): ruler
 draws its errors from ``numpy.random.default_rng([SEED, i])``: the seeds are the trials'
 numbers, not chosen.
 
-1. Coverage: in how many of 100 trials of 2 coupons the 95 % interval holds the true k_p.
-2. Width: the interval's mean width over the trials for 1, 2, 4 and 8 coupons; it should
-   shrink as 1/sqrt(coupons).
+1. Coverage: in how many of 100 trials of 2 coupons (one at constant force, one under depth
+   control; trial ``i`` seeded ``[2026, i]``, as tests/study/test_calibrate_coverage.py) the
+   95 % interval holds the true k_p, and the standard deviation of the standardised errors
+   (1 for a correct interval).
+2. Width: the interval's mean width over the trials for 1, 2, 4 and 8 constant-force
+   coupons (seeded ``[SEED, coupons, i]``), their coverage pooled with its Clopper-Pearson
+   95 % interval; the width should shrink as 1/sqrt(coupons).
 3. With ``--modulus``: the same coverage on curved coupons (the three curved parts of Table
    4.1 at constant force, 57 mm pad) with the pad modulus fitted too (true 500 kPa, the tool
    672 kPa): k_p's and the modulus's intervals, 100 trials of 3 coupons.
@@ -28,6 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from teleosand.files.scenario import load_builtin
 from teleosand.study.calibrate import calibrate, synthetic_coupons
@@ -40,24 +45,40 @@ COUNTS = (1, 2, 4, 8)
 CURVED = ("table41-unconstrained-force", "table41-partial-force", "table41-full-force")
 
 
+Trial = tuple[float, float, float, tuple[float, float] | None]
+
+
 def trials(
-    names: tuple[str, ...], count: int, runs: int, *, fit_modulus: bool = False, seed: int = SEED
-) -> list[tuple[float, float, float, tuple[float, float] | None]]:
+    names: tuple[str, ...],
+    count: int,
+    runs: int,
+    *,
+    fit_modulus: bool = False,
+    seed: list[int] | None = None,
+) -> list[Trial]:
     """``runs`` calibrations of ``count`` coupons cycling through the scenarios ``names``:
-    (k_p, low, high, modulus interval or None) each."""
+    (k_p, low, high, modulus interval or None) each; trial ``i`` seeded ``seed + [i]``
+    (``[SEED, count, i]`` by default)."""
     scenarios = [load_builtin(names[i % len(names)]) for i in range(count)]
+    base = [SEED, count] if seed is None else seed
     out = []
     for i in range(runs):
         coupons = synthetic_coupons(
             scenarios,
             preston=TRUE_KP,
             modulus=TRUE_MODULUS if fit_modulus else None,
-            rng=np.random.default_rng([seed, count, i]),
+            rng=np.random.default_rng([*base, i]),
         )
         cal = calibrate(coupons, fit_modulus=fit_modulus, position_error=POSITION_ERROR)
         lo, hi = cal.preston_interval
         out.append((cal.preston, lo, hi, cal.modulus_interval))
     return out
+
+
+def _z_sd(rs: list[Trial]) -> float:
+    """Standard deviation of (k - k_true) / (half-width / t), over the trials."""
+    t = stats.t.ppf(0.975, 100)  # the trials' degrees of freedom are ~100 or more
+    return float(np.std([(k - TRUE_KP) / (0.5 * (hi - lo) / t) for k, lo, hi, _ in rs], ddof=1))
 
 
 def main() -> None:
@@ -68,11 +89,15 @@ def main() -> None:
     args = parser.parse_args()
 
     start = time.perf_counter()
+    accept = trials(("table41-flat-force", "table41-flat-depth"), 2, args.trials, seed=[2026])
+    covered = sum(lo <= TRUE_KP <= hi for _, lo, hi, _ in accept)
+    print(
+        f"k_p coverage, 2 flat coupons (constant force, depth control): {covered}/{args.trials}"
+        f" trials hold the true k_p; standardised errors: sd {_z_sd(accept):.3f} (1 if correct)"
+    )
+    print()
     flat = ("table41-flat-force",)
     rows = {n: trials(flat, n, args.trials) for n in COUNTS}
-    covered = sum(lo <= TRUE_KP <= hi for _, lo, hi, _ in rows[2])
-    print(f"k_p coverage, 2 flat coupons: {covered}/{args.trials} trials hold the true k_p")
-    print()
     print(f"{'coupons':>8}{'covered':>9}{'mean k_p':>12}{'sd k_p':>10}"
           f"{'mean width':>12}{'width/k_p':>11}{'x sqrt(n)':>11}")  # fmt: skip
     widths = []
@@ -86,6 +111,13 @@ def main() -> None:
             f"{width.mean():>12.4g}{width.mean() / TRUE_KP:>11.4f}"
             f"{width.mean() / TRUE_KP * math.sqrt(n):>11.4f}"
         )
+    pooled = sum(lo <= TRUE_KP <= hi for rs in rows.values() for _, lo, hi, _ in rs)
+    total = len(COUNTS) * args.trials
+    ci = stats.binomtest(pooled, total).proportion_ci(0.95)
+    print(
+        f"pooled: {pooled}/{total} = {pooled / total:.3f} (95 % interval "
+        f"{ci.low:.3f} to {ci.high:.3f})"
+    )
     print(f"\n({time.perf_counter() - start:.0f} s)")
 
     if args.modulus:
@@ -104,6 +136,7 @@ def main() -> None:
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
 
     fig = Figure(figsize=(6.0, 3.6), layout="constrained")
     ax = fig.subplots()
@@ -113,6 +146,9 @@ def main() -> None:
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xticks(n, [str(c) for c in COUNTS])
+    ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 5.0, 7.0)))
+    ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("coupons")
     ax.set_ylabel("interval width (% of k_p)")
     ax.set_title(

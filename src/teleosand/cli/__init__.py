@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import EnvironmentProblemError, InvalidInputError, TeleosandError
-from . import geometry, law, measure, ros, ros2, sim, teleop, virtual
+from . import calibrate, geometry, law, measure, ros, ros2, sim, teleop, virtual
 from ._options import EXIT_BAD_INPUT, Parser
 
 __all__ = [
@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"teleosand {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for group in (law, sim, measure, teleop, ros, ros2, geometry, virtual):
+    for group in (law, sim, measure, calibrate, teleop, ros, ros2, geometry, virtual):
         group.add_parsers(sub)
     return parser
 

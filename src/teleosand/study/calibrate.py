@@ -65,8 +65,10 @@ from scipy import optimize, stats
 
 from ..errors import InvalidParameterError
 from ..extras import optional_imports
+from ..files.measurement import read_profile, write_profile
 from ..files.presets import Preset, write_preset
-from ..files.scenario import Scenario
+from ..files.reader import Fields, read_toml
+from ..files.scenario import Scenario, builtin_names, load_builtin, load_scenario
 from ..removal import Preston, Tool
 from ..sim import GivenForces
 from ..sim.engine import tool_label
@@ -75,10 +77,13 @@ from ..sim.measured import MeasuredProfile
 __all__ = [
     "Calibration",
     "Coupon",
+    "CouponFile",
     "calibrate",
+    "load_coupons",
     "plot_modulus_profile",
     "plot_residuals",
     "synthetic_coupons",
+    "write_demo",
 ]
 
 Array = NDArray[np.float64]
@@ -782,6 +787,140 @@ def synthetic_coupons(
     return coupons
 
 
+# --- coupon files -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CouponFile:
+    """The coupons of a coupon file and how their readings were taken.
+
+    Attributes
+    ----------
+    coupons : tuple of Coupon
+    position_error : float
+        The file's ``position_error``, m (0 if absent).
+    source : str
+        The file's path.
+    """
+
+    coupons: tuple[Coupon, ...]
+    position_error: float
+    source: str
+
+
+def load_coupons(path: str | Path) -> CouponFile:
+    """Read a coupon file: the coupons to calibrate on, each a scenario and a measurement.
+
+    The file is TOML; paths in it are relative to its folder::
+
+        position_error = "0.5mm"            # the ruler's, optional (0 by default)
+
+        [[coupon]]
+        name = "flat, 40 N"                 # optional: the scenario's name by default
+        scenario = "table41-flat-force"     # a scenario file, or a built-in scenario's name
+        set = ["strategy.force=40N"]        # overrides of the scenario's fields, optional
+        measurement = "flat-40N.csv"        # a centreline file (teleosand.files.measurement)
+
+    Raises
+    ------
+    FieldError
+        Naming the field (``coupon[1].measurement``) and the file: a missing, unknown or
+        ill-formed key, a scenario that is neither a file nor a built-in name, a bad
+        measurement or scenario file (whose own error is kept), no coupons.
+    """
+    p = Path(path)
+    top = Fields(read_toml(p, "coupon file"), source=str(p))
+    position_error = top.quantity("position_error", "m", 0.0, low=0.0)
+    tables = top.tables("coupon")
+    top.finish()
+    if not tables:
+        raise top.error("coupon", None, "at least one [[coupon]] table (a scenario and a "
+                        "measurement)")  # fmt: skip
+    coupons = []
+    for t in tables:
+        name = t.text("name", "")
+        scenario_name = t.text("scenario")
+        overrides = t.raw("set", [])
+        if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+            raise t.error("set", overrides, 'a list of "KEY=VALUE" strings, e.g. '
+                          '["strategy.force=40N"]')  # fmt: skip
+        measurement = p.parent / t.text("measurement")
+        t.finish()
+        file = p.parent / scenario_name
+        if file.is_file():
+            scenario = load_scenario(file, overrides)
+        elif scenario_name in builtin_names():
+            scenario = load_builtin(scenario_name, overrides)
+        else:
+            raise t.error(
+                "scenario", scenario_name,
+                f"a scenario file (relative to {p.name}'s folder) or a built-in scenario: "
+                f"{', '.join(builtin_names())}",
+            )  # fmt: skip
+        if not measurement.is_file():
+            raise t.error("measurement", str(measurement), "a readable centreline file")
+        profile = read_profile(measurement)
+        try:
+            coupons.append(Coupon(scenario, profile, name))
+        except InvalidParameterError as err:
+            raise t.error("measurement", str(measurement), err.allowed) from None
+    return CouponFile(tuple(coupons), position_error, str(p))
+
+
+def write_demo(folder: str | Path, *, seed: int = 0) -> Path:
+    """Write a coupon file and its measurements for trying ``teleosand calibrate``: four
+    synthetic coupons on the curved parts of thesis Table 4.1 (57 mm pad, constant force,
+    one at a force of its own), sanded with k_p = 1.5e-9 m s^2/kg and a pad of 500 kPa and
+    read like a drop indicator (:func:`synthetic_coupons`: 5 mm ruler marks with a 0.5 mm
+    position error, 1 um noise, 0.002 mm steps; ``seed`` seeds the errors).
+
+    Returns
+    -------
+    Path
+        The coupon file, ``coupons.toml`` in ``folder``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = write_demo(tempfile.mkdtemp())
+    >>> file = load_coupons(path)
+    >>> len(file.coupons), file.position_error, file.coupons[3].scenario.strategy.label
+    (4, 0.0005, 'constant force 25 N')
+    """
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = [
+        ("table41-unconstrained-force", []),
+        ("table41-partial-force", []),
+        ("table41-full-force", []),
+        ("table41-unconstrained-force", ["strategy.force=25N"]),
+    ]
+    scenarios = [load_builtin(name, overrides) for name, overrides in plan]
+    coupons = synthetic_coupons(
+        scenarios, preston=1.5e-9, modulus=500e3, rng=np.random.default_rng(seed)
+    )
+    lines = [
+        "# Synthetic coupons written by teleosand calibrate --demo: k_p = 1.5e-9 m s^2/kg and a",
+        "# 500 kPa pad (the scenarios' preset says 672 kPa); try",
+        "#     teleosand calibrate coupons.toml --fit-modulus",
+        'position_error = "0.5mm"',
+    ]
+    for i, ((name, overrides), c) in enumerate(zip(plan, coupons, strict=True)):
+        csv = f"coupon-{i + 1}.csv"
+        profile = MeasuredProfile(
+            c.profile.x, c.profile.depth, resolution=c.profile.resolution,
+            source=f"synthetic coupon {i + 1}",
+        )  # fmt: skip
+        write_profile(out / csv, profile)
+        lines += ["", "[[coupon]]", f'name = "coupon {i + 1}"', f'scenario = "{name}"']
+        if overrides:
+            lines.append("set = [" + ", ".join(f'"{o}"' for o in overrides) + "]")
+        lines.append(f'measurement = "{csv}"')
+    path = out / "coupons.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
 # --- figures ----------------------------------------------------------------------------
 
 
@@ -825,7 +964,7 @@ def plot_residuals(cal: Calibration, path: str | Path, title: str = "") -> Path:
     bottom.axhline(0.0, color="k", linewidth=0.6)
     top.set_ylabel("depth (um)")
     top.set_ylim(bottom=min(0.0, min(float(m.min()) for m in cal.measured) * 1e6))
-    top.legend(fontsize=7, loc="lower center", ncol=min(len(cal.coupons), 4))
+    top.legend(fontsize=7, loc="upper center", ncol=min(len(cal.coupons), 2))
     top.set_title(
         title or f"k_p = {cal.preston:.4g} m s^2/kg (lines: fitted; points: measured)",
         fontsize=10,
@@ -863,11 +1002,14 @@ def plot_modulus_profile(cal: Calibration, path: str | Path, title: str = "") ->
     shown_hi = min(hi, cal.modulus_bounds[1])
     ax.axvspan(shown_lo / 1e3, shown_hi / 1e3, color="0.9", label="interval", zorder=0)
     ax.axvline(cal.modulus / 1e3, color="tab:red", linewidth=1.0, label="fitted")
-    ax.set_xscale("log")
-    ax.set_ylim(-0.05, max(4.0, 1.2))
+    # the neighbourhood of the interval, where the profile rises through the threshold
+    span = shown_hi - shown_lo
+    near = (moduli >= shown_lo - 1.5 * span) & (moduli <= shown_hi + 1.5 * span)
+    ax.set_xlim(float(moduli[near].min()) / 1e3, float(moduli[near].max()) / 1e3)
+    ax.set_ylim(-0.05, 4.0)
     ax.set_xlabel("pad modulus (kPa)")
     ax.set_ylabel("(SSE - SSE min) / (threshold - SSE min)")
-    ax.legend(fontsize=8, loc="upper center")
+    ax.legend(fontsize=8, loc="upper right")
     ax.set_title(
         title
         or f"pad modulus {cal.modulus / 1e3:.4g} kPa, "
