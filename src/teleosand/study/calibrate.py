@@ -332,18 +332,19 @@ class _Replay:
     """Each coupon's force commands, replayed with ``k_p = 1`` for any pad modulus; the
     simulations cached by modulus."""
 
-    def __init__(self, coupons: Sequence[Coupon], position_error: float = 0.0) -> None:
-        self.coupons = list(coupons)
+    def __init__(
+        self, scenarios: Sequence[Scenario], positions: Sequence[Array], position_error: float
+    ) -> None:
+        self.positions = list(positions)
         if position_error > 0.0:  # E[g(x + e)] over a normal e: Gauss-Hermite nodes
             nodes, weights = np.polynomial.hermite.hermgauss(_HERMITE_NODES)
             self.offsets = math.sqrt(2.0) * position_error * nodes
             self.weights = weights / math.sqrt(math.pi)
         else:
             self.offsets, self.weights = np.zeros(1), np.ones(1)
-        self.tool = self.coupons[0].scenario.preset.tool
+        self.tool = scenarios[0].preset.tool
         self.replays: list[Scenario] = []
-        for c in self.coupons:
-            s = c.scenario
+        for s in scenarios:
             commands = s.run(centreline_only=True).force_command
             strategy = GivenForces(np.array(commands), name=f"replay of {s.strategy.label}")
             self.replays.append(dataclasses.replace(s, strategy=strategy))
@@ -366,10 +367,10 @@ class _Replay:
         """Per coupon, the variance of the ``k_p = 1`` depth over the position error at
         each reading (0 without one)."""
         out = []
-        for c, (x, d), mean in zip(
-            self.coupons, self.curves(modulus), self.unit(modulus), strict=True
+        for xs, (x, d), mean in zip(
+            self.positions, self.curves(modulus), self.unit(modulus), strict=True
         ):
-            at = c.profile.x[:, None] + self.offsets[None, :]
+            at = xs[:, None] + self.offsets[None, :]
             out.append(np.maximum((np.interp(at, x, d) ** 2) @ self.weights - mean * mean, 0.0))
         return out
 
@@ -377,8 +378,8 @@ class _Replay:
         """Per coupon, the expected ``k_p = 1`` depth at each reading's recorded position
         (over the position error), m / (m s^2/kg)."""
         out = []
-        for c, (x, d) in zip(self.coupons, self.curves(modulus), strict=True):
-            at = c.profile.x[:, None] + self.offsets[None, :]
+        for xs, (x, d) in zip(self.positions, self.curves(modulus), strict=True):
+            at = xs[:, None] + self.offsets[None, :]
             out.append(np.interp(at, x, d) @ self.weights)
         return out
 
@@ -512,7 +513,9 @@ def calibrate(
         raise InvalidParameterError("level", level, "a confidence level > 0 and < 1 (e.g. 0.95)")
     if not (isinstance(position_error, int | float) and 0.0 <= position_error < math.inf):
         raise InvalidParameterError("position_error", position_error, "finite and >= 0 m")
-    replay = _Replay(items, float(position_error))
+    replay = _Replay(
+        [c.scenario for c in items], [c.profile.x for c in items], float(position_error)
+    )
     depths = [c.profile.depth for c in items]
     n = sum(d.size for d in depths)
     p = 2 if fit_modulus else 1
@@ -772,7 +775,7 @@ def synthetic_coupons(
         raise InvalidParameterError("rng", repr(rng), "a numpy.random.Generator")
     coupons = []
     for s in scenarios:
-        truth = _Replay([Coupon(s, MeasuredProfile([-1e-3, 1e-3], [0.0, 0.0]))])
+        truth = _Replay([s], [np.zeros(1)], 0.0)
         true_modulus = s.preset.tool.pad_modulus if modulus is None else modulus
         [(x_grid, unit)] = truth.curves(true_modulus)
         half = 0.5 * s.part.length
