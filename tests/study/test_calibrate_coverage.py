@@ -40,3 +40,33 @@ def test_the_95_percent_interval_holds_the_true_coefficient_95_times_in_100() ->
     assert hits >= 90
     assert 0.8 <= float(np.std(z, ddof=1)) <= 1.2
     assert abs(float(np.mean(z))) < 0.3  # unbiased: within 3 standard errors of 0
+
+
+@pytest.mark.slow
+def test_with_the_modulus_fitted_both_intervals_hold_the_truth() -> None:
+    """100 trials of three curved coupons (the curved parts of Table 4.1 at constant force,
+    57 mm pad) sanded with k_p = 1.5e-9 and a 500 kPa pad (the preset's is 672 kPa), the
+    modulus fitted; trial ``i`` seeded ``[2027, i]``, fixed before the first run.
+
+    The profile-likelihood intervals are approximate here (the model is nonlinear in E, and
+    k_p and E correlate at about -0.93): over 300 exploratory trials they held k_p 94.7 % and
+    E 93.3 % of the time, both estimates unbiased. The test asserts at least 88 of 100 for
+    each (a 95 % interval fails that with probability 0.004, a 93 % one with 0.06).
+    """
+    scenarios = [
+        load_builtin(name)
+        for name in ("table41-unconstrained-force", "table41-partial-force", "table41-full-force")
+    ]
+    kp_hits = e_hits = 0
+    for i in range(100):
+        coupons = synthetic_coupons(
+            scenarios, preston=KP, modulus=500e3, rng=np.random.default_rng([2027, i])
+        )
+        cal = calibrate(coupons, fit_modulus=True, position_error=0.5e-3)
+        lo, hi = cal.preston_interval
+        kp_hits += lo <= KP <= hi
+        assert cal.modulus_interval is not None
+        e_lo, e_hi = cal.modulus_interval
+        e_hits += e_lo <= 500e3 <= e_hi
+    assert kp_hits >= 88
+    assert e_hits >= 88
