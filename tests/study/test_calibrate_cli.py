@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import teleosand.files
 from teleosand.cli import main
 from teleosand.errors import FieldError
 from teleosand.files.measurement import read_profile
-from teleosand.files.presets import load_preset
-from teleosand.study.calibrate import calibrate, load_coupons, write_demo
+from teleosand.files.presets import Preset, load_preset
+from teleosand.files.scenario import load_builtin
+from teleosand.study.calibrate import Coupon, calibrate, load_coupons, write_demo
+
+SCENARIOS = Path(teleosand.files.__file__).parent / "scenarios"
 
 
 def test_demo_then_calibrate_then_use_the_preset(
@@ -107,3 +112,34 @@ def test_the_command_refuses_what_it_cannot_do(
     with pytest.raises(SystemExit) as info:
         main(["calibrate", str(path), "--level", "95"])
     assert info.value.code == 2
+
+
+def test_a_coupon_file_names_a_scenario_file_that_names_a_preset_file(tmp_path: Path) -> None:
+    """Paths chain: the coupon file's scenario beside it, the scenario's preset beside that;
+    a coupon sanded by the fitted preset's controller fits the same k_p back."""
+    demo = write_demo(tmp_path / "demo")
+    file = load_coupons(demo)
+    cal = calibrate(file.coupons, fit_modulus=True, position_error=file.position_error)
+    cal.write_preset(tmp_path / "presets" / "fitted.toml")
+    text = (SCENARIOS / "table41-full-force.toml").read_text(encoding="utf-8")
+    text = text.replace('preset = "thesis-curved"', 'preset = "../presets/fitted.toml"')
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "runs" / "mine.toml").write_text(text, encoding="utf-8")
+    (tmp_path / "coupons.toml").write_text(
+        '[[coupon]]\nscenario = "runs/mine.toml"\nmeasurement = "demo/coupon-3.csv"\n',
+        encoding="utf-8",
+    )
+    mine = load_coupons(tmp_path / "coupons.toml")
+    [coupon] = mine.coupons
+    assert coupon.scenario.preset.name == "fitted"
+    assert coupon.scenario.preset.preston.coefficient == cal.preston
+    assert coupon.scenario.preset.tool.pad_modulus == cal.modulus
+    # the fitted preset's tool is the one that runs: the same as the built-in scenario with
+    # its pad's modulus replaced by the fitted one (constant force: k_p given is irrelevant)
+    s = load_builtin("table41-full-force")
+    tool = dataclasses.replace(s.preset.tool, pad_modulus=cal.modulus)
+    same = dataclasses.replace(s, preset=Preset("x", "", tool, s.preset.preston))
+    by_hand = calibrate([Coupon(same, coupon.profile)], position_error=5e-4)
+    assert calibrate(mine.coupons, position_error=5e-4).preston == pytest.approx(
+        by_hand.preston, rel=1e-12
+    )
