@@ -136,7 +136,7 @@ def test_a_scenario_names_a_bad_preset_file(tmp_path: Path) -> None:
     assert "p.toml" in str(info.value)
     text = _SCENARIO.replace('preset = "thesis-flat"', 'preset = "thesis-flatt"')
     (tmp_path / "s.toml").write_text(text, encoding="utf-8")
-    with pytest.raises(FieldError, match="or a preset file"):
+    with pytest.raises(FieldError, match=r"or a preset file .*did you mean .thesis-flat.\?"):
         load_scenario(tmp_path / "s.toml")
 
 

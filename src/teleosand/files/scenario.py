@@ -38,6 +38,7 @@ Examples
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
@@ -281,7 +282,9 @@ def _preset(top: Fields, base: Path | None) -> Preset:
         choice = top.text("preset")
         if choice not in preset_names() and not is_preset_file(choice):
             allowed = f"one of {', '.join(map(repr, preset_names()))}, or a preset file (.toml)"
-            raise top.error("preset", choice, allowed)
+            near = difflib.get_close_matches(choice, preset_names(), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise top.error("preset", choice, allowed + hint)
         try:
             named = load_preset(choice, base=base)
         except FieldError as err:  # the file's own error, and where it was named
