@@ -76,6 +76,7 @@ nav:
       - Simulator and Table 4.1: simulator.md
       - Measured coupons beside the simulation: measurements.md
       - Cycle time and the Pareto front: cycle-time.md
+      - Calibrating the Preston coefficient: calibration.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
       - ROS integration: ros.md
