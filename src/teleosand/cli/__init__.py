@@ -1,8 +1,8 @@
 """The ``teleosand`` command line: the one place that parses units and paths from people.
 
-One module per group of commands (:mod:`.law`, :mod:`.sim`, :mod:`.teleop`, :mod:`.ros`,
-:mod:`.ros2`, :mod:`.geometry`, :mod:`.virtual`), each with ``add_parsers(sub)``; :func:`main` is
-the one boundary where errors become a line on stderr and an exit code by cause.
+One module per group of commands (:mod:`.law`, :mod:`.sim`, :mod:`.sweep`, :mod:`.teleop`,
+:mod:`.ros`, :mod:`.ros2`, :mod:`.geometry`, :mod:`.virtual`), each with ``add_parsers(sub)``;
+:func:`main` is the one boundary where errors become a line on stderr and an exit code by cause.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import EnvironmentProblemError, InvalidInputError, TeleosandError
-from . import geometry, law, ros, ros2, sim, teleop, virtual
+from . import geometry, law, ros, ros2, sim, sweep, teleop, virtual
 from ._options import EXIT_BAD_INPUT, Parser
 
 __all__ = [
@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"teleosand {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for group in (law, sim, teleop, ros, ros2, geometry, virtual):
+    for group in (law, sim, sweep, teleop, ros, ros2, geometry, virtual):
         group.add_parsers(sub)
     return parser
 

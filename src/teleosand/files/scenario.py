@@ -88,6 +88,7 @@ __all__ = [
     "load_builtin",
     "load_part_file",
     "load_scenario",
+    "load_scenario_text",
     "parse_part",
     "parse_scenario",
 ]
@@ -426,6 +427,25 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     """Read a scenario file; ``overrides`` are ``KEY=VALUE`` strings applied first."""
     p = Path(path)
     return _load_text(read_text(p, "scenario"), str(p), p.parent, overrides)
+
+
+def load_scenario_text(
+    text: str, source: str, *, base: str | Path | None = None, overrides: Sequence[str] = ()
+) -> Scenario:
+    """A scenario from its TOML ``text``, as :func:`load_scenario` reads a file's.
+
+    ``source`` names it in errors; relative paths in it start from the folder ``base``;
+    ``overrides`` are ``KEY=VALUE`` strings applied first. A process that has the text but
+    not the file (a worker of a sweep) loads the scenario with this.
+
+    Examples
+    --------
+    >>> text = resources.files("teleosand.files").joinpath(
+    ...     "scenarios/table41-flat-force.toml").read_text("utf-8")
+    >>> load_scenario_text(text, "mine.toml", overrides=["strategy.force=30N"]).strategy.label
+    'constant force 30 N'
+    """
+    return _load_text(text, source, None if base is None else Path(base), overrides)
 
 
 def _load_text(text: str, source: str, base: Path | None, overrides: Sequence[str]) -> Scenario:
