@@ -522,10 +522,11 @@ def run_sweep(
     >>> import tempfile
     >>> sweep = Sweep.builtin("table41-flat-force", parse_grid(["strategy.force=20N,30N"]),
     ...                       ["grid=4mm"], centreline_only=True)
-    >>> with tempfile.TemporaryDirectory() as d:  # doctest: +SKIP
-    ...     summary = run_sweep(sweep, d, workers=2)
-    >>> summary.ran, summary.failed  # doctest: +SKIP
-    (2, 0)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     summary = run_sweep(sweep, d, workers=1)
+    ...     rows = read_results(d)
+    >>> summary.ran, summary.failed, [row["strategy.force"] for row in rows]
+    (2, 0, ['20N', '30N'])
     """
     if client is not None and (workers is not None or scheduler is not None):
         allowed = "given alone (a client brings its cluster: no workers, no scheduler)"
