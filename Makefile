@@ -67,6 +67,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_tick.py
 	$(BIN)/python benchmarks/bench_geometry.py
 	$(BIN)/python benchmarks/bench_virtual.py
+	$(BIN)/python benchmarks/bench_sweep.py
 	@if [ -d /usr/lib/python3/dist-packages/rospy ]; then $(BIN)/python benchmarks/bench_ros.py; fi
 
 clean:

@@ -73,6 +73,7 @@ nav:
       - A tilted pad, moments and lift-off: tilt.md
       - Other tools: tools.md
       - Simulator and Table 4.1: simulator.md
+      - Parameter sweeps: sweep.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
       - ROS integration: ros.md

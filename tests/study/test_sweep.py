@@ -26,7 +26,12 @@ from distributed import Client, LocalCluster
 import teleosand
 from teleosand import validation
 from teleosand.cli import main
-from teleosand.errors import FieldError, InvalidParameterError, ModelValidityError
+from teleosand.errors import (
+    FieldError,
+    InvalidParameterError,
+    MissingExtraError,
+    ModelValidityError,
+)
 from teleosand.files.scenario import load_builtin
 from teleosand.study.sweep import PARTS, RESULTS, Axis, Sweep, parse_grid, run_sweep
 
@@ -283,3 +288,9 @@ def test_a_sweep_killed_midway_resumes_without_redoing_runs(tmp_path: Path) -> N
     table = pq.read_table(tmp_path / RESULTS).to_pylist()
     assert len(table) == 12
     assert all(r["status"] == "ok" and math.isfinite(r["rms"]) for r in table)
+
+
+def test_a_missing_extra_is_named(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    with pytest.raises(MissingExtraError, match=r"'distributed'.*teleosand\[sweep\]"):
+        run_sweep(Sweep.builtin(NAME, parse_grid(["seed=0"]), FIXED), tmp_path, workers=1)
