@@ -415,8 +415,11 @@ def _write_part(folder: Path, row: Mapping[str, Any]) -> None:
     os.replace(tmp, final)
 
 
-def _finished(folder: Path) -> dict[str, str]:
-    """The status of each run id with a part file in ``folder``."""
+def _finished(folder: Path, statuses: bool) -> dict[str, str]:
+    """The run ids with a part file in ``folder``, with their status if ``statuses`` (else
+    ``""``: the file names are enough, and reading thousands of files is not free)."""
+    if not statuses:
+        return {path.stem: "" for path in folder.glob("*.parquet")}
     with optional_imports("sweep"):
         import pyarrow.parquet as pq
     done = {}
@@ -427,6 +430,14 @@ def _finished(folder: Path) -> dict[str, str]:
         ):
             done[str(run_id)] = str(status)
     return done
+
+
+def _cores() -> int:
+    """The cores this process may run on (fewer than the machine's in a container, say)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _combine(folder: Path, runs: Sequence[Run], target: Path) -> int:
@@ -490,7 +501,7 @@ def run_sweep(
     out : str or Path
         The output folder (created): ``parts/``, ``results.parquet``, ``depth.zarr``.
     workers : int or None
-        Worker processes of the local cluster (default: the machine's cores); one thread
+        Worker processes of the local cluster (default: the cores this process may use); one thread
         each, as the simulator is compiled code that holds the GIL.
     scheduler : str or None
         The address of a running scheduler (``tcp://host:8786``) to use instead of a local
@@ -550,7 +561,7 @@ def run_sweep(
         stale.unlink()  # a part being written when the sweep was killed
     store = folder / ZARR if zarr else None
     runs = sweep.runs()
-    finished = _finished(parts)
+    finished = _finished(parts, retry_failed)
     todo = [
         r
         for r in runs
@@ -569,7 +580,7 @@ def run_sweep(
                 client = Client(scheduler)
             else:
                 cluster = LocalCluster(
-                    n_workers=workers or os.cpu_count() or 1,
+                    n_workers=workers or _cores(),
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=":0",  # any free port: 8787 may be taken
