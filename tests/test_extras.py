@@ -35,6 +35,10 @@ OPTIONAL = {
     "sklearn": "fit",
     "cyclonedds": "ros2",
     "rosbags": "bags",
+    "dask": "sweep",
+    "distributed": "sweep",
+    "pyarrow": "sweep",
+    "zarr": "sweep",
 }
 
 
@@ -71,7 +75,11 @@ def test_all_holds_every_other_extra() -> None:
 
 
 def test_the_optional_packages_are_in_the_extras_named_here() -> None:
-    distribution = {"sklearn": "scikit-learn", "charset_normalizer": "charset-normalizer"}
+    distribution = {
+        "sklearn": "scikit-learn",
+        "charset_normalizer": "charset-normalizer",
+        "distributed": "dask[distributed]",
+    }
     for module, extra in OPTIONAL.items():
         if module == "starlette":  # fastapi's own
             continue
@@ -206,6 +214,11 @@ def test_figures_without_matplotlib(without: Callable[..., None], tmp_path: Path
         ("trimesh", ["curvature", "{tmp}/part.stl", "--at", "0mm,0mm"], "scan"),
         ("sklearn", ["fit-stationary", "{tmp}/speeds.csv", "--out", "{tmp}/d.json"], "fit"),
         ("pygame", ["teleop", "--sim", "--gamepad", "--out", "{tmp}/t"], "gamepad"),
+        (
+            "distributed",
+            ["sweep", "table41-flat-force", "--grid", "seed=0", "--out", "{tmp}/s"],
+            "sweep",
+        ),
     ],
 )
 def test_the_command_line_names_the_missing_extra(

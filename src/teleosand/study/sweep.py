@@ -62,7 +62,8 @@ from ..files.reader import read_text
 from ..files.scenario import builtin_names, load_scenario_text
 
 if TYPE_CHECKING:
-    from distributed import Client
+    with optional_imports("sweep"):
+        from distributed import Client
 
 __all__ = [
     "PARTS",
