@@ -143,6 +143,30 @@ def test_resume_skips_finished_runs_and_retries_failed_on_request(
     assert pq.read_table(failed[0]).column("status").to_pylist() == ["failed"]
 
 
+def test_a_worker_killed_midway_loses_no_run(client: Client, tmp_path: Path) -> None:
+    victim = sorted(client.run(os.getpid).values())[0]
+    written: list[int] = []
+
+    def kill_at_the_second_row(done: int, total: int) -> None:
+        if done == 2 and not written:
+            written.append(len(list((tmp_path / PARTS).glob("*.parquet"))))
+            os.kill(victim, signal.SIGKILL)
+
+    forces = [f"{f}N" for f in range(20, 30)]
+    axes = parse_grid([f"strategy.force={','.join(forces)}"])
+    sweep = Sweep.builtin(NAME, axes, ["grid=0.5mm"], centreline_only=True)
+    try:
+        summary = run_sweep(sweep, tmp_path, client=client, progress=kill_at_the_second_row)
+    finally:
+        client.wait_for_workers(2, timeout=120)  # the nanny starts a new one
+    assert written == [2]
+    assert (summary.ran, summary.failed) == (10, 0)
+    rows = pq.read_table(tmp_path / RESULTS).to_pylist()
+    assert sorted(r["strategy.force"] for r in rows) == sorted(forces)
+    assert all(r["status"] == "ok" for r in rows)
+    assert victim not in client.run(os.getpid).values()
+
+
 def test_runs_on_a_scheduler_by_address(client: Client, tmp_path: Path) -> None:
     address = client.scheduler.address
     sweep = Sweep.builtin(NAME, parse_grid(["strategy.force=25N"]), FIXED, centreline_only=True)

@@ -14,7 +14,8 @@ each) by default, or the scheduler at an address - and writes each result as it 
 
 **Resuming.** Run ids already in ``parts/`` are skipped: a sweep killed midway (even by
 SIGKILL) and started again runs only what is missing. A run that raised is recorded with its
-error and the sweep goes on; it is run again only with ``retry_failed=True``.
+error and the sweep goes on; it is run again only with ``retry_failed=True``. A worker
+that dies costs only the run it was busy with, which Dask gives to another worker.
 
 **A run's identity** is the first 16 hex digits of the SHA-256 of the scenario's text, the
 overrides every run shares, the run's own grid values (by key, so the order of the axes does
@@ -33,9 +34,12 @@ path (a shared file system); the results are written by the process that runs th
 
 Examples
 --------
->>> sweep = Sweep.builtin("table41-flat-force", parse_grid(["strategy.force=20N,30N"]))
->>> [(run.values, run.run_id == sweep.runs()[0].run_id) for run in sweep.runs()]
-[({'strategy.force': '20N'}, True), ({'strategy.force': '30N'}, False)]
+>>> axes = parse_grid(["strategy.force=20N,30N", "trajectory.period=2s,4s"])
+>>> sweep = Sweep.builtin("table41-flat-force", axes, ["grid=2mm"])
+>>> len(sweep.runs()), sweep.runs()[1].overrides
+(4, ('grid=2mm', 'strategy.force=20N', 'trajectory.period=4s'))
+>>> len({run.run_id for run in sweep.runs()}), len(sweep.runs()[0].run_id)
+(4, 16)
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ import os
 import socket
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -223,7 +227,7 @@ class Sweep:
         Simulate the centreline only (see :func:`teleosand.sim.simulate`).
     """
 
-    text: str
+    text: str = field(repr=False)
     source: str
     base: str | None = None
     axes: tuple[Axis, ...] = ()
@@ -588,7 +592,7 @@ def run_sweep(
                 )
                 client = Client(cluster)
         n_workers = len(client.scheduler_info()["workers"]) if client is not None else 0
-        by_key = {}
+        by_key, futures = {}, []
         for run in todo:
             assert client is not None
             future = client.submit(
@@ -602,14 +606,18 @@ def run_sweep(
                 key=f"teleosand-run-{run.run_id}",
                 pure=False,
             )
-            by_key[future.key] = (future, run)
+            by_key[future.key] = run
+            futures.append(future)
         done = skipped
-        for future in as_completed([f for f, _ in by_key.values()]):
-            run = by_key[future.key][1]
+        pending, futures = as_completed(futures), []
+        for future in pending:
+            run = by_key[future.key]
             try:
                 answer = future.result()
             except Exception as err:  # the task died (its worker was killed, say)
                 answer = {"row": _lost(err), "depth": None}
+            # a result kept on a worker that then dies would be computed again elsewhere
+            future.release()
             if answer["depth"] is not None and store is not None:
                 _write_depth(store, run, answer["depth"], sweep.source)
             _write_part(parts, _with_run(run, answer["row"]))
