@@ -19,9 +19,10 @@ that dies costs only the run it was busy with, which Dask gives to another worke
 
 **A run's identity** is the first 16 hex digits of the SHA-256 of the scenario's text, the
 overrides every run shares, the run's own grid values (by key, so the order of the axes does
-not matter) and its seed. The teleosand version is a column, not part of the id, so that a
-fix release resumes a sweep; use a new output folder to redo one. Files that the scenario
-names (a scan, a recorded trajectory) are read by the workers and are not part of the id.
+not matter), its seed and whether only the centreline is simulated. The teleosand version
+is a column, not part of the id, so that a fix release resumes a sweep; use a new output
+folder to redo one. Files that the scenario names (a scan, a recorded trajectory) are read
+by the workers and are not part of the id.
 
 **Seeds.** No part of a scenario is random: the actuation is a deterministic delay, lag and
 floor, and the trajectories are sampled curves. A ``seed`` axis (non-negative integers)
