@@ -77,6 +77,7 @@ nav:
       - Measured coupons beside the simulation: measurements.md
       - Cycle time and the Pareto front: cycle-time.md
       - Calibrating the Preston coefficient: calibration.md
+      - Parameter sweeps: sweep.md
       - Teleoperation controller: controller.md
       - Devices and the gamepad: devices.md
       - ROS integration: ros.md

@@ -1,7 +1,7 @@
 """The ``teleosand`` command line: the one place that parses units and paths from people.
 
 One module per group of commands (:mod:`.law`, :mod:`.sim`, :mod:`.measure`, :mod:`.calibrate`,
-:mod:`.cycletime`, :mod:`.teleop`, :mod:`.ros`, :mod:`.ros2`, :mod:`.geometry`,
+:mod:`.cycletime`, :mod:`.sweep`, :mod:`.teleop`, :mod:`.ros`, :mod:`.ros2`, :mod:`.geometry`,
 :mod:`.virtual`), each with ``add_parsers(sub)``; :func:`main` is the one boundary where errors
 become a line on stderr and an exit code by cause.
 """
@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import EnvironmentProblemError, InvalidInputError, TeleosandError
-from . import calibrate, cycletime, geometry, law, measure, ros, ros2, sim, teleop, virtual
+from . import calibrate, cycletime, geometry, law, measure, ros, ros2, sim, sweep, teleop, virtual
 from ._options import EXIT_BAD_INPUT, Parser
 
 __all__ = [
@@ -57,7 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"teleosand {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    groups = (law, sim, measure, calibrate, cycletime, teleop, ros, ros2, geometry, virtual)
+    groups = (law, sim, measure, calibrate, cycletime, sweep, teleop, ros, ros2, geometry, virtual)
     for group in groups:
         group.add_parsers(sub)
     return parser
