@@ -194,18 +194,43 @@ def removal_map(
     """The removal of the run's ``window`` (s) on a grid of ``grid`` (m), by the simulator.
 
     The robot's true path and the force on the part are handed to
-    :func:`teleosand.sim.simulate` as a recorded trajectory and recorded forces.
+    :func:`teleosand.sim.simulate` as a recorded trajectory and recorded forces. With a wear
+    model in ``config`` the simulated sheet wears as the controller's does, from
+    ``config.paper_used`` at the run's start: a window that starts later starts on the sheet
+    the run's earlier samples left.
     """
     s = run.series
     t = s["t"]
+    used = config.paper_used
+    if config.wear is not None and window[0] > t[0] + 1e-9:
+        before = t <= window[0] + 1e-9
+        if before.sum() > 1:  # the sheet's state only: the centreline row is enough
+            earlier = _removal(run, part, config, before, grid, True, used).paper_used
+            assert earlier is not None  # simulated with wear
+            used = earlier
     sel = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    return _removal(run, part, config, sel, grid, centreline_only, used)
+
+
+def _removal(
+    run: TeleopRun,
+    part: Part,
+    config: ControllerConfig,
+    sel: NDArray[np.bool_],
+    grid: float,
+    centreline_only: bool,
+    paper_used: float,
+) -> SimulationResult:
+    s = run.series
     return simulate(
         part,
-        Recorded(t[sel], s["x_true"][sel], s["y_true"][sel], name="teleop"),
+        Recorded(s["t"][sel], s["x_true"][sel], s["y_true"][sel], name="teleop"),
         GivenForces(s["force_on_part"][sel], "recorded forces"),
         sander=config.sander,
         preston=config.preston,
         grid=grid,
         centreline_only=centreline_only,
         info={"plant": run.info.get("plant", "") or "custom"},
+        wear=config.wear,
+        paper_used=paper_used,
     )
