@@ -152,6 +152,16 @@ def record(scenario: Scenario, result: SimulationResult) -> dict[str, Any]:
             entry["mean_depth_error"] = m.mean_depth_error(result, r, target)
         regions[name] = entry
     out["regions"] = regions
+    if scenario.wear is not None and result.efficiency is not None:
+        eta = result.efficiency
+        out["wear"] = {
+            "model": scenario.wear.label,
+            "unit": scenario.wear.unit,
+            "used_start": scenario.paper_used,
+            "used_end": result.paper_used,
+            "efficiency_first": float(eta[0]),
+            "efficiency_last": float(eta[-1]),
+        }
     target = promised_depth(scenario)
     if target is not None:
         out["depth_promised_m"] = target

@@ -187,3 +187,32 @@ def test_progress_bars_draw_on_a_terminal(tmp_path: Path) -> None:
     drawn = b"".join(chunks).decode("utf-8", "replace")
     assert "table41-flat-force" in drawn
     assert "sample" in drawn
+
+
+def test_simulate_with_a_wear_table_shows_the_sheet_and_chains_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = tmp_path / "worn.toml"
+    coarse = SCENARIO.replace('grid = "0.5mm"', 'grid = "2mm"').replace("500Hz", "100Hz")
+    scenario.write_text(coarse + '[wear]\nfloor = 0.4\nvolume_scale = "0.1cm^3"\n'
+                        'used = "0.05cm^3"\n')  # fmt: skip
+    js = tmp_path / "r.json"
+    assert main(["simulate", str(scenario), "--json", str(js), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    wear = json.loads(js.read_text())["wear"]
+    eta = [0.4 + 0.6 * np.exp(-u / 0.1e-6) for u in (0.05e-6, wear["used_end"])]
+    assert wear["used_start"] == pytest.approx(0.05e-6)
+    assert wear["efficiency_first"] == pytest.approx(eta[0], rel=1e-3)  # over the first sample
+    assert wear["efficiency_last"] == pytest.approx(eta[1], rel=1e-3)
+    line = next(x for x in out.splitlines() if x.startswith("sheet"))
+    assert "wear to 0.4 over 0.1 cm^3 removed" in line
+    shown = line.split("efficiency ")[1].split(",")[0].split(" to ")
+    assert [float(x) for x in shown] == pytest.approx(eta, rel=1e-3)
+    end = f"{wear['used_end'] * 1e6:.6g}"
+    assert f"used 0.05 to {end} cm^3" in line
+    # the next run, from the printed state, starts where this one ended
+    again = ["--set", f"wear.used={end}cm^3", "--json", str(js), "--no-progress"]
+    assert main(["simulate", str(scenario), *again]) == 0
+    assert json.loads(js.read_text())["wear"]["efficiency_first"] == pytest.approx(
+        wear["efficiency_last"], rel=2e-3
+    )

@@ -116,3 +116,22 @@ def test_teleop_sim_runs_every_part_on_every_plant(
     summary = json.loads(out)
     assert summary["ticks"] == 701
     assert summary["reasons"].get(f"{mode}-control" if mode == "depth" else "constant-force")
+
+
+def test_teleop_with_a_wear_table_sands_and_shows_the_configured_sheet(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    toml = tmp_path / "ctl.toml"
+    toml.write_text('[wear]\nfloor = 0.4\nvolume_scale = "0.05cm^3"\nused = "0.01cm^3"\n')
+    args = ["teleop", "--sim", "--duration", "2s", "--grid", "2mm", "--config", str(toml),
+            "--out", str(tmp_path / "o")]  # fmt: skip
+    assert main([*args, "--json"]) == 0
+    wear = json.loads(capsys.readouterr().out)["wear"]
+    result = SimulationResult.load(tmp_path / "o" / "removal.npz")
+    assert result.paper_used == pytest.approx(wear["used_end"], rel=1e-12)
+    assert wear["used_end"] > wear["used_start"] == pytest.approx(0.01e-6)
+    eta = [0.4 + 0.6 * np.exp(-u / 0.05e-6) for u in (wear["used_start"], wear["used_end"])]
+    assert [wear["efficiency_first"], wear["efficiency_last"]] == pytest.approx(eta, rel=1e-3)
+    assert main(args) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("sheet"))
+    assert f"used 0.01 to {wear['used_end'] * 1e6:.6g} cm^3" in line

@@ -9,7 +9,7 @@ from typing import Any, NoReturn
 
 from ..files.units import quantity_type
 
-__all__ = ["EXIT_BAD_INPUT", "Parser", "command", "quantity"]
+__all__ = ["EXIT_BAD_INPUT", "Parser", "command", "quantity", "sheet"]
 
 #: Exit code of a malformed command line or any other bad input.
 EXIT_BAD_INPUT = 2
@@ -57,3 +57,13 @@ def quantity(
     """
     parse = quantity_type(unit, flag, require_unit=True, example_unit=example_unit)
     p.add_argument(flag, type=parse, **options)
+
+
+def sheet(w: dict[str, Any]) -> str:
+    """The sheet's wear over the run, its state in the unit a ``[wear]`` table takes."""
+    scale, unit = (1e6, "cm^3") if w["unit"] == "m^3" else (1.0, "s")
+    return (
+        f"{w['model']}: efficiency {w['efficiency_first']:.4g} to {w['efficiency_last']:.4g}, "
+        f"used {w['used_start'] * scale:.6g} to {w['used_end'] * scale:.6g} {unit} "
+        f"(the next run's wear.used)"
+    )

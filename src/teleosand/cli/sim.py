@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidParameterError, MissingExtraError
-from ._options import command, quantity
+from ._options import command, quantity, sheet
 
 
 @contextmanager
@@ -175,6 +175,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"cases visited: {', '.join(rec['cases_visited'])}"
     )
     print(f"{'max depth':<13}{rec['depth_max_m'] * 1e6:.4g} um")
+    if "wear" in rec:
+        print(f"{'sheet':<13}{sheet(rec['wear'])}")
     print()
     print(f"{'region':<20}{'profile':<12}{'rms':>9}{'eq. 4.1':>9}{'min-max':>9}")
     for name, entry in rec["regions"].items():

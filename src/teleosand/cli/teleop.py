@@ -30,7 +30,7 @@ from ..files.reader import read_text
 from ..files.units import parse_quantity
 from ..parts import Part
 from ..teleop.plants import PLANTS
-from ._options import command, quantity
+from ._options import command, quantity, sheet
 
 __all__ = ["add_parsers"]
 
@@ -406,6 +406,16 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         "faults": run.faults,
         "files": [str(out / n) for n in written],
     }
+    eta = run.removal.efficiency
+    if config.wear is not None and eta is not None:  # the simulated sheet's
+        summary["wear"] = {
+            "model": config.wear.label,
+            "unit": config.wear.unit,
+            "used_start": config.paper_used,
+            "used_end": run.removal.paper_used,
+            "efficiency_first": float(eta[0]),
+            "efficiency_last": float(eta[-1]),
+        }
     try:
         v = centreline_variation(run.removal, region(run.removal, "span"))
         summary["centreline_rms"] = v.rms
@@ -420,6 +430,8 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
             f"force        mean {summary['force_mean_N']:.3f} N, max {summary['force_max_N']:.3f} N"
         )
         print(f"max depth    {summary['depth_max_m'] * 1e6:.4g} um")
+        if "wear" in summary:
+            print(f"sheet        {sheet(summary['wear'])}")
         if summary["centreline_rms"] is not None:
             print(f"centreline   RMS of h/h_max - 1 over the span: {summary['centreline_rms']:.4f}")
         print(f"written to   {out}/")
