@@ -106,6 +106,17 @@ def test_models_refuse_bad_parameters(make: object) -> None:
         make()  # type: ignore[operator]
 
 
+@pytest.mark.parametrize("floor", [-0.1, 1.1, math.nan, math.inf, "0.4"])
+def test_a_bad_floor_is_told_the_whole_range(floor: object) -> None:
+    for model in (VolumeWear, TimeWear):
+        with pytest.raises(InvalidParameterError) as info:
+            model(floor, 1.0)  # type: ignore[arg-type]
+        assert str(info.value).endswith(
+            "wear.floor must be a number >= 0 and <= 1 (the worn sheet's share of a fresh "
+            "one's removal)"
+        )
+
+
 def test_history_refuses_bad_steps() -> None:
     model = VolumeWear(0.5, 1e-9)
     with pytest.raises(ParameterOutOfRangeError, match="fresh_volume"):

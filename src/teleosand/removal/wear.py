@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..checks import at_least, finite_array, positive
+from ..checks import at_least, finite_array, positive, scalar
 from ..errors import InvalidParameterError, ParameterOutOfRangeError
 
 __all__ = ["PaperHistory", "TimeWear", "VolumeWear", "WearModel", "efficiency", "paper_history"]
@@ -53,12 +53,16 @@ __all__ = ["PaperHistory", "TimeWear", "VolumeWear", "WearModel", "efficiency", 
 Array = NDArray[np.float64]
 
 
+_FLOOR = "a number >= 0 and <= 1 (the worn sheet's share of a fresh one's removal)"
+
+
 def _floor(owner: Any) -> None:
-    floor = at_least("wear.floor", owner.floor, "")
-    if floor > 1.0:
-        raise ParameterOutOfRangeError(
-            "wear.floor", floor, ">= 0 and <= 1 (the worn sheet's share of a fresh one's removal)"
-        )
+    try:
+        floor = scalar("wear.floor", owner.floor, "")
+    except InvalidParameterError as err:  # the whole range, not the check's "finite number"
+        raise type(err)("wear.floor", owner.floor, _FLOOR) from None
+    if not 0.0 <= floor <= 1.0:
+        raise ParameterOutOfRangeError("wear.floor", floor, _FLOOR)
     object.__setattr__(owner, "floor", floor)
 
 
