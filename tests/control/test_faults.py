@@ -19,7 +19,7 @@ from teleosand.control import (
     TeleopController,
     TriggerScale,
 )
-from teleosand.removal import Sander, max_force_within_model
+from teleosand.removal import Sander, TimeWear, VolumeWear, max_force_within_model
 
 from .helpers import KP, config, inputs
 
@@ -188,6 +188,38 @@ def test_random_input_streams_keep_every_invariant(
         elif not ages_ok(u, t):
             assert cmd.safe
         f = cmd.force
+
+
+WORN = [
+    (VolumeWear(0.4, 1e-7), 0.0),  # wears within the stream
+    (VolumeWear(0.0, 1e-12), 1.0),  # worn to nothing: the compensation is unbounded
+    (TimeWear(0.5, 0.05), 0.0),
+]
+
+
+@pytest.mark.parametrize(("wear", "used"), WORN)
+@settings(max_examples=60, deadline=None)
+@given(stream=st.lists(tick(), min_size=1, max_size=120))
+def test_random_input_streams_on_a_wearing_sheet_keep_every_invariant(
+    wear: VolumeWear | TimeWear, used: float, stream: list[tuple[float, ControlInputs | None]]
+) -> None:
+    ctl = TeleopController(config(slew_rate=SLEW, min_force=FMIN, max_force=FMAX,
+                                  max_input_age=AGE, wear=wear, paper_used=used))  # fmt: skip
+    t, f, state = 0.0, 0.0, used
+    for dt, u in stream:
+        t += dt
+        if u is not None:
+            u = on_clock(u, t)
+        cmd = ctl.step(t, u)
+        check(f, cmd, dt)
+        if u is None:
+            assert cmd.reason is CommandReason.NO_INPUT
+        elif not ages_ok(u, t):
+            assert cmd.safe
+        assert math.isfinite(ctl.paper_used)
+        assert ctl.paper_used >= state  # a sheet only wears
+        assert wear.floor <= ctl.efficiency <= 1.0
+        f, state = cmd.force, ctl.paper_used
 
 
 @settings(max_examples=100, deadline=None)
