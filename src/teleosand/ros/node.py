@@ -408,6 +408,9 @@ class ControllerNode:
             "detail": cmd.detail,
             "stick": stick,
             "velocity_command": [v[0], v[1]],
+            # the sheet as the controller estimates it (1 and 0 without a wear model)
+            "efficiency": self.loop.controller.efficiency,
+            "paper_used": self.loop.controller.paper_used,
         }
         record.write(json.dumps(row) + "\n")
 

@@ -70,6 +70,7 @@ TELEOP_KEYS = (
     "pad_orientation",
     "moments",
     "tilt",
+    "wear",
 )
 
 #: What errors about the nodes' parameters name as their source.
