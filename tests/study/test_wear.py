@@ -75,6 +75,22 @@ def test_fit_intervals_cover_at_their_level() -> None:
     assert (hits / runs > 0.85).all(), hits
 
 
+def test_a_sheet_that_does_not_wear_is_not_fitted_a_certain_volume_scale() -> None:
+    rng = np.random.default_rng(3)
+    force, speed, dt = 30.0, 1.645, 15.0
+    fresh = KP.coefficient * force * speed * dt  # every coupon: a fresh sheet's volume
+    coupons = [Coupon(fresh * (1 + 0.01 * rng.standard_normal()), [force], [speed], [dt])
+               for _ in range(10)]  # fmt: skip
+    fit = fit_wear(coupons)
+    # no decay in the data: any V0 far beyond what was removed fits, and a floor of 1 does
+    lo, hi = fit.volume_scale_interval
+    assert 0.0 <= lo < 10 * fresh
+    assert hi > 1e6 * fresh
+    assert 0.0 <= fit.floor_interval[0] <= fit.floor_interval[1] <= 1.0
+    assert fit.floor_interval[1] == 1.0
+    assert fit.preston_interval[0] < KP.coefficient < fit.preston_interval[1]
+
+
 def test_fit_refuses_too_few_coupons_and_bad_coupons() -> None:
     one = Coupon(1e-9, [10.0], [1.0], [1.0])
     with pytest.raises(InvalidParameterError, match="coupons"):

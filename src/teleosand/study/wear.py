@@ -185,7 +185,10 @@ def fit_wear(coupons: Sequence[Coupon], *, used: float = 0.0, confidence: float 
     Each coupon's predicted volume is the sheet's state integrated exactly over its steps
     (:func:`~teleosand.removal.paper_history`); the residuals are relative, so that each
     coupon counts alike. The intervals are Student-t intervals on ``n - 3`` degrees of freedom
-    from the Jacobian at the solution.
+    from the Jacobian at the solution, each clipped to its parameter's range; a direction the
+    coupons do not determine (the decay of a sheet that did not wear) gets the variance its
+    small singular value gives, not the zero of a pseudo-inverse: ``V0``'s interval then
+    reaches far beyond the volume removed.
 
     Raises
     ------
@@ -222,10 +225,24 @@ def fit_wear(coupons: Sequence[Coupon], *, used: float = 0.0, confidence: float 
     dof = len(coupons) - 3
     rss = float(np.sum(sol.fun**2))
     jac = np.asarray(sol.jac)
-    cov = np.linalg.pinv(jac.T @ jac) * (rss / dof if dof > 0 else math.inf)
-    half = student_t.ppf(0.5 + 0.5 * confidence, dof) * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    # The parameters' variances from the Jacobian's singular values; one below the rank
+    # tolerance of numpy.linalg.matrix_rank is a direction the coupons do not determine (V0
+    # of a sheet that did not wear), whose variance is infinite, where a pseudo-inverse drops
+    # it and gives that parameter an interval of zero width.
+    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    tol = sv.max(initial=0.0) * max(jac.shape) * np.finfo(float).eps
+    determined = sv > tol
+    inverse = np.full(sv.shape, math.inf)
+    inverse[determined] = 1.0 / sv[determined] ** 2
+    share = vt.T**2  # each parameter's share in each direction
+    with np.errstate(invalid="ignore"):  # 0 * inf: no share in an undetermined direction
+        var = np.where(share > 0.0, share * inverse, 0.0).sum(axis=1)
+    var = var * (rss / dof if dof > 0 else math.inf)
+    half = student_t.ppf(0.5 + 0.5 * confidence, dof) * np.sqrt(var)
     scale = np.array([kp0, 1.0, v0])
-    lo, hi = (sol.x - half) * scale, (sol.x + half) * scale
+    low, high = np.array([0.0, 0.0, 0.0]), np.array([math.inf, 1.0, math.inf])  # the ranges
+    lo = np.clip((sol.x - half) * scale, low, high)
+    hi = np.clip((sol.x + half) * scale, low, high)
     kp, wear = model(sol.x)
     return WearFit(
         wear=wear,
