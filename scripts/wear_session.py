@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from teleosand.errors import InvalidParameterError
 from teleosand.files.units import quantity_type
 from teleosand.removal import Preston, VolumeWear
 from teleosand.study.wear import fit_wear, plot_wear_session, synthetic_coupons, wear_session
@@ -52,7 +53,10 @@ def main() -> None:
                         help="simulator grid (default 1mm)")  # fmt: skip
     args = parser.parse_args()
 
-    truth = VolumeWear(args.floor, args.volume_scale)
+    try:
+        truth = VolumeWear(args.floor, args.volume_scale)
+    except InvalidParameterError as err:  # a floor outside 0 to 1: a usage error, not a crash
+        parser.error(str(err))
     start = time.perf_counter()
     coupons = synthetic_coupons(truth, KP, count=10, minutes=1.0, noise=0.01, seed=1)
     fit = fit_wear(coupons)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import runpy
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -124,3 +126,15 @@ def test_session_compensation_holds_the_depth(tmp_path: Path) -> None:
     np.testing.assert_allclose(same.estimated, same.efficiency, rtol=5e-3)
     png = plot_wear_session(s, tmp_path / "wear.png")
     assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("floor", ["1.5", "-0.2", "nan"])
+def test_the_session_script_refuses_a_bad_floor_as_a_usage_error(
+    floor: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    script = Path(__file__).resolve().parents[2] / "scripts" / "wear_session.py"
+    monkeypatch.setattr(sys, "argv", [str(script), "--floor", floor, "--duration", "1min"])
+    with pytest.raises(SystemExit) as info:
+        runpy.run_path(str(script), run_name="__main__")
+    assert info.value.code == 2
+    assert "wear.floor must be a number >= 0 and <= 1" in capsys.readouterr().err
