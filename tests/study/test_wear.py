@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import runpy
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -75,6 +77,22 @@ def test_fit_intervals_cover_at_their_level() -> None:
     assert (hits / runs > 0.85).all(), hits
 
 
+def test_a_sheet_that_does_not_wear_is_not_fitted_a_certain_volume_scale() -> None:
+    rng = np.random.default_rng(3)
+    force, speed, dt = 30.0, 1.645, 15.0
+    fresh = KP.coefficient * force * speed * dt  # every coupon: a fresh sheet's volume
+    coupons = [Coupon(fresh * (1 + 0.01 * rng.standard_normal()), [force], [speed], [dt])
+               for _ in range(10)]  # fmt: skip
+    fit = fit_wear(coupons)
+    # no decay in the data: any V0 far beyond what was removed fits, and a floor of 1 does
+    lo, hi = fit.volume_scale_interval
+    assert 0.0 <= lo < 10 * fresh
+    assert hi > 1e6 * fresh
+    assert 0.0 <= fit.floor_interval[0] <= fit.floor_interval[1] <= 1.0
+    assert fit.floor_interval[1] == 1.0
+    assert fit.preston_interval[0] < KP.coefficient < fit.preston_interval[1]
+
+
 def test_fit_refuses_too_few_coupons_and_bad_coupons() -> None:
     one = Coupon(1e-9, [10.0], [1.0], [1.0])
     with pytest.raises(InvalidParameterError, match="coupons"):
@@ -108,3 +126,15 @@ def test_session_compensation_holds_the_depth(tmp_path: Path) -> None:
     np.testing.assert_allclose(same.estimated, same.efficiency, rtol=5e-3)
     png = plot_wear_session(s, tmp_path / "wear.png")
     assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("floor", ["1.5", "-0.2", "nan"])
+def test_the_session_script_refuses_a_bad_floor_as_a_usage_error(
+    floor: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    script = Path(__file__).resolve().parents[2] / "scripts" / "wear_session.py"
+    monkeypatch.setattr(sys, "argv", [str(script), "--floor", floor, "--duration", "1min"])
+    with pytest.raises(SystemExit) as info:
+        runpy.run_path(str(script), run_name="__main__")
+    assert info.value.code == 2
+    assert "wear.floor must be a number >= 0 and <= 1" in capsys.readouterr().err
