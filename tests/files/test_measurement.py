@@ -57,6 +57,23 @@ def test_a_spreadsheet_export_with_a_byte_order_mark_reads(tmp_path: Path) -> No
     assert p.depth.tolist() == pytest.approx([2.54e-5, 5.08e-5], rel=1e-15)
 
 
+def test_a_spreadsheet_that_quotes_text_and_writes_empty_cells_reads(tmp_path: Path) -> None:
+    # as LibreOffice writes it with "quote all text cells", with a third column used for a
+    # note elsewhere in the sheet, an empty row and the empty row at the end
+    path = tmp_path / "sheet.csv"
+    path.write_bytes(
+        b'"Position (in)","Depth (in)",\r\n'
+        b"-1.25,0.0005,\r\n"
+        b",,\r\n"
+        b'"0",0.0004,\r\n'
+        b'1.25,"0.0006",\r\n'
+        b",,\r\n"
+    )
+    p = read_profile(path)
+    assert p.x.tolist() == pytest.approx([-1.25 * INCH, 0.0, 1.25 * INCH], rel=1e-15)
+    assert p.depth.tolist() == pytest.approx([5e-4 * INCH, 4e-4 * INCH, 6e-4 * INCH], rel=1e-15)
+
+
 def test_a_profilometer_file_in_mm_and_um_columns_swapped(tmp_path: Path) -> None:
     path = _write(
         tmp_path,
@@ -130,6 +147,9 @@ def _error(path: Path) -> InvalidInputError:
         ("x [mm],depth [um]\n0,1\n1,inf\n", 3, "a finite number"),
         ("x [mm],depth [um]\n0,1\n1_000,2\n", 3, "a decimal number"),
         ("x [mm],depth [um]\n0,1\n1\n", 3, "two cells separated by a comma"),
+        ("x [mm],depth [um]\n0,1\n1,\n", 3, "a number (the unit is the column's)"),
+        ("x [mm],depth [um]\n0,1\n,2\n", 3, "a number (the unit is the column's)"),
+        ('x [mm],depth [um]\n0,1\n1,"2,5"\n', 3, "a number (the unit is the column's)"),
         ("x [mm],depth [um]\n0,1\n5,2\n0.0,3\n", 4, "line 2 has the same position"),
         ("# resolution: 0.0001\nx [mm],depth [um]\n0,1\n1,2\n", 1, "the unit is missing"),
         ("# resolution: -1um\nx [mm],depth [um]\n0,1\n1,2\n", 1, "a length > 0"),

@@ -21,6 +21,8 @@ two columns and their units, then one reading a line::
 - **Units** follow each name in brackets or parentheses, ``x [mm]``, ``depth (um)``: any
   length unit of :func:`~teleosand.files.units.parse_quantity` (``m``, ``mm``, ``um``,
   ``µm``, ``cm``, ``in``, ``mil``). A column without its unit is refused.
+- **Cells** may be quoted (``"x (mm)"``, as a spreadsheet quotes text); empty cells at the
+  end of a line are ignored, and a line of empty cells (``,``) is a blank line.
 - **Comments** start with ``#``, on their own line; blank lines are skipped. Two comments are
   read as metadata: ``# resolution: 0.0001in`` (the instrument's resolution, with its unit)
   and ``# source: ...`` (what the file is; the file's name otherwise).
@@ -51,6 +53,7 @@ Examples
 
 from __future__ import annotations
 
+import csv
 import math
 import re
 from dataclasses import dataclass
@@ -105,9 +108,19 @@ def _unit_scale(unit: str, column: str, where: str) -> str:
     return unit
 
 
+def _cells(line: str) -> list[str]:
+    """The cells of a CSV ``line``, stripped, quotes taken off (a spreadsheet quotes text
+    cells), the empty cells after the second dropped (a spreadsheet writes one for every
+    column used elsewhere in the sheet)."""
+    cells = [c.strip() for c in next(csv.reader([line]), [])]
+    while len(cells) > 2 and not cells[-1]:
+        cells.pop()
+    return cells
+
+
 def _header(text: str, where: str) -> tuple[int, str, int, str]:
     """(position column, its unit, removal column, its unit) of the header line ``text``."""
-    cells = [c.strip() for c in text.split(",")]
+    cells = _cells(text)
     allowed = (
         f"a header naming two comma-separated columns with their units, e.g. "
         f"'x [mm],depth [um]': the "
@@ -207,7 +220,7 @@ def read_profile(path: str | Path) -> MeasuredProfile:
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         where = f"{p}: line {number}"
-        if not line:
+        if not any(_cells(line)):  # blank, or a spreadsheet's empty row: ',,'
             continue
         if line.startswith("#"):
             meta = _METADATA.match(line)
@@ -218,9 +231,9 @@ def read_profile(path: str | Path) -> MeasuredProfile:
             continue
         if header is None:
             header = _header(line, where)
-            names = [c.strip() for c in line.split(",")]
+            names = _cells(line)
             continue
-        cells = line.split(",")
+        cells = _cells(line)
         if len(cells) != 2:
             raise FieldError(
                 "reading", line, f"two cells separated by a comma ({', '.join(names)})",
@@ -256,7 +269,7 @@ def read_profile(path: str | Path) -> MeasuredProfile:
 
 def _cell_text(text: str, line: int, column: int) -> str:
     """The cell ``column`` of line ``line`` (1-based) of ``text``, as written."""
-    return text.splitlines()[line - 1].split(",")[column].strip()
+    return _cells(text.splitlines()[line - 1])[column]
 
 
 def write_profile(path: str | Path, profile: MeasuredProfile) -> None:
