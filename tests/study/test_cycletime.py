@@ -339,3 +339,40 @@ def test_depth_control_gains_nothing_on_a_flat_part_held_by_the_force() -> None:
     assert row.ratio == pytest.approx(1.0, abs=0.05)
     for name in ct.STRATEGIES:  # both at the force unit's maximum
         assert result.fastest(name).force_max == pytest.approx(60.0, rel=0.01)
+
+
+def test_a_sample_rate_too_low_for_the_pad_is_refused() -> None:
+    # at 0.3 m/s and 1 Hz the pad jumps 300 mm between samples: the removal is a few dots
+    # and the search used to report an RMS variation of 0 um
+    flat = load_builtin("table41-flat-force")
+    radius = flat.preset.sander.pad_radius
+    lowest = 4.0 * 0.3 / radius  # Hz: a quarter of the pad radius per sample at top speed
+    with pytest.raises(InvalidParameterError, match=r"sample_rate.*quarter of the pad") as info:
+        ct.CycleProblem.from_scenario(flat, depth=DEPTH, tolerance=5e-6, sample_rate=1.0)
+    assert f"{lowest:.3g} Hz" in str(info.value)
+    ok = ct.CycleProblem.from_scenario(
+        flat, depth=DEPTH, tolerance=5e-6, sample_rate=lowest * 1.001
+    )
+    assert ok.sample_rate == pytest.approx(lowest * 1.001)
+    with pytest.raises(InvalidParameterError, match="sample_rate"):
+        ct.CycleProblem.from_scenario(flat, depth=DEPTH, tolerance=5e-6, sample_rate=lowest * 0.999)
+
+
+def test_a_depth_that_needs_hours_of_sanding_is_refused_at_once() -> None:
+    # 1 m at 60 N took hours of simulated sanding per setting and ran out of memory
+    flat = load_builtin("table41-flat-force")
+    problem = ct.CycleProblem.from_scenario(flat, depth=1.0, tolerance=5e-6)
+    with pytest.raises(InvalidParameterError, match=r"depth.*samples") as info:
+        ct.cycle_time(problem, max_passes=2)
+    # the time the message gives is that of 60 N on one sinusoid, scaled: depth ~ time
+    fast = ct.Motion.sinusoid(problem.amplitude, 2.0 * math.pi * problem.amplitude / 0.3, 1)
+    r = simulate(
+        problem.part, fast.trajectory(problem), ConstantForce(60.0), sander=problem.sander,
+        preston=problem.preston, speed_model=problem.speed_model, grid=problem.grid,
+        centreline_only=True,
+    )  # fmt: skip
+    inside = np.abs(r.x) <= problem.amplitude + 1e-9
+    x, h = r.x[inside], r.depth[0, inside]
+    mean = float(np.trapezoid(h, x)) / float(x[-1] - x[0])
+    hours = fast.duration(problem.amplitude) * 1.0 / mean / 3600.0
+    assert f"{hours:.3g} h" in str(info.value)

@@ -101,6 +101,7 @@ PROFILES: tuple[ProfileName, ...] = ("sinusoid", "trapezoidal")
 ProgressCallback = Callable[[int, int], None]
 
 _DEPTH_RTOL = 1e-4  # the mean depth reaches the target to this share
+_MAX_SAMPLES = 1e6  # per trajectory: 2.8 h of sanding at 100 Hz, some GB of simulation
 
 
 @dataclass(frozen=True, slots=True)
@@ -184,7 +185,8 @@ class CycleProblem:
     grid : float
         Grid spacing of the centreline, m; one that puts the region's ends on grid points.
     sample_rate : float
-        Samples per second of every trajectory, Hz.
+        Samples per second of every trajectory, Hz; at least ``4 max_speed / R``, so that the
+        pad centre moves at most a quarter of the pad radius ``R`` between samples.
     centre_x, centre_y : float
         Centre of the stroke, m.
     direction : float
@@ -220,6 +222,16 @@ class CycleProblem:
             raise FieldError("region", self.region, f"one of {', '.join(m.REGION_NAMES)}")
         object.__setattr__(self, "grid", positive("grid", self.grid, "m"))
         object.__setattr__(self, "sample_rate", positive("sample_rate", self.sample_rate, "Hz"))
+        # coarser, the removal falls on a few dots of the stroke and its RMS means nothing
+        lowest = 4.0 * self.limits.max_speed / self.sander.pad_radius
+        if self.sample_rate < lowest:
+            raise InvalidParameterError(
+                "sample_rate",
+                f"{self.sample_rate:g} Hz",
+                f">= {lowest:.3g} Hz: at the top speed {self.limits.max_speed:g} m/s the pad "
+                f"centre moves at most a quarter of the pad radius "
+                f"({self.sander.pad_radius * 1e3:g} mm) between samples",
+            )
 
     @classmethod
     def from_scenario(
@@ -827,7 +839,8 @@ def cycle_time(
     ------
     InvalidParameterError
         If no strategy reaches the tolerance; the message says the lowest RMS variation
-        reached within the limits.
+        reached within the limits. If the depth needs trajectories of more than a million
+        samples (2.8 h of sanding at 100 Hz), before any is simulated.
 
     Notes
     -----
@@ -865,6 +878,16 @@ def cycle_time(
     # a trapezoidal profile spends less time beyond the region than a sinusoid: start lower
     shortest = 0.5 * _shortest_time(problem)
     grid_times = shortest * np.geomspace(1.0, span, times)
+    if grid_times[-1] * problem.sample_rate > _MAX_SAMPLES:
+        raise InvalidParameterError(
+            "depth",
+            f"{problem.depth * 1e6:.4g} um",
+            f"a depth the search reaches in at most {_MAX_SAMPLES:.0e} samples a trajectory "
+            f"({_MAX_SAMPLES / problem.sample_rate / 3600.0:.3g} h of sanding at "
+            f"{problem.sample_rate:g} Hz): {problem.limits.max_force:g} N of constant force "
+            f"takes {2.0 * shortest / 3600.0:.3g} h to it, and the search runs {span:g} times "
+            "that",
+        )
     plan = [
         (s, mo)
         for pr in profiles
