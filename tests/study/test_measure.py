@@ -220,6 +220,13 @@ def test_measure_two_scans_in_the_part_frame(
             ">= 3.571 1/m (one wave over the 280 mm profile)",
         ),
         (["measure", "far.csv", "--against", NAME], "a position on the simulated part"),
+        (
+            ["measure", "ruler.csv", "--against", NAME],
+            "ruler.csv: x = '279.4 mm' is not allowed: x must be a position on the simulated "
+            "part, -150 to 150 mm along x (the part frame is centred on the part: from "
+            "positions read off a ruler from one end, subtract the reading at the part's "
+            "centre)",
+        ),
         (["measure", "--scans", "none.toml", "--against", NAME], "coupon file = 'none.toml'"),
     ],
 )
@@ -231,6 +238,7 @@ def test_bad_input_is_one_line_and_exit_code_2(
     Path("c.csv").write_text("x [mm],depth [um]\n-140,1\n0,2\n140,1\n")
     Path("bad.csv").write_text("x [mm],depth [um]\n0,x\n")
     Path("far.csv").write_text("x [mm],depth [um]\n0,1\n200,1\n")
+    Path("ruler.csv").write_text("x [in],depth [in]\n0,0.0004\n5.5,0.0003\n11,0.0004\n")
     try:
         code = main(argv)
     except SystemExit as exit_:  # argparse refuses a malformed option itself

@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidParameterError
+from ..errors import FieldError, InvalidParameterError
 from ..files.scenario import Scenario
 from ..sim.engine import Engine, SimulationResult
 from ..sim.measured import MeasuredProfile
@@ -212,7 +212,9 @@ def simulated_at(result: SimulationResult, x: ArrayLike) -> Array:
             "x",
             f"{float(xs[np.argmax(outside)]) * 1e3:.6g} mm",
             f"a position on the simulated part, {result.x[0] * 1e3:.6g} to "
-            f"{result.x[-1] * 1e3:.6g} mm along x (the part frame is centred on the part)",
+            f"{result.x[-1] * 1e3:.6g} mm along x (the part frame is centred on the part: "
+            "from positions read off a ruler from one end, subtract the reading at the part's "
+            "centre)",
         )
     return np.asarray(np.interp(xs, result.x, result.centreline), dtype=np.float64)
 
@@ -304,12 +306,15 @@ def compare(
     Raises
     ------
     InvalidParameterError
-        A measured position off the simulated part, fewer than two in the region, or a bad
-        cutoff.
+        A measured position off the simulated part (a FieldError naming the measurement's
+        source), fewer than two in the region, or a bad cutoff.
     """
     r = scenario.run(engine=engine, centreline_only=True) if result is None else result
     where = region(r, scenario.region, band=scenario.band)
-    simulated = simulated_at(r, profile.x)
+    try:
+        simulated = simulated_at(r, profile.x)
+    except InvalidParameterError as err:  # name the file the position came from
+        raise FieldError(err.name, err.value, err.allowed, source=profile.source or None) from None
     measured = np.asarray(profile.depth, dtype=np.float64)
     if cutoff is not None:
         measured = lowpass(profile.x, measured, cutoff)
