@@ -140,6 +140,12 @@ def _error(path: Path) -> InvalidInputError:
         ("x [mm],height [mm]\n0,1\n1,2\n", 1, "the surface before sanding minus the surface"),
         ("x [mm],depth [um],note\n0,1,a\n", 1, "a header naming two comma-separated"),
         ("x [mm]\tdepth [um]\n0\t1\n", 1, "a header naming two comma-separated"),
+        (
+            "position (mm);depth (mm)\n-12,5;0,0102\n",
+            1,
+            "columns separated by ';', as a spreadsheet writes them where the decimal sign is "
+            "a comma: save as CSV with ',' between the columns and '.' as the decimal sign",
+        ),
         ("x [mm],speed [mm]\n0,1\n", 1, "the removal (depth or removed)"),
         ("x [mm],x [um]\n0,1\n", 1, "each once"),
         ("x [mm],depth [um]\n0,1\n1,abc\n", 3, "a number (the unit is the column's)"),

@@ -126,6 +126,14 @@ def _header(text: str, where: str) -> tuple[int, str, int, str]:
         f"'x [mm],depth [um]': the "
         f"position ({' or '.join(POSITION_NAMES)}) and the removal ({' or '.join(DEPTH_NAMES)})"
     )
+    if len(cells) == 1 and ";" in text:
+        raise FieldError(
+            "header", text.strip(),
+            allowed + "; not columns separated by ';', as a spreadsheet writes them where the "
+            "decimal sign is a comma: save as CSV with ',' between the columns and '.' as the "
+            "decimal sign",
+            source=where,
+        )  # fmt: skip
     if len(cells) != 2:
         raise FieldError("header", text.strip(), allowed, source=where)
     found: dict[str, tuple[int, str]] = {}
