@@ -376,3 +376,14 @@ def test_a_depth_that_needs_hours_of_sanding_is_refused_at_once() -> None:
     mean = float(np.trapezoid(h, x)) / float(x[-1] - x[0])
     hours = fast.duration(problem.amplitude) * 1.0 / mean / 3600.0
     assert f"{hours:.3g} h" in str(info.value)
+
+
+def test_a_grid_coarser_than_a_quarter_of_the_pad_radius_is_refused() -> None:
+    # at 100 mm the 250 mm part had three grid points and the region one or two
+    curved = load_builtin("variable-curvature-depth")
+    radius = curved.preset.sander.pad_radius
+    with pytest.raises(InvalidParameterError, match=r"grid.*quarter of the pad radius") as info:
+        ct.CycleProblem.from_scenario(curved, depth=DEPTH, tolerance=1e-6, grid=0.1)
+    assert f"<= {radius / 4 * 1e3:.3g} mm" in str(info.value)
+    ok = ct.CycleProblem.from_scenario(curved, depth=DEPTH, tolerance=1e-6, grid=radius / 4)
+    assert ok.grid == radius / 4

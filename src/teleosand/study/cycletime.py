@@ -183,7 +183,8 @@ class CycleProblem:
     region : {"span", "span-less-radius", "span-less-diameter"}
         Where the depth is judged (:func:`teleosand.sim.metrics.region`).
     grid : float
-        Grid spacing of the centreline, m; one that puts the region's ends on grid points.
+        Grid spacing of the centreline, m, at most a quarter of the pad radius; one that puts
+        the region's ends on grid points.
     sample_rate : float
         Samples per second of every trajectory, Hz; at least ``4 max_speed / R``, so that the
         pad centre moves at most a quarter of the pad radius ``R`` between samples.
@@ -221,6 +222,13 @@ class CycleProblem:
         if self.region not in m.REGION_NAMES:
             raise FieldError("region", self.region, f"one of {', '.join(m.REGION_NAMES)}")
         object.__setattr__(self, "grid", positive("grid", self.grid, "m"))
+        if self.grid > 0.25 * self.sander.pad_radius:
+            raise InvalidParameterError(
+                "grid",
+                f"{self.grid * 1e3:g} mm",
+                f"<= {0.25 * self.sander.pad_radius * 1e3:.3g} mm, a quarter of the pad radius: "
+                "coarser, the region holds a few grid points and its RMS means nothing",
+            )
         object.__setattr__(self, "sample_rate", positive("sample_rate", self.sample_rate, "Hz"))
         # coarser, the removal falls on a few dots of the stroke and its RMS means nothing
         lowest = 4.0 * self.limits.max_speed / self.sander.pad_radius
