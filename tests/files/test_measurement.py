@@ -74,6 +74,14 @@ def test_a_spreadsheet_that_quotes_text_and_writes_empty_cells_reads(tmp_path: P
     assert p.depth.tolist() == pytest.approx([5e-4 * INCH, 4e-4 * INCH, 6e-4 * INCH], rel=1e-15)
 
 
+def test_a_micrometre_typed_with_the_greek_mu_reads(tmp_path: Path) -> None:
+    # U+03BC, what a Greek keyboard and most fonts' "mu" give, beside U+00B5, the micro sign;
+    # the two look alike, and the error listed the one beside the other as not allowed
+    greek = read_profile(_write(tmp_path, "x (mm),depth (\u03bcm)\n-5,10\n5,12\n", "g.csv"))
+    micro = read_profile(_write(tmp_path, "x (mm),depth (\u00b5m)\n-5,10\n5,12\n", "m.csv"))
+    assert greek.depth.tolist() == micro.depth.tolist() == [1e-05, 1.2e-05]
+
+
 def test_a_profilometer_file_in_mm_and_um_columns_swapped(tmp_path: Path) -> None:
     path = _write(
         tmp_path,

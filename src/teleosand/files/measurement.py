@@ -20,7 +20,8 @@ two columns and their units, then one reading a line::
   come in either order; no other column is allowed.
 - **Units** follow each name in brackets or parentheses, ``x [mm]``, ``depth (um)``: any
   length unit of :func:`~teleosand.files.units.parse_quantity` (``m``, ``mm``, ``um``,
-  ``µm``, ``cm``, ``in``, ``mil``). A column without its unit is refused.
+  ``µm``, the micro sign or the Greek mu, ``cm``, ``in``, ``mil``). A column without its
+  unit is refused.
 - **Cells** may be quoted (``"x (mm)"``, as a spreadsheet quotes text); empty cells at the
   end of a line are ignored, and a line of empty cells (``,``) is a blank line.
 - **Comments** start with ``#``, on their own line; blank lines are skipped. Two comments are
@@ -162,7 +163,8 @@ def _header(text: str, where: str) -> tuple[int, str, int, str]:
                 f"a name with its unit in brackets, e.g. '{name} [mm]' (the unit is missing)",
                 source=where,
             )
-        found[kind] = (i, _unit_scale(unit, cell, where))
+        # the Greek mu (U+03BC) looks like, and is typed for, the micro sign (U+00B5)
+        found[kind] = (i, _unit_scale(unit.replace("\u03bc", "\u00b5"), cell, where))
     return found["x"][0], found["x"][1], found["depth"][0], found["depth"][1]
 
 
