@@ -20,7 +20,10 @@ two columns and their units, then one reading a line::
   come in either order; no other column is allowed.
 - **Units** follow each name in brackets or parentheses, ``x [mm]``, ``depth (um)``: any
   length unit of :func:`~teleosand.files.units.parse_quantity` (``m``, ``mm``, ``um``,
-  ``µm``, ``cm``, ``in``, ``mil``). A column without its unit is refused.
+  ``µm``, the micro sign or the Greek mu, ``cm``, ``in``, ``mil``). A column without its
+  unit is refused.
+- **Cells** may be quoted (``"x (mm)"``, as a spreadsheet quotes text); empty cells at the
+  end of a line are ignored, and a line of empty cells (``,``) is a blank line.
 - **Comments** start with ``#``, on their own line; blank lines are skipped. Two comments are
   read as metadata: ``# resolution: 0.0001in`` (the instrument's resolution, with its unit)
   and ``# source: ...`` (what the file is; the file's name otherwise).
@@ -51,6 +54,7 @@ Examples
 
 from __future__ import annotations
 
+import csv
 import math
 import re
 from dataclasses import dataclass
@@ -105,14 +109,32 @@ def _unit_scale(unit: str, column: str, where: str) -> str:
     return unit
 
 
+def _cells(line: str) -> list[str]:
+    """The cells of a CSV ``line``, stripped, quotes taken off (a spreadsheet quotes text
+    cells), the empty cells after the second dropped (a spreadsheet writes one for every
+    column used elsewhere in the sheet)."""
+    cells = [c.strip() for c in next(csv.reader([line]), [])]
+    while len(cells) > 2 and not cells[-1]:
+        cells.pop()
+    return cells
+
+
 def _header(text: str, where: str) -> tuple[int, str, int, str]:
     """(position column, its unit, removal column, its unit) of the header line ``text``."""
-    cells = [c.strip() for c in text.split(",")]
+    cells = _cells(text)
     allowed = (
         f"a header naming two comma-separated columns with their units, e.g. "
         f"'x [mm],depth [um]': the "
         f"position ({' or '.join(POSITION_NAMES)}) and the removal ({' or '.join(DEPTH_NAMES)})"
     )
+    if len(cells) == 1 and ";" in text:
+        raise FieldError(
+            "header", text.strip(),
+            allowed + "; not columns separated by ';', as a spreadsheet writes them where the "
+            "decimal sign is a comma: save as CSV with ',' between the columns and '.' as the "
+            "decimal sign",
+            source=where,
+        )  # fmt: skip
     if len(cells) != 2:
         raise FieldError("header", text.strip(), allowed, source=where)
     found: dict[str, tuple[int, str]] = {}
@@ -141,7 +163,8 @@ def _header(text: str, where: str) -> tuple[int, str, int, str]:
                 f"a name with its unit in brackets, e.g. '{name} [mm]' (the unit is missing)",
                 source=where,
             )
-        found[kind] = (i, _unit_scale(unit, cell, where))
+        # the Greek mu (U+03BC) looks like, and is typed for, the micro sign (U+00B5)
+        found[kind] = (i, _unit_scale(unit.replace("\u03bc", "\u00b5"), cell, where))
     return found["x"][0], found["x"][1], found["depth"][0], found["depth"][1]
 
 
@@ -207,7 +230,7 @@ def read_profile(path: str | Path) -> MeasuredProfile:
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         where = f"{p}: line {number}"
-        if not line:
+        if not any(_cells(line)):  # blank, or a spreadsheet's empty row: ',,'
             continue
         if line.startswith("#"):
             meta = _METADATA.match(line)
@@ -218,9 +241,9 @@ def read_profile(path: str | Path) -> MeasuredProfile:
             continue
         if header is None:
             header = _header(line, where)
-            names = [c.strip() for c in line.split(",")]
+            names = _cells(line)
             continue
-        cells = line.split(",")
+        cells = _cells(line)
         if len(cells) != 2:
             raise FieldError(
                 "reading", line, f"two cells separated by a comma ({', '.join(names)})",
@@ -256,7 +279,7 @@ def read_profile(path: str | Path) -> MeasuredProfile:
 
 def _cell_text(text: str, line: int, column: int) -> str:
     """The cell ``column`` of line ``line`` (1-based) of ``text``, as written."""
-    return text.splitlines()[line - 1].split(",")[column].strip()
+    return _cells(text.splitlines()[line - 1])[column]
 
 
 def write_profile(path: str | Path, profile: MeasuredProfile) -> None:
