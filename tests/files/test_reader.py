@@ -31,6 +31,12 @@ def test_quantities_are_parsed_into_si() -> None:
     t.finish()
 
 
+def test_the_greek_mu_reads_as_the_micro_sign() -> None:
+    # Keyboards and spreadsheets type U+03BC where the unit table has U+00B5; they look alike.
+    assert parse_quantity("12\u03bcm", "m") == parse_quantity("12\u00b5m", "m") == 12e-6
+    assert parse_quantity("12\u03bcm", "m") == parse_quantity("12um", "m")
+
+
 @pytest.mark.parametrize(
     ("value", "unit", "written"),
     [

@@ -90,7 +90,8 @@ a number with its unit; the unit is missing: write 10 with one, e.g. '10um'
                 f"e.g. {written!r}",
             )
         return float(number)
-    scale = _SCALE[unit].get(suffix)
+    # The Greek mu (U+03BC) looks like the micro sign (U+00B5) the table lists: both are read.
+    scale = _SCALE[unit].get(suffix.replace("\u03bc", "\u00b5"))
     if scale is None:
         raise InvalidParameterError(name, text, allowed)
     return _scaled(number, scale)
