@@ -249,3 +249,52 @@ def test_load_protocol_file_errors(tmp_path: Any) -> None:
     bad.write_text("name = \n", encoding="utf-8")
     with pytest.raises(FieldError, match="valid TOML"):
         load_protocol(bad)
+
+
+def _fitted_preset_file(path: Any, coefficient: float, name: str = "thesis-curved") -> None:
+    from teleosand.files.presets import Preset, load_preset, write_preset
+    from teleosand.removal import Preston
+
+    write_preset(path, Preset("fitted", "", load_preset(name).tool, Preston(coefficient)))
+
+
+def test_a_preset_file_relative_to_the_protocol(tmp_path: Any, monkeypatch: Any) -> None:
+    """A protocol's ``preset`` may be a preset file, read from the protocol's folder; its
+    sander and coefficient run the trials, and its values are in the protocol's record."""
+    from teleosand.experiments.session import station_for
+
+    _fitted_preset_file(tmp_path / "presets" / "fitted.toml", 2.5e-9)
+    text = resources.files("teleosand.experiments").joinpath("protocols", "ch7-virtual.toml")
+    written = text.read_text("utf-8").replace(
+        'preset = "thesis-curved"', 'preset = "../presets/fitted.toml"'
+    )
+    assert "../presets/fitted.toml" in written
+    (tmp_path / "study").mkdir()
+    path = tmp_path / "study" / "p.toml"
+    path.write_text(written, "utf-8")
+    monkeypatch.chdir(tmp_path / "presets")  # a working directory the path does not start from
+    p = load_protocol(path)
+    builtin = load_builtin_protocol()
+    assert p.preston.coefficient == 2.5e-9
+    assert p.sander == builtin.sander
+    assert station_for(p, p.conditions[0]).preston.coefficient == 2.5e-9
+    # the record names the values, so that a changed file is a changed protocol
+    assert p.to_dict()["preset_values"]["preston"] == 2.5e-9
+    assert p.fingerprint != builtin.fingerprint
+    _fitted_preset_file(tmp_path / "presets" / "fitted.toml", 2.6e-9)
+    assert load_protocol(path).fingerprint != p.fingerprint
+    assert "preset_values" not in builtin.to_dict()  # the stored records keep their prints
+
+
+def test_a_protocol_refuses_a_preset_file_of_another_tool(tmp_path: Any) -> None:
+    _fitted_preset_file(tmp_path / "palm.toml", 1e-9, "palm-quarter-sheet")
+    data = _data()
+    data["preset"] = "palm.toml"
+    with pytest.raises(FieldError) as info:
+        parse_protocol(data, "p.toml", tmp_path)
+    assert info.value.name == "preset"
+    assert "round orbital" in str(info.value)
+    (tmp_path / "bad.toml").write_text("preston = 1e-9\n", "utf-8")
+    data["preset"] = "bad.toml"
+    with pytest.raises(FieldError, match=r"^p.toml: preset: .*bad.toml"):
+        parse_protocol(data, "p.toml", tmp_path)

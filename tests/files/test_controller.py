@@ -124,3 +124,36 @@ def test_the_overhang_limit_is_a_plain_share() -> None:
     for bad in ("1.0", "-0.1", '"30%"'):
         with pytest.raises(InvalidParameterError, match=r"limits\.max_overhang"):
             parse_controller_config(f"[limits]\nmax_overhang = {bad}")
+
+
+def test_a_preset_file_relative_to_the_configuration(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``preset = "../presets/fitted.toml"`` is read from the configuration's folder, not the
+    working directory, and its coefficient and tool are the controller's."""
+    from teleosand.files.presets import Preset, load_preset, write_preset
+    from teleosand.removal import Preston
+
+    flat = load_preset("thesis-flat")
+    write_preset(tmp_path / "presets" / "fitted.toml", Preset("fitted", "", flat.tool,
+                 Preston(2.5e-9)))  # fmt: skip
+    (tmp_path / "cfg").mkdir()
+    (tmp_path / "cfg" / "c.toml").write_text('preset = "../presets/fitted.toml"\n', "utf-8")
+    monkeypatch.chdir(tmp_path / "presets")  # a working directory the path does not start from
+    c = load_controller_config(tmp_path / "cfg" / "c.toml")
+    assert c.preston.coefficient == 2.5e-9
+    assert c.tool == flat.tool
+    assert c.sander.pad_radius == 0.044
+
+
+def test_a_bad_preset_in_the_configuration_names_the_field_and_the_file(tmp_path: Path) -> None:
+    from teleosand.errors import FieldError
+
+    with pytest.raises(FieldError, match=r"c.toml: preset = 'thesis-flt'.*did you mean"):
+        parse_controller_config('preset = "thesis-flt"', source="c.toml")
+    (tmp_path / "p.toml").write_text("preston = -1\n", "utf-8")
+    with pytest.raises(FieldError) as info:
+        parse_controller_config('preset = "p.toml"', base=tmp_path, source="c.toml")
+    assert info.value.name == "preston"
+    assert str(info.value).startswith("c.toml: preset: ")
+    assert str(tmp_path / "p.toml") in str(info.value)

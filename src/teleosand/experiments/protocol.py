@@ -16,7 +16,9 @@ shows is set by ``view`` (:data:`VIEWS`: ``"window"``, the removal shown only in
 framed centre section as in ch. 7, Fig. 7.2; ``"whole-part"``, over the whole part as in
 ch. 5, Fig. 5.1), ``noise`` (a simulated sander's sound) and ``swarf`` (dust that obscures the
 part near the pad), the two qualitative variations that sec. 8.2.3 proposes; both are off
-by default. Unknown keys and bad
+by default. ``preset`` names a round orbital sander's preset: a built-in name or a preset
+file (``"fitted.toml"``, as ``teleosand calibrate`` writes), relative to the protocol's file;
+a file's coefficient and tool are part of the protocol's record. Unknown keys and bad
 values raise :class:`FieldError` naming the field (``parts.flat.length``,
 ``conditions[2].method``) and the file.
 
@@ -52,7 +54,7 @@ from typing import Any, Literal
 from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
 from ..errors import FieldError, InvalidParameterError
 from ..files.part import part_kind, part_table, read_part
-from ..files.presets import load_preset, round_orbital_preset_names
+from ..files.presets import Preset, is_preset_file, load_preset, read_preset, tool_table
 from ..files.reader import Fields, read_toml
 from ..parts import Part
 from ..removal import Preston, Sander
@@ -264,7 +266,8 @@ class Protocol:
     seed : int
         With the participant number, fixes each participant's order of trials.
     preset : str
-        Name of the sander and Preston-coefficient preset.
+        The sander and Preston-coefficient preset: a built-in name, or the resolved path of
+        a preset file (written relative to the protocol's file).
     operator : OperatorProfile
         The motion limits under the operator's input.
     frame_rate : float
@@ -300,6 +303,9 @@ class Protocol:
     questionnaire : Questionnaire
     source : str
         Where it was read from.
+    loaded_preset : Preset or None
+        The preset as read with the protocol (a file read later may have changed); the
+        built-in preset ``preset`` names if None.
     """
 
     name: str
@@ -326,16 +332,20 @@ class Protocol:
     noise: bool = False
     swarf: bool = False
     source: str = field(default="", compare=False)
+    loaded_preset: Preset | None = field(default=None, compare=False, repr=False)
 
     @property
     def sander(self) -> Sander:
         """The preset's sander."""
-        return load_preset(self.preset).sander
+        return self._preset().sander
 
     @property
     def preston(self) -> Preston:
         """The preset's Preston coefficient."""
-        return load_preset(self.preset).preston
+        return self._preset().preston
+
+    def _preset(self) -> Preset:
+        return self.loaded_preset if self.loaded_preset is not None else load_preset(self.preset)
 
     def order_for(self, participant_number: int) -> tuple[int, ...]:
         """The order of the condition indices for a participant (1, 2, ...): balanced.
@@ -373,12 +383,16 @@ class Protocol:
         """Every field as JSON-able values (SI), for the record kept with the data."""
         d = dataclasses.asdict(self)
         d.pop("source")
+        d.pop("loaded_preset")
         # only where set, so that the records of protocols without them keep their fingerprint
         for key, default in (("view", "window"), ("noise", False), ("swarf", False)):
             if d[key] == default:
                 d.pop(key)
         d["operator"]["end_deceleration"] = _json_float(self.operator.end_deceleration)
         d["parts"] = {k: v.to_dict() for k, v in self.parts.items()}
+        if is_preset_file(self.preset):  # the file's values, as a scan part records its hash
+            p = self._preset()
+            d["preset_values"] = {"preston": p.preston.coefficient, "tool": tool_table(p.tool)}
         return d
 
     @property
@@ -497,9 +511,10 @@ def parse_protocol(
     """Build a :class:`Protocol` from a parsed TOML table (``source`` names it in errors;
     ``base`` is the folder a ``kind = "scan"`` part's relative paths start from)."""
     r = Fields(data, source=source)
-    preset = r.text(
-        "preset", "thesis-curved", choices=round_orbital_preset_names()
-    )  # the virtual pad is round
+    named = read_preset(r, base=base, round_orbital=True)  # the virtual pad is round
+    preset = r.text("preset", "thesis-curved")
+    if is_preset_file(preset):
+        preset = str(((base or Path()) / preset).resolve())
     seed = r.integer("seed", 0)
 
     c = r.sub("colours", {})
@@ -519,7 +534,7 @@ def parse_protocol(
     if slides and slides[0].kind != "consent":
         raise slide_tables[0].error("kind", slides[0].kind, "'consent': consent comes first")
 
-    pad_radius = load_preset(preset).sander.pad_radius
+    pad_radius = named.sander.pad_radius
     p = r.sub("parts")
     parts = {name: _part(name, p.sub(name), pad_radius, base) for name in p.all_keys()}
     if not parts:
@@ -564,6 +579,7 @@ def parse_protocol(
         view=r.text("view", "window", choices=VIEWS),  # type: ignore[arg-type]
         noise=r.flag("noise", False),
         swarf=r.flag("swarf", False),
+        loaded_preset=named,
         colours=colours,
         slides=tuple(slides),
         parts=parts,

@@ -6,7 +6,8 @@ strings with their unit, unitless ones (``trigger_release``, ``max_overhang``,
 ``law_orbital_floor``, ``threshold``)
 plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
 
-    preset = "thesis-curved"          # tool and Preston coefficient (any preset's tool)
+    preset = "thesis-curved"          # tool and Preston coefficient (any preset's tool), or a
+                                      # preset file such as "fitted.toml", relative to the file
     targets = "ch6-constant"          # or a table: [targets] max_depth = "10um" ...
     width = "exact"                   # or "thesis": the law's removal-width model (round pad)
     pad_orientation = "30deg"         # a rectangular pad's length axis held on the part
@@ -87,7 +88,7 @@ from ..control import (
 )
 from ..control.config import MOMENT_SOURCES
 from ..errors import InvalidParameterError
-from .presets import DEFAULT_PRESET, load_preset, preset_names
+from .presets import read_preset
 from .reader import Fields, Style, parse_toml, read_text
 from .tool import read_tool
 from .wear import read_wear
@@ -200,7 +201,7 @@ def controller_config_from_mapping(
 
 
 def _read(top: Fields, base: Path | None) -> ControllerConfig:
-    preset = load_preset(top.text("preset", DEFAULT_PRESET, choices=preset_names()))
+    preset = read_preset(top, base=base)
     kwargs: dict[str, Any] = {}
     tables: dict[str, Fields] = {"": top}
     targets = top.raw("targets", None)

@@ -27,6 +27,7 @@ preset accepts a file, such as the one ``teleosand calibrate --out`` writes
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import tomllib
@@ -57,6 +58,7 @@ __all__ = [
     "load_preset",
     "preset_names",
     "preset_text",
+    "read_preset",
     "round_orbital_preset_names",
     "tool_table",
     "write_preset",
@@ -186,6 +188,70 @@ def load_preset(name: str | Path = DEFAULT_PRESET, *, base: Path | None = None) 
         tool=tool,
         preston=Preston(entry["preston"]),
     )
+
+
+def read_preset(
+    fields: Fields,
+    key: str = "preset",
+    default: str | None = DEFAULT_PRESET,
+    *,
+    base: Path | None = None,
+    round_orbital: bool = False,
+) -> Preset:
+    """The preset that field ``key`` of ``fields`` names: a built-in name or a preset file's
+    path relative to ``base`` (the folder of the file that names it), read by
+    :func:`load_preset`, so that every file naming a preset takes the same values.
+
+    Parameters
+    ----------
+    fields : Fields
+        The table holding the field.
+    key : str
+        The field's key.
+    default : str or None
+        The preset when the field is absent; None makes the field required.
+    base : Path, optional
+        The folder a relative path starts from; the working directory if None.
+    round_orbital : bool
+        Whether only a round orbital sander's preset is allowed (the virtual pad is round).
+
+    Raises
+    ------
+    FieldError
+        Naming the field and its file for a name that is neither a built-in preset (the near
+        one suggested) nor a preset file's path, a file that cannot be read (its own error
+        prefixed by where it was named), or, with ``round_orbital``, another tool.
+
+    Examples
+    --------
+    >>> read_preset(Fields({"preset": "thesis-flat"})).sander.pad_radius
+    0.044
+    >>> read_preset(Fields({"preset": "thesis-flt"}, source="c.toml"))
+    Traceback (most recent call last):
+    ...
+    teleosand.errors.FieldError: c.toml: preset = 'thesis-flt' is not allowed: preset must be \
+one of 'belt-75', 'palm-quarter-sheet', 'rotary-polisher-125', 'thesis-curved', 'thesis-flat', \
+or a preset file (.toml) (did you mean 'thesis-flat'?)
+    """
+    names = round_orbital_preset_names() if round_orbital else preset_names()
+    choice = fields.text(key) if default is None else fields.text(key, default)
+    if choice not in _table() and not is_preset_file(choice):
+        near = difflib.get_close_matches(choice, names, n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        allowed = f"one of {', '.join(map(repr, names))}, or a preset file (.toml)"
+        raise fields.error(key, choice, allowed + hint)
+    try:
+        preset = load_preset(choice, base=base)
+    except FieldError as err:  # the file's own error, and where it was named
+        source = fields.source_of(key)
+        where = f"{source}: {fields.name(key)}: " if source else f"{fields.name(key)}: "
+        raise FieldError(err.name, err.value, err.allowed, source=f"{where}{err.source}") from None
+    if round_orbital and not preset.tool.is_round_orbital:
+        raise fields.error(
+            key, choice, f"a round orbital sander's preset (this one is a "
+            f"{describe_tool(preset.tool)}): one of {', '.join(names)}, or such a preset file",
+        )  # fmt: skip
+    return preset
 
 
 def _preset_from_file(path: Path) -> Preset:

@@ -42,7 +42,6 @@ Examples
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
@@ -81,7 +80,7 @@ from ..sim import (
 from ..sim.engine import Engine, check_on_part, check_tool_on_part, tool_label
 from ..sim.metrics import REGION_NAMES
 from .part import parse_part, read_part
-from .presets import Preset, is_preset_file, load_preset, preset_names
+from .presets import Preset, preset_names, read_preset
 from .reader import Fields, parse_toml, read_text, read_toml
 from .tool import read_tool
 from .units import parse_quantity
@@ -293,19 +292,7 @@ def _preset(top: Fields, base: Path | None) -> Preset:
     its coefficient by ``preston``; the pad's ``pad_orientation`` on the part."""
     named = None
     if top.has("preset"):
-        choice = top.text("preset")
-        if choice not in preset_names() and not is_preset_file(choice):
-            allowed = f"one of {', '.join(map(repr, preset_names()))}, or a preset file (.toml)"
-            near = difflib.get_close_matches(choice, preset_names(), n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else ""
-            raise top.error("preset", choice, allowed + hint)
-        try:
-            named = load_preset(choice, base=base)
-        except FieldError as err:  # the file's own error, and where it was named
-            where = f"{top.source}: preset: " if top.source else "preset: "
-            raise FieldError(
-                err.name, err.value, err.allowed, source=f"{where}{err.source}"
-            ) from None
+        named = read_preset(top, base=base)
     has_table = top.has("tool")
     if named is None and not has_table:
         allowed = f"a preset ({', '.join(preset_names())}, or a preset file) or a [tool] table"
