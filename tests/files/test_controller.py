@@ -157,3 +157,15 @@ def test_a_bad_preset_in_the_configuration_names_the_field_and_the_file(tmp_path
     assert info.value.name == "preston"
     assert str(info.value).startswith("c.toml: preset: ")
     assert str(tmp_path / "p.toml") in str(info.value)
+
+
+def test_a_missing_preset_file_names_the_configuration_and_the_path(tmp_path: Path) -> None:
+    from teleosand.errors import FieldError
+
+    with pytest.raises(FieldError) as info:
+        parse_controller_config('preset = "gone.toml"', base=tmp_path, source="c.toml")
+    message = str(info.value)
+    assert message.startswith("c.toml: preset = ")
+    assert str(tmp_path / "gone.toml") in message
+    assert "readable file" in message
+    assert "None" not in message

@@ -244,6 +244,8 @@ or a preset file (.toml) (did you mean 'thesis-flat'?)
         preset = load_preset(choice, base=base)
     except FieldError as err:  # the file's own error, and where it was named
         source = fields.source_of(key)
+        if err.source is None:  # the file itself: missing or unreadable
+            raise FieldError(fields.name(key), err.value, err.allowed, source=source) from None
         where = f"{source}: {fields.name(key)}: " if source else f"{fields.name(key)}: "
         raise FieldError(err.name, err.value, err.allowed, source=f"{where}{err.source}") from None
     if round_orbital and not preset.tool.is_round_orbital:
