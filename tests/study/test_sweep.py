@@ -314,6 +314,46 @@ def test_a_sweep_killed_midway_resumes_without_redoing_runs(tmp_path: Path) -> N
     assert all(r["status"] == "ok" and math.isfinite(r["rms"]) for r in table)
 
 
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_ctrl_c_stops_the_sweep_says_how_to_resume_and_leaves_no_process(tmp_path: Path) -> None:
+    """Ctrl-C in a terminal sends SIGINT to the sweep's whole process group, its workers
+    included: the sweep says what it kept and how to go on, the workers stop quietly (no
+    tracebacks), no process of the group is left, and the parts read back."""
+    args, env = _cli(tmp_path)
+    proc = subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)  # fmt: skip
+    deadline = time.monotonic() + 120.0
+    try:
+        while len(_parts(tmp_path)) < 2 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        while _group_alive(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        left = _group_alive(proc.pid)
+    finally:
+        if _group_alive(proc.pid):
+            os.killpg(proc.pid, signal.SIGKILL)
+    before = _parts(tmp_path)
+    assert 2 <= len(before) < 12, "the sweep had finished before the interrupt"
+    assert proc.returncode == 130
+    assert not left, "a worker process outlived the interrupted sweep"
+    assert "Traceback" not in err, err
+    assert f"interrupted: {len(before)} of 12 runs" in err
+    assert "the same command resumes" in err
+    done = subprocess.run(args, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert f"{len(before)} finished before (skipped)" in done.stdout
+    assert len(pq.read_table(tmp_path / RESULTS)) == 12
+
+
 def test_a_missing_extra_is_named(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
     with pytest.raises(MissingExtraError, match=r"'distributed'.*teleosand\[sweep\]"):

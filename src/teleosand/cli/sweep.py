@@ -58,21 +58,30 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     skipped, so a sweep that was stopped resumes; runs that failed are run again only with
     --retry-failed. Exits 1 if a run of the grid failed.
     """
-    from ..study.sweep import parse_grid, read_results, run_sweep
+    from ..study.sweep import PARTS, RESULTS, finished_runs, parse_grid, read_results, run_sweep
 
     axes = parse_grid(args.grid)
     sweep = _sweep_of(args.scenario, axes, args.set, args.centreline_only)
     total = len(sweep.runs())
-    with _bar(not args.no_progress) as progress:
-        summary = run_sweep(
-            sweep,
-            args.out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            zarr=args.zarr,
-            retry_failed=args.retry_failed,
-            progress=progress,
+    try:
+        with _bar(not args.no_progress) as progress:
+            summary = run_sweep(
+                sweep,
+                args.out,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                zarr=args.zarr,
+                retry_failed=args.retry_failed,
+                progress=progress,
+            )
+    except KeyboardInterrupt:
+        kept = finished_runs(sweep, args.out)
+        print(
+            f"teleosand sweep: interrupted: {kept} of {total} runs in {Path(args.out) / PARTS}/ "
+            f"(no {RESULTS} yet); the same command resumes, running the {total - kept} left",
+            file=sys.stderr,
         )
+        return 130
     shape = " x ".join(f"{a.key} ({len(a.values)})" for a in axes) or "no axes"
     where = args.scheduler or f"{summary.workers} local worker processes"
     print(f"{'sweep':<12}{sweep.source}: {total} runs, {shape}")

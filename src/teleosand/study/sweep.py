@@ -50,9 +50,12 @@ import itertools
 import json
 import math
 import os
+import signal
 import socket
+import threading
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -78,6 +81,7 @@ __all__ = [
     "Run",
     "Sweep",
     "SweepSummary",
+    "finished_runs",
     "parse_grid",
     "read_results",
     "run_sweep",
@@ -438,6 +442,31 @@ def _finished(folder: Path, statuses: bool) -> dict[str, str]:
     return done
 
 
+def finished_runs(sweep: Sweep, out: str | Path) -> int:
+    """How many runs of ``sweep`` have a row in ``out`` (``parts/``), failed ones included:
+    what a sweep stopped midway keeps, and skips when it is started again."""
+    finished = _finished(Path(out) / PARTS, statuses=False)
+    return sum(run.run_id in finished for run in sweep.runs())
+
+
+@contextmanager
+def _workers_ignore_ctrl_c() -> Iterator[None]:
+    """Start worker processes with SIGINT ignored (a disposition that survives their exec).
+
+    Ctrl-C in a terminal signals the whole process group: the workers would each print a
+    KeyboardInterrupt traceback while this process, interrupted too, closes the cluster and
+    stops them anyway. Only the main thread may set a handler; elsewhere nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _cores() -> int:
     """The cores this process may run on (fewer than the machine's in a container, say)."""
     try:
@@ -585,12 +614,13 @@ def run_sweep(
             if scheduler is not None:
                 client = Client(scheduler)
             else:
-                cluster = LocalCluster(
-                    n_workers=workers or _cores(),
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",  # any free port: 8787 may be taken
-                )
+                with _workers_ignore_ctrl_c():
+                    cluster = LocalCluster(
+                        n_workers=workers or _cores(),
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=":0",  # any free port: 8787 may be taken
+                    )
                 client = Client(cluster)
         n_workers = len(client.scheduler_info()["workers"]) if client is not None else 0
         by_key, futures = {}, []
