@@ -133,3 +133,65 @@ def test_the_ros2_node_refuses_the_ros1_nodes_tf_and_twist_options(key: str, val
     settings = ControllerNodeSettings.from_params(params)
     with pytest.raises(InvalidParameterError, match=f"{key}.*ROS 1 node's"):
         refuse_ros1_only(settings)
+
+
+_SINE = """
+name = "sine"
+preset = "{preset}"
+grid = "1mm"
+[part]
+kind = "flat"
+length = "300mm"
+width = "90mm"
+[trajectory]
+kind = "sinusoid"
+amplitude = "80mm"
+period = "4s"
+sample_rate = "1kHz"
+[strategy]
+kind = "depth"
+depth = "10um"
+"""
+
+
+def _setpoints(path: Path) -> np.ndarray:
+    with AnyReader([path]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/force_setpoint"]
+        return np.array(
+            [reader.deserialize(raw, c.msgtype).wrench.force.z  # type: ignore[attr-defined]
+             for c, _, raw in reader.messages(connections=conns)]
+        )  # fmt: skip
+
+
+def test_a_scenario_naming_a_preset_file_records_a_node_that_loads_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The node of the bag runs the scenario's preset file: twice the coefficient, half the
+    depth controller's force (Preston's law is linear in it on a flat part)."""
+    from teleosand.files.presets import Preset, load_preset, write_preset
+    from teleosand.removal import Preston
+
+    flat = load_preset("thesis-flat")
+    doubled = Preset("fitted", "", flat.tool, Preston(2 * flat.preston.coefficient))
+    write_preset(tmp_path / "p" / "fitted.toml", doubled)
+    forces = {}
+    for name, preset in (("builtin", "thesis-flat"), ("fitted", "p/fitted.toml")):
+        part = tmp_path / f"{name}.toml"
+        part.write_text(_SINE.format(preset=preset), "utf-8")
+        argv = ["teleop", "--sim", "--operator", "strokes", "--part", str(part), "--duration",
+                "1.5s", "--rate", "200Hz", "--plant", "ideal", "--bag", str(tmp_path / name),
+                "--out", str(tmp_path / f"out-{name}"), "--json"]  # fmt: skip
+        assert main(argv) == 0, capsys.readouterr().err
+        params = json.loads(capsys.readouterr().out)["params"]
+        assert load_preset(params["preset"]).preston.coefficient == pytest.approx(
+            (2.0 if name == "fitted" else 1.0) * flat.preston.coefficient, rel=1e-15
+        )
+        forces[name] = _setpoints(tmp_path / name)
+        assert replay(tmp_path / name).identical
+    builtin, fitted = forces["builtin"], forces["fitted"]
+    # where neither is held by the slew limit (500 N/s: 2.5 N a tick) or the targets' 18.5 N
+    # the law sets the force
+    free = np.r_[False, (np.abs(np.diff(builtin)) < 1.0) & (np.abs(np.diff(fitted)) < 1.0)]
+    pressed = free & (builtin > 5.0) & (builtin < 18.0)
+    assert pressed.sum() > 20
+    assert np.allclose(fitted[pressed] / builtin[pressed], 0.5, rtol=1e-9)

@@ -454,11 +454,23 @@ def _node_params(
         if args.targets:
             params["targets"] = scale
     else:  # teleop's own: the part's preset and targets, 80 N, the plant's delay as the lead
-        params["preset"] = preset.name
+        params["preset"] = _preset_param(preset, Path(args.out))
         params["targets"] = scale
         params["limits"] = {"max_force": f"{config.max_force!r}N"}
         params["stationary"] = {"command_lead": f"{config.cues.command_lead!r}s"}
     return params
+
+
+def _preset_param(preset: Preset, out: Path) -> str:
+    """The node's ``~preset``: a built-in name, or a preset file written into ``out`` for a
+    preset of a file or one a scenario changed (its ``preston``), which no name gives."""
+    from ..files.presets import load_preset, preset_names, write_preset
+
+    if preset.name in preset_names() and load_preset(preset.name) == preset:
+        return preset.name
+    path = (out / "preset.toml").resolve()
+    write_preset(path, preset, "the preset of the recorded session's controller")
+    return str(path)
 
 
 def _record_bag(
