@@ -298,3 +298,15 @@ def test_a_protocol_refuses_a_preset_file_of_another_tool(tmp_path: Any) -> None
     data["preset"] = "bad.toml"
     with pytest.raises(FieldError, match=r"^p.toml: preset: .*bad.toml"):
         parse_protocol(data, "p.toml", tmp_path)
+
+
+def test_a_replaced_preset_cannot_keep_the_one_read() -> None:
+    import dataclasses
+
+    from teleosand.errors import InvalidParameterError
+
+    p = load_builtin_protocol()
+    with pytest.raises(InvalidParameterError, match="loaded_preset"):
+        dataclasses.replace(p, preset="thesis-flat")
+    flat = dataclasses.replace(p, preset="thesis-flat", loaded_preset=None)
+    assert flat.sander.pad_radius == 0.044

@@ -334,6 +334,14 @@ class Protocol:
     source: str = field(default="", compare=False)
     loaded_preset: Preset | None = field(default=None, compare=False, repr=False)
 
+    def __post_init__(self) -> None:
+        loaded = self.loaded_preset
+        name = Path(self.preset).stem if is_preset_file(self.preset) else self.preset
+        if loaded is not None and loaded.name != name:  # a replaced preset, the old one kept
+            raise InvalidParameterError(
+                "loaded_preset", loaded.name, f"the preset {self.preset!r} names, or None"
+            )
+
     @property
     def sander(self) -> Sander:
         """The preset's sander."""
