@@ -15,7 +15,7 @@ import pytest
 from teleosand.cli import main
 from teleosand.errors import FieldError, InvalidParameterError
 from teleosand.files.scenario import load_builtin
-from teleosand.sim import ConstantForce, DepthControl, TrapezoidalMotion, simulate
+from teleosand.sim import Clipped, ConstantForce, DepthControl, TrapezoidalMotion, simulate
 from teleosand.study import cycletime as ct
 
 DEPTH = 30e-6
@@ -45,7 +45,7 @@ def _independent_quality(problem: ct.CycleProblem, e: ct.Evaluation) -> tuple[fl
     if e.strategy == "constant-force":
         strategy = ConstantForce(e.parameter)
     else:
-        strategy = ct.Clipped(DepthControl(e.parameter), problem.limits.max_force)
+        strategy = Clipped(DepthControl(e.parameter), problem.limits.max_force)
     r = simulate(
         problem.part, traj, strategy, sander=problem.sander, preston=problem.preston,
         speed_model=problem.speed_model, grid=problem.grid, centreline_only=True,

@@ -6,6 +6,7 @@ Imports :mod:`teleosand.removal` only; SI units throughout (m, s, N, Pa, rad).
 from .actuation import Actuation
 from .engine import Engine, SimulationResult, grid_axis, simulate
 from .strategy import (
+    Clipped,
     ConstantForce,
     ConstantRemovalRate,
     DepthControl,
@@ -17,6 +18,7 @@ from .trajectory import Recorded, Samples, Sinusoid, Trajectory, TrapezoidalMoti
 
 __all__ = [
     "Actuation",
+    "Clipped",
     "ConstantForce",
     "ConstantRemovalRate",
     "DepthControl",

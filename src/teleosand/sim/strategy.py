@@ -33,6 +33,7 @@ from ..removal import (
 from ..removal.tool_contact import force_for_mean_rate, pad_geometry
 
 __all__ = [
+    "Clipped",
     "ConstantForce",
     "ConstantRemovalRate",
     "DepthControl",
@@ -184,6 +185,50 @@ class GivenForces(Strategy):
                 f"one force for each of the {state.speed.size} samples",
             )
         return self.force
+
+
+@dataclass(frozen=True, slots=True)
+class Clipped(Strategy):
+    """Another strategy's commands, clipped to the force unit's maximum force.
+
+    Parameters
+    ----------
+    inner : Strategy
+        The strategy whose commands are clipped.
+    max_force : float
+        Largest force the unit applies, N.
+
+    Examples
+    --------
+    >>> Clipped(DepthControl(20e-6), 60.0).label
+    'depth control 20 um, at most 60 N'
+    """
+
+    inner: Strategy
+    max_force: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.inner, Strategy):
+            raise FieldError("strategy", repr(self.inner), "a teleosand.sim.Strategy")
+        object.__setattr__(self, "max_force", positive("max_force", self.max_force, "N"))
+
+    @property
+    def label(self) -> str:
+        return f"{self.inner.label}, at most {self.max_force:g} N"
+
+    def forces(
+        self,
+        state: ToolState,
+        *,
+        sander: Sander | None,
+        preston: Preston,
+        speed_model: SpeedModel | None,
+        tool: Tool | None = None,
+    ) -> Array:
+        f = self.inner.forces(
+            state, sander=sander, preston=preston, speed_model=speed_model, tool=tool
+        )
+        return np.minimum(np.asarray(f, dtype=np.float64), self.max_force)
 
 
 @dataclass(frozen=True, slots=True)

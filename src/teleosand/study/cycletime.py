@@ -24,10 +24,10 @@ is its mean and the *RMS variation* its RMS about that mean, in m
 maximum) is reported beside it.
 
 **Depth control and the force limit.** The force unit cannot exceed its maximum force, so
-depth control's command is clipped there (:class:`Clipped`): asking for more depth per pass
-than the unit can give at the fastest, most curved samples shortens the cycle and costs
-evenness. That is the trade-off of depth control; constant force trades only through the
-force itself (the contact grows with it) and the motion.
+depth control's command is clipped there (:class:`~teleosand.sim.Clipped`): asking for more
+depth per pass than the unit can give at the fastest, most curved samples shortens the cycle
+and costs evenness. That is the trade-off of depth control; constant force trades only through
+the force itself (the contact grows with it) and the motion.
 
 Removal is accumulated on a coarse grid at a modest sample rate (0.5 mm, 100 Hz by default)
 so that a whole front takes seconds; :func:`resolution_check` re-runs a setting at the
@@ -53,15 +53,15 @@ from ..checks import at_least, positive
 from ..errors import FieldError, InvalidParameterError, ModelValidityError
 from ..extras import optional_imports
 from ..parts import Part
-from ..removal import Preston, Sander, SpeedModel, Tool
+from ..removal import Preston, Sander, SpeedModel
 from ..sim import (
     Actuation,
+    Clipped,
     ConstantForce,
     DepthControl,
     SimulationResult,
     Sinusoid,
     Strategy,
-    ToolState,
     Trajectory,
     TrapezoidalMotion,
     simulate,
@@ -74,7 +74,6 @@ if TYPE_CHECKING:
 __all__ = [
     "PROFILES",
     "STRATEGIES",
-    "Clipped",
     "CycleProblem",
     "CycleTimeResult",
     "Evaluation",
@@ -390,50 +389,6 @@ class Motion:
             f"trapezoidal, {self.passes} passes, {self.speed:.3g} m/s, "
             f"{self.acceleration:.3g} m/s^2"
         )
-
-
-@dataclass(frozen=True, slots=True)
-class Clipped(Strategy):
-    """Another strategy's commands, clipped to the force unit's maximum force.
-
-    Parameters
-    ----------
-    inner : Strategy
-        The strategy whose commands are clipped.
-    max_force : float
-        Largest force the unit applies, N.
-
-    Examples
-    --------
-    >>> Clipped(DepthControl(20e-6), 60.0).label
-    'depth control 20 um, at most 60 N'
-    """
-
-    inner: Strategy
-    max_force: float
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.inner, Strategy):
-            raise FieldError("strategy", repr(self.inner), "a teleosand.sim.Strategy")
-        object.__setattr__(self, "max_force", positive("max_force", self.max_force, "N"))
-
-    @property
-    def label(self) -> str:
-        return f"{self.inner.label}, at most {self.max_force:g} N"
-
-    def forces(
-        self,
-        state: ToolState,
-        *,
-        sander: Sander | None,
-        preston: Preston,
-        speed_model: SpeedModel | None,
-        tool: Tool | None = None,
-    ) -> Array:
-        f = self.inner.forces(
-            state, sander=sander, preston=preston, speed_model=speed_model, tool=tool
-        )
-        return np.minimum(np.asarray(f, dtype=np.float64), self.max_force)
 
 
 @dataclass(frozen=True, slots=True)
