@@ -152,3 +152,10 @@ def test_configuration_refuses_what_it_cannot_track() -> None:
         config(wear=0.5)
     with pytest.raises(InvalidParameterError, match="paper_used"):
         config(wear=WEAR, paper_used=math.nan)
+
+
+def test_a_sheet_state_without_a_wear_model_is_refused() -> None:
+    # paper_used means nothing without a model: silently ignoring it would hide a typo.
+    with pytest.raises(InvalidParameterError, match="0 without a wear model"):
+        config(paper_used=1e-6)
+    assert config(paper_used=0.0).paper_used == 0.0

@@ -146,3 +146,9 @@ def test_wear_refuses_a_speed_that_varies_over_the_pad() -> None:
     with pytest.raises(FieldError, match="paper_used"):
         simulate(PART, TRAJ, ConstantForce(30.0), sander=PAD, preston=KP, grid=2e-3,
                  wear=WEAR, paper_used=-1.0)  # fmt: skip
+
+
+def test_a_sheet_state_without_a_wear_model_is_refused() -> None:
+    with pytest.raises(FieldError, match="0 without a wear model"):
+        simulate(PART, TRAJ, ConstantForce(30.0), sander=PAD, preston=KP, grid=2e-3,
+                 paper_used=1e-6)  # fmt: skip

@@ -288,7 +288,12 @@ class ControllerConfig:
     def _check_wear(self) -> None:
         """A wear model the controller can track, and the sheet's state at start."""
         if self.wear is None:
-            object.__setattr__(self, "paper_used", at_least("paper_used", self.paper_used, ""))
+            used = at_least("paper_used", self.paper_used, "")
+            if used != 0.0:
+                raise InvalidParameterError(
+                    "paper_used", used, "0 without a wear model (give wear= for the sheet)"
+                )
+            object.__setattr__(self, "paper_used", used)
             return
         if not isinstance(self.wear, VolumeWear | TimeWear):
             raise InvalidParameterError("wear", self.wear, "a VolumeWear, a TimeWear or None")

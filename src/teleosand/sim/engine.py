@@ -505,6 +505,8 @@ def _worn(plan: _P, wear: WearModel | None, used: float) -> tuple[_P, PaperHisto
     """The plan with each sample's removal scaled by the sheet's mean efficiency over it,
     and the sheet's history; the plan itself without a wear model."""
     if wear is None:
+        if used != 0.0:
+            raise FieldError("paper_used", used, "0 without a wear model (give wear= with it)")
         return plan, None
     try:
         start = check_used(wear, used)
