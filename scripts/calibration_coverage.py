@@ -9,19 +9,23 @@ numbers, not chosen.
 
 1. Coverage: in how many of 100 trials of 2 coupons (one at constant force, one under depth
    control; trial ``i`` seeded ``[2026, i]``, as tests/study/test_calibrate_coverage.py) the
-   95 % interval holds the true k_p, and the standard deviation of the standardised errors
-   (1 for a correct interval).
+   95 % interval holds the true k_p, with its Clopper-Pearson 95 % interval, and the mean and
+   standard deviation of the standardised errors ``(k - k_true) / (half-width / t)`` (0 and
+   1 for a correct interval), each with its 95 % interval.
 2. Width: the interval's mean width over the trials for 1, 2, 4 and 8 constant-force
-   coupons (seeded ``[SEED, coupons, i]``), their coverage pooled with its Clopper-Pearson
+   coupons (seeded ``[20221, coupons, i]``), their coverage pooled with its Clopper-Pearson
    95 % interval; the width should shrink as 1/sqrt(coupons).
 3. With ``--modulus``: the same coverage on curved coupons (the three curved parts of Table
    4.1 at constant force, 57 mm pad) with the pad modulus fitted too (true 500 kPa, the tool
-   672 kPa): k_p's and the modulus's intervals, 100 trials of 3 coupons.
+   672 kPa): k_p's and the modulus's intervals, 100 trials of 3 coupons (``[20221, 3, i]``).
+
+``--seed S`` replaces the declared seeds by ``[S, i]``, ``[S, coupons, i]`` and
+``[S, 3, i]``: other trials, to study the method on without touching the declared ones.
 
 Run from the repository root (about a minute; three with --modulus)::
 
     .venv/bin/python scripts/calibration_coverage.py [--trials 100] [--modulus] \
-        [--figure docs/img/calibration-width.png]
+        [--seed S] [--figure docs/img/calibration-width.png]
 """
 
 from __future__ import annotations
@@ -37,7 +41,8 @@ from scipy import stats
 from teleosand.files.scenario import load_builtin
 from teleosand.study.calibrate import calibrate, synthetic_coupons
 
-SEED = 20221
+SEED = 20221  # the width table's and the modulus study's: [SEED, coupons, i]
+ACCEPTANCE = 2026  # the acceptance set's, as the slow test: [ACCEPTANCE, i]
 TRUE_KP = 1.5e-9
 TRUE_MODULUS = 500e3
 POSITION_ERROR = 0.5e-3  # the ruler's, as synthetic_coupons draws it (its default)
@@ -45,7 +50,7 @@ COUNTS = (1, 2, 4, 8)
 CURVED = ("table41-unconstrained-force", "table41-partial-force", "table41-full-force")
 
 
-Trial = tuple[float, float, float, tuple[float, float] | None]
+Trial = tuple[float, float, float, int, tuple[float, float] | None]
 
 
 def trials(
@@ -57,8 +62,8 @@ def trials(
     seed: list[int] | None = None,
 ) -> list[Trial]:
     """``runs`` calibrations of ``count`` coupons cycling through the scenarios ``names``:
-    (k_p, low, high, modulus interval or None) each; trial ``i`` seeded ``seed + [i]``
-    (``[SEED, count, i]`` by default)."""
+    (k_p, low, high, degrees of freedom, modulus interval or None) each; trial ``i`` seeded
+    ``seed + [i]`` (``[SEED, count, i]`` by default)."""
     scenarios = [load_builtin(names[i % len(names)]) for i in range(count)]
     base = [SEED, count] if seed is None else seed
     out = []
@@ -71,67 +76,86 @@ def trials(
         )
         cal = calibrate(coupons, fit_modulus=fit_modulus, position_error=POSITION_ERROR)
         lo, hi = cal.preston_interval
-        out.append((cal.preston, lo, hi, cal.modulus_interval))
+        out.append((cal.preston, lo, hi, cal.dof, cal.modulus_interval))
     return out
 
 
-def _z_sd(rs: list[Trial]) -> float:
-    """Standard deviation of (k - k_true) / (half-width / t), over the trials."""
-    t = stats.t.ppf(0.975, 100)  # the trials' degrees of freedom are ~100 or more
-    return float(np.std([(k - TRUE_KP) / (0.5 * (hi - lo) / t) for k, lo, hi, _ in rs], ddof=1))
+def _hits(rs: list[Trial]) -> int:
+    return sum(lo <= TRUE_KP <= hi for _, lo, hi, _, _ in rs)
+
+
+def _coverage(hits: int, runs: int) -> str:
+    ci = stats.binomtest(hits, runs).proportion_ci(0.95)
+    return f"{hits}/{runs} = {hits / runs:.3f} (95 % interval {ci.low:.3f} to {ci.high:.3f})"
+
+
+def _standardised(rs: list[Trial]) -> str:
+    """Mean and standard deviation of (k - k_true) / (half-width / t(dof)), with their 95 %
+    intervals (t for the mean, chi-squared for the deviation)."""
+    z = np.array(
+        [(k - TRUE_KP) / (0.5 * (hi - lo)) * stats.t.ppf(0.975, dof) for k, lo, hi, dof, _ in rs]
+    )
+    m, sd, df = float(z.mean()), float(z.std(ddof=1)), z.size - 1
+    dm = stats.t.ppf(0.975, df) * sd / math.sqrt(z.size)
+    sd_lo = sd * math.sqrt(df / stats.chi2.ppf(0.975, df))
+    sd_hi = sd * math.sqrt(df / stats.chi2.ppf(0.025, df))
+    return (
+        f"standardised errors: mean {m:+.3f} ({m - dm:+.3f} to {m + dm:+.3f}; 0 if unbiased), "
+        f"sd {sd:.3f} ({sd_lo:.3f} to {sd_hi:.3f}; 1 if correct)"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--trials", type=int, default=100)
     parser.add_argument("--modulus", action="store_true", help="also fit the pad modulus")
+    parser.add_argument("--seed", type=int, default=None, help="other trials: [SEED, ...]")
     parser.add_argument("--figure", default="docs/img/calibration-width.png")
     args = parser.parse_args()
+    runs = args.trials
+    accept_seed = [ACCEPTANCE if args.seed is None else args.seed]
+
+    def seed(count: int) -> list[int] | None:
+        return None if args.seed is None else [args.seed, count]
 
     start = time.perf_counter()
-    accept = trials(("table41-flat-force", "table41-flat-depth"), 2, args.trials, seed=[2026])
-    covered = sum(lo <= TRUE_KP <= hi for _, lo, hi, _ in accept)
+    accept = trials(("table41-flat-force", "table41-flat-depth"), 2, runs, seed=accept_seed)
     print(
-        f"k_p coverage, 2 flat coupons (constant force, depth control): {covered}/{args.trials}"
-        f" trials hold the true k_p; standardised errors: sd {_z_sd(accept):.3f} (1 if correct)"
+        f"k_p coverage, 2 flat coupons (constant force, depth control), seeds "
+        f"[{accept_seed[0]}, i]: {_coverage(_hits(accept), runs)}"
     )
+    print(f"  {_standardised(accept)}")
     print()
     flat = ("table41-flat-force",)
-    rows = {n: trials(flat, n, args.trials) for n in COUNTS}
+    rows = {n: trials(flat, n, runs, seed=seed(n)) for n in COUNTS}
     print(f"{'coupons':>8}{'covered':>9}{'mean k_p':>12}{'sd k_p':>10}"
           f"{'mean width':>12}{'width/k_p':>11}{'x sqrt(n)':>11}")  # fmt: skip
     widths = []
     for n, rs in rows.items():
         kp = np.array([r[0] for r in rs])
         width = np.array([r[2] - r[1] for r in rs])
-        hits = sum(lo <= TRUE_KP <= hi for _, lo, hi, _ in rs)
         widths.append(float(width.mean()))
         print(
-            f"{n:>8}{hits:>9}{kp.mean():>12.5g}{kp.std(ddof=1):>10.3g}"
+            f"{n:>8}{_hits(rs):>9}{kp.mean():>12.5g}{kp.std(ddof=1):>10.3g}"
             f"{width.mean():>12.4g}{width.mean() / TRUE_KP:>11.4f}"
             f"{width.mean() / TRUE_KP * math.sqrt(n):>11.4f}"
         )
-    pooled = sum(lo <= TRUE_KP <= hi for rs in rows.values() for _, lo, hi, _ in rs)
-    total = len(COUNTS) * args.trials
-    ci = stats.binomtest(pooled, total).proportion_ci(0.95)
-    print(
-        f"pooled: {pooled}/{total} = {pooled / total:.3f} (95 % interval "
-        f"{ci.low:.3f} to {ci.high:.3f})"
-    )
+    pooled = [r for rs in rows.values() for r in rs]
+    print(f"pooled: {_coverage(_hits(pooled), len(pooled))}")
+    print(f"  {_standardised(pooled)}")
     print(f"\n({time.perf_counter() - start:.0f} s)")
 
     if args.modulus:
         start = time.perf_counter()
-        rs = trials(CURVED, 3, args.trials, fit_modulus=True)
-        kp_hits = sum(lo <= TRUE_KP <= hi for _, lo, hi, _ in rs)
+        rs = trials(CURVED, 3, runs, fit_modulus=True, seed=seed(3))
         e_hits = sum(e is not None and e[0] <= TRUE_MODULUS <= e[1] for *_, e in rs)
         e_width = np.mean([e[1] - e[0] for *_, e in rs if e is not None])
-        kp_width = np.mean([hi - lo for _, lo, hi, _ in rs])
+        kp_width = np.mean([hi - lo for _, lo, hi, _, _ in rs])
         print(
-            f"\nfit_modulus, 3 curved coupons: k_p covered {kp_hits}/{args.trials} "
-            f"(mean width {kp_width / TRUE_KP:.4f} k_p), modulus covered "
-            f"{e_hits}/{args.trials} (mean width {e_width / 1e3:.4g} kPa) "
-            f"({time.perf_counter() - start:.0f} s)"
+            f"\nfit_modulus, 3 curved coupons: k_p covered {_coverage(_hits(rs), runs)}, "
+            f"mean width {kp_width / TRUE_KP:.4f} k_p\n  {_standardised(rs)}\n"
+            f"  modulus covered {_coverage(e_hits, runs)}, mean width {e_width / 1e3:.4g} kPa"
+            f" ({time.perf_counter() - start:.0f} s)"
         )
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -152,7 +176,7 @@ def main() -> None:
     ax.set_xlabel("coupons")
     ax.set_ylabel("interval width (% of k_p)")
     ax.set_title(
-        f"k_p interval width, {args.trials} trials each (flat coupons, 1 um noise, 2 um steps)",
+        f"k_p interval width, {runs} trials each (flat coupons, 1 um noise, 2 um steps)",
         fontsize=9,
     )
     ax.legend(fontsize=8)
