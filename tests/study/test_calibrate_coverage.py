@@ -22,17 +22,16 @@ def test_the_95_percent_interval_holds_the_true_coefficient_95_times_in_100() ->
 
     A correct 95 % interval holds the true k_p in ``X ~ Binomial(100, 0.95)`` trials: at
     least 95 of 100 only with probability ~0.6 if its coverage is exactly nominal, so that
-    bar fails a correct interval two times in five. On 1000 other trials of the same two
-    coupons (``scripts/calibration_coverage.py --trials 1000 --seed 9100``, seeds
-    ``[9100, i]``) the interval held k_p in 962 (0.962, 95 % interval 0.948 to 0.973), the
-    standardised errors of mean +0.019 and standard deviation 0.983 (0.941 to 1.028); over
-    4000 trials of 1 to 8 constant-force coupons, 0.953 (0.946 to 0.959), deviation 1.001
-    (0.979 to 1.023): the interval is right. This declared set, run once afterwards, gave 94
-    of 100 (0.874 to 0.978), below the requirement's 95. The test asserts what a correct
-    interval meets with probability 0.989 (``X >= 90``) and, sharper, the interval's scale:
-    the errors ``(k - k_true)`` over the interval's half-width times the t quantile have unit
-    standard deviation (within 0.8 to 1.2, about +-3 standard errors over 100 trials; this
-    set: 1.052) and no bias (this set: +0.134).
+    bar fails a correct interval two times in five. On 4000 other trials of the same two
+    coupons (``scripts/calibration_coverage.py --seed S`` for S = 9100 and 9200, 1000 trials;
+    9300, 2000) the interval held k_p in 3811 (0.953, 95 % interval 0.946 to 0.959), the
+    standardised errors' deviation 0.983, 1.014 and 1.017 per set; over 16000 trials of 1 to
+    8 constant-force coupons, 0.950 (0.947 to 0.953): the interval is right. This declared
+    set, run once afterwards, gave 94 of 100 (0.874 to 0.978), below the requirement's 95.
+    The test asserts what a correct interval meets with probability 0.989 (``X >= 90``) and,
+    sharper, the interval's scale: the errors ``(k - k_true)`` over the interval's half-width
+    times the t quantile have unit standard deviation (within 0.8 to 1.2, about +-3 standard
+    errors over 100 trials; this set: 1.052) and no bias (this set: +0.134).
     """
     scenarios = [load_builtin("table41-flat-force"), load_builtin("table41-flat-depth")]
     hits, z = 0, []
