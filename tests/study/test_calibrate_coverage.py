@@ -53,9 +53,11 @@ def test_with_the_modulus_fitted_both_intervals_hold_the_truth() -> None:
     modulus fitted; trial ``i`` seeded ``[2027, i]``, fixed before the first run.
 
     The profile-likelihood intervals are approximate here (the model is nonlinear in E, and
-    k_p and E correlate at about -0.93): over 300 exploratory trials they held k_p 94.7 % and
-    E 93.3 % of the time, both estimates unbiased. The test asserts at least 88 of 100 for
-    each (a 95 % interval fails that with probability 0.0015, a 93 % one with 0.022).
+    k_p and E correlate at about -0.93): over 1000 other trials
+    (``scripts/calibration_coverage.py --modulus --trials 1000 --seed 9200``) they held k_p
+    in 944 (0.928 to 0.957) and E in 950 (0.935 to 0.963), k_p unbiased. The test asserts at
+    least 88 of 100 for each (a 95 % interval fails that with probability 0.0015, a 93 % one
+    with 0.022).
     """
     scenarios = [
         load_builtin(name)
