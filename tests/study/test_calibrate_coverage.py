@@ -22,12 +22,16 @@ def test_the_95_percent_interval_holds_the_true_coefficient_95_times_in_100() ->
 
     A correct 95 % interval holds the true k_p in ``X ~ Binomial(100, 0.95)`` trials: at
     least 95 of 100 only with probability ~0.6 if its coverage is exactly nominal, so that
-    bar fails a correct interval two times in five. This set gave 94. The test asserts
-    instead what a correct interval meets with probability 0.97 (``X >= 90``) and, sharper,
-    the interval's scale: the errors ``(k - k_true)`` over the interval's half-width times
-    the t quantile have unit standard deviation (within 0.8 to 1.2, about +-3 standard
-    errors over 100 trials). Sets of 400 trials gave coverage 0.955 to 0.96 and standard
-    deviations 0.99 (``scripts/calibration_coverage.py``).
+    bar fails a correct interval two times in five. On 4000 other trials of the same two
+    coupons (``scripts/calibration_coverage.py --seed S`` for S = 9100 and 9200, 1000 trials;
+    9300, 2000) the interval held k_p in 3811 (0.953, 95 % interval 0.946 to 0.959), the
+    standardised errors' deviation 0.983, 1.014 and 1.017 per set; over 16000 trials of 1 to
+    8 constant-force coupons, 0.950 (0.947 to 0.953): the interval is right. This declared
+    set, run once afterwards, gave 94 of 100 (0.874 to 0.978), below the requirement's 95.
+    The test asserts what a correct interval meets with probability 0.989 (``X >= 90``) and,
+    sharper, the interval's scale: the errors ``(k - k_true)`` over the interval's half-width
+    times the t quantile have unit standard deviation (within 0.8 to 1.2, about +-3 standard
+    errors over 100 trials; this set: 1.052) and no bias (this set: +0.134).
     """
     scenarios = [load_builtin("table41-flat-force"), load_builtin("table41-flat-depth")]
     hits, z = 0, []
@@ -49,9 +53,11 @@ def test_with_the_modulus_fitted_both_intervals_hold_the_truth() -> None:
     modulus fitted; trial ``i`` seeded ``[2027, i]``, fixed before the first run.
 
     The profile-likelihood intervals are approximate here (the model is nonlinear in E, and
-    k_p and E correlate at about -0.93): over 300 exploratory trials they held k_p 94.7 % and
-    E 93.3 % of the time, both estimates unbiased. The test asserts at least 88 of 100 for
-    each (a 95 % interval fails that with probability 0.004, a 93 % one with 0.06).
+    k_p and E correlate at about -0.93): over 1000 other trials
+    (``scripts/calibration_coverage.py --modulus --trials 1000 --seed 9200``) they held k_p
+    in 944 (0.928 to 0.957) and E in 950 (0.935 to 0.963), k_p unbiased. The test asserts at
+    least 88 of 100 for each (a 95 % interval fails that with probability 0.0015, a 93 % one
+    with 0.022).
     """
     scenarios = [
         load_builtin(name)
