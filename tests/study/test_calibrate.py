@@ -191,8 +191,12 @@ def test_refusals_say_what_is_allowed() -> None:
         calibrate(flat, position_error=float("nan"))
     with pytest.raises(InvalidParameterError, match="None unless fit_modulus"):
         calibrate(flat, modulus_bounds=(1e5, 1e6))
-    with pytest.raises(InvalidParameterError, match="bound of the search"):
+    with pytest.raises(InvalidParameterError, match=r"bound of the search.*--modulus-min"):
         calibrate(curved, fit_modulus=True, modulus_bounds=(1e6, 3e6))
+    # One measurement given twice would count its readings twice and narrow the interval.
+    twice = [flat[0], dataclasses.replace(flat[0], name="again")]
+    with pytest.raises(InvalidParameterError, match=r"coupon again.*given once"):
+        calibrate(twice)
     with pytest.raises(InvalidParameterError, match=r"\|x\| <= 150 mm"):
         Coupon(load_builtin(FLAT), MeasuredProfile([0.0, 0.16], [1e-6, 1e-6]))
     with pytest.raises(InvalidParameterError, match="positive depths"):

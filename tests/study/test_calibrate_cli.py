@@ -105,7 +105,9 @@ def test_the_command_refuses_what_it_cannot_do(
     assert main(["calibrate", str(empty)]) == 2
     assert "[[coupon]]" in capsys.readouterr().err
     assert main(["calibrate"]) == 2
-    assert "--demo" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--demo" in err
+    assert "None" not in err  # says the file is missing, not a Python value
     path = write_demo(tmp_path)
     assert main(["calibrate", str(path), "--modulus-min", "100kPa"]) == 2
     assert "--fit-modulus" in capsys.readouterr().err

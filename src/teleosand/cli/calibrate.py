@@ -39,7 +39,9 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         print(f"    teleosand calibrate {path} --fit-modulus")
         return 0
     if args.coupons is None:
-        raise InvalidParameterError("COUPONS", None, "a coupon file (or --demo DIR)")
+        raise InvalidParameterError(
+            "COUPONS", "missing", "given: a coupon file to fit (or --demo DIR to write one)"
+        )
     file = cal.load_coupons(args.coupons)
     position_error = file.position_error if args.position_error is None else args.position_error
     bounds = None

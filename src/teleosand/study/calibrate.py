@@ -438,11 +438,22 @@ def _check_coupons(coupons: Sequence[Coupon]) -> list[Coupon]:
     for i, c in enumerate(items):
         if not isinstance(c, Coupon):
             raise InvalidParameterError(f"coupons[{i}]", repr(c), "a Coupon")
+    for i, c in enumerate(items):
+        for earlier in items[:i]:
+            if np.array_equal(c.profile.x, earlier.profile.x) and np.array_equal(
+                c.profile.depth, earlier.profile.depth
+            ):
+                raise InvalidParameterError(
+                    f"the readings of coupon {c.name}",
+                    f"those of coupon {earlier.name}",
+                    "one coupon's readings given once: counted twice, they would narrow the "
+                    "interval by sqrt(2) without a new measurement",
+                )
     tool = items[0].scenario.preset.tool
     for c in items[1:]:
         if c.scenario.preset.tool != tool:
             raise InvalidParameterError(
-                f"coupon {c.name!r}'s tool",
+                f"the tool of coupon {c.name}",
                 tool_label(c.scenario.preset.tool),
                 f"the tool of the other coupons ({tool_label(tool)}): a Preston coefficient "
                 "belongs to one tool and abrasive; calibrate each tool on its own coupons",
@@ -659,7 +670,8 @@ def _best_modulus(sse: Callable[[float], float], bounds: tuple[float, float]) ->
         raise InvalidParameterError(
             "modulus_bounds", (bounds[0], bounds[1]),
             f"bounds that hold the best modulus: it lies at {math.exp(u) / 1e3:.4g} kPa, "
-            "a bound of the search; widen modulus_bounds, or check that the coupons are "
+            "a bound of the search; widen modulus_bounds (--modulus-min, --modulus-max on the "
+            "command line), or check that the coupons are "
             "curved and their readings cover the sanded region",
         )  # fmt: skip
     return math.exp(u)
