@@ -2,9 +2,18 @@
 
 A :class:`Part` answers ``curvature(x, y)`` over its extent in the part frame (SI units). The
 analytic parts of the thesis live in :mod:`.analytic`; parts measured from scans are
-:class:`teleosand.geometry.ScannedPart`.
+:class:`teleosand.geometry.ScannedPart`. What remains to be sanded above the nominal surface
+is an :class:`ExcessMap` (:mod:`.excess`).
 """
 
 from .analytic import ConstantCurvaturePart, Curvature, FlatPart, Part, VariableCurvaturePart
+from .excess import ExcessMap
 
-__all__ = ["ConstantCurvaturePart", "Curvature", "FlatPart", "Part", "VariableCurvaturePart"]
+__all__ = [
+    "ConstantCurvaturePart",
+    "Curvature",
+    "ExcessMap",
+    "FlatPart",
+    "Part",
+    "VariableCurvaturePart",
+]
