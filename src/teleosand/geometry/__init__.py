@@ -15,6 +15,7 @@ from .curvature import (
     curvature_at,
     mesh_curvature_at,
 )
+from .excess import excess_map, filled_scan, plot_excess_map
 from .io import Mesh, check_scale, read_mesh, read_points, read_scan
 from .scanned import DEFAULT_SPACING, CurvatureGrid, ScannedPart, curvature_grid
 
@@ -33,7 +34,10 @@ __all__ = [
     "check_scale",
     "curvature_at",
     "curvature_grid",
+    "excess_map",
+    "filled_scan",
     "mesh_curvature_at",
+    "plot_excess_map",
     "read_mesh",
     "read_points",
     "read_scan",
