@@ -33,6 +33,7 @@ PARTS = [
     ConstantCurvaturePart(0.2, 0.05, kx=2.0, ky=1.33),  # thesis sec. 4.2, doubly convex
     ConstantCurvaturePart(0.2, 0.05, kx=5.0, ky=0.0),  # a cylinder, slopes up to 0.5
 ]
+REACH = (0.105, 0.03)  # a scan reaches 5 mm past the part's 200 x 50 mm
 POSE = RigidTransform.from_euler("xyz", [170.0, -8.0, 30.0], [0.1, -0.05, 0.5], degrees=True)
 
 
@@ -42,7 +43,7 @@ def _truth(part: Part) -> np.ndarray:
 
 @pytest.mark.parametrize("part", PARTS, ids=["flat", "doubly convex", "cylinder"])
 def test_known_filler_is_recovered_with_an_honest_sigma(part: Part) -> None:
-    pts = filled_scan(part, PATCHES, noise=NOISE, rng=np.random.default_rng(11))
+    pts = filled_scan(part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(11))
     m = excess_map(part, pts, spacing=SPACING)
     assert m.sigma is not None
     assert m.known.all()
@@ -58,7 +59,7 @@ def test_known_filler_is_recovered_with_an_honest_sigma(part: Part) -> None:
 
 def test_the_bare_surface_reads_zero_and_the_filler_its_height() -> None:
     part = PARTS[1]
-    pts = filled_scan(part, PATCHES, noise=NOISE, rng=np.random.default_rng(2))
+    pts = filled_scan(part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(2))
     m = excess_map(part, pts, spacing=SPACING)
     truth = _truth(part)
     bare, peak = truth == 0.0, truth > 0.3e-3
@@ -68,7 +69,9 @@ def test_the_bare_surface_reads_zero_and_the_filler_its_height() -> None:
 
 def test_holes_where_the_scan_has_no_points() -> None:
     hole = (0.03, -0.01, 0.008)
-    pts = filled_scan(FLAT, PATCHES, noise=NOISE, rng=np.random.default_rng(3), holes=[hole])
+    pts = filled_scan(
+        FLAT, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(3), holes=[hole]
+    )
     m = excess_map(FLAT, pts, spacing=SPACING)
     X, Y = np.meshgrid(m.x, m.y)
     r = np.hypot(X - hole[0], Y - hole[1])
@@ -80,9 +83,19 @@ def test_holes_where_the_scan_has_no_points() -> None:
     assert np.isnan(m.sigma[~m.known]).all()
 
 
+def test_the_rim_is_a_hole_where_the_scan_stops_short_of_it() -> None:
+    rng = np.random.default_rng(10)
+    pts = filled_scan(FLAT, PATCHES, noise=NOISE, extent=(0.099, 0.03), rng=rng)
+    m = excess_map(FLAT, pts, spacing=SPACING)
+    assert not m.known[:, [0, -1]].any()  # x = +-100 mm: points on one side only
+    assert m.known[:, 1:-1].all()
+
+
 def test_a_registered_scan_is_read_in_the_part_frame_with_its_residual() -> None:
     part = PARTS[1]
-    seen = filled_scan(part, PATCHES, noise=NOISE, rng=np.random.default_rng(4), pose=POSE)
+    seen = filled_scan(
+        part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(4), pose=POSE
+    )
     reg = register_scan(seen, part.length, part.width, transform=POSE, remove_fixture=False)
     direct = excess_map(part, reg, spacing=SPACING)
     z = (direct.thickness - _truth(part)) / direct.sigma  # type: ignore[operator]
@@ -98,7 +111,7 @@ def test_a_registered_scan_is_read_in_the_part_frame_with_its_residual() -> None
 
 
 def test_a_poor_registration_is_refused() -> None:
-    pts = filled_scan(FLAT, PATCHES, noise=NOISE, rng=np.random.default_rng(5))
+    pts = filled_scan(FLAT, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(5))
     poor = RegisteredScan(pts, Registration(POSE, "icp", residual=2.5e-3), pts.shape[0], 0, None)
     with pytest.raises(ScanError, match=r"2\.5 mm RMS residual.*max_residual"):
         excess_map(FLAT, poor, spacing=SPACING)
@@ -107,10 +120,12 @@ def test_a_poor_registration_is_refused() -> None:
 
 def test_a_scan_not_in_the_part_frame_is_refused() -> None:
     part = PARTS[1]
-    seen = filled_scan(part, PATCHES, noise=NOISE, rng=np.random.default_rng(6), pose=POSE)
+    seen = filled_scan(
+        part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(6), pose=POSE
+    )
     with pytest.raises(ScanError, match="part frame"):
         excess_map(part, seen, spacing=SPACING)  # the scanner's frame, never registered
-    raised = filled_scan(part, PATCHES, noise=NOISE, rng=np.random.default_rng(6))
+    raised = filled_scan(part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(6))
     raised[:, 2] += 0.05  # in frame across the part, but 50 mm off its surface
     with pytest.raises(ScanError, match="not in the part frame"):
         excess_map(part, raised, spacing=SPACING)
@@ -126,7 +141,7 @@ def test_a_cad_mesh_gives_the_analytic_part_s_map() -> None:
     faces = np.concatenate([np.column_stack([k, k + 1, k + nx + 1]),
                             np.column_stack([k, k + nx + 1, k + nx])])  # fmt: skip
     mesh = Mesh(vertices, faces.astype(np.int64))
-    pts = filled_scan(part, PATCHES, noise=NOISE, rng=np.random.default_rng(7))
+    pts = filled_scan(part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(7))
     analytic = excess_map(part, pts, spacing=SPACING)
     from_mesh = excess_map(mesh, pts, spacing=SPACING, length=0.2, width=0.05)
     assert from_mesh.shape == analytic.shape
@@ -152,13 +167,15 @@ def test_bad_parameters_are_refused(kwargs: dict[str, float], name: str) -> None
 
 
 def test_too_sparse_a_scan_is_refused() -> None:
-    pts = filled_scan(FLAT, PATCHES, noise=NOISE, rng=np.random.default_rng(8), spacing=4e-3)
+    pts = filled_scan(
+        FLAT, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(8), spacing=4e-3
+    )
     with pytest.raises(ScanError, match="no grid point"):
         excess_map(FLAT, pts, spacing=1e-3, window=1e-3)
 
 
 def test_the_figure_is_written(tmp_path: object) -> None:
-    pts = filled_scan(FLAT, PATCHES, noise=NOISE, rng=np.random.default_rng(9),
+    pts = filled_scan(FLAT, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(9),
                       holes=[(0.03, -0.01, 0.008)])  # fmt: skip
     m = excess_map(FLAT, pts, spacing=SPACING)
     out = plot_excess_map(m, tmp_path / "map.png")  # type: ignore[operator]

@@ -5,10 +5,11 @@ A registered scan of a filled part (part frame, m) and the part's nominal surfac
 scan's heights above the nominal surface are fitted by a local quadric (least squares, the
 fit :func:`teleosand.files.measurement.scan_difference` makes of a coupon's two scans); its
 constant term, times the cosine of the nominal slope there, is the thickness along the
-nominal normal. The thickness's sigma is the fit's standard error (the residual scatter
-through the fit's covariance: ``s / sqrt(n)`` for points centred on the grid point) with the
-registration's RMS residual added in quadrature. Grid points with too few scan points are
-holes (NaN).
+nominal normal, where the window holds ``min_points`` points with some in each of its four
+quadrants (a fit that would extrapolate past a hole's rim is a hole too); elsewhere it is
+NaN, a hole. The thickness's sigma is the fit's standard error (the residual scatter through
+the fit's covariance: ``s / sqrt(n)`` for points centred on the grid point) with the
+registration's RMS residual added in quadrature.
 
 The nominal surface is a simulator part (:mod:`teleosand.parts`, through
 :func:`~teleosand.geometry.synthetic.surface_of`), any height field of
@@ -149,8 +150,8 @@ def excess_map(
         Side of the square of points fitted about each grid point, m; ``2 * spacing`` by
         default. Narrower follows small patches closer, with a larger sigma.
     min_points : int
-        Fewest points a fit takes (>= 7, one more than a quadric's terms); grid points with
-        fewer are holes.
+        Fewest points a fit takes (>= 7, one more than a quadric's terms), an eighth of them
+        (at least 2) in each quadrant of the window; grid points with fewer are holes.
     length, width : float, optional
         The part's size, m: required with a ``Surface`` as nominal, the mesh's x-y extent
         by default with a ``Mesh``, not given with a ``Part`` (its own).
@@ -219,6 +220,7 @@ def excess_map(
     X, Y = np.meshgrid(gx, gy)
     _, fx, fy = _heights(surface, X, Y, 0.25 * spacing)
     cosine = 1.0 / np.sqrt(1.0 + fx * fx + fy * fy)
+    each = max(2, min_points // 8)
     thick = np.full(X.shape, np.nan)
     se = np.full(X.shape, np.nan)
     for j, x0 in enumerate(gx):
@@ -229,6 +231,9 @@ def excess_map(
             if near.sum() < min_points:
                 continue
             dx, dy = (cp[near, 0] - x0) / half, (cp[near, 1] - y0) / half
+            quadrants = np.bincount(2 * (dx >= 0.0) + (dy >= 0.0), minlength=4)
+            if quadrants.min() < each:  # a quadric extrapolated past a hole's rim is wild
+                continue
             thick[i, j], se[i, j] = _fit(dx, dy, cr[near])
     thick *= cosine
     sigma = np.hypot(se * cosine, reg_rms)
