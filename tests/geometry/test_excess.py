@@ -57,6 +57,16 @@ def test_known_filler_is_recovered_with_an_honest_sigma(part: Part) -> None:
     assert 1.0 < float(np.median(m.sigma)) / (NOISE / 8.0) < 2.5
 
 
+def test_without_noise_the_thickness_is_along_the_normal() -> None:
+    # The dome sits where the cylinder's slope is 0.31: read vertically it would be 4.8 %
+    # (19 um) thicker. Patches wider than the window are followed to 2 % of their height.
+    part, patches = PARTS[2], PATCHES[:2]
+    pts = filled_scan(part, patches, noise=0.0, extent=REACH, rng=np.random.default_rng(12))
+    m = excess_map(part, pts, spacing=SPACING)
+    truth = filled_excess(part.length, part.width, patches, SPACING).thickness
+    assert np.abs(m.thickness - truth).max() < 0.02 * 0.4e-3
+
+
 def test_the_bare_surface_reads_zero_and_the_filler_its_height() -> None:
     part = PARTS[1]
     pts = filled_scan(part, PATCHES, noise=NOISE, extent=REACH, rng=np.random.default_rng(2))

@@ -53,6 +53,7 @@ Array = NDArray[np.float64]
 DEFAULT_MAX_RESIDUAL = 1e-3
 """Largest registration RMS residual accepted, m (1 mm)."""
 
+_REACH = 20e-3  # nominal heights tabulated this far past the part's ends, m
 _MAX_THICKNESS = 10e-3  # far beyond any fairing compound: a scan this far off is elsewhere
 
 
@@ -76,13 +77,19 @@ class _MeshHeight:
         return fx, fy
 
 
+def _surface(part: Part) -> Surface:
+    # Tabulated just past the part: surface_of's default reach (100 mm more) nears a quarter
+    # turn on a strongly curved part, where its tabulated heights lose their accuracy.
+    return surface_of(part, extent=0.5 * part.length + _REACH)
+
+
 def _nominal(nominal: Part | Surface | Mesh, length: float | None, width: float | None) -> Any:
     if isinstance(nominal, Part):
         if length is not None or width is not None:
             raise InvalidParameterError(
                 "length", length, "None with a Part as nominal (the part's own size is used)"
             )
-        return surface_of(nominal), nominal.length, nominal.width
+        return _surface(nominal), nominal.length, nominal.width
     if isinstance(nominal, Mesh):
         m = _MeshHeight(nominal)
         if abs(m.centre[0]) > 1e-3 * m.length or abs(m.centre[1]) > 1e-3 * m.width:
@@ -295,7 +302,7 @@ def filled_scan(
         raise InvalidParameterError("spacing", spacing, "> 0 m")
     if isinstance(nominal, Part):
         half_x, half_y = 0.5 * nominal.length, 0.5 * nominal.width
-        surface: Surface = surface_of(nominal)
+        surface: Surface = _surface(nominal)
     else:
         if extent is None:
             raise InvalidParameterError("extent", extent, "(half-length, half-width) in m")
