@@ -60,14 +60,14 @@ def _effective_times(plan: DwellPlan) -> np.ndarray:
 )
 def test_simulated_path_removes_the_planned_depth(part: Part, curved_pad: Sander) -> None:
     plan = _plan(part, curved_pad)
-    removed, travel = simulate_plan(part, plan, sander=curved_pad, preston=KP)
+    lifted = simulate_plan(part, plan, sander=curved_pad, preston=KP)
+    # the pad is down 1 us on either side of each dwell: a relative 1e-6 / dwell
+    assert np.abs(lifted - plan.removal).max() <= 1e-4 * plan.removal.max()
+    pressing = simulate_plan(part, plan, sander=curved_pad, preston=KP, lifted=False)
     a = footprints(part, plan.excess, plan.visited, sander=curved_pad, preston=KP, force=10.0)
     expected = (a @ _effective_times(plan)).reshape(plan.excess.shape)
-    assert np.abs(removed - expected).max() <= 1e-9 * expected.max()
-    # the dwell alone: the simulated path differs from A @ t by the travel's share only
-    assert travel == pytest.approx(plan.travel_time)
-    share = np.abs(removed - plan.removal).max() / plan.removal.max()
-    assert 0.0 < share < 2.0 * travel / plan.times.sum()
+    assert np.abs(pressing - expected).max() <= 1e-9 * expected.max()
+    assert (pressing - lifted).min() > -1e-12
 
 
 def test_footprint_volume_is_prestons_volume_rate(curved_pad: Sander) -> None:

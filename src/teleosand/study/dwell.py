@@ -25,7 +25,7 @@ raster come to sanding to the surface, and in how long?
   over-sanded beyond the tolerance and the deepest over-sanding.
 
 :func:`simulate_plan` runs a plan through the simulator as one trajectory (each dwell held,
-travel at top speed between), the independent check of ``A @ t``.
+travel at top speed between, the pad lifted or pressing), the independent check of ``A @ t``.
 
 Examples
 --------
@@ -59,7 +59,7 @@ from ..errors import FieldError, InvalidParameterError
 from ..extras import require
 from ..parts import ExcessMap, Part
 from ..removal import Preston, Sander
-from ..sim import ConstantForce, Recorded, SimulationResult, simulate
+from ..sim import ConstantForce, GivenForces, Recorded, SimulationResult, simulate
 
 __all__ = ["DwellPlan", "footprints", "plan_dwell", "plot_dwell", "raster", "simulate_plan"]
 
@@ -360,14 +360,17 @@ def plan_dwell(
 
 
 def simulate_plan(
-    part: Part, plan: DwellPlan, *, sander: Sander, preston: Preston | float
-) -> tuple[Array, float]:
+    part: Part,
+    plan: DwellPlan,
+    *,
+    sander: Sander,
+    preston: Preston | float,
+    lifted: bool = True,
+) -> Array:
     """The plan's path run through the simulator, its removal on the map's grid.
 
-    Each visited position is held for its dwell time (two samples), and the pad travels in
-    a straight line at ``plan.max_speed`` to the next (no samples between). The trapezoidal
-    weights give each held sample half its dwell plus half of each adjacent travel, so the
-    simulated removal is ``A @ t`` plus the travel's share.
+    Each visited position is held for its dwell time at the plan's force, and the pad
+    travels in a straight line at ``plan.max_speed`` to the next.
 
     Parameters
     ----------
@@ -376,41 +379,60 @@ def simulate_plan(
     sander : Sander
     preston : Preston or float
         Preston coefficient, m s^2/kg.
+    lifted : bool
+        True (the default): the pad is off the part while it travels (zero force from 1 us
+        after a dwell to 1 us before the next), so the removal is the dwells' alone and
+        equals ``plan.removal`` but for those microseconds. False: it keeps pressing while
+        it travels, and the trapezoidal weights give each held sample half of each adjacent
+        travel time on top of its dwell: what the plan leaves out if the pad stays down.
 
     Returns
     -------
-    removal : ndarray
-        Simulated removal on the map's grid, m.
-    travel : float
-        The travel's time, s: the removal above ``plan.removal`` comes from it.
+    ndarray
+        Simulated removal on the map's grid, m. Dwells shorter than 1 ns are left out.
     """
-    p, dwell = plan.visited, plan.times[plan.times > 0.0]
+    keep = plan.times > 1e-9
+    p, dwell = plan.positions[keep], plan.times[keep]
     if dwell.size == 0:
-        return np.zeros(plan.excess.shape), 0.0
+        return np.zeros(plan.excess.shape)
+    gap = 1e-6 if lifted else 0.0
     t: list[float] = []
     xs: list[float] = []
     ys: list[float] = []
+    force: list[float] = []
     now = 0.0
     for k, ((xc, yc), d) in enumerate(zip(p, dwell, strict=True)):
         if k:
-            now += float(np.hypot(xc - xs[-1], yc - ys[-1])) / plan.max_speed
+            leg = float(np.hypot(xc - xs[-1], yc - ys[-1])) / plan.max_speed
+            if lifted:
+                t += [now + gap, now + gap + leg]
+                xs += [xs[-1], float(xc)]
+                ys += [ys[-1], float(yc)]
+                force += [0.0, 0.0]
+                now += 2.0 * gap
+            now += leg
         t += [now, now + float(d)]
         xs += [float(xc)] * 2
         ys += [float(yc)] * 2
+        force += [plan.force] * 2
         now += float(d)
     r = simulate(
         part,
         Recorded(t, xs, ys, name="dwell plan"),
-        ConstantForce(plan.force),
+        GivenForces(np.array(force), name=f"dwell plan at {plan.force:g} N"),
         sander=sander,
         preston=preston,
         grid=min(plan.excess.spacing),
     )
-    return _on_map(r, plan.excess).reshape(plan.excess.shape), plan.travel_time
+    return _on_map(r, plan.excess).reshape(plan.excess.shape)
 
 
 def plot_dwell(plan: DwellPlan, path: str | Path, title: str = "") -> Path:
-    """Excess, planned removal and residual (excess less removal), um, one panel each."""
+    """Excess, planned removal and residual (excess less removal), um, one panel each.
+
+    The excess panel marks the visited positions (those with a dwell time > 0); red on the
+    residual is removal below the nominal surface.
+    """
     figure = require("plots", "matplotlib.figure")
     agg = require("plots", "matplotlib.backends.backend_agg")
     e = plan.excess
@@ -436,7 +458,11 @@ def plot_dwell(plan: DwellPlan, path: str | Path, title: str = "") -> Path:
         ax.set_title(label, fontsize=9)
         ax.set_ylabel("y (mm)")
         fig.colorbar(image, ax=ax, label="um", shrink=0.9)
-    axes[0].plot(*(plan.visited * 1e3).T, "w.", markersize=3)
+    axes[0].plot(*(plan.visited * 1e3).T, ".", color="w", markeredgecolor="k",
+                 markeredgewidth=0.3, markersize=4, label="dwell positions")  # fmt: skip
+    axes[0].set_xlim(extent[0], extent[1])
+    axes[0].set_ylim(extent[2], extent[3])
+    axes[0].legend(loc="upper right", fontsize=7, framealpha=0.8)
     axes[-1].set_xlabel("x (mm)")
     if title:
         fig.suptitle(title, fontsize=10)
