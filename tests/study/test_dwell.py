@@ -4,12 +4,14 @@ bounded quasi-Newton search of the same objective."""
 from __future__ import annotations
 
 import itertools
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 from scipy.optimize import lsq_linear, minimize
 
-from teleosand.errors import InvalidParameterError
+from teleosand.errors import InvalidParameterError, ModelValidityError
 from teleosand.parts import ExcessMap, FlatPart, Part, VariableCurvaturePart
 from teleosand.removal import Preston, Sander
 from teleosand.study.dwell import (
@@ -190,3 +192,27 @@ def test_figure(tmp_path: object, curved_pad: Sander) -> None:
 
     png = plot_dwell(_plan(FlatPart(0.25, 0.1), curved_pad), Path(str(tmp_path)) / "d.png")
     assert png.stat().st_size > 10_000
+
+
+def test_twice_the_excess_takes_twice_the_time(curved_pad: Sander) -> None:
+    # the residual is homogeneous in (e, t): the least-squares dwell scales with the excess
+    part, e = FlatPart(0.25, 0.1), _excess()
+    double = ExcessMap(e.x, e.y, 2.0 * e.thickness)
+    one = plan_dwell(part, e, sander=curved_pad, preston=KP, force=10.0, spacing=0.01,
+                     row_step=0.01)  # fmt: skip
+    two = plan_dwell(part, double, sander=curved_pad, preston=KP, force=10.0, spacing=0.01,
+                     row_step=0.01)  # fmt: skip
+    assert two.times == pytest.approx(2.0 * one.times, rel=1e-6, abs=1e-9)
+    assert two.residual_rms == pytest.approx(2.0 * one.residual_rms, rel=1e-6)
+
+
+def test_a_force_beyond_the_pad_model_is_refused(curved_pad: Sander) -> None:
+    with pytest.raises(ModelValidityError):
+        plan_dwell(FlatPart(0.25, 0.1), _excess(), sander=curved_pad, preston=KP, force=5000.0,
+                   spacing=0.01, row_step=0.01, max_force=1e4)  # fmt: skip
+
+
+def test_imports_without_the_plotting_extra() -> None:
+    code = "import sys, teleosand.study.dwell; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
