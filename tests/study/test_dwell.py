@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear, minimize
 
-from teleosand.errors import InvalidParameterError, ModelValidityError
+from teleosand.errors import FieldError, InvalidParameterError, ModelValidityError
 from teleosand.parts import ExcessMap, FlatPart, Part, VariableCurvaturePart
 from teleosand.removal import Preston, Sander
 from teleosand.study.dwell import (
@@ -216,3 +216,17 @@ def test_imports_without_the_plotting_extra() -> None:
     code = "import sys, teleosand.study.dwell; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_refuses_filler_the_pad_cannot_reach(curved_pad: Sander) -> None:
+    # a map beside the 100 mm wide part: no position within a pad's radius keeps it on
+    x, y = np.arange(-20, 21) * 1e-3, np.arange(80, 90) * 1e-3
+    e = ExcessMap(x, y, np.full((y.size, x.size), 5e-6))
+    with pytest.raises(InvalidParameterError, match="cannot reach"):
+        raster(FlatPart(0.25, 0.1), e, curved_pad.pad_radius, 0.01, 0.01)
+
+
+def test_plan_refuses_negative_times() -> None:
+    e = _excess()
+    with pytest.raises(FieldError, match="times"):
+        DwellPlan(np.zeros((1, 2)), np.array([-1.0]), np.zeros(e.shape), e, 10.0, 0.3, 0.0, "nnls")
