@@ -22,6 +22,7 @@ from teleosand.removal import (
     depth_for_force,
     max_force_within_model,
 )
+from teleosand.removal._accumulate import contacts_for_forces
 from teleosand.sim import (
     Actuation,
     ConstantForce,
@@ -32,7 +33,6 @@ from teleosand.sim import (
     Sinusoid,
     simulate,
 )
-from teleosand.sim._accumulate import contacts_for_forces
 from tests.sim.simhelpers import KP, straight_pass
 
 PAD = Sander(0.0285, 0.0047, 350.0, 672e3, 0.009)

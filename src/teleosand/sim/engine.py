@@ -54,6 +54,7 @@ from ..removal import (
     Tool,
     ToolLaw,
     WearModel,
+    _accumulate,
     _overhang,
     paper_history,
     pressure_field,
@@ -62,7 +63,6 @@ from ..removal import _tool_kernels as _tk
 from ..removal.tool import RotaryMotion
 from ..removal.tool_contact import offsets_for_forces, pad_geometry
 from ..removal.wear import PaperHistory, check_used
-from . import _accumulate
 from .actuation import Actuation
 from .strategy import Strategy, ToolState, angle_groups
 from .trajectory import Samples, Trajectory

@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-from ..removal import _kernels
+from . import _kernels
 
 
 @numba.njit(cache=True, nogil=True)
