@@ -1,0 +1,399 @@
+"""Sanding to the surface: the removal tracked tick by tick and the depth still to remove.
+
+:class:`RemovalTracker` accumulates Preston's removal (thesis eq. 3.1) on the controller's own
+grid from the forces it applies, with the simulator's own compiled kernel
+(:mod:`teleosand.removal._accumulate`), so that the tracked map is the simulator's map of the
+same run. :class:`SurfaceTarget` compares it with an :class:`~teleosand.parts.ExcessMap`: what
+remains is the excess less the removal, and the depth to ask under the pad is bounded so that
+the surface never goes below the nominal one by more than a tolerance.
+
+Examples
+--------
+>>> import numpy as np
+>>> from teleosand.parts import ExcessMap
+>>> from teleosand.removal import Preston, Sander
+>>> pad = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
+>>> x, y = np.arange(-0.1, 0.1001, 1e-3), np.arange(-0.05, 0.0501, 1e-3)
+>>> tracker = RemovalTracker(x, y, pad, Preston(1.362e-9))
+>>> for k in range(101):  # 1 s at 0.05 m/s along x, 40 N
+...     tracker.add(0.01 * k, -0.025 + 5e-4 * k, 0.0, 0.05, 0.0, 40.0, 0.0, 0.0, 0.0)
+>>> round(float(tracker.removed.max()) * 1e6, 2)  # um
+14.73
+>>> goal = SurfaceTarget(ExcessMap(x, y, np.full((y.size, x.size), 20e-6)), tolerance=2e-6)
+>>> d = goal.target_depth(tracker, 0.0, 0.0, 0.044, 50e-6)
+>>> d.reason, round(d.depth * 1e6, 2)
+('remaining', 7.27)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..checks import curvature_pair, finite, finite_array, non_negative, positive
+from ..errors import FieldError, InvalidParameterError
+from ..parts import ExcessMap
+from ..removal import OrbitSpeed, PadRotationSpeed, Preston, Sander, SpeedModel, _accumulate
+
+__all__ = ["RemovalTracker", "SurfaceDemand", "SurfaceTarget"]
+
+Array = NDArray[np.float64]
+Reason = Literal["remaining", "done", "hole", "off_map", "stale_map"]
+
+
+def _grid_axes(x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, float]:
+    """The axes as contiguous arrays and their common spacing, m."""
+    xs = np.ascontiguousarray(finite_array("x", x, "m").ravel())
+    ys = np.ascontiguousarray(finite_array("y", y, "m").ravel())
+    if xs.size < 2 or ys.size < 2:
+        raise InvalidParameterError("x, y", f"{xs.size} x {ys.size}", "at least 2 x 2 points")
+    spacing = float(xs[1] - xs[0])
+    for name, a in (("x", xs), ("y", ys)):
+        steps = np.diff(a)
+        if not (steps > 0.0).all() or not np.allclose(steps, spacing, rtol=1e-9, atol=0.0):
+            raise InvalidParameterError(
+                name, "uneven, decreasing or of another step",
+                f"increasing by one step for x and y ({spacing!r} m)",
+            )  # fmt: skip
+    return xs, ys, spacing
+
+
+class RemovalTracker:
+    """Preston removal accumulated on a grid of the part frame, one tick at a time.
+
+    Each :meth:`add` closes the interval since the previous tick with the trapezoidal rule:
+    half of it at the previous tick's contact, half at this one's, which sums to the
+    simulator's quadrature weights (:meth:`teleosand.sim.Samples.weights`). The pressure is
+    added by the simulator's compiled kernel, on the rows and chords of the grid under the pad
+    only, so a tick costs the pad's window, not the grid.
+
+    Parameters
+    ----------
+    x, y : array_like
+        The grid's axes in the part frame, m, increasing by the same step.
+    sander : Sander
+        The round orbital sander (pad radius, stiffness).
+    preston : Preston
+        Preston coefficient.
+    speed_model : SpeedModel, optional
+        Mean abrasive speed; the thesis's ``OrbitSpeed()`` by default. A model that varies
+        over the pad (``PadRotationSpeed``) is refused: the compiled kernel takes one speed.
+
+    Notes
+    -----
+    The force is the force on the part (measured, or commanded through an ideal actuation);
+    the pad is taken to lie wholly on the part (no overhang) and the sheet fresh (no wear).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from teleosand.removal import Preston, Sander
+    >>> pad = Sander(0.044, 0.0047, 350.0, 672e3, 0.009)
+    >>> g = np.arange(-0.06, 0.0601, 1e-3)
+    >>> tr = RemovalTracker(g, g, pad, Preston(1.362e-9))
+    >>> tr.add(0.0, 0.0, 0.0, 0.0, 0.0, 40.0, 0.0, 0.0, 0.0)
+    >>> tr.add(1.0, 0.0, 0.0, 0.0, 0.0, 40.0, 0.0, 0.0, 0.0)  # 1 s at rest, 40 N
+    >>> round(float(tr.removed[60, 60]) * 1e6, 3)  # um at the centre
+    14.735
+    """
+
+    def __init__(
+        self,
+        x: ArrayLike,
+        y: ArrayLike,
+        sander: Sander,
+        preston: Preston,
+        speed_model: SpeedModel | None = None,
+    ) -> None:
+        if not isinstance(sander, Sander):
+            raise FieldError("sander", repr(sander), "a teleosand.removal.Sander")
+        if not isinstance(preston, Preston):
+            raise FieldError("preston", repr(preston), "a teleosand.removal.Preston")
+        model = OrbitSpeed() if speed_model is None else speed_model
+        if isinstance(model, PadRotationSpeed):
+            raise FieldError(
+                "speed_model", "PadRotationSpeed", "a speed constant over the pad (OrbitSpeed)"
+            )
+        self.x, self.y, self.spacing = _grid_axes(x, y)
+        self.sander = sander
+        self.preston = preston
+        self.speed_model = model
+        self._depth = np.zeros((self.y.size, self.x.size))
+        self._last: tuple[float, ...] | None = None  # t, x, y, e2x, e2y, k1, k2, offset, coef
+        self._one = {n: np.empty(1) for n in ("cx", "cy", "e2x", "e2y", "k1", "k2", "d", "c")}
+        self._half = np.full(1, sander.pad_radius)
+        self._active = np.ones(1, dtype=np.bool_)
+
+    @property
+    def removed(self) -> Array:
+        """The removal tracked so far, m, shape ``(y.size, x.size)`` (a read-only view)."""
+        view = self._depth.view()
+        view.setflags(write=False)
+        return view
+
+    @property
+    def last_time(self) -> float | None:
+        """Time of the last tick, s; None before the first."""
+        return None if self._last is None else self._last[0]
+
+    def reset(self) -> None:
+        """Forget the removal so far (after a re-scan); the last tick is kept, so the next
+        tick's interval still starts there."""
+        self._depth[:] = 0.0
+
+    def add(
+        self,
+        t: float,
+        x: float,
+        y: float,
+        vx: float,
+        vy: float,
+        force: float,
+        k1: float,
+        k2: float,
+        heading: float,
+    ) -> None:
+        """Account for the interval since the last tick, ending at this tick's contact.
+
+        Parameters
+        ----------
+        t : float
+            Time of the tick, s, later than the last one.
+        x, y : float
+            Pad centre in the part frame, m.
+        vx, vy : float
+            Pad velocity in the part frame, m/s.
+        force : float
+            Normal force on the part, N, ``>= 0``.
+        k1, k2 : float
+            Principal curvatures under the pad centre, 1/m, ``k1 >= k2``.
+        heading : float
+            Signed angle from the direction of travel to the ``k2`` principal direction, rad,
+            counter-clockwise (from the part's x axis when at rest). Its magnitude is the
+            heading of the law; the sign tells the two mirror images apart.
+
+        Raises
+        ------
+        InvalidParameterError
+            A non-finite input, a negative force, ``k1 < k2``, or a tick not later than the
+            last one; the tracked state is then left as it was.
+        """
+        tt = float(finite("t", t, "s"))
+        px, py = float(finite("x", x, "m")), float(finite("y", y, "m"))
+        ux, uy = float(finite("vx", vx, "m/s")), float(finite("vy", vy, "m/s"))
+        f = float(non_negative("force", force, "N"))
+        c1, c2 = (float(c) for c in curvature_pair(k1, k2))
+        hd = float(finite("heading", heading, "rad"))
+        if self._last is not None and not tt > self._last[0]:
+            raise InvalidParameterError(
+                "t", tt, f"> {self._last[0]!r} s, the last tick's time (ticks in time order)"
+            )
+        R = self.sander.pad_radius
+        force_a = np.array([f])
+        offset, _ = _accumulate.contacts_for_forces(
+            force_a, np.array([c1]), np.array([c2]), R, self.sander.stiffness
+        )
+        speed = math.hypot(ux, uy)
+        travel = math.atan2(uy, ux) if speed > 0.0 else 0.0
+        e2x, e2y = math.cos(travel + hd), math.sin(travel + hd)
+        # an array, as the simulator asks, so that the speed is the same to the last bit
+        mean = self.speed_model.mean_speed(self.sander, np.array([speed]))
+        abrasive = float(np.broadcast_to(np.asarray(mean, dtype=np.float64), (1,))[0])
+        rate = self.preston.coefficient * abrasive if f > 0.0 else 0.0
+        now = (tt, px, py, e2x, e2y, c1, c2, float(offset[0]), rate)
+        if self._last is not None:
+            half = 0.5 * (tt - self._last[0])
+            self._press(self._last, half)
+            self._press(now, half)
+        self._last = now
+
+    def _press(self, s: tuple[float, ...], dt: float) -> None:
+        """Add ``dt`` seconds of the contact ``s`` with the simulator's kernel."""
+        _, px, py, e2x, e2y, c1, c2, d, rate = s
+        if rate == 0.0:
+            return
+        one = self._one
+        for name, v in zip(("cx", "cy", "e2x", "e2y", "k1", "k2", "d", "c"),
+                           (px, py, e2x, e2y, c1, c2, d, rate * dt), strict=True):  # fmt: skip
+            one[name][0] = v
+        _accumulate.accumulate(
+            self._depth, self.x, self.y, self.spacing, one["cx"], one["cy"], one["e2x"],
+            one["e2y"], one["k1"], one["k2"], one["d"], one["c"], self._half, self._half,
+            self._active, self.sander.pad_radius**2, self.sander.stiffness, 0, 1,
+        )  # fmt: skip
+
+
+@dataclass(frozen=True, slots=True)
+class SurfaceDemand:
+    """The depth to ask under the pad now and why.
+
+    Attributes
+    ----------
+    depth : float
+        Average depth to remove, m (0 unless ``reason`` is ``"remaining"``).
+    reason : {"remaining", "done", "hole", "off_map", "stale_map"}
+        ``"remaining"``: excess left under the pad; ``"done"``: none left; ``"hole"``: a cell
+        under the pad is unknown (never sand blind); ``"off_map"``: the pad reaches beyond the
+        map; ``"stale_map"``: the map is older than its limit. Every reason but
+        ``"remaining"`` asks the controller for its safe state.
+    mean_remaining, min_remaining : float
+        Mean and minimum of the remaining excess under the pad, m (NaN where not known).
+    """
+
+    depth: float
+    reason: Reason
+    mean_remaining: float = math.nan
+    min_remaining: float = math.nan
+
+
+@dataclass(frozen=True)
+class SurfaceTarget:
+    """The excess over the nominal surface and the depth still to remove under the pad.
+
+    Parameters
+    ----------
+    excess : ExcessMap
+        The filler above the nominal surface, on the tracker's grid.
+    tolerance : float
+        How far below the nominal surface the surface may go, m, ``>= 0``; never crossed.
+    scanned_at : float, optional
+        Time the map was measured, s, on the controller's clock.
+    max_age : float, optional
+        Oldest map accepted, s; with ``scanned_at``, an older map gives ``"stale_map"``.
+
+    Notes
+    -----
+    The depth asked is the mean of the remaining excess over the pad's disk, bounded by the
+    minimum remaining there plus the tolerance, and clipped to ``[0, trigger_max_depth]``.
+    The mean is what a pass of average depth h-bar (eq. 3.5) removes; the bound keeps a
+    uniform removal of that depth from taking any covered cell below the tolerance where the
+    excess under the pad is uneven. The disk is the pad's own, which holds every contact
+    region at any heading and contact case. Across one pass the removal peaks above its
+    average (4/pi of it on a flat part, eq. 3.5); a controller that commands this depth
+    must leave that margin in ``tolerance`` or scale the depth.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from teleosand.parts import ExcessMap
+    >>> g = np.arange(-0.05, 0.0501, 1e-3)
+    >>> h = np.full((g.size, g.size), 30e-6)
+    >>> h[50, 55] = 5e-6  # one low cell under the pad
+    >>> goal = SurfaceTarget(ExcessMap(g, g, h), tolerance=2e-6)
+    >>> d = goal.target_depth(np.zeros(h.shape), 0.0, 0.0, 0.02, 50e-6)
+    >>> d.reason, round(d.depth * 1e6, 3), round(d.mean_remaining * 1e6, 3)
+    ('remaining', 7.0, 29.98)
+    """
+
+    excess: ExcessMap
+    tolerance: float
+    scanned_at: float | None = None
+    max_age: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.excess, ExcessMap):
+            raise FieldError("excess", repr(self.excess), "a teleosand.parts.ExcessMap")
+        dx, dy = self.excess.spacing
+        if not math.isclose(dx, dy, rel_tol=1e-9):
+            raise FieldError("excess", f"steps {dx!r} x {dy!r} m", "the same step along x, y")
+        object.__setattr__(self, "tolerance", float(non_negative("tolerance", self.tolerance, "m")))
+        if self.scanned_at is not None:
+            object.__setattr__(
+                self, "scanned_at", float(finite("scanned_at", self.scanned_at, "s"))
+            )
+        if self.max_age is not None:
+            object.__setattr__(self, "max_age", positive("max_age", self.max_age, "s"))
+
+    def _removed(self, removed: RemovalTracker | ArrayLike) -> Array:
+        r = removed.removed if isinstance(removed, RemovalTracker) else np.asarray(removed, float)
+        if isinstance(removed, RemovalTracker) and not (
+            np.array_equal(removed.x, self.excess.x) and np.array_equal(removed.y, self.excess.y)
+        ):
+            raise FieldError("tracker", "another grid", "the excess map's grid (x, y)")
+        if r.shape != self.excess.shape:
+            raise FieldError("removed", f"shape {r.shape}", f"the map's shape {self.excess.shape}")
+        return r
+
+    def remaining(self, removed: RemovalTracker | ArrayLike) -> Array:
+        """Excess left over the nominal surface, m: the map less ``removed`` (a tracker or
+        a removal map, m); NaN where the map is unknown."""
+        return np.asarray(self.excess.thickness - self._removed(removed))
+
+    def target_depth(
+        self,
+        removed: RemovalTracker | ArrayLike,
+        x: float,
+        y: float,
+        radius: float,
+        trigger_max_depth: float,
+        *,
+        now: float | None = None,
+    ) -> SurfaceDemand:
+        """The depth to ask with the pad centred at ``(x, y)``.
+
+        Parameters
+        ----------
+        removed : RemovalTracker or array_like
+            The removal so far since the map was measured (m, on the map's grid).
+        x, y : float
+            Pad centre in the part frame, m.
+        radius : float
+            Radius of the disk under the pad, m (the pad radius).
+        trigger_max_depth : float
+            The operator's ceiling on the depth, m, ``>= 0``.
+        now : float, optional
+            The controller's time, s, checked against ``scanned_at + max_age``.
+
+        Returns
+        -------
+        SurfaceDemand
+        """
+        px, py = float(finite("x", x, "m")), float(finite("y", y, "m"))
+        r = positive("radius", radius, "m")
+        cap = float(non_negative("trigger_max_depth", trigger_max_depth, "m"))
+        if (
+            self.max_age is not None
+            and self.scanned_at is not None
+            and (now is None or float(finite("now", now, "s")) - self.scanned_at > self.max_age)
+        ):
+            return SurfaceDemand(0.0, "stale_map")
+        m = self.excess
+        slack = 1e-9 * max(m.x[-1] - m.x[0], m.y[-1] - m.y[0])
+        if (
+            px - r < m.x[0] - slack or px + r > m.x[-1] + slack
+            or py - r < m.y[0] - slack or py + r > m.y[-1] + slack
+        ):  # fmt: skip
+            return SurfaceDemand(0.0, "off_map")
+        cols = (m.x >= px - r) & (m.x <= px + r)
+        rows = (m.y >= py - r) & (m.y <= py + r)
+        dx = m.x[cols][None, :] - px
+        dy = m.y[rows][:, None] - py
+        inside = dx * dx + dy * dy <= r * r
+        if not inside.any():
+            return SurfaceDemand(0.0, "off_map")
+        left = self.remaining(removed)[np.ix_(rows, cols)][inside]
+        if np.isnan(left).any():
+            return SurfaceDemand(0.0, "hole")
+        mean, low = float(left.mean()), float(left.min())
+        depth = min(mean, low + self.tolerance, cap)
+        if depth <= 0.0:
+            return SurfaceDemand(0.0, "done", mean, low)
+        return SurfaceDemand(depth, "remaining", mean, low)
+
+    def rescanned(
+        self, excess: ExcessMap, tracker: RemovalTracker | None = None, *, scanned_at: float | None
+    ) -> SurfaceTarget:
+        """The target after a re-scan: what remains is ``excess``, the new measurement.
+
+        The tracker's removal, which the new map already holds, is reset (if given), so that
+        it counts from the scan on.
+        """
+        new = replace(self, excess=excess, scanned_at=scanned_at)
+        if tracker is not None:
+            new._removed(tracker)  # the same grid, checked before anything changes
+            tracker.reset()
+        return new
