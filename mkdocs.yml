@@ -6,6 +6,7 @@ site_dir: site
 strict: true
 exclude_docs: |
   /_griffe/
+  /_surface_*.md
 validation:  # with --strict, each of these fails the build
   omitted_files: warn
   absolute_links: warn
@@ -76,6 +77,7 @@ nav:
       - Simulator and Table 4.1: simulator.md
       - Measured coupons beside the simulation: measurements.md
       - Cycle time and the Pareto front: cycle-time.md
+      - Sanding to the surface: sanding-to-surface.md
       - Calibrating the Preston coefficient: calibration.md
       - Parameter sweeps: sweep.md
       - Teleoperation controller: controller.md
