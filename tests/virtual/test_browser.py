@@ -768,8 +768,11 @@ def test_the_keyboard_drives_the_sander_and_enter_finishes_after_confirming(
         kb.down("Space")
         time.sleep(1.5)
         kb.up("ArrowRight")
+        right = float(p.js("window.teleosand.lastFrame.x"))
         kb.down("KeyA")
-        time.sleep(1.0)
+        # Back left until the page shows it: a fixed sleep is too short on a loaded machine,
+        # where frames come late and the watchdog holds the sander for a while.
+        p.wait(f"window.teleosand.lastFrame.x < {right - 0.02}")
         kb.up("KeyA")
         kb.up("Space")
         assert p.page.locator("#hud-device").inner_text().startswith("Keyboard")
