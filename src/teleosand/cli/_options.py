@@ -4,12 +4,26 @@ from __future__ import annotations
 
 import argparse
 import inspect
-from collections.abc import Callable
-from typing import Any, NoReturn
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
 
+from ..errors import InvalidParameterError
 from ..files.units import quantity_type
 
-__all__ = ["EXIT_BAD_INPUT", "Parser", "command", "quantity", "sheet"]
+if TYPE_CHECKING:
+    from ..files.scenario import Scenario
+
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "Parser",
+    "command",
+    "load_any_scenario",
+    "quantity",
+    "sheet",
+    "write_json",
+]
 
 #: Exit code of a malformed command line or any other bad input.
 EXIT_BAD_INPUT = 2
@@ -67,3 +81,22 @@ def sheet(w: dict[str, Any]) -> str:
         f"used {w['used_start'] * scale:.6g} to {w['used_end'] * scale:.6g} {unit} "
         f"(the next run's wear.used)"
     )
+
+
+def load_any_scenario(name: str, overrides: Sequence[str]) -> Scenario:
+    """The scenario a command's SCENARIO names: a TOML file, or a built-in scenario's name."""
+    from ..files.scenario import builtin_names, load_builtin, load_scenario
+
+    if Path(name).exists():
+        return load_scenario(name, overrides)
+    if name in builtin_names():
+        return load_builtin(name, overrides)
+    raise InvalidParameterError(
+        "SCENARIO", name, f"a scenario file or a built-in name ({', '.join(builtin_names())})"
+    )
+
+
+def write_json(path: str, payload: object) -> None:
+    """Write ``payload`` as indented JSON to ``path``, making its folder."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")

@@ -11,8 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidParameterError, MissingExtraError
-from ._options import command, quantity
-from .sim import _write_json
+from ._options import command, quantity, write_json
 
 __all__ = ["add_parsers"]
 
@@ -79,7 +78,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         else:
             print(f"\n{len(drawn)} figure{'s' if len(drawn) > 1 else ''} in {folder}/")
     if args.json:
-        _write_json(args.json, result.record())
+        write_json(args.json, result.record())
     return 0
 
 

@@ -7,8 +7,7 @@ import dataclasses
 import sys
 from typing import Any
 
-from ._options import command, quantity
-from .sim import _load_any_scenario, _write_json
+from ._options import command, load_any_scenario, quantity, write_json
 
 
 def _cmd_cycle_time(args: argparse.Namespace) -> int:
@@ -27,7 +26,7 @@ def _cmd_cycle_time(args: argparse.Namespace) -> int:
     from ..errors import MissingExtraError
     from ..study import cycletime as ct
 
-    scenario = _load_any_scenario(args.scenario, args.set)
+    scenario = load_any_scenario(args.scenario, args.set)
     limits = ct.Limits(
         max_force=args.max_force,
         min_force=args.min_force,
@@ -90,7 +89,7 @@ def _cmd_cycle_time(args: argparse.Namespace) -> int:
              "depth_change": c.depth_change}
             for c in checks
         ]  # fmt: skip
-        _write_json(args.json, payload)
+        write_json(args.json, payload)
     return 0
 
 

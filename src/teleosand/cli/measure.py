@@ -14,8 +14,7 @@ from typing import Any
 
 from ..errors import InvalidParameterError
 from ..files.scan import SCAN_UNITS
-from ._options import command, quantity
-from .sim import _load_any_scenario, _write_json
+from ._options import command, load_any_scenario, quantity, write_json
 
 __all__ = ["add_parsers"]
 
@@ -79,7 +78,7 @@ def _cmd_measure(args: argparse.Namespace) -> int:
     from ..study import measure
 
     profile = _measurement(args)
-    scenario = _load_any_scenario(args.against, args.set)
+    scenario = load_any_scenario(args.against, args.set)
     if args.grid is not None:
         scenario = dataclasses.replace(scenario, grid=args.grid)
     c = measure.compare(scenario, profile, cutoff=args.filter, engine=args.engine)
@@ -117,7 +116,7 @@ def _cmd_measure(args: argparse.Namespace) -> int:
         written = measure.plot_comparison(c, args.figure, f"{scenario.name}: {profile.source}")
         print(f"\nfigure written to {written}")
     if args.json:
-        _write_json(args.json, c.as_dict())
+        write_json(args.json, c.as_dict())
     return 0
 
 

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ..errors import InvalidParameterError, MissingExtraError
-from ._options import command, quantity, sheet
+from ..errors import MissingExtraError
+from ._options import command, load_any_scenario, quantity, sheet, write_json
 
 
 @contextmanager
@@ -42,11 +41,6 @@ def _progress_bars(enabled: bool) -> Iterator[Callable[[str], Callable[[int, int
     finally:
         for bar in bars:
             bar.close()
-
-
-def _write_json(path: str, payload: object) -> None:
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -105,7 +99,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             rec = validation.record(c.scenario, c.result)
             rec.update(part=c.part, strategy=c.strategy, within_tolerance=c.within_tolerance)
             records.append(rec)
-        _write_json(args.json, records)
+        write_json(args.json, records)
     return 0 if validation.all_within(cells) else 1
 
 
@@ -132,20 +126,8 @@ def _validate_tools(args: argparse.Namespace) -> int:
                 rec = validation.record(cell.scenario, cell.result)
                 rec.update(tool=c.tool, tool_label=cell.scenario.tool_label)
                 records.append(rec)
-        _write_json(args.json, records)
+        write_json(args.json, records)
     return 0
-
-
-def _load_any_scenario(name: str, overrides: Sequence[str]) -> Any:
-    from ..files.scenario import builtin_names, load_builtin, load_scenario
-
-    if Path(name).exists():
-        return load_scenario(name, overrides)
-    if name in builtin_names():
-        return load_builtin(name, overrides)
-    raise InvalidParameterError(
-        "SCENARIO", name, f"a scenario file or a built-in name ({', '.join(builtin_names())})"
-    )
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -158,7 +140,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..sim import plots
     from ..sim.metrics import region
 
-    scenario = _load_any_scenario(args.scenario, args.set)
+    scenario = load_any_scenario(args.scenario, args.set)
     if args.grid is not None:
         scenario = dataclasses.replace(scenario, grid=args.grid)
     with _progress_bars(not args.no_progress) as make:
@@ -216,7 +198,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plots.plot_forces(labelled, folder / f"{scenario.name}-force.png", title)
         print(f"figures written to {folder}/")
     if args.json:
-        _write_json(args.json, rec)
+        write_json(args.json, rec)
     return 0
 
 

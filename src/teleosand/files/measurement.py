@@ -378,15 +378,9 @@ def scan_difference(
     >>> bool(np.allclose(p.depth, 10e-6 * np.cos(20 * p.x), atol=0.05e-6))
     True
     """
-    if not (np.isfinite(spacing) and spacing > 0.0):
-        raise InvalidParameterError("spacing", spacing, "> 0 m")
+    half = _fit_half_window(spacing, window, min_points)
     if not (np.isfinite(band) and band > 0.0):
         raise InvalidParameterError("band", band, "> 0 m")
-    half = 0.5 * (2.0 * spacing if window is None else window)
-    if not (np.isfinite(half) and half > 0.0):
-        raise InvalidParameterError("window", window, "> 0 m")
-    if min_points < 6:
-        raise InvalidParameterError("min_points", min_points, "at least 6 (a quadric's terms)")
     pts = [_scan_points(name, v) for name, v in (("before", before), ("after", after))]
     pts = [p[np.abs(p[:, 1]) <= band] for p in pts]
     low = max((float(p[:, 0].min()) if p.size else np.inf) for p in pts)
@@ -407,6 +401,19 @@ def scan_difference(
             "registration, the unit, band and spacing",
         )
     return MeasuredProfile(np.array(xs), np.array(depths), source=source)
+
+
+def _fit_half_window(spacing: float, window: float | None, min_points: int) -> float:
+    """The half-width (m) of the local fits' window, once the grid spacing, the window (two
+    spacings by default) and the fewest points a fit takes are checked."""
+    if not (np.isfinite(spacing) and spacing > 0.0):
+        raise InvalidParameterError("spacing", spacing, "> 0 m")
+    half = 0.5 * (2.0 * spacing if window is None else window)
+    if not (np.isfinite(half) and half > 0.0):
+        raise InvalidParameterError("window", window, "> 0 m")
+    if min_points < 6:
+        raise InvalidParameterError("min_points", min_points, "at least 6 (a quadric's terms)")
+    return half
 
 
 def _scan_points(name: str, value: ArrayLike) -> NDArray[np.float64]:
@@ -506,13 +513,7 @@ def scan_difference_map(
     >>> m.depth.shape, bool(np.allclose(m.depth, 5e-6 * (1 + 100 * m.y)[:, None], atol=2e-9))
     ((3, 5), True)
     """
-    if not (np.isfinite(spacing) and spacing > 0.0):
-        raise InvalidParameterError("spacing", spacing, "> 0 m")
-    half = 0.5 * (2.0 * spacing if window is None else window)
-    if not (np.isfinite(half) and half > 0.0):
-        raise InvalidParameterError("window", window, "> 0 m")
-    if min_points < 6:
-        raise InvalidParameterError("min_points", min_points, "at least 6 (a quadric's terms)")
+    half = _fit_half_window(spacing, window, min_points)
     pts = [_scan_points(name, v) for name, v in (("before", before), ("after", after))]
     axes = []
     for k in (0, 1):
