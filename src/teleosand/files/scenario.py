@@ -92,6 +92,7 @@ __all__ = [
     "Reference",
     "Scenario",
     "builtin_names",
+    "builtin_text",
     "load_builtin",
     "load_part_file",
     "load_scenario",
@@ -488,12 +489,17 @@ def builtin_names() -> list[str]:
     return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def load_builtin(name: str, overrides: Sequence[str] = ()) -> Scenario:
-    """A scenario shipped with teleosand, by name (see :func:`builtin_names`)."""
+def builtin_text(name: str) -> str:
+    """The TOML text of a scenario shipped with teleosand, by name (see
+    :func:`builtin_names`)."""
     if name not in builtin_names():
         raise FieldError("scenario", name, f"one of {', '.join(builtin_names())}")
-    text = resources.files(__package__).joinpath(f"scenarios/{name}.toml").read_text("utf-8")
-    return _load_text(text, f"{name}.toml", None, overrides)
+    return resources.files(__package__).joinpath(f"scenarios/{name}.toml").read_text("utf-8")
+
+
+def load_builtin(name: str, overrides: Sequence[str] = ()) -> Scenario:
+    """A scenario shipped with teleosand, by name (see :func:`builtin_names`)."""
+    return _load_text(builtin_text(name), f"{name}.toml", None, overrides)
 
 
 def load_part_file(

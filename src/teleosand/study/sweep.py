@@ -57,7 +57,6 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -67,7 +66,7 @@ from .. import __version__, validation
 from ..errors import FieldError, InvalidParameterError
 from ..extras import optional_imports
 from ..files.reader import read_text
-from ..files.scenario import builtin_names, load_scenario_text
+from ..files.scenario import builtin_text, load_scenario_text
 
 if TYPE_CHECKING:
     with optional_imports("sweep"):
@@ -274,10 +273,7 @@ class Sweep:
     ) -> Sweep:
         """A sweep of a scenario shipped with teleosand (see
         :func:`~teleosand.files.scenario.builtin_names`)."""
-        if name not in builtin_names():
-            raise FieldError("scenario", name, f"one of {', '.join(builtin_names())}")
-        path = f"scenarios/{name}.toml"
-        text = resources.files("teleosand.files").joinpath(path).read_text("utf-8")
+        text = builtin_text(name)
         return cls(text, f"{name}.toml", None, tuple(axes), tuple(fixed), centreline_only)
 
     def runs(self) -> list[Run]:
