@@ -93,10 +93,10 @@ def aligned_fraction(a: np.ndarray, b: np.ndarray) -> float:
     return max(shares)
 
 
-def start_loop(ros: Ros, *controller_args: str) -> Path:
+def start_loop(ros: Ros, *controller_args: str, plant_args: tuple[str, ...] = ()) -> Path:
     record = ros.tmp / "record.jsonl"
     ros.roscore()
-    ros.plant("_rate:=200Hz")
+    ros.plant("_rate:=200Hz", *plant_args)
     ros.controller(f"_rate:={RATE:g}Hz", f"_part:={PART}", f"_record:={record}", *controller_args)
     return record
 
@@ -284,7 +284,10 @@ def test_a_silent_velocity_topic_lifts_the_pad_within_the_watchdog_age(ros: Ros)
 
 
 def test_malformed_messages_keep_the_safety_behaviour_and_recover(ros: Ros) -> None:
-    record = start_loop(ros, "_mode:=force")
+    # The probe, not the plant, measures the velocity here: NaN twists between the plant's would
+    # reach a tick only if one arrived between the plant's message and the tick, which two
+    # 200 Hz timers in phase can make never happen.
+    record = start_loop(ros, "_mode:=force", plant_args=("tool_twist:=plant_tool_twist",))
     good = joy(trigger=1.0)
     nan_trigger = [[0.0, 0.0, 1.0, 0.0, 0.0, math.nan], [0, 0, 0, 0]]
     script = [
@@ -298,15 +301,14 @@ def test_malformed_messages_keep_the_safety_behaviour_and_recover(ros: Ros) -> N
         {
             "duration": 5.5,
             "joy": {"topic": "joy", "rate": 50, "script": script},
-            # NaN velocities between the plant's: the controller sees some of each.
+            # The sander at rest, then 0.3 s of NaN velocities, then at rest again.
             "inject": [
-                {
-                    "topic": "tool_twist",
-                    "from": 4.3,
-                    "until": 4.6,
-                    "rate": 400,
-                    "twist": [math.nan, 0.0],
-                }
+                {"topic": "tool_twist", "from": t_from, "until": t_to, "rate": 200, "twist": v}
+                for t_from, t_to, v in (
+                    (0.0, 4.3, [0.0, 0.0]),
+                    (4.3, 4.6, [math.nan, 0.0]),
+                    (4.6, 5.5, [0.0, 0.0]),
+                )
             ],
             "record": {"force_setpoint": "WrenchStamped", "teleosand_controller/status": "String"},
             "wait_for": ["force_setpoint", "teleosand_controller/status"],
@@ -340,7 +342,9 @@ def test_malformed_messages_keep_the_safety_behaviour_and_recover(ros: Ros) -> N
     assert nan_rows
     assert all(r["force"] == 0.0 and r["reason"] == "invalid-input" for r in nan_rows)
     bad_v = [r for r in rows if r["inputs"] and math.isnan(r["inputs"]["velocity"][0])]
-    assert bad_v
+    inside = [r for r in rows if sent[0][0] + 4.35 <= r["t"] <= sent[0][0] + 4.55]
+    assert inside
+    assert all(r in bad_v for r in inside)  # every tick of the window read a NaN velocity
     assert all(r["force"] == 0.0 and r["reason"] == "invalid-input" for r in bad_v)
 
     # And back to full force after each.
