@@ -25,6 +25,7 @@ from .signals import (
     Mode,
     axis_reading,
 )
+from .surface import RemovalTracker, SurfaceDemand, SurfaceTarget
 
 __all__ = [
     "AXIS_TOLERANCE",
@@ -42,9 +43,12 @@ __all__ = [
     "MotionCueDetector",
     "MotionCueTracker",
     "OperatorProfile",
+    "RemovalTracker",
     "StationaryDetector",
     "StationaryFilter",
     "StickMapping",
+    "SurfaceDemand",
+    "SurfaceTarget",
     "TeleopController",
     "TriggerScale",
     "axis_reading",

@@ -7,11 +7,12 @@ from dataclasses import dataclass, field
 
 from ..checks import at_least
 from ..errors import InvalidParameterError, ParameterOutOfRangeError
-from ..removal import Preston, RoundPad, Sander, Tool
+from ..removal import PadRotationSpeed, Preston, RoundPad, Sander, Tool
 from ..removal.law import WidthModel
 from ..removal.tool import BeltMotion, OrbitalMotion, RectangularPad, RotaryMotion
 from ..removal.wear import TimeWear, VolumeWear, WearModel, check_used
 from .detector import MotionCueDetector, StationaryDetector, load_default_detector
+from .surface import SurfaceTarget
 
 __all__ = [
     "MOMENT_SOURCES",
@@ -173,6 +174,12 @@ class ControllerConfig:
         s of sanding for :class:`~teleosand.removal.TimeWear`); 0 for a fresh sheet.
         :meth:`TeleopController.paper_changed
         <teleosand.control.TeleopController.paper_changed>` sets it again.
+    surface : SurfaceTarget or None
+        The excess over the nominal surface and the tolerance below it never to cross, for
+        :attr:`Mode.SURFACE <teleosand.control.Mode.SURFACE>`: the controller tracks its
+        own removal on the map's grid (:class:`~teleosand.control.RemovalTracker`) and asks
+        for the depth that remains under the pad. Needs a round orbital pad whose abrasive
+        speed is constant over it, and the level law (``moments = "none"``).
 
     Examples
     --------
@@ -210,6 +217,7 @@ class ControllerConfig:
     tilt: tuple[float, float] | None = None
     wear: WearModel | None = None
     paper_used: float = 0.0
+    surface: SurfaceTarget | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.tool, Sander):
@@ -284,6 +292,33 @@ class ControllerConfig:
         object.__setattr__(self, "max_overhang", overhang)
         self._check_tool()
         self._check_wear()
+        self._check_surface()
+
+    def _check_surface(self) -> None:
+        """A to-surface target the controller can track: a round orbital pad, level."""
+        if self.surface is None:
+            return
+        if not isinstance(self.surface, SurfaceTarget):
+            raise InvalidParameterError("surface", self.surface, "a SurfaceTarget or None")
+        tool = self.tool
+        assert isinstance(tool, Tool)
+        kind = tool.kind
+        if not (
+            tool.is_round_orbital
+            and isinstance(kind, OrbitalMotion)
+            and not isinstance(kind.speed_model, PadRotationSpeed)
+        ):
+            raise InvalidParameterError(
+                "surface",
+                f"{type(tool.shape).__name__} {type(kind).__name__}",
+                "a round orbital pad whose abrasive speed is constant over it (the tracked "
+                "removal is the simulator's kernel for that pad)",
+            )
+        if self.moments != "none":
+            raise InvalidParameterError(
+                "moments", self.moments, "'none' with a surface target (the tracked pressure "
+                "is the level pad's)",
+            )  # fmt: skip
 
     def _check_wear(self) -> None:
         """A wear model the controller can track, and the sheet's state at start."""

@@ -29,6 +29,17 @@ Each :meth:`TeleopController.step` runs, in order:
    ``max_slew_gap``. The model's bound is hard: where the curvature lowers it faster than
    the slew rate, the command falls to it at once (the safe direction).
 
+To-surface mode (``Mode.SURFACE``, with ``ControllerConfig.surface``) is depth control whose
+depth is what remains under the pad: the excess map less the removal the controller has
+tracked from its own commands (:class:`~teleosand.control.RemovalTracker`, the simulator's
+kernel on the map's grid, every tick and in every mode), at most the trigger's share of
+``targets.max_depth`` (:meth:`~teleosand.control.SurfaceTarget.target_depth`). The pad lifts
+(``SURFACE_REACHED``) where nothing remains, and before a tick whose removal could take a cell
+under the pad below the tolerance: the bound is the pad's deepest pressure over this tick's
+interval and the next (at least ``max_slew_gap``). A hole in the map, the pad off it, a stale
+map or no position give ``SURFACE_UNKNOWN``: the pad lifts too. :meth:`TeleopController.
+rescanned` takes a new map mid-session.
+
 With a wear model (``ControllerConfig.wear``) the controller keeps the sheet's state: each
 tick with valid inputs adds what the last command, held since the last tick, removed at the
 measured speed (Preston's volume, the exact step of :func:`~teleosand.removal.paper_history`),
@@ -55,8 +66,12 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ..checks import CURVATURE_FLOOR
-from ..errors import TeleosandError
+from ..errors import FieldError, InvalidParameterError, TeleosandError
+from ..parts import ExcessMap
 from ..removal import (
     BoundLaw,
     ContactCase,
@@ -84,6 +99,7 @@ from .signals import (
     Mode,
     axis_reading,
 )
+from .surface import RemovalTracker, SurfaceDemand, SurfaceTarget
 
 __all__ = ["TeleopController", "heading_between"]
 
@@ -205,6 +221,13 @@ class TeleopController:
         self._ahead: dict[str, float] = {}  # per source, the stamp last refused as ahead
         self._paper = c.paper_used  # the sheet's state: m^3 removed, or s of sanding
         self._eta = 1.0 if c.wear is None else efficiency(c.wear, self._paper)
+        self._target = c.surface
+        self._tracker: RemovalTracker | None = None
+        if c.surface is not None:
+            assert self._sander is not None  # the configuration refused other tools
+            m = c.surface.excess
+            self._tracker = RemovalTracker(m.x, m.y, self._sander, c.preston, self._speed_model)
+        self._demand: SurfaceDemand | None = None  # this tick's, for the guard
 
     @property
     def force(self) -> float:
@@ -274,6 +297,52 @@ class TeleopController:
         else:
             self._paper += dt
             self._eta = a + (1.0 - a) * math.exp(-self._paper / wear.time_constant)
+
+    @property
+    def surface(self) -> SurfaceTarget | None:
+        """The to-surface target in use (the last re-scan's), or None."""
+        return self._target
+
+    @property
+    def tracker(self) -> RemovalTracker | None:
+        """The removal tracked since the target's map was measured, or None without one."""
+        return self._tracker
+
+    def remaining(self) -> NDArray[np.float64]:
+        """The excess that remains as the controller knows it, m, on the map's grid: the map
+        less the removal tracked since it was measured (NaN where the map is unknown).
+
+        Raises
+        ------
+        InvalidParameterError
+            Without a surface target (``ControllerConfig.surface``).
+        """
+        if self._target is None or self._tracker is None:
+            raise InvalidParameterError("surface", None, "a SurfaceTarget in the configuration")
+        return self._target.remaining(self._tracker)
+
+    def rescanned(self, excess: ExcessMap, *, scanned_at: float | None = None) -> None:
+        """A new measurement of the excess (a re-scan, registered and differenced): what
+        remains is now ``excess``, and the tracked removal counts from it.
+
+        Parameters
+        ----------
+        excess : ExcessMap
+            On the grid of the map in use.
+        scanned_at : float, optional
+            When it was measured, s, on the controller's clock (for ``max_age``).
+
+        Raises
+        ------
+        InvalidParameterError, FieldError
+            Without a surface target, or for a map on another grid; the target in use and
+            the tracked removal are then kept as they were.
+        """
+        if self._target is None or self._tracker is None:
+            raise InvalidParameterError("surface", None, "a SurfaceTarget in the configuration")
+        if not isinstance(excess, ExcessMap):
+            raise FieldError("excess", repr(excess), "a teleosand.parts.ExcessMap")
+        self._target = self._target.rescanned(excess, self._tracker, scanned_at=scanned_at)
 
     def reset(self) -> None:
         """Back to the state before the first tick: zero force, detector history cleared
@@ -614,6 +683,12 @@ class TeleopController:
     def step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
         """One tick at time ``t`` (s): the force command for ``inputs``.
 
+        With a surface target, the tick's command is added to the tracked removal at the
+        tick's contact (position, velocity, curvatures of ``inputs``); a tick whose contact
+        is not known (inputs missing or invalid) adds nothing, and the next known one closes
+        the interval at the last known contact and force: the removal is over-counted
+        there, never missed.
+
         Parameters
         ----------
         t : float
@@ -627,6 +702,135 @@ class TeleopController:
         ForceCommand
             Never raises on bad inputs: they give the safe state with a reason.
         """
+        last = self._t
+        self._demand = None
+        cmd = self._step(t, inputs)
+        if self._tracker is not None:
+            self._track(cmd, inputs, last)
+        return cmd
+
+    def _contact(self, inputs: ControlInputs) -> tuple[float, ...] | None:
+        """``(x, y, vx, vy, k1, k2, heading, speed_scale)`` of the inputs, or None where any
+        of them is not a finite number (the tracker's :meth:`~RemovalTracker.add` order)."""
+        try:
+            pos, vel = inputs.position, inputs.velocity
+            if pos is None:
+                return None
+            x, y = _finite(pos[0]), _finite(pos[1])
+            vx, vy = _finite(vel[0]), _finite(vel[1])
+            k1, k2 = _finite(inputs.k1), _finite(inputs.k2)
+            d = inputs.k2_direction
+            ex, ey = (math.cos(d), math.sin(d)) if isinstance(d, float | int) else (d[0], d[1])
+            angle = _finite(math.atan2(float(ey), float(ex)))
+        except (TypeError, ValueError, IndexError, OverflowError):
+            return None
+        values = (x, y, vx, vy, k1, k2, angle)
+        if any(v is None for v in values):
+            return None
+        x, y, vx, vy, k1, k2, angle = (float(v) for v in values)  # type: ignore[arg-type]
+        if k1 < k2:
+            return None
+        if vx != 0.0 or vy != 0.0:
+            angle -= math.atan2(vy, vx)  # from the travel to the k2 direction
+        scale = 1.0
+        w = _finite(inputs.orbital_speed) if inputs.orbital_speed is not None else None
+        if w is not None and self._omega0 is not None and w >= 0.0:
+            scale = w / self._omega0
+        return (x, y, vx, vy, k1, k2, angle, scale)
+
+    def _track(self, cmd: ForceCommand, inputs: ControlInputs | None, last: float | None) -> None:
+        """Add this tick's command to the tracked removal (see :meth:`step`)."""
+        tracker = self._tracker
+        assert tracker is not None
+        if last is not None and cmd.t < last:  # the clock stepped back: a new interval
+            tracker.interrupt()
+        contact = None if inputs is None else self._contact(inputs)
+        if contact is None:
+            return
+        previous = tracker.last_time
+        if previous is not None and not cmd.t > previous:
+            return  # the same tick again: nothing has passed
+        x, y, vx, vy, k1, k2, heading, scale = contact
+        try:
+            tracker.add(cmd.t, x, y, vx, vy, cmd.force, k1, k2, heading, scale)
+        except TeleosandError:  # an input out of the tracker's range: counted at the next
+            return
+
+    def _surface_demand(self, t: float, inputs: ControlInputs, cap: float) -> ForceCommand | float:
+        """The depth to ask in to-surface mode (m), or the safe state where there is none."""
+        target, tracker = self._target, self._tracker
+        if target is None or tracker is None:
+            return self._safe(
+                t,
+                CommandReason.SURFACE_UNKNOWN,
+                "surface: no excess map (ControllerConfig.surface)",
+            )
+        pos = inputs.position
+        px = py = None
+        if pos is not None:
+            try:
+                px, py = _finite(pos[0]), _finite(pos[1])
+            except (TypeError, IndexError):
+                px = py = None
+        if px is None or py is None:
+            return self._safe(
+                t,
+                CommandReason.SURFACE_UNKNOWN,
+                f"position: {_shown(pos)} not a pair of finite numbers of m (to-surface mode "
+                "looks up the excess under the pad there)",
+            )
+        assert self._sander is not None
+        demand = target.target_depth(tracker, px, py, self._sander.pad_radius, cap, now=t)
+        self._demand = demand
+        if demand.reason == "done":
+            return self._safe(
+                t,
+                CommandReason.SURFACE_REACHED,
+                f"surface: {demand.mean_remaining * 1e6:.3g} um left on average under the pad, "
+                f"{demand.min_remaining * 1e6:.3g} um at the least (tolerance "
+                f"{target.tolerance * 1e6:.3g} um)",
+            )
+        if demand.reason != "remaining":
+            what = {
+                "hole": "a cell of the excess map under the pad is unknown (a hole)",
+                "off_map": "the pad reaches beyond the excess map",
+                "stale_map": (
+                    f"the excess map, measured at {target.scanned_at!r} s, is older than its "
+                    f"max_age {target.max_age!r} s"
+                ),
+            }[demand.reason]
+            return self._safe(t, CommandReason.SURFACE_UNKNOWN, f"surface: {what}")
+        return demand.depth
+
+    def _crosses_tolerance(
+        self, force: float, dt: float, speed: float, k1: float, k2: float, w: object
+    ) -> str:
+        """Why pressing ``force`` (N) from now could take a cell below the tolerance, or "".
+
+        What is still to count under the pad: half of the interval since the last tick at
+        the last force and half at this one (the tracker's trapezoid), then the next
+        interval, taken as at least ``max_slew_gap``; each at the deeper of the two forces'
+        peak rates."""
+        demand, target, tracker = self._demand, self._target, self._tracker
+        assert demand is not None
+        assert target is not None
+        assert tracker is not None
+        scale = 1.0
+        if isinstance(w, float | int) and self._omega0 is not None:
+            scale = float(w) / self._omega0
+        rate = tracker.peak_rate(max(force, self._force), k1, k2, speed, scale)
+        ahead = rate * (dt + max(dt, self.config.max_slew_gap))
+        room = demand.min_remaining + target.tolerance
+        if ahead < room:
+            return ""
+        return (
+            f"surface: the next {ahead * 1e6:.3g} um at {force:.4g} N would take the least "
+            f"remaining under the pad ({demand.min_remaining * 1e6:.3g} um) below the "
+            f"tolerance ({target.tolerance * 1e6:.3g} um)"
+        )
+
+    def _step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
+        """:meth:`step` without the tracking."""
         c = self.config
         now = _finite(t)
         if now is None:
@@ -706,12 +910,18 @@ class TeleopController:
         # the travel's angle from the k2 direction, signed (a rectangle is not symmetric)
         psi = math.atan2(ex * vy - ey * vx, ex * vx + ey * vy) if speed > 0.0 else 0.0
         law = self._law_at(vx, vy, speed)
+        surface = inputs.mode is Mode.SURFACE
+        depth = trigger * self._targets.max_depth
+        if surface:
+            asked = self._surface_demand(t, inputs, depth)
+            if isinstance(asked, ForceCommand):
+                return asked
+            depth = asked
         if inputs.mode is Mode.FORCE:
             requested, reason = trigger * self._targets.max_force, CommandReason.CONSTANT_FORCE
         elif self._detector is not None and stationary > c.stationary_threshold:
             requested, reason = trigger * self._targets.max_force, CommandReason.STATIONARY
         else:
-            depth = trigger * self._targets.max_depth
             if w is not None and self._omega0 is not None:
                 # The law's abrasive speed (E * omega_m, or omega r for a rotary tool) scales
                 # with the measured drive speed, so a measured one is the preset's tool with
@@ -756,7 +966,7 @@ class TeleopController:
             requested = float(r.force)
             if not math.isfinite(requested):
                 return self._safe(t, CommandReason.INVALID_INPUT, "law: force not finite")
-            reason = CommandReason.DEPTH_CONTROL
+            reason = CommandReason.TO_SURFACE if surface else CommandReason.DEPTH_CONTROL
             case = None if tilted else ContactCase(int(r.case))
 
         f = min(max(requested, c.min_force), c.max_force)
@@ -769,7 +979,11 @@ class TeleopController:
             assert self._sander is not None
             bound = min(bound, max_force_at_edge(k1, k2, edge, self._sander))
         model_limited = f > bound
-        worn = reason is CommandReason.DEPTH_CONTROL and c.wear is not None and self._eta < 1.0
+        worn = (
+            reason in (CommandReason.DEPTH_CONTROL, CommandReason.TO_SURFACE)
+            and c.wear is not None
+            and self._eta < 1.0
+        )
         if worn and (requested > c.max_force or model_limited):
             limit = f"max_force {c.max_force:g} N" if requested > c.max_force else "the pad model"
             note = (
@@ -800,6 +1014,10 @@ class TeleopController:
             if problem:
                 note = "; ".join(x for x in (problem, detail) if x)
                 return self._safe(t, CommandReason.INVALID_INPUT, note)
+        if surface:
+            crossing = self._crosses_tolerance(limited, dt, speed, k1, k2, w)
+            if crossing:
+                return self._safe(t, CommandReason.SURFACE_REACHED, crossing)
         self._force = limited
         return ForceCommand(
             t,

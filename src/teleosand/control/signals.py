@@ -52,6 +52,9 @@ class Mode(enum.Enum):
 
     DEPTH = "depth"
     FORCE = "force"
+    #: The depth under the pad is what remains of the excess over the nominal surface
+    #: (``ControllerConfig.surface``), at most the trigger's share of the maximum depth.
+    SURFACE = "surface"
 
 
 class CommandReason(enum.Enum):
@@ -78,6 +81,14 @@ class CommandReason(enum.Enum):
     SANDER_STALLED = "sander-stalled"
     #: The pad hangs over the part's end beyond ``max_overhang``: zero force, the pad lifts.
     OFF_PART = "off-part"
+    #: To-surface mode: the removal law's force for the depth that remains under the pad.
+    TO_SURFACE = "to-surface"
+    #: To-surface mode with nothing left to remove under the pad, or a next tick that would
+    #: take the surface below the tolerance: zero force, the pad lifts.
+    SURFACE_REACHED = "surface-reached"
+    #: To-surface mode without a known excess under the pad (a hole in the map, the pad off
+    #: the map, a map older than its limit, no position, no map): zero force, the pad lifts.
+    SURFACE_UNKNOWN = "surface-unknown"
 
 
 #: Reasons whose command is the safe state, zero force.
@@ -89,6 +100,8 @@ SAFE_REASONS = frozenset(
         CommandReason.INVALID_INPUT,
         CommandReason.SANDER_STALLED,
         CommandReason.OFF_PART,
+        CommandReason.SURFACE_REACHED,
+        CommandReason.SURFACE_UNKNOWN,
     }
 )
 
@@ -149,6 +162,9 @@ class ControlInputs:
         The measured tilt ``(tilt_x, tilt_y)`` of the pad relative to the part's tangent
         plane about the part frame's x and y axes, rad; read with ``moments = "tilt"`` and
         no fixed tilt.
+    position : tuple of float or None
+        The pad centre ``(x, y)`` in the part frame, m: where the to-surface mode looks up
+        what remains (:attr:`Mode.SURFACE`); None where it is not known.
     """
 
     velocity: tuple[float, float]
@@ -167,6 +183,7 @@ class ControlInputs:
     edge_normal: tuple[float, float] | None = None
     moments: tuple[float, float] | None = None
     tilt: tuple[float, float] | None = None
+    position: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -220,5 +237,9 @@ class ForceCommand:
 
     @property
     def fault(self) -> bool:
-        """Whether the watchdog forced the safe state (anything but a released trigger)."""
-        return self.safe and self.reason is not CommandReason.HOVER
+        """Whether the watchdog forced the safe state (anything but a released trigger or
+        the surface reached)."""
+        return self.safe and self.reason not in (
+            CommandReason.HOVER,
+            CommandReason.SURFACE_REACHED,
+        )

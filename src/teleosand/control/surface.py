@@ -145,6 +145,36 @@ class RemovalTracker:
         tick's interval still starts there."""
         self._depth[:] = 0.0
 
+    def interrupt(self) -> None:
+        """Forget the last tick, keeping the removal: the next tick starts a new interval
+        (after a clock that stepped back, whose interval has no length to count)."""
+        self._last = None
+
+    def peak_rate(self, force: float, k1: float, k2: float, speed: float,
+                  speed_scale: float = 1.0) -> float:  # fmt: skip
+        """The largest removal rate anywhere under the pad at ``force`` (N), m/s.
+
+        Preston's rate ``k_p v p`` at the pad's deepest compression, where the pressure
+        ``k d`` of the linear-elastic pad is largest (``d`` the contact's offset at
+        ``force`` on curvatures ``k1 >= k2``, 1/m): a bound on what any cell loses per second
+        of this contact, at the measured ``speed`` (m/s) and ``speed_scale`` (as in
+        :meth:`add`).
+        """
+        f = float(non_negative("force", force, "N"))
+        if f == 0.0:
+            return 0.0
+        c1, c2 = (float(c) for c in curvature_pair(k1, k2))
+        offset, _ = _accumulate.contacts_for_forces(
+            np.array([f]), np.array([c1]), np.array([c2]), self.sander.pad_radius,
+            self.sander.stiffness,
+        )  # fmt: skip
+        mean = self.speed_model.mean_speed(self.sander, np.array([float(speed)]))
+        v = float(np.broadcast_to(np.asarray(mean, dtype=np.float64), (1,))[0]) * speed_scale
+        # the gap 0.5 (k2 u^2 + k1 w^2) is least at the centre (0), or on a concave k2 at the
+        # rim: the compression is deepest there
+        deepest = float(offset[0]) - min(0.0, 0.5 * c2 * self.sander.pad_radius**2)
+        return self.preston.coefficient * v * self.sander.stiffness * deepest
+
     def add(
         self,
         t: float,
@@ -156,6 +186,7 @@ class RemovalTracker:
         k1: float,
         k2: float,
         heading: float,
+        speed_scale: float = 1.0,
     ) -> None:
         """Account for the interval since the last tick, ending at this tick's contact.
 
@@ -175,6 +206,9 @@ class RemovalTracker:
             Signed angle from the direction of travel to the ``k2`` principal direction, rad,
             counter-clockwise (from the part's x axis when at rest). Its magnitude is the
             heading of the law; the sign tells the two mirror images apart.
+        speed_scale : float
+            The abrasive speed relative to the speed model's at this speed, ``>= 0`` (a
+            drive measured at ``w`` of its nominal ``w0``: ``w / w0``); 1 is the simulator's.
 
         Raises
         ------
@@ -188,6 +222,7 @@ class RemovalTracker:
         f = float(non_negative("force", force, "N"))
         c1, c2 = (float(c) for c in curvature_pair(k1, k2))
         hd = float(finite("heading", heading, "rad"))
+        scale = float(non_negative("speed_scale", speed_scale, ""))
         if self._last is not None and not tt > self._last[0]:
             raise InvalidParameterError(
                 "t", tt, f"> {self._last[0]!r} s, the last tick's time (ticks in time order)"
@@ -203,6 +238,8 @@ class RemovalTracker:
         # an array, as the simulator asks, so that the speed is the same to the last bit
         mean = self.speed_model.mean_speed(self.sander, np.array([speed]))
         abrasive = float(np.broadcast_to(np.asarray(mean, dtype=np.float64), (1,))[0])
+        if scale != 1.0:
+            abrasive *= scale
         rate = self.preston.coefficient * abrasive if f > 0.0 else 0.0
         now = (tt, px, py, e2x, e2y, c1, c2, float(offset[0]), rate)
         if self._last is not None:

@@ -314,7 +314,9 @@ class ControllerNodeSettings:
             rate=_positive(p, "rate", "Hz", d.rate),
             config=p.text("config", d.config),
             part=p.text("part", d.part),
-            mode=Mode(p.text("mode", d.mode.value, choices=tuple(m.value for m in Mode))),
+            # To-surface mode needs an excess map, which the node does not read (yet): the
+            # two modes that need none.
+            mode=Mode(p.text("mode", d.mode.value, choices=(Mode.DEPTH.value, Mode.FORCE.value))),
             profile=profile,
             axis=(ax / norm, ay / norm),
             travel=travel,

@@ -65,9 +65,10 @@ DIAGNOSTIC_OK, DIAGNOSTIC_WARN, DIAGNOSTIC_ERROR = 0, 1, 2
 #: ``speed`` (the measured tool speed) in m/s; ``trigger`` and ``stationary_probability``
 #: 0..1; ``stationary``, ``safe``, ``fault`` 0 or 1; ``case`` the
 #: :class:`~teleosand.removal.ContactCase` value (0 flat, 1 unconstrained, 2 partially,
-#: 3 fully constrained; -1 outside depth control); ``mode`` 0 depth, 1 force, -1 before any
-#: operator input; ``faults`` and ``skipped`` as in the JSON; ``tick_rate`` in Hz (ticks per
-#: second of the loop's clock since the previous message). Unknown values are NaN.
+#: 3 fully constrained; -1 outside depth control); ``mode`` 0 depth, 1 force, 2 to-surface,
+#: -1 before any operator input; ``faults`` and ``skipped`` as in the JSON; ``tick_rate`` in
+#: Hz (ticks per second of the loop's clock since the previous message). Unknown values are
+#: NaN.
 STATUS_VALUES = (
     "force",
     "requested",
@@ -84,7 +85,7 @@ STATUS_VALUES = (
     "tick_rate",
 )
 
-_MODE_CODE = {Mode.DEPTH: 0.0, Mode.FORCE: 1.0}
+_MODE_CODE = {Mode.DEPTH: 0.0, Mode.FORCE: 1.0, Mode.SURFACE: 2.0}
 # Faults of the inputs themselves; no input yet (start-up) and a pad off the part (the
 # operator's stroke) are warnings.
 _ERROR_REASONS = frozenset(

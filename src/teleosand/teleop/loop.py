@@ -380,6 +380,7 @@ class TeleopLoop:
                 command_stamp=None if last is None else last[0],
                 edge_distance=edge_distance,
                 edge_normal=edge_normal,
+                position=state.position,
             )
         cmd = self.controller.step(t, inputs)
         try:

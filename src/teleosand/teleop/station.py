@@ -17,7 +17,8 @@ browser page of :mod:`teleosand.virtual`, a scripted participant). Each
 2. **Force.** The :class:`~teleosand.control.TeleopController` turns the trigger, the
    sander's velocity and the curvature under it into a force command: constant force, or
    the removal law's force for the trigger's share of the maximum depth, with stationary
-   detection (sec. 5.2), the force limits and the watchdog. Inputs older than the input
+   detection (sec. 5.2), the force limits and the watchdog; to the surface, the depth that
+   remains of the part's filler under the pad. Inputs older than the input
    timeout (a closed or hidden tab) lift the pad and stop the sander.
 3. **Removal.** :func:`teleosand.sim.simulate` accumulates Preston's removal over the frame,
    the pad's path between the last tick and this one sampled at the grid spacing (so that a
@@ -48,11 +49,13 @@ from ..control import (
     MotionCueDetector,
     OperatorProfile,
     StickMapping,
+    SurfaceTarget,
     TeleopController,
     TriggerScale,
 )
 from ..devices.simulated import IdealRobot, SimClock, SimForceUnit
-from ..parts import Part
+from ..errors import FieldError
+from ..parts import ExcessMap, Part
 from ..removal import Preston, Sander
 from ..sim import GivenForces, Samples, Trajectory, grid_axis, simulate
 from ..sim.engine import Engine
@@ -123,7 +126,7 @@ class SandingStation:
     sander : Sander
     preston : Preston
     mode : Mode
-        Constant force or depth control.
+        Constant force, depth control, or to the surface (with ``excess``).
     targets : TriggerScale
         Full-trigger force and depth.
     profile : OperatorProfile
@@ -141,6 +144,13 @@ class SandingStation:
     max_overhang : float
         Share of the pad's diameter, 0 to 1, that hangs over the part's ends at the ends of
         travel (0: the pad stays on the part).
+    excess : ExcessMap, optional
+        Filler over the part's nominal surface, on the station's grid (:attr:`x`, :attr:`y`:
+        :func:`~teleosand.parts.filler.filled_excess` of the part's size at ``grid``); needed
+        by ``Mode.SURFACE``, whose controller sands it to the surface, and shown as what
+        :attr:`remaining` in every mode.
+    tolerance : float
+        How far below the nominal surface the to-surface controller may go, m (``>= 0``).
 
     Attributes
     ----------
@@ -179,6 +189,8 @@ class SandingStation:
         band: float | None = None,
         engine: Engine = "fast",
         max_overhang: float = 0.0,
+        excess: ExcessMap | None = None,
+        tolerance: float = 0.0,
     ) -> None:
         self.part = part
         self.sander = sander
@@ -210,6 +222,12 @@ class SandingStation:
         )
         if self.max_overhang > 0.0:  # the travel ends there; the controller lifts beyond
             config = dataclasses.replace(config, max_overhang=self.max_overhang)
+        self.x = grid_axis(part.length, self.grid)
+        self.y = grid_axis(part.width, self.grid)
+        self.excess = self._checked_excess(excess, mode)
+        if self.excess is not None:
+            target = SurfaceTarget(self.excess, tolerance)
+            config = dataclasses.replace(config, surface=target)
         self.loop = TeleopLoop(
             TeleopController(config),
             self.robot,
@@ -221,8 +239,6 @@ class SandingStation:
             motion_first=True,
             part=part,
         )
-        self.x = grid_axis(part.length, self.grid)
-        self.y = grid_axis(part.width, self.grid)
         self.depth = np.zeros((self.y.size, self.x.size))
         b = 0.5 * R if band is None else float(band)
         x_lo, x_hi = -0.5 * part.length + 2.0 * R, 0.5 * part.length - 2.0 * R
@@ -232,6 +248,41 @@ class SandingStation:
         self.t = 0.0
         self.frames: list[Frame] = []
         self._force = 0.0
+
+    def _checked_excess(self, excess: ExcessMap | None, mode: Mode) -> ExcessMap | None:
+        """The excess map, checked against the station's grid and mode."""
+        if excess is None:
+            if mode is Mode.SURFACE:
+                raise FieldError(
+                    "excess", "None", "an ExcessMap of the part's filler with Mode.SURFACE"
+                )
+            return None
+        if not isinstance(excess, ExcessMap):
+            raise FieldError("excess", repr(excess), "a teleosand.parts.ExcessMap")
+        same = (
+            excess.x.shape == self.x.shape
+            and excess.y.shape == self.y.shape
+            and np.allclose(excess.x, self.x, rtol=0.0, atol=1e-9)
+            and np.allclose(excess.y, self.y, rtol=0.0, atol=1e-9)
+        )
+        if not same:
+            raise FieldError(
+                "excess",
+                f"a grid of {excess.x.size} x {excess.y.size} points",
+                f"the station's grid of {self.x.size} x {self.y.size} points at {self.grid} m "
+                "(filled_excess(part.length, part.width, patches, grid))",
+            )
+        return ExcessMap(self.x, self.y, excess.thickness, sigma=excess.sigma, source=excess.source)
+
+    @property
+    def remaining(self) -> Array | None:
+        """The filler that remains on the part, m, on the station's grid: the excess less
+        the removal so far (negative below the nominal surface, NaN where the map is
+        unknown); None without an excess map. This is the part as it is; the controller's
+        own estimate is :meth:`TeleopController.remaining`."""
+        if self.excess is None:
+            return None
+        return np.asarray(self.excess.thickness - self.depth)
 
     @property
     def controller(self) -> TeleopController:
