@@ -31,6 +31,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Literal
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -168,8 +169,7 @@ class RemovalTracker:
             np.array([f]), np.array([c1]), np.array([c2]), self.sander.pad_radius,
             self.sander.stiffness,
         )  # fmt: skip
-        mean = self.speed_model.mean_speed(self.sander, np.array([float(speed)]))
-        v = float(np.broadcast_to(np.asarray(mean, dtype=np.float64), (1,))[0]) * speed_scale
+        v = float(self.speed_model.mean_speed(self.sander, float(speed))) * speed_scale
         # the gap 0.5 (k2 u^2 + k1 w^2) is least at the centre (0), or on a concave k2 at the
         # rim: the compression is deepest there
         deepest = float(offset[0]) - min(0.0, 0.5 * c2 * self.sander.pad_radius**2)
@@ -262,6 +262,48 @@ class RemovalTracker:
             one["e2y"], one["k1"], one["k2"], one["d"], one["c"], self._half, self._half,
             self._active, self.sander.pad_radius**2, self.sander.stiffness, 0, 1,
         )  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True)
+def _disk_remaining(
+    thickness: np.ndarray,
+    removed: np.ndarray,
+    X: np.ndarray,
+    Y: np.ndarray,
+    i0: int,
+    i1: int,
+    j0: int,
+    j1: int,
+    px: float,
+    py: float,
+    r2: float,
+) -> tuple[int, bool, float, float]:
+    """Over the cells of rows ``i0:i1`` and columns ``j0:j1`` within ``r2`` (m^2) of
+    ``(px, py)``: their number, whether any is unknown (NaN), and the sum and the least of
+    ``thickness - removed`` (m) - one pass, no temporary arrays."""
+    count = 0
+    total = 0.0
+    low = math.inf
+    h = X[1] - X[0] if X.size > 1 else 1.0
+    for i in range(i0, i1):
+        dy = Y[i] - py
+        chord2 = r2 - dy * dy
+        if chord2 < 0.0:
+            continue
+        chord = math.sqrt(chord2)
+        # the row's chord, one spare column each side; the test below decides each cell
+        a = max(j0, math.floor((px - chord - X[0]) / h) - 1)
+        b = min(j1, math.ceil((px + chord - X[0]) / h) + 2)
+        for j in range(a, b):
+            dx = X[j] - px
+            if dx * dx + dy * dy <= r2:
+                left = thickness[i, j] - removed[i, j]
+                if math.isnan(left):
+                    return count + 1, True, total, low
+                count += 1
+                total += left
+                low = min(low, left)
+    return count, False, total, low
 
 
 @dataclass(frozen=True, slots=True)
@@ -405,17 +447,17 @@ class SurfaceTarget:
             or py - r < m.y[0] - slack or py + r > m.y[-1] + slack
         ):  # fmt: skip
             return SurfaceDemand(0.0, "off_map")
-        cols = (m.x >= px - r) & (m.x <= px + r)
-        rows = (m.y >= py - r) & (m.y <= py + r)
-        dx = m.x[cols][None, :] - px
-        dy = m.y[rows][:, None] - py
-        inside = dx * dx + dy * dy <= r * r
-        if not inside.any():
+        # the window's index ranges on the sorted axes: the pad's cells only, not the map
+        j0, j1 = int(np.searchsorted(m.x, px - r)), int(np.searchsorted(m.x, px + r, "right"))
+        i0, i1 = int(np.searchsorted(m.y, py - r)), int(np.searchsorted(m.y, py + r, "right"))
+        count, hole, total, low = _disk_remaining(
+            m.thickness, self._removed(removed), m.x, m.y, i0, i1, j0, j1, px, py, r * r
+        )
+        if count == 0:
             return SurfaceDemand(0.0, "off_map")
-        left = self.remaining(removed)[np.ix_(rows, cols)][inside]
-        if np.isnan(left).any():
+        if hole:
             return SurfaceDemand(0.0, "hole")
-        mean, low = float(left.mean()), float(left.min())
+        mean = total / count
         depth = min(mean, low + self.tolerance, cap)
         if depth <= 0.0:
             return SurfaceDemand(0.0, "done", mean, low)
