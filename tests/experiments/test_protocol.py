@@ -35,7 +35,7 @@ def _data(name: str = "ch7-virtual") -> dict[str, Any]:
 
 
 def test_builtin_protocols_load() -> None:
-    assert builtin_protocol_names() == ["ch5-virtual", "ch7-virtual"]
+    assert builtin_protocol_names() == ["ch5-virtual", "ch7-virtual", "surface-virtual"]
     for name in builtin_protocol_names():
         p = load_builtin_protocol(name)
         assert [s.text for s in p.questionnaire.statements] == THESIS_STATEMENTS

@@ -18,6 +18,18 @@ Per trial, from its final depth map along the centreline (thesis Table 7.1):
 Means are integrals over x (the trapezoidal rule), so the numbers do not depend on the grid;
 the numbers are :func:`teleosand.sim.metrics.spread`'s, which the scripted participants judge
 their own work by too.
+On a part with filler (sanding to the surface, :mod:`teleosand.sim.residual`), per trial:
+
+- **Time to finish** - the trial's duration, s: when the participant finished, or the time
+  limit if they did not.
+- **Residual excess RMS** - the RMS of ``max(excess - removal, 0)`` over the cells of the
+  band the pad swept (within a pad radius of its travel) where there was filler.
+- **Over-sanded area** - the area where the removal went deeper than the excess plus the
+  part's tolerance, m^2 (and as a share of the swept band).
+
+The excess is rebuilt from the filler the trial's settings record, on the depth map's grid;
+:func:`surface_summaries` gives each condition's mean and spread of the three.
+
 Per comparison (a part, and whether over-sanding was shown), the two methods are compared
 within participants with the Wilcoxon signed-rank test (``scipy.stats.wilcoxon``) on the
 paired values. Likert answers, stored about the participant's own test A, are normalised so
@@ -31,26 +43,40 @@ from __future__ import annotations
 import math
 import warnings
 from collections import defaultdict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import stats
 
+from ..errors import FieldError
+from ..files.filler import patch_from_table
+from ..parts import ExcessMap
+from ..parts.filler import filled_excess
 from ..sim.metrics import columns_within, spread, trapezoid_weights
+from ..sim.residual import ResidualMetrics, residual_metrics, swept_band
 from .protocol import METHOD_LABELS
 from .storage import DepthMap, Storage
 
 __all__ = [
     "METRICS",
     "MIN_TEST_N",
+    "SURFACE_METRICS",
     "LikertSummary",
     "PairedTest",
+    "SurfaceSummary",
+    "SurfaceTrialMetrics",
     "TrialMetrics",
     "centre_section",
     "depth_metrics",
     "likert_summaries",
     "paired_tests",
+    "surface_metrics",
+    "surface_summaries",
+    "surface_trial_metrics",
+    "trial_excess",
     "trial_metrics",
 ]
 
@@ -297,4 +323,207 @@ def likert_summaries(storage: Storage, *, include_simulated: bool = True) -> lis
                 tuple(int(v) for v in values),
             )
         )
+    return out
+
+
+#: The per-trial metrics of sanding to the surface: attribute, title, unit as reported.
+SURFACE_METRICS: dict[str, tuple[str, str]] = {
+    "duration": ("Time to finish", "s"),
+    "residual_rms": ("Residual excess RMS over the filler", "um"),
+    "over_sanded_area": ("Area sanded below the surface beyond the tolerance", "mm^2"),
+}
+# The factor from SI to the unit each is reported in.
+_SURFACE_SCALE = {"duration": 1.0, "residual_rms": 1e6, "over_sanded_area": 1e6}
+
+
+@dataclass(frozen=True, slots=True)
+class SurfaceTrialMetrics:
+    """The to-surface metrics of one stored trial of a part with filler; SI units.
+
+    Attributes
+    ----------
+    duration : float
+        Time to finish, s: the trial's duration (the time limit if not ``finished``).
+    finished : bool
+        Whether the participant ended the trial (rather than its time running out).
+    residual_rms, over_sanded_area, over_sanded_share, max_over_sanding : float
+        As :class:`~teleosand.sim.residual.ResidualMetrics`: m, m^2, 0 to 1, m.
+    """
+
+    trial_id: int
+    participant: int
+    simulated: bool
+    position: int
+    part: str
+    method: str
+    duration: float
+    finished: bool
+    residual_rms: float
+    over_sanded_area: float
+    over_sanded_share: float
+    max_over_sanding: float
+
+    @property
+    def condition(self) -> str:
+        """``part / method``."""
+        return f"{self.part} / {METHOD_LABELS[self.method]}"
+
+
+def trial_excess(settings: Mapping[str, Any], depth: DepthMap) -> tuple[ExcessMap, float] | None:
+    """The excess map of a trial's part on its depth map's grid, and its tolerance (m); None
+    if the part had no filler.
+
+    Parameters
+    ----------
+    settings : mapping
+        The trial's stored settings (its ``part`` record holds ``filler`` and ``tolerance``).
+    depth : DepthMap
+        The trial's depth map, whose grid the excess is rebuilt on.
+
+    Raises
+    ------
+    FieldError
+        If the rebuilt grid is not the depth map's.
+    """
+    part = settings["part"]
+    if not part.get("filler"):
+        return None
+    patches = [patch_from_table(p) for p in part["filler"]]
+    excess = filled_excess(float(part["length"]), float(part["width"]), patches, depth.spacing)
+    if excess.shape != depth.depth.shape or not (
+        np.allclose(excess.x, depth.x, atol=1e-9) and np.allclose(excess.y, depth.y, atol=1e-9)
+    ):
+        raise FieldError(
+            "settings.part", f"a grid of {excess.shape}", f"the depth map's {depth.depth.shape}"
+        )
+    return excess, float(part["tolerance"])
+
+
+def surface_metrics(
+    depth: DepthMap,
+    excess: ExcessMap,
+    tolerance: float,
+    travel: tuple[float, float],
+    pad_radius: float,
+) -> ResidualMetrics:
+    """The residual excess and the over-sanding of a depth map against the excess (SI).
+
+    Parameters
+    ----------
+    depth : DepthMap
+        The removal, on the excess map's grid.
+    excess : ExcessMap
+    tolerance : float
+        Removal allowed below the nominal surface, m.
+    travel : (float, float)
+        The ends of the pad centre's travel along x (at y = 0), m: the band within
+        ``pad_radius`` (m) of it is the swept band (:func:`teleosand.sim.residual.swept_band`).
+    pad_radius : float
+
+    Examples
+    --------
+    >>> from teleosand.parts import ExcessMap
+    >>> x0, h = -0.01, 1e-3
+    >>> e = ExcessMap(x0 + h * np.arange(21), x0 + h * np.arange(21), np.full((21, 21), 5e-6))
+    >>> m = surface_metrics(DepthMap(np.full((21, 21), 4e-6), x0, x0, h), e, 1e-6,
+    ...                     (-0.002, 0.002), 0.005)
+    >>> round(m.residual_rms * 1e6, 6), m.over_sanded_area  # 1 um left everywhere
+    (1.0, 0.0)
+    """
+    band = swept_band(depth.x, depth.y, travel, pad_radius)
+    return residual_metrics(excess, depth.depth, tolerance=tolerance, band=band)
+
+
+def surface_trial_metrics(
+    storage: Storage, *, include_simulated: bool = True
+) -> list[SurfaceTrialMetrics]:
+    """The to-surface metrics of every stored trial of a part with filler (practice
+    excluded), by participant and position."""
+    people = {p.id: p for p in storage.participants()}
+    out = []
+    for t in storage.trials():
+        p = people[t.participant_id]
+        if t.kind != "trial" or (p.simulated and not include_simulated):
+            continue
+        depth = storage.depth_map(t.id)
+        found = trial_excess(t.settings, depth)
+        if found is None:
+            continue
+        excess, tolerance = found
+        travel = t.settings["travel"]
+        m = surface_metrics(
+            depth,
+            excess,
+            tolerance,
+            (float(travel[0]), float(travel[1])),
+            float(t.settings["sander"]["pad_radius"]),
+        )
+        out.append(
+            SurfaceTrialMetrics(
+                t.id,
+                p.number,
+                p.simulated,
+                t.position,
+                t.part,
+                t.method,
+                t.duration,
+                t.end_reason == "finished",
+                m.residual_rms,
+                m.over_sanded_area,
+                m.over_sanded_share,
+                m.max_over_sanding,
+            )
+        )
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class SurfaceSummary:
+    """One condition's to-surface metrics over its trials, in the units of
+    :data:`SURFACE_METRICS` (s, um, mm^2).
+
+    Attributes
+    ----------
+    part, method : str
+    n : int
+        Trials.
+    finished : int
+        Trials the participant finished before the time limit.
+    mean, sd : dict of str to float
+        Per metric of :data:`SURFACE_METRICS`, the mean and the sample standard deviation
+        (NaN for a single trial).
+    """
+
+    part: str
+    method: str
+    n: int
+    finished: int
+    mean: dict[str, float]
+    sd: dict[str, float]
+
+    @property
+    def condition(self) -> str:
+        """``part / method``."""
+        return f"{self.part} / {METHOD_LABELS.get(self.method, self.method)}"
+
+
+def surface_summaries(metrics: list[SurfaceTrialMetrics]) -> list[SurfaceSummary]:
+    """Each condition's (part, method) mean and spread of :data:`SURFACE_METRICS`.
+
+    Conditions are sorted by part, then force, depth, surface.
+    """
+    order = {m: k for k, m in enumerate(METHOD_LABELS)}
+    groups: dict[tuple[str, str], list[SurfaceTrialMetrics]] = defaultdict(list)
+    for m in metrics:
+        groups[(m.part, m.method)].append(m)
+    out = []
+    for part, method in sorted(groups, key=lambda k: (k[0], order[k[1]])):
+        rows = groups[(part, method)]
+        mean, sd = {}, {}
+        for key, scale in _SURFACE_SCALE.items():
+            v = np.array([getattr(r, key) for r in rows], dtype=np.float64) * scale
+            mean[key] = float(v.mean())
+            sd[key] = float(v.std(ddof=1)) if v.size > 1 else math.nan
+        finished = sum(r.finished for r in rows)
+        out.append(SurfaceSummary(part, method, len(rows), finished, mean, sd))
     return out

@@ -5,7 +5,11 @@ strokes the sander from end to end with the stick (or moves the pointer there), 
 little short of the ends, pauses now and then with the trigger held (the case the stationary
 detector exists for, sec. 5.2), holds the trigger at a personal level with slow noise, and
 stops when the centre section looks done - its mean depth past the operator's own judgement
-of the goal depth - or when time runs out. Its questionnaire answers follow its own results (a
+of the goal depth - or when time runs out. On a part with filler it stops instead when
+the filler it can see looks done: when no more than its own share of the filler's area
+(:attr:`ScriptedOperator.finish_share`) still stands more than :data:`VISIBLE_EXCESS` proud
+of the surface in what the station shows as remaining (:func:`filler_left`), in every
+method, the to-surface one included. Its questionnaire answers follow its own results (a
 lower RMS variation in test A makes it agree that A was better) plus noise. Both judgements
 use the numbers the analysis reports of the trial (:func:`~teleosand.experiments.analysis.
 depth_metrics` of the depth map as it will be stored).
@@ -32,8 +36,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import SessionError
+from ..sim.residual import swept_band
 from ..teleop.station import SandingStation
 from .analysis import centre_section, depth_metrics
 from .protocol import Protocol
@@ -41,11 +47,37 @@ from .session import ParticipantSession, QuestionnaireStep, SlideStep, TrialStep
 from .storage import Storage
 
 __all__ = [
+    "VISIBLE_EXCESS",
     "ScriptedOperator",
+    "filler_cells",
+    "filler_left",
     "run_simulated_participant",
     "run_simulated_participants",
     "trial_so_far",
 ]
+
+
+#: Filler thinner than this (m) looks gone to a scripted participant.
+VISIBLE_EXCESS = 1e-6
+
+
+def filler_cells(station: SandingStation) -> NDArray[np.bool_]:
+    """The cells a scripted participant watches on a part with filler: those of the band
+    the pad sweeps (:func:`~teleosand.sim.residual.swept_band`) where the excess was > 0."""
+    excess = station.excess
+    if excess is None:
+        raise SessionError("request", "filler", "made on a part with filler")
+    band = swept_band(station.x, station.y, station.travel, station.sander.pad_radius)
+    return np.asarray(band & (np.nan_to_num(excess.thickness) > 0.0))
+
+
+def filler_left(station: SandingStation, cells: NDArray[np.bool_]) -> float:
+    """The share (0 to 1) of ``cells`` (:func:`filler_cells`) where the station's remaining
+    excess is still more than :data:`VISIBLE_EXCESS` proud of the surface."""
+    remaining = station.remaining
+    if remaining is None or not cells.any():
+        raise SessionError("request", "filler", "made on a part with filler")
+    return float(np.mean(remaining[cells] > VISIBLE_EXCESS))
 
 
 def trial_so_far(session: ParticipantSession) -> dict[str, float]:
@@ -86,6 +118,10 @@ class ScriptedOperator:
     judgement : float
         Stops when the window's mean depth reaches this multiple of the goal depth.
     seed : int
+    finish_share : float, optional
+        On a part with filler, stops when at most this share (0 to 1) of the filler's area
+        still shows (:func:`filler_left`); None: drawn between 0.05 and 0.25 from the
+        operator's own ``seed`` (so that drawing operators with :meth:`random` is unchanged).
     """
 
     device: str = "gamepad"
@@ -97,6 +133,7 @@ class ScriptedOperator:
     pause: tuple[float, float] = (0.3, 1.0)
     judgement: float = 1.0
     seed: int = 0
+    finish_share: float | None = None
     _rng: np.random.Generator = field(init=False, repr=False)
     _direction: float = field(init=False, default=1.0)
     _pause_until: float = field(init=False, default=-1.0)
@@ -104,6 +141,10 @@ class ScriptedOperator:
 
     def __post_init__(self) -> None:
         self._rng = np.random.default_rng(self.seed)
+        if self.finish_share is None:
+            self.finish_share = float(np.random.default_rng([self.seed, 1]).uniform(0.05, 0.25))
+        elif not 0.0 <= self.finish_share <= 1.0:
+            raise SessionError("finish_share", self.finish_share, "a share from 0 to 1")
 
     @classmethod
     def random(cls, rng: np.random.Generator, device: str | None = None) -> ScriptedOperator:
@@ -130,6 +171,11 @@ class ScriptedOperator:
         depth (``metrics["mean_centre"]``, m, of :func:`trial_so_far`) at its judgement of
         the goal depth (m)."""
         return metrics["mean_centre"] >= self.judgement * goal_depth
+
+    def filler_done(self, left: float) -> bool:
+        """Whether a part with filler looks finished to this operator: at most its
+        ``finish_share`` of the filler's area ``left`` (0 to 1, :func:`filler_left`)."""
+        return left <= float(self.finish_share or 0.0)
 
     def act(self, station: SandingStation) -> tuple[float | None, float | None, float]:
         """The device's ``(stick, target_x, trigger)`` for the next frame."""
@@ -187,11 +233,18 @@ def run_simulated_participant(
             station = session.station
             assert station is not None
             operator.reset()
-            goal = protocol.parts[step.condition.part].goal_depth
+            spec = protocol.parts[step.condition.part]
+            cells = filler_cells(station) if spec.has_filler else None
             while not session.trial_over:
                 session.set_input(*operator.act(station))
                 session.tick()
-                if protocol.allow_early_finish and operator.done(trial_so_far(session), goal):
+                if not protocol.allow_early_finish:
+                    continue
+                if cells is not None:
+                    done = operator.filler_done(filler_left(station, cells))
+                else:
+                    done = operator.done(trial_so_far(session), spec.goal_depth)
+                if done:
                     session.finish()
             if step.kind == "trial":
                 rms[step.position] = trial_so_far(session)["rms_centre"]

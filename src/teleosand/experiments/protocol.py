@@ -11,7 +11,12 @@ table is a part table of :mod:`teleosand.files.part` (``kind = "flat"``, ``"cons
 ``"variable"`` or ``"scan"``, as in a scenario, a scan's file relative to the protocol's)
 plus the trigger's scale and the colours' depths (``max_force``, ``max_depth``,
 ``goal_depth``, ``oversanded_depth``) and, optionally, the ``title`` the participant reads
-(``"Flat part"``; by default the kind's name, :data:`PART_TITLES`). What the trial page
+(``"Flat part"``; by default the kind's name, :data:`PART_TITLES`). A part may carry filler
+above its nominal surface (``[[parts.NAME.filler]]`` patches, :mod:`teleosand.files.filler`)
+and then needs a ``tolerance`` (``"3um"``: how far below the nominal surface the sanding may
+go); its trials may use a third method, ``"surface"`` (the controller's to-surface mode:
+the depth under the pad from what remains of the filler), beside ``"force"`` and
+``"depth"``. What the trial page
 shows is set by ``view`` (:data:`VIEWS`: ``"window"``, the removal shown only in the
 framed centre section as in ch. 7, Fig. 7.2; ``"whole-part"``, over the whole part as in
 ch. 5, Fig. 5.1), ``noise`` (a simulated sander's sound) and ``swarf`` (dust that obscures the
@@ -22,9 +27,10 @@ a file's coefficient and tool are part of the protocol's record. Unknown keys an
 values raise :class:`FieldError` naming the field (``parts.flat.length``,
 ``conditions[2].method``) and the file.
 
-Two protocols ship in ``teleosand/experiments/protocols/``: ``ch7-virtual`` (the default:
-flat and variable-curvature parts, ch. 7's limits) and ``ch5-virtual`` (one flat part,
-over-sanding shown or hidden, the whole part shown, ch. 5's limits).
+Three protocols ship in ``teleosand/experiments/protocols/``: ``ch7-virtual`` (the default:
+flat and variable-curvature parts, ch. 7's limits), ``ch5-virtual`` (one flat part,
+over-sanding shown or hidden, the whole part shown, ch. 5's limits) and ``surface-virtual``
+(filler on a flat and a curved part, sanded to the surface by each of the three methods).
 
 Examples
 --------
@@ -53,10 +59,12 @@ from typing import Any, Literal
 
 from ..control import PROFILES, Mode, OperatorProfile, TriggerScale
 from ..errors import FieldError, InvalidParameterError
+from ..files.filler import filler_table, read_filler
 from ..files.part import part_kind, part_table, read_part
 from ..files.presets import Preset, is_preset_file, load_preset, read_preset, tool_table
 from ..files.reader import Fields, read_toml
-from ..parts import Part
+from ..parts import ExcessMap, Part
+from ..parts.filler import Patch, filled_excess
 from ..removal import Preston, Sander
 
 __all__ = [
@@ -80,9 +88,13 @@ __all__ = [
     "williams_square",
 ]
 
-Method = Literal["force", "depth"]
+Method = Literal["force", "depth", "surface"]
 #: How the methods are named in labels, tables and figures.
-METHOD_LABELS: dict[str, str] = {"force": "constant force", "depth": "depth control"}
+METHOD_LABELS: dict[str, str] = {
+    "force": "constant force",
+    "depth": "depth control",
+    "surface": "to surface",
+}
 #: What a participant reads for a part of each kind, unless its table sets ``title``.
 PART_TITLES: dict[str, str] = {
     "flat": "Flat part",
@@ -94,7 +106,7 @@ PART_TITLES: dict[str, str] = {
 #: only, thesis ch. 7; ``whole-part``: everywhere, ch. 5).
 VIEWS = ("window", "whole-part")
 View = Literal["window", "whole-part"]
-_MODES: dict[str, Mode] = {"force": Mode.FORCE, "depth": Mode.DEPTH}
+_MODES: dict[str, Mode] = {"force": Mode.FORCE, "depth": Mode.DEPTH, "surface": Mode.SURFACE}
 _HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
 _ID = re.compile(r"^[a-z0-9][a-z0-9_-]{0,39}$")
 
@@ -137,6 +149,11 @@ class PartSpec:
     title : str
         What the participant reads for the part (the table's ``title``); empty: the kind's
         name in :data:`PART_TITLES` (:attr:`display_name`).
+    filler : tuple of Dome, Strip or Cluster
+        Filler above the nominal surface (the table's ``[[filler]]`` patches); empty: none.
+    tolerance : float
+        How far below the nominal surface the sanding may go, m (the table's ``tolerance``;
+        given with filler, 0 without).
     """
 
     name: str
@@ -147,6 +164,33 @@ class PartSpec:
     oversanded_depth: float
     max_overhang: float = 0.0
     title: str = ""
+    filler: tuple[Patch, ...] = ()
+    tolerance: float = 0.0
+
+    @property
+    def has_filler(self) -> bool:
+        """Whether the part carries filler."""
+        return bool(self.filler)
+
+    def excess(self, grid: float) -> ExcessMap | None:
+        """The filler's excess map on a station's grid of spacing ``grid`` (m), None if the
+        part has no filler.
+
+        The grid is the station's own (:func:`~teleosand.sim.grid_axis` along x and y), so
+        the map lines up with the depth map cell for cell.
+
+        Examples
+        --------
+        >>> spec = load_builtin_protocol("surface-virtual").parts["flat"]
+        >>> e = spec.excess(1e-3)
+        >>> e.shape, round(float(e.thickness.max()) * 1e6)  # um
+        ((61, 251), 30)
+        """
+        if not self.filler:
+            return None
+        return filled_excess(
+            self.length, self.width, self.filler, grid, source=f"filler of part {self.name!r}"
+        )
 
     @property
     def display_name(self) -> str:
@@ -189,6 +233,8 @@ class PartSpec:
             # only where set, so that the records of parts without it keep their fingerprint
             **({"max_overhang": self.max_overhang} if self.max_overhang else {}),
             **({"title": self.title} if self.title else {}),
+            **({"filler": [filler_table(p) for p in self.filler]} if self.filler else {}),
+            **({"tolerance": self.tolerance} if self.filler else {}),
         }
 
 
@@ -462,8 +508,16 @@ def _part(name: str, r: Fields, pad_radius: float, base: Path | None) -> PartSpe
         oversanded_depth=_positive(r, "oversanded_depth", "m"),
         max_overhang=r.number("max_overhang", 0.0, low=0.0),
         title=r.text("title", "").strip(),
+        filler=read_filler(r),
+        tolerance=r.quantity("tolerance", "m", low=0.0) if r.has("tolerance") else 0.0,
     )
     r.finish()
+    if spec.filler and not r.has("tolerance"):
+        raise r.error("tolerance", None, "a depth below the surface never to cross, '3um'")
+    if r.has("tolerance") and not spec.filler:
+        raise r.error(
+            "tolerance", r.raw("tolerance"), "given only with filler ([[parts.NAME.filler]])"
+        )
     if r.has("title") and not 0 < len(spec.title) <= 60:
         raise r.error("title", r.raw("title"), "a name of 1 to 60 characters")
     if spec.max_overhang >= 1.0:
@@ -489,6 +543,13 @@ def _condition(r: Fields, parts: Mapping[str, PartSpec]) -> Condition:
     if part not in parts:
         raise r.error("part", part, f"one of the parts: {', '.join(parts)}")
     method = r.text("method", choices=tuple(_MODES))
+    if method == "surface" and not parts[part].filler:
+        raise r.error(
+            "method",
+            method,
+            f"'force' or 'depth' on part {part!r}: 'surface' sands filler to the surface, "
+            "and the part has none ([[parts.NAME.filler]])",
+        )
     c = Condition(part, method, r.flag("show_oversanded", True))  # type: ignore[arg-type]
     r.finish()
     return c
@@ -606,12 +667,16 @@ def _check_comparisons(protocol: Protocol, r: Fields) -> None:
     for c in protocol.conditions:
         seen.setdefault(c.comparison, []).append(c.method)
     for name, methods in seen.items():
-        if sorted(methods) != ["depth", "force"]:
+        if sorted(m for m in methods if m != "surface") != ["depth", "force"]:
             raise r.error(
                 "conditions",
                 f"{name}: {', '.join(methods)}",
                 "pairs: each part (and display) once with 'force' and once with 'depth', "
                 "so that test A and test B compare the methods",
+            )
+        if methods.count("surface") > 1:
+            raise r.error(
+                "conditions", f"{name}: {', '.join(methods)}", "'surface' at most once a part"
             )
 
 

@@ -9,7 +9,10 @@
   comparison, normalised so that test A is depth control (Figs 5.5, 6.5-6.7, 7.5-7.7);
 - ``profiles.png``: the mean centreline depth of each condition;
 - ``report.html`` (the figures, the tables, the paired tests, the comments) and
-  ``results.json`` (the same numbers).
+  ``results.json`` (the same numbers); with trials on parts with filler, a table per
+  condition of the time to finish, the residual excess RMS and the over-sanded area
+  (:func:`~teleosand.experiments.analysis.surface_summaries`), under ``"surface"`` in the
+  JSON (absent otherwise).
 
 matplotlib's object interface only (no pyplot, no global backend), as in
 :mod:`teleosand.sim.plots`.
@@ -31,11 +34,15 @@ import numpy as np
 from ..extras import optional_imports
 from .analysis import (
     METRICS,
+    SURFACE_METRICS,
     LikertSummary,
     PairedTest,
+    SurfaceSummary,
     TrialMetrics,
     likert_summaries,
     paired_tests,
+    surface_summaries,
+    surface_trial_metrics,
     trial_metrics,
 )
 from .protocol import METHOD_LABELS
@@ -272,11 +279,41 @@ def write_report(storage: Storage, folder: str | Path, *, include_simulated: boo
         ],
         "figures": {k: v.name for k, v in figures.items()},
     }
+    surface = surface_trial_metrics(storage, include_simulated=include_simulated)
+    summaries = surface_summaries(surface)
+    if surface:  # only then, so that the results of experiments without filler are unchanged
+        payload["surface"] = {
+            "units": {k: unit for k, (_, unit) in SURFACE_METRICS.items()},
+            "trials": [dataclasses.asdict(m) | {"condition": m.condition} for m in surface],
+            "conditions": [dataclasses.asdict(c) | {"condition": c.condition} for c in summaries],
+        }
     json_path = out / "results.json"
     json_path.write_text(json.dumps(_clean(payload), indent=2, allow_nan=False) + "\n", "utf-8")
     html_path = out / "report.html"
-    html_path.write_text(_html(storage, payload, metrics, tests, likert, figures), "utf-8")
+    html_path.write_text(
+        _html(storage, payload, metrics, tests, likert, figures, summaries), "utf-8"
+    )
     return Report(out, figures, html_path, json_path, metrics, tests, likert)
+
+
+def _surface_html(summaries: list[SurfaceSummary]) -> str:
+    head = ["condition", "n", "finished"]
+    head += [f"{title} ({unit})" for title, unit in SURFACE_METRICS.values()]
+    digits = {"duration": 1, "residual_rms": 2, "over_sanded_area": 0}
+    rows = []
+    for c in summaries:
+        cells = [c.condition, str(c.n), str(c.finished)]
+        for key in SURFACE_METRICS:
+            m, sd = c.mean[key], c.sd[key]
+            cells.append(f"{_fmt(m, 1.0, digits[key])} ± {_fmt(sd, 1.0, digits[key])}")
+        rows.append(cells)
+    return (
+        "<h2>Sanding to the surface per condition</h2>"
+        "<p class='note'>Parts with filler; mean ± standard deviation over trials. Residual "
+        "excess: RMS of the filler left over the filled cells of the band the pad swept; "
+        "over-sanded: removal deeper than the excess plus the part's tolerance; time to "
+        "finish: the trial's length (its limit if not finished).</p>" + _table(head, rows)
+    )
 
 
 def _clean(x: Any) -> Any:
@@ -304,6 +341,7 @@ def _html(
     tests: list[PairedTest],
     likert: list[LikertSummary],
     figures: dict[str, Path],
+    surface: list[SurfaceSummary] | None = None,
 ) -> str:
     esc = html.escape
     parts = [
@@ -338,6 +376,8 @@ def _html(
     for name in ("rms-centre", "rms-whole", "minmax-centre", "profiles"):
         if name in figures:
             parts.append(f"<img src='{esc(figures[name].name)}' alt='{esc(name)}'>")
+    if surface:
+        parts.append(_surface_html(surface))
     parts.append("<h2>Paired tests: depth control against constant force</h2>")
     parts.append(
         "<p class='note'>Wilcoxon signed-rank, two-sided, on each participant's two tests of "

@@ -70,9 +70,16 @@ _MAX_COMMENT = 10_000  # characters
 
 def station_for(protocol: Protocol, condition: Condition) -> SandingStation:
     """A fresh station for a trial of ``condition``: its part, mode and trigger scale, the
-    protocol's sander, operator profile, frame rate and grid."""
+    protocol's sander, operator profile, frame rate and grid; on a part with filler its
+    excess map on the station's grid and the tolerance (the to-surface mode's target, and
+    what the page shows of the filler in every mode)."""
     p = protocol
     spec = p.parts[condition.part]
+    excess = spec.excess(p.grid)
+    # only with filler, so that a station of a part without it is built as it always was
+    surface: dict[str, Any] = (
+        {} if excess is None else {"excess": excess, "tolerance": spec.tolerance}
+    )
     return SandingStation(
         spec.build(),
         sander=p.sander,
@@ -85,6 +92,7 @@ def station_for(protocol: Protocol, condition: Condition) -> SandingStation:
         input_timeout=p.input_timeout,
         band=p.window_band,
         max_overhang=spec.max_overhang,
+        **surface,
     )
 
 

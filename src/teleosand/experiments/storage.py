@@ -168,7 +168,7 @@ CREATE TABLE IF NOT EXISTS trials (
     position INTEGER NOT NULL,
     condition_index INTEGER,
     part TEXT NOT NULL,
-    method TEXT NOT NULL CHECK (method IN ('force', 'depth')),
+    method TEXT NOT NULL CHECK (method IN ('force', 'depth', 'surface')),
     show_oversanded INTEGER NOT NULL,
     comparison TEXT NOT NULL,
     settings TEXT NOT NULL,
