@@ -14,8 +14,8 @@ These participants are scripted: their numbers test the method, not people.
 Run from the repository root (matplotlib is in the [plots] extra; about 3 minutes with the
 defaults on a quiet 2-core machine)::
 
-    .venv/bin/python scripts/surface_study.py [--participants 3] [--seed 0]
-        [--out docs/img] [--db FILE] [--grid 0.5mm] [--spacing 5mm]
+    .venv/bin/python scripts/surface_study.py [--participants 6] [--seed 0]
+        [--out out/surface-study] [--figures docs/img] [--db FILE] [--grid 0.5mm] [--spacing 5mm]
 """
 
 from __future__ import annotations
@@ -42,10 +42,12 @@ from teleosand.study.surface import dwell_bound, plot_profiles, plot_study, stud
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     q = quantity_type
-    parser.add_argument("--participants", type=int, default=3, help="scripted participants")
+    parser.add_argument("--participants", type=int, default=6,
+                        help="scripted participants (6: one balanced block of orders)")  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="seed of their habits")
     parser.add_argument("--protocol", default="surface-virtual", help="built-in protocol")
-    parser.add_argument("--out", default="docs/img", help="folder of the table and figures")
+    parser.add_argument("--out", default="out/surface-study", help="folder of the table")
+    parser.add_argument("--figures", default="docs/img", help="folder of the figures")
     parser.add_argument("--db", default=None, help="SQLite file to keep (default: temporary)")
     parser.add_argument("--grid", type=q("m", "--grid", require_unit=True), default=None,
                         help="removal grid instead of the protocol's (0.5mm)")  # fmt: skip
@@ -90,7 +92,8 @@ def main() -> None:
 
     out = Path(args.out)
     write_table(rows, out / "surface_study.csv", out / "surface_study.md")
-    plot_study(rows, trials, out / "surface_study.png",
+    figures = Path(args.figures)
+    plot_study(rows, trials, figures / "surface_study.png",
                title=f"Sanding to the surface: {args.participants} scripted participants "
                "and the dwell-time bound")  # fmt: skip
     removals: dict[tuple[str, str], list[np.ndarray]] = {}
@@ -100,7 +103,7 @@ def main() -> None:
         removals[(b.part, "dwell")] = [b.removal]
     excesses = {b.part: b.plan.excess for b in bounds}
     plot_profiles(excesses, removals, {n: s.tolerance for n, s in filled.items()},
-                  out / "surface_study_profiles.png")  # fmt: skip
+                  figures / "surface_study_profiles.png")  # fmt: skip
     db.close()
 
     print((out / "surface_study.md").read_text("utf-8"), end="")
@@ -108,7 +111,7 @@ def main() -> None:
         used = int((b.plan.times > 0).sum())
         print(f"dwell bound, {b.part}: {used} of {b.plan.times.size} positions, "
               f"{b.plan.times.sum():.2f} s dwell + {b.plan.travel_time:.2f} s travel")  # fmt: skip
-    print(f"wrote {out}/surface_study.{{csv,md,png}}, surface_study_profiles.png "
+    print(f"wrote {out}/surface_study.{{csv,md}}, {figures}/surface_study{{,_profiles}}.png "
           f"in {time.perf_counter() - start:.0f} s", file=sys.stderr)  # fmt: skip
 
 

@@ -150,7 +150,7 @@ def test_a_reduced_study_runs_end_to_end(tmp_path: Path) -> None:
     out = tmp_path / "study"
     run = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "surface_study.py"), "--participants", "1",
-         "--grid", "1mm", "--trial-duration", "15s", "--out", str(out)],
+         "--grid", "1mm", "--trial-duration", "15s", "--out", str(out), "--figures", str(out)],
         capture_output=True, text=True, cwd=ROOT, timeout=600, check=False,
     )  # fmt: skip
     assert run.returncode == 0, run.stderr

@@ -330,7 +330,7 @@ def plot_study(
             {"residual_rms": t.residual_rms, "over_sanded_area": t.over_sanded_area,
              "time": t.duration}
         )  # fmt: skip
-    fig = figure.Figure(figsize=(10.0, 3.6), layout="constrained")
+    fig = figure.Figure(figsize=(10.0, 3.9), layout="constrained")
     axes = fig.subplots(1, 3)
     width = 0.8 / max(len(methods), 1)
     for ax, key in zip(axes, ("residual_rms", "over_sanded_area", "time"), strict=True):
@@ -352,7 +352,9 @@ def plot_study(
         ax.set_ylabel(unit)
         ax.set_ylim(bottom=0.0)
         ax.set_title(name, fontsize=9)
-    axes[0].legend(fontsize=7, frameon=False, loc="upper left")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(methods), fontsize=8,
+               frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title, fontsize=10)
     out = Path(path)
@@ -399,12 +401,12 @@ def plot_profiles(
             if not maps:
                 continue
             mean = np.mean([np.asarray(m)[row] for m in maps], axis=0) * 1e6
-            ax.plot(x, mean, color=_COLOURS[method], lw=1.2,
-                    label=f"{METHODS[method]} (n = {len(maps)})")  # fmt: skip
+            ax.plot(x, mean, color=_COLOURS[method], lw=1.2, label=METHODS[method])
         ax.set_ylabel("um")
         ax.set_ylim(bottom=0.0)
         ax.set_title(f"{part}: removal along the centreline (mean of trials)", fontsize=9)
-        ax.legend(fontsize=7, frameon=False, ncol=3, loc="upper left")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
     axes[-1].set_xlabel("x (mm)")
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
