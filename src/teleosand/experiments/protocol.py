@@ -513,7 +513,12 @@ def _part(name: str, r: Fields, pad_radius: float, base: Path | None) -> PartSpe
     )
     r.finish()
     if spec.filler and not r.has("tolerance"):
-        raise r.error("tolerance", None, "a depth below the surface never to cross, '3um'")
+        raise r.error(
+            "tolerance",
+            None,
+            "given with filler (the field is missing): how far below the "
+            "surface the sanding may go, '3um'",
+        )
     if r.has("tolerance") and not spec.filler:
         raise r.error(
             "tolerance", r.raw("tolerance"), "given only with filler ([[parts.NAME.filler]])"
