@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from teleosand.control import Mode
+from teleosand.control import Mode, TriggerScale
 from teleosand.errors import FieldError
 from teleosand.experiments.analysis import (
     surface_summaries,
@@ -38,7 +38,11 @@ from teleosand.experiments.protocol import (
 from teleosand.experiments.report import write_report
 from teleosand.experiments.session import station_for
 from teleosand.experiments.storage import DepthMap, Storage
+from teleosand.parts import FlatPart
 from teleosand.parts.filler import Cluster, Dome, Strip, filled_excess
+from teleosand.sim.residual import residual_metrics, swept_band
+from teleosand.teleop.operators import DeviceInput
+from teleosand.teleop.station import SandingStation
 
 
 def _data(name: str = "surface-virtual") -> dict[str, Any]:
@@ -285,3 +289,36 @@ def test_the_report_tabulates_the_surface_conditions(sanded: Path, tmp_path: Pat
     page = report.html.read_text("utf-8")
     assert "Sanding to the surface per condition" in page
     assert "curved / to surface" in page
+
+
+def _stroke(st: Any, seconds: float) -> None:
+    op = ScriptedOperator(trigger=1.0, trigger_noise=0.0, pause_chance=0.0, finish_share=0.0)
+    for _ in range(round(seconds * st.dt**-1)):
+        st.step(DeviceInput(*op.act(st), st.t))
+
+
+def test_to_surface_takes_down_filler_wider_than_the_pad_and_stalls_on_narrower() -> None:
+    # What the study's docs say of the to-surface target: it stops where the pad always
+    # covers a patch's rim (every patch within the swept band), and works where it does not.
+    p = _quick()
+    wide = FlatPart(0.25, 0.12)
+    e = filled_excess(0.25, 0.12, [Strip(0.0, 0.0, length=0.16, width=0.11, height=20e-6)], 1e-3)
+    left = {}
+    for mode in (Mode.SURFACE, Mode.FORCE):
+        st = SandingStation(
+            wide, sander=p.sander, preston=p.preston, mode=mode, targets=TriggerScale(7e-6, 18.5),
+            profile=p.operator, grid=1e-3, excess=e, tolerance=3e-6,
+        )  # fmt: skip
+        _stroke(st, 12.0)
+        band = swept_band(st.x, st.y, st.travel, p.sander.pad_radius)
+        left[mode] = residual_metrics(e, st.depth, tolerance=3e-6, band=band)
+    assert left[Mode.SURFACE].residual_rms < 1.5e-6
+    assert left[Mode.SURFACE].over_sanded_area == 0.0
+    assert left[Mode.FORCE].over_sanded_area > 0.5 * left[Mode.FORCE].band_area
+    narrow = station_for(p, Condition("flat", "surface"))
+    cells = filler_cells(narrow)
+    _stroke(narrow, 8.0)
+    after_8 = filler_left(narrow, cells)
+    _stroke(narrow, 8.0)
+    assert after_8 > 0.5
+    assert filler_left(narrow, cells) == pytest.approx(after_8, abs=0.02)
