@@ -11,7 +11,7 @@ surface, and the time to finish. The table goes to CSV and Markdown, the figures
 
 These participants are scripted: their numbers test the method, not people.
 
-Run from the repository root (matplotlib is in the [plots] extra; about 3 minutes with the
+Run from the repository root (matplotlib is in the [plots] extra; about 2 minutes with the
 defaults on a quiet 2-core machine)::
 
     .venv/bin/python scripts/surface_study.py [--participants 6] [--seed 0]
