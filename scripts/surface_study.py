@@ -12,7 +12,7 @@ surface, and the time to finish. The table goes to CSV and Markdown, the figures
 These participants are scripted: their numbers test the method, not people.
 
 Run from the repository root (matplotlib is in the [plots] extra; about 2 minutes with the
-defaults on a quiet 2-core machine)::
+defaults on these loaded 2-core machines)::
 
     .venv/bin/python scripts/surface_study.py [--participants 6] [--seed 0]
         [--out out/surface-study] [--figures docs/img] [--db FILE] [--grid 0.5mm] [--spacing 5mm]
