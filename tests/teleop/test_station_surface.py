@@ -8,7 +8,7 @@ import pytest
 
 from teleosand.control import PROFILES, CommandReason, Mode, TriggerScale
 from teleosand.errors import FieldError
-from teleosand.parts import FlatPart
+from teleosand.parts import ConstantCurvaturePart, FlatPart, Part
 from teleosand.parts.filler import Dome, Strip, filled_excess
 from teleosand.removal import Preston, Sander
 from teleosand.teleop.operators import DeviceInput
@@ -23,9 +23,9 @@ PATCHES = [Dome(-0.05, 0.0, radius=0.06, height=20e-6), Strip(0.06, 0.0, length=
            width=0.06, height=10e-6)]  # fmt: skip
 
 
-def _station(mode: Mode, **kw: object) -> SandingStation:
+def _station(mode: Mode, part: Part = PART, **kw: object) -> SandingStation:
     return SandingStation(
-        PART, sander=PAD, preston=KP, mode=mode, targets=TriggerScale(7e-6, 18.5),
+        part, sander=PAD, preston=KP, mode=mode, targets=TriggerScale(7e-6, 18.5),
         profile=PROFILES["ch7"], grid=GRID, **kw,  # type: ignore[arg-type]
     )  # fmt: skip
 
@@ -41,24 +41,26 @@ def _strokes(st: SandingStation, seconds: float) -> list[str]:
     return reasons
 
 
-def test_the_station_sands_the_filler_and_stops_at_the_surface() -> None:
+@pytest.mark.parametrize(
+    "part", [PART, ConstantCurvaturePart(0.3, 0.06, kx=2.0, ky=1.33)], ids=["flat", "curved"]
+)
+def test_the_station_sands_the_filler_and_stops_at_the_surface(part: Part) -> None:
     excess = filled_excess(PART.length, PART.width, PATCHES, GRID)
-    st = _station(Mode.SURFACE, excess=excess, tolerance=TOL)
+    st = _station(Mode.SURFACE, part, excess=excess, tolerance=TOL)
     reasons = _strokes(st, 40.0)
     assert CommandReason.TO_SURFACE.value in reasons
     assert CommandReason.SURFACE_REACHED.value in reasons
     remaining = st.remaining
     assert remaining is not None
-    swept = st.depth > 0.0
-    # The part as the station sanded it (the path sampled at the grid spacing) and as the
-    # controller tracked it from its commands at its 60 Hz ticks (3 mm apart at 0.18 m/s)
-    # agree to the ripple of those ticks, a few % of the filler ...
+    # The part as the station sanded it (each frame's path sampled at the grid spacing, the
+    # force between two commands linear) and as the controller tracked it from its commands
+    # at its 60 Hz ticks, 3 mm apart at 0.18 m/s, split into cell-long steps: the same ...
     estimate = st.controller.remaining()
-    ripple = np.abs(estimate - remaining)[swept].max()
-    assert 0.0 < ripple < 0.05 * excess.thickness.max()
-    # ... the filler came down, and the part stayed above the tolerance, within that ripple
-    assert remaining[swept].max() < 0.6 * excess.thickness.max()
-    assert remaining.min() >= -TOL - ripple
+    assert np.abs(estimate - remaining).max() <= 1e-9 * st.depth.max()
+    # ... so the filler came down and the part itself never went below the tolerance
+    centre = np.abs(st.y) <= 5e-3  # a curved part's contact is narrower than the pad
+    assert remaining[centre].max() < 0.5 * excess.thickness.max()
+    assert remaining.min() >= -TOL - 1e-12
 
 
 def test_depth_control_on_a_filled_part_shows_what_remains() -> None:

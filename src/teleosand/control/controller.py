@@ -226,7 +226,12 @@ class TeleopController:
         if c.surface is not None:
             assert self._sander is not None  # the configuration refused other tools
             m = c.surface.excess
-            self._tracker = RemovalTracker(m.x, m.y, self._sander, c.preston, self._speed_model)
+            # ticks further apart than a cell (a 60 Hz station at full speed: 3 mm) are split
+            # into cell-long steps, as the station's removal samples them
+            spacing = float(m.x[1] - m.x[0])
+            self._tracker = RemovalTracker(
+                m.x, m.y, self._sander, c.preston, self._speed_model, max_step=spacing
+            )
         self._demand: SurfaceDemand | None = None  # this tick's, for the guard
 
     @property

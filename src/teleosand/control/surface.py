@@ -83,6 +83,13 @@ class RemovalTracker:
     speed_model : SpeedModel, optional
         Mean abrasive speed; the thesis's ``OrbitSpeed()`` by default. A model that varies
         over the pad (``PadRotationSpeed``) is refused: the compiled kernel takes one speed.
+    max_step : float, optional
+        Split an interval over which the pad moved further than this (m) into equal steps no
+        longer, the contact interpolated linearly between the two ticks' (position, velocity,
+        force, curvatures, the ``k2`` direction, the speed scale): the trapezoidal rule over
+        the pad's path, as the virtual station samples its frames, where ticks far apart
+        leave a ripple of the step's length on a small contact. None (the default): the
+        ticks alone, the simulator's quadrature of the same samples.
 
     Notes
     -----
@@ -109,6 +116,7 @@ class RemovalTracker:
         sander: Sander,
         preston: Preston,
         speed_model: SpeedModel | None = None,
+        max_step: float | None = None,
     ) -> None:
         if not isinstance(sander, Sander):
             raise FieldError("sander", repr(sander), "a teleosand.removal.Sander")
@@ -123,8 +131,10 @@ class RemovalTracker:
         self.sander = sander
         self.preston = preston
         self.speed_model = model
+        self.max_step = None if max_step is None else positive("max_step", max_step, "m")
         self._depth = np.zeros((self.y.size, self.x.size))
-        self._last: tuple[float, ...] | None = None  # t, x, y, e2x, e2y, k1, k2, offset, coef
+        # t, x, y, e2x, e2y, k1, k2, offset, rate, then vx, vy, force, speed scale
+        self._last: tuple[float, ...] | None = None
         self._one = {n: np.empty(1) for n in ("cx", "cy", "e2x", "e2y", "k1", "k2", "d", "c")}
         self._half = np.full(1, sander.pad_radius)
         self._active = np.ones(1, dtype=np.bool_)
@@ -195,9 +205,7 @@ class RemovalTracker:
         """
         now = self._contact(t, x, y, vx, vy, force, k1, k2, heading, speed_scale)
         if self._last is not None:
-            half = 0.5 * (now[0] - self._last[0])
-            self._press(self._last, half)
-            self._press(now, half)
+            self._interval(self._last, now, self._depth)
         self._last = now
 
     def pending(
@@ -251,10 +259,9 @@ class RemovalTracker:
         scratch = self._scratch
         if scratch is None:
             scratch = self._scratch = np.zeros_like(self._depth)
-        half = 0.0 if self._last is None else 0.5 * (now[0] - self._last[0])
         if self._last is not None:
-            self._press(self._last, half, scratch)
-        self._press(now, half + held, scratch)
+            self._interval(self._last, now, scratch)
+        self._press(now, held, scratch)
         window = scratch[rows, cols].copy()
         scratch[rows, cols] = 0.0  # the kernel touches the pads' windows only: all clean again
         return rows, cols, window
@@ -298,12 +305,52 @@ class RemovalTracker:
         if scale != 1.0:
             abrasive *= scale
         rate = self.preston.coefficient * abrasive if f > 0.0 else 0.0
-        return (tt, px, py, e2x, e2y, c1, c2, float(offset[0]), rate)
+        return (tt, px, py, e2x, e2y, c1, c2, float(offset[0]), rate, ux, uy, f, scale)
+
+    def _interval(self, a: tuple[float, ...], b: tuple[float, ...], into: Array) -> None:
+        """Add the interval from contact ``a`` to contact ``b`` to ``into``: half at each, or
+        with ``max_step`` the trapezoidal rule over the interpolated path."""
+        dt = b[0] - a[0]
+        step = self.max_step
+        moved = math.hypot(b[1] - a[1], b[2] - a[2])
+        if step is None or moved <= step:
+            self._press(a, 0.5 * dt, into)
+            self._press(b, 0.5 * dt, into)
+            return
+        n = math.ceil(moved / step) + 1
+        s = np.linspace(0.0, 1.0, n)
+
+        def lerp(k: int) -> Array:
+            return np.asarray(a[k] + s * (b[k] - a[k]))
+
+        e2x, e2y = b[3], b[4]
+        if a[3] * e2x + a[4] * e2y < 0.0:  # an axis: the same one either way round
+            e2x, e2y = -e2x, -e2y
+        ex, ey = a[3] + s * (e2x - a[3]), a[4] + s * (e2y - a[4])
+        norm = np.hypot(ex, ey)
+        ex, ey = ex / norm, ey / norm
+        k1, k2, force = lerp(5), lerp(6), lerp(11)
+        offset, _ = _accumulate.contacts_for_forces(
+            force, k1, k2, self.sander.pad_radius, self.sander.stiffness
+        )
+        speed = np.hypot(lerp(9), lerp(10))
+        mean = np.broadcast_to(
+            np.asarray(self.speed_model.mean_speed(self.sander, speed), dtype=np.float64), (n,)
+        )
+        rate = np.where(force > 0.0, self.preston.coefficient * mean * lerp(12), 0.0)
+        weight = np.full(n, dt / (n - 1))
+        weight[0] = weight[-1] = 0.5 * dt / (n - 1)
+        half = np.full(n, self.sander.pad_radius)
+        _accumulate.accumulate(
+            into, self.x, self.y, self.spacing, lerp(1), lerp(2), np.ascontiguousarray(ex),
+            np.ascontiguousarray(ey), k1, k2, offset, rate * weight, half, half,
+            np.ones(n, dtype=np.bool_), self.sander.pad_radius**2, self.sander.stiffness, 0, n,
+        )  # fmt: skip
 
     def _press(self, s: tuple[float, ...], dt: float, into: Array | None = None) -> None:
         """Add ``dt`` seconds of the contact ``s`` with the simulator's kernel (to the tracked
         removal, or ``into`` another map of the grid)."""
-        _, px, py, e2x, e2y, c1, c2, d, rate = s
+        _, px, py, e2x, e2y, c1, c2, d, rate = s[:9]
         if rate == 0.0:
             return
         one = self._one
