@@ -80,10 +80,11 @@ def test_the_builtin_protocol_sands_three_shapes_on_two_curvatures() -> None:
         assert 0.0 < spec.tolerance < spec.max_depth
         for patch in spec.filler:
             one = filled_excess(spec.length, spec.width, [patch], 0.5e-3)
-            rows, cols = np.nonzero(one.thickness > 0.0)
-            # no smaller than the pad along the travel, and inside the band it sweeps
+            _, cols = np.nonzero(one.thickness > 0.0)
+            # no smaller than the pad along the travel, and beyond the band it sweeps
             assert one.x[cols].max() - one.x[cols].min() >= 2.0 * pad - 1e-3
-            assert np.abs(one.y[rows]).max() <= pad
+            for side in (-pad, pad):
+                assert one.thickness[np.argmin(np.abs(one.y - side))].max() > 0.0
             # a few passes thick: tens of um against max_depth a pass
             assert 2.0 * spec.max_depth < one.thickness.max() < 10.0 * spec.max_depth
 
@@ -297,9 +298,10 @@ def _stroke(st: Any, seconds: float) -> None:
         st.step(DeviceInput(*op.act(st), st.t))
 
 
-def test_to_surface_takes_down_filler_wider_than_the_pad_and_stalls_on_narrower() -> None:
-    # What the study's docs say of the to-surface target: it stops where the pad always
-    # covers a patch's rim (every patch within the swept band), and works where it does not.
+def test_to_surface_takes_down_filler_wider_than_the_pad_and_stops_beside_narrower() -> None:
+    # What the docs say of the to-surface mode: it takes down a patch that reaches beyond the
+    # band the pad sweeps, without over-sanding; beside a patch narrower than the pad the flat
+    # pad presses the bare surface as hard, and the mode stops when that is at the tolerance.
     p = _quick()
     wide = FlatPart(0.25, 0.12)
     e = filled_excess(0.25, 0.12, [Strip(0.0, 0.0, length=0.16, width=0.11, height=20e-6)], 1e-3)
@@ -315,10 +317,18 @@ def test_to_surface_takes_down_filler_wider_than_the_pad_and_stalls_on_narrower(
     assert left[Mode.SURFACE].residual_rms < 1.5e-6
     assert left[Mode.SURFACE].over_sanded_area == 0.0
     assert left[Mode.FORCE].over_sanded_area > 0.5 * left[Mode.FORCE].band_area
-    narrow = station_for(p, Condition("flat", "surface"))
+    part = FlatPart(0.25, 0.06)
+    thin = filled_excess(0.25, 0.06, [Strip(0.0, 0.0, length=0.16, width=0.02, height=20e-6)], 1e-3)
+    narrow = SandingStation(
+        part, sander=p.sander, preston=p.preston, mode=Mode.SURFACE,
+        targets=TriggerScale(7e-6, 18.5), profile=p.operator, grid=1e-3, excess=thin,
+        tolerance=3e-6,
+    )  # fmt: skip
     cells = filler_cells(narrow)
     _stroke(narrow, 8.0)
     after_8 = filler_left(narrow, cells)
     _stroke(narrow, 8.0)
     assert after_8 > 0.5
     assert filler_left(narrow, cells) == pytest.approx(after_8, abs=0.02)
+    assert narrow.remaining is not None
+    assert narrow.remaining.min() >= -3e-6 - 1e-12  # stopped at the tolerance beside it

@@ -9,8 +9,11 @@ of the goal depth - or when time runs out. On a part with filler it stops instea
 the filler it can see looks done: when no more than its own share of the filler's area
 (:attr:`ScriptedOperator.finish_share`) still stands more than :data:`VISIBLE_EXCESS` proud
 of the surface in what the station shows as remaining (:func:`filler_left`), in every
-method, the to-surface one included. Its questionnaire answers follow its own results (a
-lower RMS variation in test A makes it agree that A was better) plus noise. Both judgements
+method, the to-surface one included - or when that share has stopped falling for its own
+:attr:`~ScriptedOperator.patience` (nothing more comes off: the to-surface mode lifting
+the pad where the filler left cannot be taken without sanding below the tolerance). Its
+questionnaire answers follow its own results (a lower RMS variation in test A makes it agree
+that A was better) plus noise. Both judgements
 use the numbers the analysis reports of the trial (:func:`~teleosand.experiments.analysis.
 depth_metrics` of the depth map as it will be stored).
 
@@ -122,6 +125,9 @@ class ScriptedOperator:
         On a part with filler, stops when at most this share (0 to 1) of the filler's area
         still shows (:func:`filler_left`); None: drawn between 0.05 and 0.25 from the
         operator's own ``seed`` (so that drawing operators with :meth:`random` is unchanged).
+    patience : float, optional
+        On a part with filler, also stops when the share still showing has not fallen by a
+        hundredth for this long, s; None: drawn between 4 and 8 s from the operator's seed.
     """
 
     device: str = "gamepad"
@@ -134,7 +140,9 @@ class ScriptedOperator:
     judgement: float = 1.0
     seed: int = 0
     finish_share: float | None = None
+    patience: float | None = None
     _rng: np.random.Generator = field(init=False, repr=False)
+    _progress: tuple[float, float] | None = field(init=False, default=None)  # (t, best left)
     _direction: float = field(init=False, default=1.0)
     _pause_until: float = field(init=False, default=-1.0)
     _noise: float = field(init=False, default=0.0)
@@ -145,6 +153,10 @@ class ScriptedOperator:
             self.finish_share = float(np.random.default_rng([self.seed, 1]).uniform(0.05, 0.25))
         elif not 0.0 <= self.finish_share <= 1.0:
             raise SessionError("finish_share", self.finish_share, "a share from 0 to 1")
+        if self.patience is None:
+            self.patience = float(np.random.default_rng([self.seed, 2]).uniform(4.0, 8.0))
+        elif not (math.isfinite(self.patience) and self.patience > 0.0):
+            raise SessionError("patience", self.patience, "a time > 0 s")
 
     @classmethod
     def random(cls, rng: np.random.Generator, device: str | None = None) -> ScriptedOperator:
@@ -165,6 +177,7 @@ class ScriptedOperator:
         self._direction = 1.0
         self._pause_until = -1.0
         self._noise = 0.0
+        self._progress = None
 
     def done(self, metrics: Mapping[str, float], goal_depth: float) -> bool:
         """Whether the trial looks finished to this operator: the centre section's mean
@@ -172,10 +185,18 @@ class ScriptedOperator:
         the goal depth (m)."""
         return metrics["mean_centre"] >= self.judgement * goal_depth
 
-    def filler_done(self, left: float) -> bool:
+    def filler_done(self, left: float, t: float | None = None) -> bool:
         """Whether a part with filler looks finished to this operator: at most its
-        ``finish_share`` of the filler's area ``left`` (0 to 1, :func:`filler_left`)."""
-        return left <= float(self.finish_share or 0.0)
+        ``finish_share`` of the filler's area ``left`` (0 to 1, :func:`filler_left`), or,
+        given the trial's time ``t`` (s), no progress for its ``patience``."""
+        if left <= float(self.finish_share or 0.0):
+            return True
+        if t is None:
+            return False
+        if self._progress is None or left < self._progress[1] - 0.01:
+            self._progress = (t, left)
+            return False
+        return t - self._progress[0] >= float(self.patience or math.inf)
 
     def act(self, station: SandingStation) -> tuple[float | None, float | None, float]:
         """The device's ``(stick, target_x, trigger)`` for the next frame."""
@@ -241,7 +262,7 @@ def run_simulated_participant(
                 if not protocol.allow_early_finish:
                     continue
                 if cells is not None:
-                    done = operator.filler_done(filler_left(station, cells))
+                    done = operator.filler_done(filler_left(station, cells), station.t)
                 else:
                     done = operator.done(trial_so_far(session), spec.goal_depth)
                 if done:

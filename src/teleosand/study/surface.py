@@ -403,7 +403,18 @@ def plot_profiles(
             mean = np.mean([np.asarray(m)[row] for m in maps], axis=0) * 1e6
             ax.plot(x, mean, color=_COLOURS[method], lw=1.2, label=METHODS[method])
         ax.set_ylabel("um")
-        ax.set_ylim(bottom=0.0)
+        # the filler's scale: a method that sands far deeper runs off the top, and says so
+        top = 2.0 * float(np.nanmax(line) + tolerances[part] * 1e6)
+        ax.set_ylim(0.0, top)
+        deepest = [
+            (METHODS[m], float(np.max(np.mean([np.asarray(r)[row] for r in maps], axis=0))))
+            for m in METHODS
+            if (maps := removals.get((part, m)))
+        ]
+        off = [f"{name} to {d * 1e6:.0f}" for name, d in deepest if d * 1e6 > top]
+        if off:
+            ax.text(0.99, 0.96, "off the scale: " + ", ".join(off) + " um", ha="right",
+                    va="top", transform=ax.transAxes, fontsize=7.5, color="0.3")  # fmt: skip
         ax.set_title(f"{part}: removal along the centreline (mean of trials)", fontsize=9)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
