@@ -224,12 +224,7 @@ function startTrial(setup) {
   $("hud-finish").hidden = !setup.allow_finish;
   $("hud-title").textContent = setup.title;
   $("hud-part").textContent = setup.part.title;
-  for (const li of $("legend").children) {
-    const key = li.dataset.colour;
-    li.querySelector("i").style.background = setup.colours[key];
-    if (key === "oversanded") li.hidden = !setup.show_oversanded;
-    if (key === "outside") li.hidden = setup.view === "whole-part";
-  }
+  legend(setup);
   stopNoise();
   if (setup.noise) {
     noise = new SanderNoise(setup.orbital_speed, setup.max_force);
@@ -242,6 +237,36 @@ function startTrial(setup) {
   clearInterval(inputPoll);
   inputPoll = setInterval(readDevice, 1000 / rate);
   readDevice();
+}
+
+// The legend's words: the layers of the test article, or, on a part filled with fairing
+// compound (the trial's `surface`), what remains of the filler down to the surface.
+const LEGEND_LAYERS = { start: "Not yet sanded", goal: "Sanded to the goal", oversanded: "Sanded too far",
+  outside: "Not shown" };
+const LEGEND_SURFACE = { filler: "Filler to sand off (darker: thicker)", goal: "Down to the surface",
+  oversanded: "Sanded below the surface", unknown: "Not known", outside: "Not shown" };
+
+function legend(setup) {
+  const surface = setup.surface;
+  const words = surface ? LEGEND_SURFACE : LEGEND_LAYERS;
+  for (const li of $("legend").children) {
+    const key = li.dataset.colour;
+    const swatch = li.querySelector("i");
+    if (key === "filler") {
+      swatch.style.background = surface
+        ? `linear-gradient(90deg, ${surface.colours.filler_thin}, ${surface.colours.filler_thick})` : "";
+    } else if (key === "unknown") {
+      swatch.style.background = surface ? surface.colours.unknown : "";
+    } else {
+      swatch.style.background = setup.colours[key];
+    }
+    if (words[key]) li.lastChild.textContent = words[key];
+    if (key === "start") li.hidden = Boolean(surface);
+    if (key === "filler") li.hidden = !surface;
+    if (key === "unknown") li.hidden = !(surface && surface.holes);
+    if (key === "oversanded") li.hidden = !(surface || setup.show_oversanded);  // always on filler
+    if (key === "outside") li.hidden = setup.view === "whole-part";
+  }
 }
 
 // Read the device (as often as the main thread is free) and hand it to the input clock.

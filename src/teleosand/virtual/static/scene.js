@@ -10,6 +10,10 @@
 // that its colours are exactly the protocol's: the operator judges the layers by colour.
 // With the protocol's `swarf` on, dust gathers around the pad as material comes off and
 // settles away over a few seconds (thesis sec. 8.2.3).
+// A part filled with fairing compound (the trial's `surface`) is coloured by what remains of
+// the filler instead (thesis ch. 1, "sweep and sand"): filler still there in its own colour,
+// darker where it is thicker; the surface reached within the tolerance in the goal colour;
+// below the tolerance, the over-sanded colour, always: it is the fault to avoid.
 
 import * as THREE from "three";
 
@@ -133,11 +137,22 @@ export class SandingScene {
     this.depthScale = setup.depth_scale;
     this.colOffset = Math.round((win.x0 + L / 2) / win.spacing);
     this.rowOffset = Math.round((win.y0 + W / 2) / win.spacing);
+    this.surface = setup.surface || null;
+    if (this.surface) {
+      const sc = this.surface.colours;
+      Object.assign(this.colours, {
+        fillerThin: rgb(sc.filler_thin), fillerThick: rgb(sc.filler_thick), unknown: rgb(sc.unknown),
+      });
+    }
     for (let r = 0; r < this.texH; r++) {
       for (let c = 0; c < this.texW; c++) this.#paint(this.texData, r, c, this.colours.outside, 255);
     }
-    for (let r = 0; r < win.ny; r++) {
-      for (let c = 0; c < win.nx; c++) this.#paint(this.texData, r + this.rowOffset, c + this.colOffset, this.colours.start, 255);
+    if (this.surface) {
+      this.#paintRemaining(this.surface.remaining_excess);
+    } else {
+      for (let r = 0; r < win.ny; r++) {
+        for (let c = 0; c < win.nx; c++) this.#paint(this.texData, r + this.rowOffset, c + this.colOffset, this.colours.start, 255);
+      }
     }
     this.texture = dataTexture(this.texData, this.texW, this.texH);
     const top = new THREE.Mesh(this.#topGeometry(), new THREE.MeshBasicMaterial({ map: this.texture }));
@@ -319,18 +334,20 @@ export class SandingScene {
     if (!this.setupDone) return;
     this.placeSander(frame.x, frame.contact);
     this.x = frame.x;
-    if (frame.depth) this.#paintDepth(frame.depth);
+    if (frame.depth) this.#paintDepth(frame.depth, frame.remaining_excess);
     this.frames++;
   }
 
-  #paintDepth(b64) {
-    const bytes = Uint8Array.from(atob(b64), (ch) => ch.charCodeAt(0));
-    const view = new DataView(bytes.buffer);
+  #paintDepth(b64, remaining) {
     const win = this.win, c = this.colours;
     const band = 0.1 * this.goal; // the layers' edges blend over a tenth of the goal depth
-    const n = win.nx * win.ny;
-    const counts = new Uint16Array(n);
-    for (let i = 0; i < n; i++) counts[i] = view.getUint16(2 * i, true);
+    const counts = decodeCounts(b64, win.nx * win.ny);
+    if (this.surface) {
+      // a filled part: coloured by the remaining excess, the depth only raises the dust
+      if (remaining) { this.#paintRemaining(remaining); this.texture.needsUpdate = true; }
+      if (this.swarf) this.#addSwarf(counts);
+      return;
+    }
     for (let r = 0; r < win.ny; r++) {
       for (let k = 0; k < win.nx; k++) {
         const h = counts[r * win.nx + k] * this.depthScale;
@@ -341,6 +358,31 @@ export class SandingScene {
     }
     this.texture.needsUpdate = true;
     if (this.swarf) this.#addSwarf(counts);
+  }
+
+  // The shown region by its remaining excess (the frame's `remaining_excess`, m above the
+  // surface: low + count * scale; the unknown count where the map has a hole).
+  #paintRemaining(b64) {
+    const win = this.win, s = this.surface;
+    const counts = decodeCounts(b64, win.nx * win.ny);
+    for (let r = 0; r < win.ny; r++) {
+      for (let k = 0; k < win.nx; k++) {
+        const n = counts[r * win.nx + k];
+        const col = n === s.unknown ? this.colours.unknown : this.#surfaceColour(s.remaining_low + n * s.remaining_scale);
+        this.#paint(this.texData, r + this.rowOffset, k + this.colOffset, col, 255);
+      }
+    }
+  }
+
+  // The colour of a point with `h` m of filler left (negative: below the nominal surface).
+  #surfaceColour(h) {
+    const s = this.surface, c = this.colours, tol = s.tolerance;
+    // the classes' edges blend over a quarter of the tolerance (two counts at least)
+    const band = Math.max(0.25 * tol, 2 * s.remaining_scale);
+    const t = Math.min(1, Math.max(0, (h - tol) / Math.max(s.thickest - tol, band)));
+    let col = mix(c.goal, mix(c.fillerThin, c.fillerThick, t), smooth(tol, tol + band, h));
+    col = mix(col, c.over, smooth(-tol, -tol - band, h));
+    return col;
   }
 
   // Dust in proportion to the volume removed since the last map, around the pad.
@@ -450,6 +492,14 @@ function dataTexture(data, w, h) {
 function rgb(hex) {
   const v = parseInt(hex.slice(1), 16);
   return [(v >> 16) & 255, (v >> 8) & 255, v & 255];
+}
+// The counts of a streamed map: base64 of little-endian uint16, row by row.
+function decodeCounts(b64, n) {
+  const bytes = Uint8Array.from(atob(b64), (ch) => ch.charCodeAt(0));
+  const view = new DataView(bytes.buffer);
+  const counts = new Uint16Array(n);
+  for (let i = 0; i < n; i++) counts[i] = view.getUint16(2 * i, true);
+  return counts;
 }
 function smooth(a, b, x) { const t = Math.min(1, Math.max(0, (x - a) / (b - a))); return t * t * (3 - 2 * t); }
 function mix(a, b, t) { return [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]; }
