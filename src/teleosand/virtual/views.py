@@ -9,6 +9,16 @@ encoded by :func:`encode_depth`: the visible window of ch. 7 (the protocol's ``v
 "window"``) or the whole part (``"whole-part"``, ch. 5). Parts and tests are named for the
 participant (:func:`test_title`, :attr:`PartSpec.display_name`), never by their keys.
 
+A part filled with fairing compound (its station has an excess map, thesis ch. 1's "sweep and
+sand") is drawn by what remains of the filler instead of by the depth: the ``trial`` message's
+``surface`` says so, with the tolerance and the page's filler colours (:data:`FILLER_COLOURS`),
+and every frame that carries the depth also carries the remaining excess over the same region
+at the same spacing (``remaining_excess``, encoded by :func:`encode_remaining`). The page
+draws filler still there in its own colour, darker where it is thicker, the surface reached
+within the tolerance in the goal colour and the part sanded below the tolerance in the
+over-sanded colour, shown whatever the condition says: on a filled part it is the fault to
+avoid. A part without filler has ``surface`` None and frames as before.
+
 Examples
 --------
 >>> import dataclasses, tempfile, pathlib
@@ -52,11 +62,15 @@ __all__ = [
     "DEPTH_COUNTS",
     "DEPTH_EVERY",
     "DISPLAY_SPACING",
+    "FILLER_COLOURS",
+    "REMAINING_UNKNOWN",
     "TrialDisplay",
     "display_stride",
     "encode_depth",
+    "encode_remaining",
     "input_rate",
     "notice_view",
+    "remaining_range",
     "step_view",
     "test_title",
 ]
@@ -67,6 +81,12 @@ DISPLAY_SPACING = 1e-3
 DEPTH_EVERY = 2
 #: uint16 depth counts over twice the over-sanded depth.
 DEPTH_COUNTS = 65535
+#: The count of a remaining-excess map where the excess is not known (a hole in the scan).
+REMAINING_UNKNOWN = 65535
+#: The page's colours of what is not a layer of the test article on a filled part, ``#rrggbb``:
+#: filler, from thin to thick (a lilac that no layer, the sander or the background has), and
+#: where the map does not know the excess.
+FILLER_COLOURS = {"filler_thin": "#d9bdf0", "filler_thick": "#5e2f94", "unknown": "#b3b9c0"}
 
 
 def input_rate(protocol: Protocol) -> float:
@@ -111,6 +131,51 @@ def encode_depth(depth: NDArray[np.float64], scale: float) -> str:
     """
     counts = np.clip(np.rint(np.asarray(depth) / scale), 0, DEPTH_COUNTS)
     return base64.b64encode(counts.astype("<u2").tobytes()).decode("ascii")
+
+
+def remaining_range(thickest: float, tolerance: float) -> tuple[float, float]:
+    """The lowest remaining excess a count resolves and the metres per count, m.
+
+    The counts of :func:`encode_remaining` cover from below the surface, twice the
+    tolerance or a quarter of the thickest filler if that is more (deeper shows as the
+    lowest count: over-sanded all the same), up to the thickest filler; 65534 counts, the
+    last one (:data:`REMAINING_UNKNOWN`) marking the unknown.
+
+    Parameters
+    ----------
+    thickest : float
+        The largest known excess of the map, m (0 or less: a bare part).
+    tolerance : float
+        How far below the nominal surface still counts as at the surface, m (>= 0).
+
+    Examples
+    --------
+    >>> low, scale = remaining_range(300e-6, 5e-6)
+    >>> round(low * 1e6, 3), round((low + (REMAINING_UNKNOWN - 1) * scale) * 1e6, 3)  # um
+    (-75.0, 300.0)
+    """
+    top = max(float(thickest), float(tolerance), 1e-6)
+    low = -max(2.0 * float(tolerance), 0.25 * top)
+    return low, (top - low) / (REMAINING_UNKNOWN - 1)
+
+
+def encode_remaining(remaining: NDArray[np.float64], low: float, scale: float) -> str:
+    """The remaining excess (m; NaN where unknown) as base64 of little-endian uint16 counts of
+    ``scale`` m above ``low`` m, row by row, as :func:`encode_depth` encodes the depth.
+
+    Counts saturate at 0 and 65534; 65535 (:data:`REMAINING_UNKNOWN`) is a point whose excess
+    is not known. The page reads ``low + count * scale``.
+
+    Examples
+    --------
+    >>> encode_remaining(np.array([[-1.0, 0.0], [np.nan, 1.0]]), -2e-6, 1e-6)
+    'AAACAP///v8='
+    """
+    r = np.asarray(remaining, dtype=np.float64)
+    known = ~np.isnan(r)
+    counts = np.full(r.shape, REMAINING_UNKNOWN, dtype="<u2")
+    counts[known] = np.clip(np.rint((r[known] - low) / scale), 0, REMAINING_UNKNOWN - 1)
+    return base64.b64encode(counts.tobytes()).decode("ascii")
 
 
 def test_title(kind: str, number: int, count: int) -> str:
@@ -227,6 +292,12 @@ class TrialDisplay:
     whole_part : bool
         Whether the page shows the removal over the whole part (the protocol's ``view``
         ``"whole-part"``) rather than in the station's visible window.
+    tolerance : float or None
+        On a filled part (the station has an excess map), how far below the nominal surface
+        still shows as at the surface, m; None on a part without filler.
+    remaining_low, remaining_scale : float or None
+        The remaining excess of count 0 and the metres per count of the streamed map
+        (:func:`remaining_range` of the thickest filler shown); None without filler.
     """
 
     def __init__(self, session: ParticipantSession) -> None:
@@ -240,6 +311,15 @@ class TrialDisplay:
         self.whole_part = session.protocol.view == "whole-part"
         w = station.window
         self._rows, self._cols = (slice(None), slice(None)) if self.whole_part else (w.rows, w.cols)
+        self.tolerance: float | None = None
+        self.remaining_low: float | None = None
+        self.remaining_scale: float | None = None
+        if station.excess is not None:
+            self.tolerance = _tolerance(station)
+            excess = self._region(station.excess.thickness)
+            known = excess[~np.isnan(excess)]
+            thickest = float(known.max()) if known.size else 0.0
+            self.remaining_low, self.remaining_scale = remaining_range(thickest, self.tolerance)
 
     def setup(self) -> dict[str, Any]:
         """What the page needs to draw the trial (the ``trial`` message's body), SI units."""
@@ -298,6 +378,26 @@ class TrialDisplay:
             "input_rate": input_rate(s.protocol),
             "allow_finish": s.protocol.allow_early_finish,
             "depth_scale": self.depth_scale,
+            "surface": self._surface_setup(),
+        }
+
+    def _surface_setup(self) -> dict[str, Any] | None:
+        """The ``trial`` message's ``surface``: how to read and colour the remaining excess."""
+        excess = self.station.excess
+        if excess is None:
+            return None
+        shown = self._region(excess.thickness)
+        known = shown[~np.isnan(shown)]
+        return {
+            "tolerance": self.tolerance,
+            "remaining_low": self.remaining_low,
+            "remaining_scale": self.remaining_scale,
+            "unknown": REMAINING_UNKNOWN,
+            "thickest": float(known.max()) if known.size else 0.0,
+            "holes": bool(known.size < shown.size),
+            "colours": dict(FILLER_COLOURS),
+            # what remains now, so that the page draws the part before the first frame
+            "remaining_excess": self.remaining_excess(),
         }
 
     def frame(self, k: int) -> dict[str, Any]:
@@ -321,7 +421,15 @@ class TrialDisplay:
         }
         if k % DEPTH_EVERY == 0 or s.trial_over:
             out["depth"] = self.depth()
+            if st.excess is not None:
+                out["remaining_excess"] = self.remaining_excess()
         return out
+
+    def _region(self, grid_map: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A map on the station's grid over the region the page shows, every ``stride``-th
+        point."""
+        a = np.asarray(grid_map)[self._rows, self._cols]
+        return np.asarray(a[:: self.stride, :: self.stride], dtype=np.float64)
 
     def _shown(self) -> NDArray[np.float64]:
         """The depth of the region the page shows, every ``stride``-th grid point, m."""
@@ -333,3 +441,24 @@ class TrialDisplay:
         """The shown region's depth (the window, or the whole part) at the page's spacing,
         encoded."""
         return encode_depth(self._shown(), self.depth_scale)
+
+    def remaining_excess(self) -> str:
+        """What remains of the filler over the shown region at the page's spacing, encoded
+        (:func:`encode_remaining`); the part's true remaining excess, the station's.
+
+        Raises
+        ------
+        SessionError
+            On a part without filler (the station has no excess map).
+        """
+        remaining = self.station.remaining
+        if remaining is None or self.remaining_low is None or self.remaining_scale is None:
+            raise SessionError("request", "remaining excess", "asked of a part with filler")
+        return encode_remaining(self._region(remaining), self.remaining_low, self.remaining_scale)
+
+
+def _tolerance(station: SandingStation) -> float:
+    """How far below the nominal surface the station's part still counts as at it, m: its
+    controller's (the station gives every excess map a surface target)."""
+    target = station.controller.surface
+    return 0.0 if target is None else float(target.tolerance)

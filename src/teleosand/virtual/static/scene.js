@@ -138,6 +138,7 @@ export class SandingScene {
     this.colOffset = Math.round((win.x0 + L / 2) / win.spacing);
     this.rowOffset = Math.round((win.y0 + W / 2) / win.spacing);
     this.surface = setup.surface || null;
+    this.pendingRemaining = null;
     if (this.surface) {
       const sc = this.surface.colours;
       Object.assign(this.colours, {
@@ -341,13 +342,14 @@ export class SandingScene {
   #paintDepth(b64, remaining) {
     const win = this.win, c = this.colours;
     const band = 0.1 * this.goal; // the layers' edges blend over a tenth of the goal depth
-    const counts = decodeCounts(b64, win.nx * win.ny);
     if (this.surface) {
-      // a filled part: coloured by the remaining excess, the depth only raises the dust
-      if (remaining) { this.#paintRemaining(remaining); this.texture.needsUpdate = true; }
-      if (this.swarf) this.#addSwarf(counts);
+      // A filled part is coloured by the remaining excess, the newest map painted once per
+      // drawn frame (maps may come faster than the page draws); the depth only raises dust.
+      if (remaining) this.pendingRemaining = remaining;
+      if (this.swarf) this.#addSwarf(decodeCounts(b64, win.nx * win.ny));
       return;
     }
+    const counts = decodeCounts(b64, win.nx * win.ny);
     for (let r = 0; r < win.ny; r++) {
       for (let k = 0; k < win.nx; k++) {
         const h = counts[r * win.nx + k] * this.depthScale;
@@ -462,6 +464,11 @@ export class SandingScene {
     const dt = Math.min(0.5, (now - this.last) / 1000);
     this.last = now;
     if (this.swarf) this.#settleSwarf(dt);
+    if (this.pendingRemaining && this.setupDone) {
+      this.#paintRemaining(this.pendingRemaining);
+      this.pendingRemaining = null;
+      this.texture.needsUpdate = true;
+    }
     const { w, h } = this.size;
     const r = this.renderer;
     if (!this.setupDone) {
