@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from teleosand.control import Mode
 from teleosand.errors import SessionError
 from teleosand.experiments.session import ParticipantSession
 from teleosand.parts.filler import Dome
@@ -168,3 +169,27 @@ def test_the_remaining_counts_resolve_every_class_the_page_draws(
     ends = np.array([[low - 1.0, top + 1.0]])
     saturated = np.frombuffer(base64.b64decode(encode_remaining(ends, low, scale)), "<u2")
     assert saturated.tolist() == [0, REMAINING_UNKNOWN - 1]  # never mistaken for unknown
+
+
+def test_the_to_surface_mode_is_shown_against_its_controllers_tolerance(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    fill_every_part(monkeypatch, PATCHES, 3e-6, mode=Mode.SURFACE)
+    s = _trial(tmp_path)
+    st = s.station
+    assert st is not None
+    target = st.controller.surface
+    assert target is not None
+    display = TrialDisplay(s)
+    setup = display.setup()
+    assert setup["surface"]["tolerance"] == display.tolerance == target.tolerance == 3e-6
+    for k in range(30):
+        s.set_input(0.0, None, 1.0)
+        s.tick()
+        display.frame(k)
+    assert st.frames[-1].reason in {"to-surface", "surface-reached"}
+    x, y = _points(setup)
+    shown = _remaining(setup, display.remaining_excess())
+    expected = _on_grid(st, st.excess.thickness - st.depth, x, y)
+    assert st.depth.max() > 0.0
+    assert np.abs(shown - expected).max() <= 0.5 * setup["surface"]["remaining_scale"] + 1e-18
