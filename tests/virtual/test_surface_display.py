@@ -92,7 +92,8 @@ def test_a_filled_part_streams_what_remains_of_the_filler(
         s.set_input(0.0, None, 1.0)
         s.tick()
         frame = display.frame(k)
-        assert ("remaining_excess" in frame) == ("depth" in frame) == (k % DEPTH_EVERY == 0)
+        assert ("remaining_excess" in frame) == (k % DEPTH_EVERY == 0)
+        assert "depth" not in frame  # drawn by what remains; no swarf to raise
         if "remaining_excess" in frame:
             sent += 1
             json.dumps(frame, allow_nan=False)
@@ -193,3 +194,20 @@ def test_the_to_surface_mode_is_shown_against_its_controllers_tolerance(
     expected = _on_grid(st, st.excess.thickness - st.depth, x, y)
     assert st.depth.max() > 0.0
     assert np.abs(shown - expected).max() <= 0.5 * setup["surface"]["remaining_scale"] + 1e-18
+
+
+def test_with_swarf_a_filled_part_is_sent_its_depth_too(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    fill_every_part(monkeypatch, PATCHES, TOLERANCE)
+    protocol = quick_protocol(practice=None, trial=3.0, swarf=True)
+    _, s = consented(tmp_path / "x.sqlite", protocol)
+    s.advance()
+    display = TrialDisplay(s)
+    setup = display.setup()
+    for k in range(5):
+        s.set_input(0.0, None, 1.0)
+        s.tick()
+        frame = display.frame(k)
+        assert ("depth" in frame) == ("remaining_excess" in frame) == (k % DEPTH_EVERY == 0)
+    assert _counts(setup, frame["depth"]).max() > 0  # the removal the swarf is raised from

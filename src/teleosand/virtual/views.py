@@ -12,8 +12,9 @@ participant (:func:`test_title`, :attr:`PartSpec.display_name`), never by their 
 A part filled with fairing compound (its station has an excess map, thesis ch. 1's "sweep and
 sand") is drawn by what remains of the filler instead of by the depth: the ``trial`` message's
 ``surface`` says so, with the tolerance and the page's filler colours (:data:`FILLER_COLOURS`),
-and every frame that carries the depth also carries the remaining excess over the same region
-at the same spacing (``remaining_excess``, encoded by :func:`encode_remaining`). The page
+and every frame that would carry the depth carries the remaining excess over the same region
+at the same spacing instead (``remaining_excess``, encoded by :func:`encode_remaining`; the
+depth too only with the protocol's ``swarf``, which it drives). The page
 draws filler still there in its own colour, darker where it is thicker, the surface reached
 within the tolerance in the goal colour and the part sanded below the tolerance in the
 over-sanded colour, shown whatever the condition says: on a filled part it is the fault to
@@ -403,7 +404,8 @@ class TrialDisplay:
     def frame(self, k: int) -> dict[str, Any]:
         """The ``k``-th frame of the trial as the page draws it (the ``frame`` message's
         body): the newest frame, and every :data:`DEPTH_EVERY` frames (and the last) the
-        shown region's depth."""
+        shown region's depth - on a filled part its remaining excess instead, and the depth
+        only with the protocol's swarf, which it raises."""
         s, st = self.session, self.station
         f = st.frames[-1]
         out: dict[str, Any] = {
@@ -420,7 +422,9 @@ class TrialDisplay:
             "remaining": round(max(s.duration - st.t, 0.0), 3),
         }
         if k % DEPTH_EVERY == 0 or s.trial_over:
-            out["depth"] = self.depth()
+            # a filled part is drawn by what remains; its depth only raises the swarf
+            if st.excess is None or s.protocol.swarf:
+                out["depth"] = self.depth()
             if st.excess is not None:
                 out["remaining_excess"] = self.remaining_excess()
         return out

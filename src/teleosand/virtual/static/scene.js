@@ -335,7 +335,7 @@ export class SandingScene {
     if (!this.setupDone) return;
     this.placeSander(frame.x, frame.contact);
     this.x = frame.x;
-    if (frame.depth) this.#paintDepth(frame.depth, frame.remaining_excess);
+    if (frame.depth || frame.remaining_excess) this.#paintDepth(frame.depth, frame.remaining_excess);
     this.frames++;
   }
 
@@ -346,7 +346,7 @@ export class SandingScene {
       // A filled part is coloured by the remaining excess, the newest map painted once per
       // drawn frame (maps may come faster than the page draws); the depth only raises dust.
       if (remaining) this.pendingRemaining = remaining;
-      if (this.swarf) this.#addSwarf(decodeCounts(b64, win.nx * win.ny));
+      if (this.swarf && b64) this.#addSwarf(decodeCounts(b64, win.nx * win.ny));
       return;
     }
     const counts = decodeCounts(b64, win.nx * win.ny);
