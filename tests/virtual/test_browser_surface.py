@@ -18,7 +18,7 @@ from teleosand.parts.filler import Dome
 from teleosand.virtual.views import FILLER_COLOURS
 
 from . import test_browser
-from .filled import fill_every_part
+from .filled import a_hole, fill_every_part
 from .live import live_server
 from .test_browser import GOAL, OVER, Page, _pixels, _protocol
 
@@ -27,8 +27,10 @@ pytestmark = pytest.mark.browser
 playwright, context = test_browser.playwright, test_browser.context
 
 TOLERANCE = 2e-6
-# the first dome where the sander starts (x = 0), the second one it never sands
+# the first dome where the sander starts (x = 0), the second one it never sands; between
+# them the map has a hole, as a scan may
 PATCHES = [Dome(0.0, 0.0, radius=0.02, height=12e-6), Dome(0.07, 0.0, radius=0.015, height=9e-6)]
+HOLE = (0.036, 0.046)
 POINTS = [(float(x), float(y)) for x in np.linspace(-0.03, 0.085, 24) for y in (-0.008, 0.0, 0.008)]
 
 
@@ -37,13 +39,15 @@ def _hex(colour: str) -> np.ndarray:
 
 
 def _classes(seen: np.ndarray) -> list[str]:
-    """What the page drew at each point: goal, over-sanded, filler (lilac) or other."""
+    """What the page drew at each point: goal, over-sanded, filler (lilac), unknown or other."""
     out = []
     for c in seen:
         if np.abs(c - np.array(GOAL)).max() <= 14:
             out.append("surface")
         elif np.abs(c - np.array(OVER)).max() <= 14:
             out.append("over")
+        elif np.abs(c - _hex(FILLER_COLOURS["unknown"])).max() <= 14:
+            out.append("unknown")
         elif c[2] > c[0] > c[1] + 10 and c[2] > c[1] + 40:  # filler: thin to thick
             out.append("filler")
         else:
@@ -54,7 +58,7 @@ def _classes(seen: np.ndarray) -> list[str]:
 def test_the_page_draws_the_filler_left_the_surface_and_below_it(
     context: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    fill_every_part(monkeypatch, PATCHES, TOLERANCE)
+    fill_every_part(monkeypatch, PATCHES, TOLERANCE, holes=a_hole(*HOLE))
     with live_server(tmp_path / "x.sqlite", _protocol(practice=30.0)) as url:
         p = Page(context.new_page())
         p.begin(url)
@@ -84,24 +88,37 @@ def test_the_page_draws_the_filler_left_the_surface_and_below_it(
         p.until_saved(1)
         assert not p.errors
     assert surface["tolerance"] == TOLERANCE
-    assert [k for k, _ in legend] == ["filler", "goal", "oversanded", "outside"]
+    assert [k for k, _ in legend] == ["filler", "goal", "oversanded", "unknown", "outside"]
     assert dict(legend)["goal"] == "Down to the surface"
     with Storage(tmp_path / "x.sqlite") as db:
         (trial,) = db.trials()
         m = db.depth_map(trial.id)
+
     # what remains at each point, from the stored depth and the patches themselves
+    def remaining_at(dx: float, dy: float) -> np.ndarray:
+        at = [(x + dx, y + dy) for x, y in POINTS]
+        excess = np.array([sum(float(d.thickness(x, y)) for d in PATCHES) for x, y in at])
+        i = [(int(np.argmin(np.abs(m.y - y))), int(np.argmin(np.abs(m.x - x)))) for x, y in at]
+        return excess - np.array([m.depth[k] for k in i])
+
+    def classes(r: np.ndarray) -> np.ndarray:
+        return np.where(r > TOLERANCE, "filler", np.where(r < -TOLERANCE, "over", "surface"))
+
     excess = np.array([sum(float(d.thickness(x, y)) for d in PATCHES) for x, y in POINTS])
-    depth = np.array(
-        [m.depth[np.argmin(np.abs(m.y - y)), np.argmin(np.abs(m.x - x))] for x, y in POINTS]
-    )
-    remaining = excess - depth
-    band = 1.5e-6  # the page's colours blend near the classes' edges; one grid step of slope
-    expected = np.where(
-        remaining > TOLERANCE + band,
-        "filler",
-        np.where(remaining < -TOLERANCE - band, "over", "surface"),
-    )
+    remaining = remaining_at(0.0, 0.0)
+    expected = classes(remaining)
+    # points near a class's edge are left out: the page's colours blend over a quarter of the
+    # tolerance, and the texture between display points (1 mm), so the neighbours must agree
+    band = 1.5e-6
     clear = np.abs(np.abs(remaining) - TOLERANCE) > band
+    for dx, dy in ((-1e-3, 0.0), (1e-3, 0.0), (0.0, -1e-3), (0.0, 1e-3)):
+        clear &= classes(remaining_at(dx, dy)) == expected
+    # the hole: unknown, its edges left out (the texture blends over a 1 mm display step)
+    xs = np.array([x for x, _ in POINTS])
+    inside = (xs > HOLE[0] + 0.0015) & (xs < HOLE[1] - 0.0015)
+    expected[inside] = "unknown"
+    clear &= inside | (xs < HOLE[0] - 0.0015) | (xs > HOLE[1] + 0.0015)
+    assert inside.sum() >= 3
     drawn_before, drawn_after = _classes(seen_before), _classes(seen_after)
     print({c: int((expected[clear] == c).sum()) for c in ("filler", "surface", "over")})
     # before sanding: filler on the domes (under the lifted pad's light veil on the first,
@@ -109,9 +126,10 @@ def test_the_page_draws_the_filler_left_the_surface_and_below_it(
     r = np.array([np.hypot(x, y) for x, y in POINTS])
     first = (r > 0.005) & (r < 0.012)
     second = np.array([np.hypot(x - 0.07, y) < 0.008 for x, y in POINTS])
-    bare = (excess == 0.0) & (r > 0.0285 + 0.006)
+    bare = (excess == 0.0) & (r > 0.0285 + 0.006) & clear & ~inside
     assert {drawn_before[i] for i in np.flatnonzero(first | second)} == {"filler"}
     assert {drawn_before[i] for i in np.flatnonzero(bare)} == {"surface"}
+    assert {drawn_before[i] for i in np.flatnonzero(inside)} == {"unknown"}
     # darker where thicker: the second dome's top (9 um) against its flank 8 mm off (4.6 um)
     top, flank = (
         int(np.argmin([np.hypot(x - 0.07, y - dy) for x, y in POINTS])) for dy in (0.0, 0.008)
