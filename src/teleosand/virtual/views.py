@@ -14,11 +14,11 @@ sand") is drawn by what remains of the filler instead of by the depth: the ``tri
 ``surface`` says so, with the tolerance and the page's filler colours (:data:`FILLER_COLOURS`),
 and every frame that would carry the depth carries the remaining excess over the same region
 at the same spacing instead (``remaining_excess``, encoded by :func:`encode_remaining`; the
-depth too only with the protocol's ``swarf``, which it drives). The page
-draws filler still there in its own colour, darker where it is thicker, the surface reached
-within the tolerance in the goal colour and the part sanded below the tolerance in the
-over-sanded colour, shown whatever the condition says: on a filled part it is the fault to
-avoid. A part without filler has ``surface`` None and frames as before.
+depth too only with the protocol's ``swarf``, which it drives). The page draws filler still
+there in its own colour, darker where it is thicker, the surface reached within the tolerance
+in the goal colour and the part sanded below the tolerance in the over-sanded colour, shown
+whatever the condition says: on a filled part it is the fault to avoid. A part without filler
+has ``surface`` None and frames as before.
 
 Examples
 --------
@@ -315,12 +315,15 @@ class TrialDisplay:
         self.tolerance: float | None = None
         self.remaining_low: float | None = None
         self.remaining_scale: float | None = None
+        self._thickest, self._holes = 0.0, False
         if station.excess is not None:
             self.tolerance = _tolerance(station)
-            excess = self._region(station.excess.thickness)
-            known = excess[~np.isnan(excess)]
-            thickest = float(known.max()) if known.size else 0.0
-            self.remaining_low, self.remaining_scale = remaining_range(thickest, self.tolerance)
+            shown = self._region(station.excess.thickness)
+            known = shown[~np.isnan(shown)]
+            self._thickest = float(known.max()) if known.size else 0.0
+            self._holes = bool(known.size < shown.size)
+            low, scale = remaining_range(self._thickest, self.tolerance)
+            self.remaining_low, self.remaining_scale = low, scale
 
     def setup(self) -> dict[str, Any]:
         """What the page needs to draw the trial (the ``trial`` message's body), SI units."""
@@ -384,18 +387,15 @@ class TrialDisplay:
 
     def _surface_setup(self) -> dict[str, Any] | None:
         """The ``trial`` message's ``surface``: how to read and colour the remaining excess."""
-        excess = self.station.excess
-        if excess is None:
+        if self.station.excess is None:
             return None
-        shown = self._region(excess.thickness)
-        known = shown[~np.isnan(shown)]
         return {
             "tolerance": self.tolerance,
             "remaining_low": self.remaining_low,
             "remaining_scale": self.remaining_scale,
             "unknown": REMAINING_UNKNOWN,
-            "thickest": float(known.max()) if known.size else 0.0,
-            "holes": bool(known.size < shown.size),
+            "thickest": self._thickest,
+            "holes": self._holes,
             "colours": dict(FILLER_COLOURS),
             # what remains now, so that the page draws the part before the first frame
             "remaining_excess": self.remaining_excess(),
