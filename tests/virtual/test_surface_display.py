@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -12,14 +13,17 @@ import pytest
 
 from teleosand.control import Mode
 from teleosand.errors import SessionError
+from teleosand.experiments.protocol import load_builtin_protocol
 from teleosand.experiments.session import ParticipantSession
 from teleosand.parts.filler import Dome
 from teleosand.virtual.views import (
     DEPTH_EVERY,
     REMAINING_UNKNOWN,
     TrialDisplay,
+    _comparison_title,
     encode_remaining,
     remaining_range,
+    step_view,
 )
 
 from ..experiments.helpers import consented, quick_protocol
@@ -211,3 +215,43 @@ def test_with_swarf_a_filled_part_is_sent_its_depth_too(
         frame = display.frame(k)
         assert ("depth" in frame) == ("remaining_excess" in frame) == (k % DEPTH_EVERY == 0)
     assert _counts(setup, frame["depth"]).max() > 0  # the removal the swarf is raised from
+
+
+def test_the_built_in_filler_protocol_is_drawn_by_what_remains(tmp_path: Path) -> None:
+    protocol = dataclasses.replace(load_builtin_protocol("surface-virtual"), practice=None)
+    _, s = consented(tmp_path / "x.sqlite", protocol)
+    s.advance()
+    spec = s.part_spec
+    assert spec.has_filler
+    display = TrialDisplay(s)
+    setup = display.setup()
+    assert setup["surface"]["tolerance"] == spec.tolerance == 3e-6
+    x, y = _points(setup)
+    map_of_spec = spec.excess(protocol.grid)
+    assert map_of_spec is not None
+    st = s.station
+    assert st is not None
+    shown = _remaining(setup, setup["surface"]["remaining_excess"])
+    expected = _on_grid(st, map_of_spec.thickness, x, y)
+    assert np.abs(shown - expected).max() <= 0.5 * setup["surface"]["remaining_scale"] + 1e-18
+    assert setup["surface"]["thickest"] == pytest.approx(float(np.nanmax(expected)))
+
+
+def test_over_sanding_is_shown_on_a_filled_part_whatever_the_condition_says(
+    tmp_path: Path,
+) -> None:
+    base = load_builtin_protocol("surface-virtual")
+    hidden = tuple(dataclasses.replace(c, show_oversanded=False) for c in base.conditions)
+    plain = dataclasses.replace(base.parts["flat"], filler=(), tolerance=0.0)
+    for parts, shown in ((base.parts, True), ({**base.parts, "flat": plain}, False)):
+        conditions = tuple(c for c in hidden if c.part == "flat" and c.method != "surface")
+        protocol = dataclasses.replace(base, parts=parts, conditions=conditions, practice=None)
+        _, s = consented(tmp_path / f"{shown}.sqlite", protocol)
+        intro = step_view(s)
+        assert intro["show_oversanded"] is shown
+        s.advance()
+        setup = TrialDisplay(s).setup()
+        assert setup["show_oversanded"] is shown
+        assert (setup["surface"] is not None) is shown
+        titles = {_comparison_title(protocol, c.comparison) for c in protocol.conditions}
+        assert titles == {"Flat part" if shown else "Flat part, over-sanding not shown"}

@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import SessionError
-from ..experiments.protocol import METHOD_LABELS, Protocol
+from ..experiments.protocol import METHOD_LABELS, Condition, Protocol
 from ..experiments.session import (
     ParticipantSession,
     QuestionnaireStep,
@@ -190,11 +190,17 @@ def test_title(kind: str, number: int, count: int) -> str:
     return "Practice" if kind == "practice" else f"Test {number} of {count}"
 
 
+def _shows_oversanded(protocol: Protocol, condition: Condition) -> bool:
+    """Whether the page shows over-sanding in a trial of ``condition``: as the condition
+    says, and always on a part with filler, where sanding below the surface is the fault."""
+    return condition.show_oversanded or protocol.parts[condition.part].has_filler
+
+
 def _comparison_title(protocol: Protocol, comparison: str) -> str:
     """A comparison's name for the participant: the part's, and the display if hidden."""
     c = next(c for c in protocol.conditions if c.comparison == comparison)
     name = protocol.parts[c.part].display_name
-    return name if c.show_oversanded else f"{name}, over-sanding not shown"
+    return name if _shows_oversanded(protocol, c) else f"{name}, over-sanding not shown"
 
 
 def step_view(session: ParticipantSession) -> dict[str, Any]:
@@ -220,7 +226,7 @@ def step_view(session: ParticipantSession) -> dict[str, Any]:
             "title": test_title(step.kind, step.position + 1, session.trial_count),
             "part": step.condition.part,
             "part_title": protocol.parts[step.condition.part].display_name,
-            "show_oversanded": step.condition.show_oversanded,
+            "show_oversanded": _shows_oversanded(protocol, step.condition),
             "method": METHOD_LABELS[step.condition.method] if session.method_revealed else None,
             "duration": session.duration,
         }
@@ -375,7 +381,7 @@ class TrialDisplay:
             "colours": dataclasses.asdict(s.protocol.colours),
             "goal_depth": spec.goal_depth,
             "oversanded_depth": spec.oversanded_depth,
-            "show_oversanded": step.condition.show_oversanded,
+            "show_oversanded": _shows_oversanded(p, step.condition),
             "duration": s.duration,
             "frame_rate": s.protocol.frame_rate,
             "time_scale": s.protocol.time_scale,
