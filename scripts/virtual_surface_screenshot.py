@@ -3,7 +3,7 @@
 Runs the real server (in this process, on 127.0.0.1 and a free port, with a fresh SQLite
 file) and Debian's Chromium through Playwright, as the browser tests do, on the built-in
 ``surface-virtual`` protocol's practice: its flat part, the whole part in view, with a dome,
-a strip at an angle and a cluster of filler (15-30 um) and a 3 um tolerance, sanded with
+a strip across the track and a cluster of filler (20-30 um) and a 3 um tolerance, sanded with
 constant force. The gamepad, injected, sands from the middle to the left-hand end and back
 with the trigger at 0.5 and lifts the sander to the left-hand end; the page is written at
 1280x800 to ``docs/img/virtual_surface.png`` (or ``--out``).
