@@ -1,9 +1,9 @@
 """The ``teleosand`` command line: the one place that parses units and paths from people.
 
 One module per group of commands (:mod:`.law`, :mod:`.sim`, :mod:`.measure`, :mod:`.calibrate`,
-:mod:`.cycletime`, :mod:`.sweep`, :mod:`.teleop`, :mod:`.ros`, :mod:`.ros2`, :mod:`.geometry`,
-:mod:`.virtual`), each with ``add_parsers(sub)``; :func:`main` is the one boundary where errors
-become a line on stderr and an exit code by cause.
+:mod:`.cycletime`, :mod:`.sweep`, :mod:`.surface`, :mod:`.teleop`, :mod:`.ros`, :mod:`.ros2`,
+:mod:`.geometry`, :mod:`.virtual`), each with ``add_parsers(sub)``; :func:`main` is the one
+boundary where errors become a line on stderr and an exit code by cause.
 """
 
 from __future__ import annotations
@@ -14,7 +14,20 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import EnvironmentProblemError, InvalidInputError, TeleosandError
-from . import calibrate, cycletime, geometry, law, measure, ros, ros2, sim, sweep, teleop, virtual
+from . import (
+    calibrate,
+    cycletime,
+    geometry,
+    law,
+    measure,
+    ros,
+    ros2,
+    sim,
+    surface,
+    sweep,
+    teleop,
+    virtual,
+)
 from ._options import EXIT_BAD_INPUT, Parser
 
 __all__ = [
@@ -57,7 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"teleosand {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    groups = (law, sim, measure, calibrate, cycletime, sweep, teleop, ros, ros2, geometry, virtual)
+    groups = (
+        law, sim, measure, calibrate, cycletime, sweep, surface, teleop, ros, ros2, geometry,
+        virtual,
+    )  # fmt: skip
     for group in groups:
         group.add_parsers(sub)
     return parser

@@ -57,9 +57,23 @@ def add_parsers(sub: Any) -> None:
     )
     p.add_argument(
         "--mode",
-        choices=("depth", "force"),
+        choices=("depth", "force", "surface"),
         default="depth",
-        help="what the trigger sets (default depth)",
+        help="what the trigger sets (default depth); surface: depth control to what remains "
+        "of an excess map (a --config with a [surface] table, or --excess and --tolerance)",
+    )
+    p.add_argument(
+        "--excess",
+        metavar="MAP.npz",
+        help="with --mode surface: the excess map to sand to (of `teleosand excess`)",
+    )
+    quantity(
+        p,
+        "--tolerance",
+        "m",
+        example_unit="um",
+        default=None,
+        help="with --excess: how far below the nominal surface the part may go, e.g. 4um",
     )
     p.add_argument(
         "--operator",
@@ -303,6 +317,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     else:
         config = ControllerConfig(preset.sander, preset.preston, targets=targets, max_force=80.0)
 
+    config = _surface(args, mode, config)
     plant = PLANTS[args.plant]
     if not args.config:  # the stationary detector's lead is the simulated robot's delay
         config = replace(config, cues=replace(config.cues, command_lead=plant.delay))
@@ -406,6 +421,8 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         "faults": run.faults,
         "files": [str(out / n) for n in written],
     }
+    if config.surface is not None:
+        summary["surface"] = _surface_summary(config, run.removal)
     eta = run.removal.efficiency
     if config.wear is not None and eta is not None:  # the simulated sheet's
         summary["wear"] = {
@@ -432,12 +449,73 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         print(f"max depth    {summary['depth_max_m'] * 1e6:.4g} um")
         if "wear" in summary:
             print(f"sheet        {sheet(summary['wear'])}")
+        if "surface" in summary:
+            sf = summary["surface"]
+            print(
+                f"surface      {sf['remaining_max_m'] * 1e6:.3g} um left at most, "
+                f"{sf['remaining_rms_m'] * 1e6:.3g} um RMS over the filler; "
+                f"{sf['over_sanded_area_m2'] * 1e6:.4g} mm^2 below the {sf['tolerance_m'] * 1e6:g} "
+                f"um tolerance, deepest {sf['max_over_sanding_m'] * 1e6:.3g} um below the surface"
+            )
         if summary["centreline_rms"] is not None:
             print(f"centreline   RMS of h/h_max - 1 over the span: {summary['centreline_rms']:.4f}")
         print(f"written to   {out}/")
         if figure_note:
             print(figure_note)
     return 0
+
+
+def _surface(args: argparse.Namespace, mode: Mode, config: ControllerConfig) -> ControllerConfig:
+    """The configuration with --excess and --tolerance's target; a map for surface mode."""
+    if args.excess is not None or args.tolerance is not None:
+        if mode is not Mode.SURFACE:
+            raise InvalidParameterError(
+                "--excess/--tolerance",
+                "given",
+                f"given with --mode surface only (not {mode.value})",
+            )
+        if args.excess is None or args.tolerance is None:
+            missing = "--excess" if args.excess is None else "--tolerance"
+            raise InvalidParameterError(
+                missing, "missing", "given: --excess and --tolerance go together"
+            )
+        if args.bag:
+            raise InvalidParameterError(
+                "--excess",
+                args.excess,
+                "absent with --bag (give the map in the --config "
+                "file's [surface] table, which the controller node reads)",
+            )
+        from ..control.surface import SurfaceTarget
+        from ..files.excess import read_excess
+
+        target = SurfaceTarget(read_excess(args.excess), args.tolerance)
+        config = replace(config, surface=target)
+    if mode is Mode.SURFACE and config.surface is None:
+        raise InvalidParameterError(
+            "--mode",
+            "surface",
+            "given with an excess map to sand to: a --config file with a [surface] table, or "
+            "--excess MAP.npz --tolerance 4um (`teleosand excess` makes the map)",
+        )
+    return config
+
+
+def _surface_summary(config: ControllerConfig, removal: Any) -> dict[str, float]:
+    """How close the run came to the nominal surface of its map (SI units)."""
+    from ..study.surface import surface_outcome
+
+    target = config.surface
+    assert target is not None
+    o = surface_outcome(target.excess, removal.x, removal.y, removal.depth, target.tolerance)
+    return {
+        "tolerance_m": target.tolerance,
+        "removed_volume_m3": o.removed_volume,
+        "remaining_max_m": o.remaining_max,
+        "remaining_rms_m": o.remaining_rms,
+        "over_sanded_area_m2": o.over_sanded_area,
+        "max_over_sanding_m": o.max_over_sanding,
+    }
 
 
 def _node_params(

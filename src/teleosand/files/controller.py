@@ -40,6 +40,11 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     min_orbital_speed = "100rad/s"    # slower: the sander is stalling, the safe state
     max_orbital_speed = "12000rpm"
 
+    [surface]                         # sand to the surface (Mode.SURFACE): the excess map
+    excess = "map.npz"                # of `teleosand excess`, relative to the file; how far
+    tolerance = "4um"                 # below the nominal surface the part may go; optional
+    max_age = "30min"                 # max_age (see teleosand.files.excess)
+
     [stationary]
     enabled = true
     method = "cues"                   # or "thesis": the mixture on the measured speed alone
@@ -88,6 +93,7 @@ from ..control import (
 )
 from ..control.config import MOMENT_SOURCES
 from ..errors import InvalidParameterError
+from .excess import read_surface
 from .presets import read_preset
 from .reader import Fields, Style, parse_toml, read_text
 from .tool import read_tool
@@ -139,6 +145,7 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "wear": ("wear", "model"),
     "paper_used": ("wear", "used"),
     "detector": ("stationary", "detector"),
+    "surface": ("surface", "excess"),
     "stationary_method": ("stationary", "method"),
     "cues.command_lead": ("stationary", "command_lead"),
     "cues.look_ahead": ("stationary", "look_ahead"),
@@ -231,6 +238,9 @@ def _read(top: Fields, base: Path | None) -> ControllerConfig:
     if top.has("wear"):
         tables["wear"] = top.sub("wear")
         kwargs["wear"], kwargs["paper_used"] = read_wear(tables["wear"])
+    if top.has("surface"):
+        tables["surface"] = top.sub("surface")
+        kwargs["surface"] = read_surface(tables["surface"], base)
     for section, keys in _SECTIONS.items():
         t = tables[section] = top.sub(section, {})
         for key, (unit, name) in keys.items():

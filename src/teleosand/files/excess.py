@@ -18,6 +18,17 @@ It is read without unpickling anything. A file that is not such an archive is a
 missing or unknown key, another version or unit, mismatched shapes, uneven axes, negative
 sigma) is a :class:`~teleosand.errors.FieldError` naming the file and the key.
 
+The controller's configuration file names such a map in its ``[surface]`` table, read by
+:func:`read_surface` into the :class:`~teleosand.control.surface.SurfaceTarget` of
+:attr:`ControllerConfig.surface <teleosand.control.ControllerConfig.surface>`::
+
+    [surface]
+    excess = "map.npz"        # the map, relative to the configuration file
+    tolerance = "4um"         # how far below the nominal surface the part may go
+    max_age = "30min"         # optional: the map is stale this long after scanned_at
+    scanned_at = "0s"         # optional, with max_age: on the controller's clock (default 0 s,
+                              # the start of a simulated run)
+
 Examples
 --------
 >>> import pathlib, tempfile
@@ -39,10 +50,12 @@ from typing import Any
 
 import numpy as np
 
+from ..control.surface import SurfaceTarget
 from ..errors import FieldError, FileFormatError, InvalidParameterError, TeleosandError
 from ..parts import ExcessMap
+from .reader import Fields
 
-__all__ = ["EXCESS_FORMAT", "EXCESS_VERSION", "read_excess", "write_excess"]
+__all__ = ["EXCESS_FORMAT", "EXCESS_VERSION", "read_excess", "read_surface", "write_excess"]
 
 #: The ``format`` an excess-map archive names itself by.
 EXCESS_FORMAT = "teleosand excess map"
@@ -132,11 +145,11 @@ def read_excess(path: str | Path) -> ExcessMap:
     where = str(p)
     try:
         loaded = np.load(p, allow_pickle=False)
-    except (OSError, ValueError, zipfile.BadZipFile) as err:
+    except (OSError, ValueError, zipfile.BadZipFile):
         if not p.is_file():
             raise FieldError("excess map", where, "a file that exists") from None
         raise FileFormatError(
-            f"{where}: not an excess map (a .npz archive of write_excess): {err}"
+            f"{where}: not an excess map: not a NumPy .npz archive (write_excess writes one)"
         ) from None
     if not isinstance(loaded, np.lib.npyio.NpzFile):
         raise FileFormatError(f"{where}: a single .npy array, not an excess map (.npz archive)")
@@ -183,3 +196,46 @@ def _read(data: Any, where: str) -> ExcessMap:
         return ExcessMap(x, y, thickness, sigma=sigma, source=source)
     except InvalidParameterError as err:
         raise FieldError(err.name, err.value, err.allowed, source=where) from None
+
+
+def read_surface(t: Fields, base: Path | None = None) -> SurfaceTarget:
+    """The to-surface target of a ``[surface]`` table (see the module).
+
+    Reads the table's keys and leaves :meth:`Fields.finish` to the caller; ``base`` is the
+    folder a relative ``excess`` path starts from (the configuration file's).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> g = np.arange(-0.05, 0.0501, 1e-3)
+    >>> _ = write_excess(d / "map.npz", ExcessMap(g, g, np.full((g.size, g.size), 30e-6)))
+    >>> target = read_surface(Fields({"excess": "map.npz", "tolerance": "4um"}), base=d)
+    >>> target.excess.shape, target.tolerance, target.max_age
+    ((101, 101), 4e-06, None)
+    """
+    name = t.text("excess")
+    path = Path(name)
+    if not path.is_absolute() and base is not None:
+        path = base / path
+    if not path.is_file():
+        raise t.error("excess", name, f"an excess map file that exists ({path} does not)")
+    try:
+        excess = read_excess(path)
+    except (FieldError, FileFormatError) as err:
+        raise t.error("excess", name, f"an excess map file of write_excess ({err})") from None
+    tolerance = t.quantity("tolerance", "m", low=0.0)
+    max_age = t.quantity("max_age", "s", low=0.0, strict=True) if t.has("max_age") else None
+    scanned_at = None
+    if t.has("scanned_at"):
+        if max_age is None:
+            raise t.error("scanned_at", t.raw("scanned_at"), "given with max_age only")
+        scanned_at = t.quantity("scanned_at", "s")
+    elif max_age is not None:
+        scanned_at = 0.0
+    try:
+        return SurfaceTarget(excess, tolerance, scanned_at=scanned_at, max_age=max_age)
+    except InvalidParameterError as err:
+        key = err.name if err.name in ("tolerance", "max_age", "scanned_at") else "excess"
+        raise t.error(key, t.raw(key, err.value), err.allowed) from None

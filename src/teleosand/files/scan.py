@@ -47,7 +47,13 @@ from ..geometry.registration import RegisteredScan, RigidTransform, register_sca
 from .reader import Fields
 from .units import parse_quantity
 
-__all__ = ["SCAN_UNITS", "ScanPart", "read_scan_part", "registration_keys"]
+__all__ = [
+    "SCAN_UNITS",
+    "ScanPart",
+    "read_registered_scan",
+    "read_scan_part",
+    "registration_keys",
+]
 
 #: The length units a scan file may be written in.
 SCAN_UNITS = ("m", "mm", "cm", "in")
@@ -135,6 +141,19 @@ def registration_keys(
 def read_scan_part(t: Fields, length: float, width: float, base: Path | None) -> ScanPart:
     """The part of a ``kind = "scan"`` table (see the module), its ``kind``, ``length`` and
     ``width`` already read; ``base`` is the folder relative paths start from."""
+    scan, table = read_registered_scan(t, length, width, base)
+    try:
+        return ScanPart(scan, table, length, width, radius=table["radius"], spacing=table["grid"])
+    except InvalidParameterError as err:
+        raise FieldError(t.name("file"), t.raw("file"), f"{err.allowed}", source=t.source) from None
+
+
+def read_registered_scan(
+    t: Fields, length: float, width: float, base: Path | None
+) -> tuple[RegisteredScan, dict[str, Any]]:
+    """The registered scan of a ``kind = "scan"`` table and its record, as
+    :func:`read_scan_part` reads them but without the part's curvature fit (the scan alone,
+    for what compares it with a nominal part: an excess map)."""
     path = _path(t, "file", base)
     unit = t.text("unit", "m", choices=SCAN_UNITS)
     scale = parse_quantity(f"1{unit}", "m")
@@ -189,7 +208,4 @@ def read_scan_part(t: Fields, length: float, width: float, base: Path | None) ->
     }
     if ref_path is not None:
         table["reference"] = str(ref_path.resolve())
-    try:
-        return ScanPart(scan, table, length, width, radius=radius, spacing=spacing)
-    except InvalidParameterError as err:
-        raise FieldError(t.name("file"), t.raw("file"), f"{err.allowed}", source=t.source) from None
+    return scan, table
