@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from teleosand.errors import FieldError, FileFormatError
+from teleosand.files.controller import load_controller_config
 from teleosand.files.excess import EXCESS_FORMAT, read_excess, write_excess
 from teleosand.parts import ExcessMap
 
@@ -141,3 +142,55 @@ def test_only_maps_are_written(tmp_path: Path) -> None:
 
     with pytest.raises(InvalidParameterError, match="ExcessMap"):
         write_excess(tmp_path / "m.npz", np.zeros((2, 2)))  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------- the [surface] table
+
+
+def _config(tmp_path: Path, surface: str, head: str = "") -> Path:
+    g = np.arange(-0.1, 0.1001, 1e-3)
+    write_excess(
+        tmp_path / "maps" / "m.npz", ExcessMap(g, g[:61] + 0.07, np.full((61, g.size), 3e-5))
+    )
+    path = tmp_path / "controller.toml"
+    path.write_text(f"{head}[surface]\n{surface}", encoding="utf-8")
+    return path
+
+
+def test_a_configuration_reads_its_map_beside_it(tmp_path: Path) -> None:
+    cfg = load_controller_config(_config(tmp_path, 'excess = "maps/m.npz"\ntolerance = "4um"\n'))
+    assert cfg.surface is not None
+    assert cfg.surface.tolerance == pytest.approx(4e-6)
+    assert cfg.surface.excess.shape == (61, 201)
+    assert cfg.surface.max_age is None
+    assert cfg.surface.scanned_at is None
+    aged = load_controller_config(
+        _config(tmp_path, 'excess = "maps/m.npz"\ntolerance = "0um"\nmax_age = "30min"\n')
+    )
+    assert aged.surface is not None
+    assert (aged.surface.max_age, aged.surface.scanned_at) == (1800.0, 0.0)
+    plain = tmp_path / "plain.toml"
+    plain.write_text('[limits]\nmax_force = "40N"\n', encoding="utf-8")
+    assert load_controller_config(plain).surface is None
+
+
+@pytest.mark.parametrize(
+    ("surface", "head", "says"),
+    [
+        ('excess = "m.npz"\ntolerance = "4um"\n', "", "surface.excess = 'm.npz'.*does not"),
+        ('excess = "maps/m.npz"\n', "", "surface.tolerance = None.*missing"),
+        ('excess = "maps/m.npz"\ntolerance = "4"\n', "", "surface.tolerance = '4'.*unit"),
+        ('excess = "maps/m.npz"\ntolerance = "4um"\nscanned_at = "1s"\n', "",
+         "surface.scanned_at.*with max_age only"),
+        ('excess = "maps/m.npz"\ntolerance = "4um"\nmax_age = "0s"\n', "", "surface.max_age"),
+        ('excess = "maps/m.npz"\ntolerance = "4um"\nage = "1s"\n', "", "surface.age.*unknown"),
+        ('excess = "controller.toml"\ntolerance = "4um"\n', "", "not a NumPy .npz archive"),
+        ('excess = "maps/m.npz"\ntolerance = "4um"\n', 'preset = "palm-quarter-sheet"\n',
+         "surface.excess = .*a round orbital pad"),
+    ],
+)  # fmt: skip
+def test_a_bad_surface_table_names_its_key(
+    tmp_path: Path, surface: str, head: str, says: str
+) -> None:
+    with pytest.raises(FieldError, match=says):
+        load_controller_config(_config(tmp_path, surface, head))
