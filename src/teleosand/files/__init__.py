@@ -7,5 +7,6 @@ ROS ``~part`` file share; :mod:`.presets` the built-in sanders; :mod:`.scenario`
 scenarios (the Table 4.1 cells ship in ``scenarios/``); :mod:`.controller` the teleoperation
 controller's configuration, from a file or from ROS parameters; :mod:`.wear` the ``[wear]``
 table of a sheet that dulls, which both read; :mod:`.measurement` the removal measured on a
-coupon (centreline files, and the difference of two scans).
+coupon (centreline files, and the difference of two scans); :mod:`.excess` excess maps as
+files, and the controller configuration's ``[surface]`` table that names one.
 """
