@@ -258,10 +258,17 @@ def test_a_closed_page_loses_only_the_trial_in_progress(server: tuple[str, Path]
         assert [(t.kind, t.position) for t in store.trials()] == [("practice", 0), ("trial", 0)]
 
 
-def test_a_second_page_during_the_practice_starts_the_practice_again(
-    server: tuple[str, Path],
-) -> None:
-    url, _ = server
+@pytest.fixture
+def long_practice(tmp_path: Path, three: Path) -> Iterator[str]:
+    """A server whose practice lasts long enough (15 s) to still run when a second page
+    connects on a loaded machine; closing the page ends it early."""
+    protocol = quick_protocol(practice=60.0, time_scale=4.0)
+    with live_server(tmp_path / "x.sqlite", protocol, three) as url:
+        yield url
+
+
+def test_a_second_page_during_the_practice_starts_the_practice_again(long_practice: str) -> None:
+    url = long_practice
     with _ws(url) as first:
         token = _to_practice(first, url)
         _send(first, {"type": "next"})

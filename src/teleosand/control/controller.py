@@ -780,7 +780,9 @@ class TeleopController:
                 "looks up the excess under the pad there)",
             )
         assert self._sander is not None
-        demand = target.target_depth(tracker, px, py, self._sander.pad_radius, cap, now=t)
+        demand = target.target_depth(
+            tracker, px, py, self._sander.pad_radius, cap, now=t, lowest_bound=False
+        )
         self._demand = demand
         if demand.reason == "done":
             return self._safe(
@@ -802,31 +804,43 @@ class TeleopController:
             return self._safe(t, CommandReason.SURFACE_UNKNOWN, f"surface: {what}")
         return demand.depth
 
-    def _crosses_tolerance(
-        self, force: float, dt: float, speed: float, k1: float, k2: float, w: object
-    ) -> str:
+    def _crosses_tolerance(self, t: float, force: float, dt: float, inputs: ControlInputs) -> str:
         """Why pressing ``force`` (N) from now could take a cell below the tolerance, or "".
 
-        What is still to count under the pad: half of the interval since the last tick at
-        the last force and half at this one (the tracker's trapezoid), then the next
-        interval, taken as at least ``max_slew_gap``; each at the deeper of the two forces'
-        peak rates."""
-        demand, target, tracker = self._demand, self._target, self._tracker
-        assert demand is not None
+        The removal still to count at each cell under the pad - half of the interval since
+        the last tick at the last contact and force, half at this tick's contact and force
+        (the tracker's trapezoid), then the next interval, taken as at least
+        ``max_slew_gap``, at this one (:meth:`RemovalTracker.pending`) - against what
+        remains there plus the tolerance."""
+        target, tracker = self._target, self._tracker
         assert target is not None
         assert tracker is not None
-        scale = 1.0
-        if isinstance(w, float | int) and self._omega0 is not None:
-            scale = float(w) / self._omega0
-        rate = tracker.peak_rate(max(force, self._force), k1, k2, speed, scale)
-        ahead = rate * (dt + max(dt, self.config.max_slew_gap))
-        room = demand.min_remaining + target.tolerance
-        if ahead < room:
+        contact = self._contact(inputs)
+        if contact is None:  # checked valid before: a contact the tracker cannot place
+            return "surface: the contact under the pad is not known"
+        x, y, vx, vy, k1, k2, heading, scale = contact
+        last = tracker.last_time
+        if last is not None and not t > last:
+            return ""  # the same tick again: nothing more is pressed than was checked
+        ahead = max(dt, self.config.max_slew_gap)
+        try:
+            rows, cols, extra = tracker.pending(
+                t, x, y, vx, vy, force, k1, k2, heading, scale, ahead=ahead
+            )
+        except TeleosandError as err:
+            return f"surface: {err}"
+        left = target.remaining(tracker)[rows, cols]
+        pressed = extra > 0.0
+        if not pressed.any():
+            return ""
+        margin = left[pressed] + target.tolerance - extra[pressed]
+        worst = int(np.argmin(margin))
+        if margin[worst] >= 0.0:
             return ""
         return (
-            f"surface: the next {ahead * 1e6:.3g} um at {force:.4g} N would take the least "
-            f"remaining under the pad ({demand.min_remaining * 1e6:.3g} um) below the "
-            f"tolerance ({target.tolerance * 1e6:.3g} um)"
+            f"surface: {force:.4g} N for the next {ahead * 1e3:.3g} ms would remove "
+            f"{extra[pressed][worst] * 1e6:.3g} um where {left[pressed][worst] * 1e6:.3g} um "
+            f"remain (tolerance {target.tolerance * 1e6:.3g} um below the surface)"
         )
 
     def _step(self, t: float, inputs: ControlInputs | None) -> ForceCommand:
@@ -1015,7 +1029,7 @@ class TeleopController:
                 note = "; ".join(x for x in (problem, detail) if x)
                 return self._safe(t, CommandReason.INVALID_INPUT, note)
         if surface:
-            crossing = self._crosses_tolerance(limited, dt, speed, k1, k2, w)
+            crossing = self._crosses_tolerance(t, limited, dt, inputs)
             if crossing:
                 return self._safe(t, CommandReason.SURFACE_REACHED, crossing)
         self._force = limited

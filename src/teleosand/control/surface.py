@@ -128,6 +128,7 @@ class RemovalTracker:
         self._one = {n: np.empty(1) for n in ("cx", "cy", "e2x", "e2y", "k1", "k2", "d", "c")}
         self._half = np.full(1, sander.pad_radius)
         self._active = np.ones(1, dtype=np.bool_)
+        self._scratch: Array | None = None  # pending()'s map, zero outside its calls
 
     @property
     def removed(self) -> Array:
@@ -150,30 +151,6 @@ class RemovalTracker:
         """Forget the last tick, keeping the removal: the next tick starts a new interval
         (after a clock that stepped back, whose interval has no length to count)."""
         self._last = None
-
-    def peak_rate(self, force: float, k1: float, k2: float, speed: float,
-                  speed_scale: float = 1.0) -> float:  # fmt: skip
-        """The largest removal rate anywhere under the pad at ``force`` (N), m/s.
-
-        Preston's rate ``k_p v p`` at the pad's deepest compression, where the pressure
-        ``k d`` of the linear-elastic pad is largest (``d`` the contact's offset at
-        ``force`` on curvatures ``k1 >= k2``, 1/m): a bound on what any cell loses per second
-        of this contact, at the measured ``speed`` (m/s) and ``speed_scale`` (as in
-        :meth:`add`).
-        """
-        f = float(non_negative("force", force, "N"))
-        if f == 0.0:
-            return 0.0
-        c1, c2 = (float(c) for c in curvature_pair(k1, k2))
-        offset, _ = _accumulate.contacts_for_forces(
-            np.array([f]), np.array([c1]), np.array([c2]), self.sander.pad_radius,
-            self.sander.stiffness,
-        )  # fmt: skip
-        v = float(self.speed_model.mean_speed(self.sander, float(speed))) * speed_scale
-        # the gap 0.5 (k2 u^2 + k1 w^2) is least at the centre (0), or on a concave k2 at the
-        # rim: the compression is deepest there
-        deepest = float(offset[0]) - min(0.0, 0.5 * c2 * self.sander.pad_radius**2)
-        return self.preston.coefficient * v * self.sander.stiffness * deepest
 
     def add(
         self,
@@ -216,6 +193,86 @@ class RemovalTracker:
             A non-finite input, a negative force, ``k1 < k2``, or a tick not later than the
             last one; the tracked state is then left as it was.
         """
+        now = self._contact(t, x, y, vx, vy, force, k1, k2, heading, speed_scale)
+        if self._last is not None:
+            half = 0.5 * (now[0] - self._last[0])
+            self._press(self._last, half)
+            self._press(now, half)
+        self._last = now
+
+    def pending(
+        self,
+        t: float,
+        x: float,
+        y: float,
+        vx: float,
+        vy: float,
+        force: float,
+        k1: float,
+        k2: float,
+        heading: float,
+        speed_scale: float = 1.0,
+        *,
+        ahead: float = 0.0,
+    ) -> tuple[slice, slice, Array]:
+        """The removal not counted yet if this tick's contact is added and then held on.
+
+        What :meth:`add` of the same arguments would add (half of the interval since the last
+        tick at the last contact, half at this one) plus ``ahead`` seconds more of this
+        contact, without changing the tracked state: the look-ahead of a controller that
+        must not let any cell go too deep before its next tick.
+
+        Parameters
+        ----------
+        t, x, y, vx, vy, force, k1, k2, heading, speed_scale
+            As :meth:`add`.
+        ahead : float
+            Time this contact is held after ``t``, s, ``>= 0``.
+
+        Returns
+        -------
+        (slice, slice, ndarray)
+            The rows and columns of the grid the removal reaches, and the removal there, m.
+        """
+        now = self._contact(t, x, y, vx, vy, force, k1, k2, heading, speed_scale)
+        held = float(non_negative("ahead", ahead, "s"))
+        R = self.sander.pad_radius
+        centres = [(now[1], now[2])]
+        if self._last is not None:
+            centres.append((self._last[1], self._last[2]))
+        cols = slice(
+            int(np.searchsorted(self.x, min(c[0] for c in centres) - R)),
+            int(np.searchsorted(self.x, max(c[0] for c in centres) + R, "right")),
+        )
+        rows = slice(
+            int(np.searchsorted(self.y, min(c[1] for c in centres) - R)),
+            int(np.searchsorted(self.y, max(c[1] for c in centres) + R, "right")),
+        )
+        scratch = self._scratch
+        if scratch is None:
+            scratch = self._scratch = np.zeros_like(self._depth)
+        half = 0.0 if self._last is None else 0.5 * (now[0] - self._last[0])
+        if self._last is not None:
+            self._press(self._last, half, scratch)
+        self._press(now, half + held, scratch)
+        window = scratch[rows, cols].copy()
+        scratch[rows, cols] = 0.0  # the kernel touches the pads' windows only: all clean again
+        return rows, cols, window
+
+    def _contact(
+        self,
+        t: float,
+        x: float,
+        y: float,
+        vx: float,
+        vy: float,
+        force: float,
+        k1: float,
+        k2: float,
+        heading: float,
+        speed_scale: float,
+    ) -> tuple[float, ...]:
+        """The checked contact of a tick: ``(t, x, y, e2x, e2y, k1, k2, offset, rate)``."""
         tt = float(finite("t", t, "s"))
         px, py = float(finite("x", x, "m")), float(finite("y", y, "m"))
         ux, uy = float(finite("vx", vx, "m/s")), float(finite("vy", vy, "m/s"))
@@ -241,15 +298,11 @@ class RemovalTracker:
         if scale != 1.0:
             abrasive *= scale
         rate = self.preston.coefficient * abrasive if f > 0.0 else 0.0
-        now = (tt, px, py, e2x, e2y, c1, c2, float(offset[0]), rate)
-        if self._last is not None:
-            half = 0.5 * (tt - self._last[0])
-            self._press(self._last, half)
-            self._press(now, half)
-        self._last = now
+        return (tt, px, py, e2x, e2y, c1, c2, float(offset[0]), rate)
 
-    def _press(self, s: tuple[float, ...], dt: float) -> None:
-        """Add ``dt`` seconds of the contact ``s`` with the simulator's kernel."""
+    def _press(self, s: tuple[float, ...], dt: float, into: Array | None = None) -> None:
+        """Add ``dt`` seconds of the contact ``s`` with the simulator's kernel (to the tracked
+        removal, or ``into`` another map of the grid)."""
         _, px, py, e2x, e2y, c1, c2, d, rate = s
         if rate == 0.0:
             return
@@ -257,10 +310,11 @@ class RemovalTracker:
         for name, v in zip(("cx", "cy", "e2x", "e2y", "k1", "k2", "d", "c"),
                            (px, py, e2x, e2y, c1, c2, d, rate * dt), strict=True):  # fmt: skip
             one[name][0] = v
+        depth = self._depth if into is None else into
         _accumulate.accumulate(
-            self._depth, self.x, self.y, self.spacing, one["cx"], one["cy"], one["e2x"],
-            one["e2y"], one["k1"], one["k2"], one["d"], one["c"], self._half, self._half,
-            self._active, self.sander.pad_radius**2, self.sander.stiffness, 0, 1,
+            depth, self.x, self.y, self.spacing, one["cx"], one["cy"], one["e2x"], one["e2y"],
+            one["k1"], one["k2"], one["d"], one["c"], self._half, self._half, self._active,
+            self.sander.pad_radius**2, self.sander.stiffness, 0, 1,
         )  # fmt: skip
 
 
@@ -411,6 +465,7 @@ class SurfaceTarget:
         trigger_max_depth: float,
         *,
         now: float | None = None,
+        lowest_bound: bool = True,
     ) -> SurfaceDemand:
         """The depth to ask with the pad centred at ``(x, y)``.
 
@@ -426,6 +481,13 @@ class SurfaceTarget:
             The operator's ceiling on the depth, m, ``>= 0``.
         now : float, optional
             The controller's time, s, checked against ``scanned_at + max_age``.
+        lowest_bound : bool
+            Bound the depth by the lowest remaining cell plus the tolerance (the default), so
+            that a uniform removal of it keeps every covered cell within the tolerance. False
+            asks the mean and leaves the tolerance to a caller that checks each cell's own
+            removal before it presses (the controller's look-ahead): where the pad always
+            covers a bare rim, the bound would hold the depth to the tolerance however much
+            filler the cells that the pass takes most from still hold.
 
         Returns
         -------
@@ -458,7 +520,7 @@ class SurfaceTarget:
         if hole:
             return SurfaceDemand(0.0, "hole")
         mean = total / count
-        depth = min(mean, low + self.tolerance, cap)
+        depth = min(mean, low + self.tolerance, cap) if lowest_bound else min(mean, cap)
         if depth <= 0.0:
             return SurfaceDemand(0.0, "done", mean, low)
         return SurfaceDemand(depth, "remaining", mean, low)
