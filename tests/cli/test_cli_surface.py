@@ -242,3 +242,34 @@ def test_a_map_outside_surface_mode_is_an_error(
             "--tolerance", "4um", "--duration", "1s"]  # fmt: skip
     assert main(argv) == 2
     assert "given with --mode surface only" in capsys.readouterr().err
+
+
+def test_a_cad_mesh_of_the_part_gives_the_same_map(
+    demo: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import trimesh
+
+    from teleosand.geometry.synthetic import surface_of
+    from teleosand.parts import ConstantCurvaturePart
+
+    part = ConstantCurvaturePart(0.25, 0.1, kx=2.0, ky=1.33)
+    x, y = np.linspace(-0.125, 0.125, 126), np.linspace(-0.05, 0.05, 51)
+    X, Y = np.meshgrid(x, y)
+    Z = surface_of(part, extent=0.15).derivatives(X, Y)[0]
+    vertices = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]) * 1e3  # mm
+    k = np.arange((y.size - 1) * x.size).reshape(y.size - 1, x.size)[:, :-1].ravel()
+    faces = np.vstack([np.column_stack([k, k + 1, k + x.size + 1]),
+                       np.column_stack([k, k + x.size + 1, k + x.size])])  # fmt: skip
+    stl = demo / "nominal.stl"
+    trimesh.Trimesh(vertices, faces, process=False).export(stl)
+    argv = ["excess", "--nominal", str(stl), "--nominal-unit", "mm", "--scan",
+            str(demo / "scan.toml"), "--out", str(demo / "from-mesh.npz")]  # fmt: skip
+    assert main(argv) == 0
+    assert "mesh nominal.stl" in capsys.readouterr().out
+    a, b = read_excess(demo / "map.npz"), read_excess(demo / "from-mesh.npz")
+    assert np.array_equal(a.x, b.x)
+    assert np.array_equal(a.y, b.y)
+    both = a.known & b.known
+    assert both.mean() > 0.95
+    # linear over 2 mm triangles: within h^2 k / 8 = 1 um of the exact surface
+    assert np.abs(a.thickness - b.thickness)[both].max() < 1.5e-6

@@ -397,8 +397,8 @@ def write_demo(folder: str | Path, *, seed: int = 0) -> DemoFiles:
     pixels with 5 um of range noise (:func:`~teleosand.geometry.filled_scan`, ``seed``
     seeding it) from a scanner whose pose the scan table's ``[part.transform]`` gives; the
     PLY is in mm. The noise is a metrology-grade scanner's: the map's sigma, about 1.2 um at
-    2 mm, must stay well inside the controller's tolerance, which bounds the depth by the
-    lowest cell under the pad.
+    2 mm, stays well inside the configuration's tolerance (10 um), which the controller
+    keeps cell by cell on the map.
 
     Returns
     -------
