@@ -14,7 +14,7 @@ from teleosand.cli import main
 from teleosand.files.excess import read_excess
 from teleosand.parts.filler import filled_excess
 from teleosand.sim import SimulationResult
-from teleosand.study.surface import DEMO_PATCHES, demo_pose
+from teleosand.study.excess import DEMO_PATCHES, demo_pose
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """``teleosand excess`` and ``teleosand dwell``: sanding to the surface, from files.
 
-The work is :mod:`teleosand.study.surface`: the excess map of a registered scan of the filled
+The work is :mod:`teleosand.study.excess`: the excess map of a registered scan of the filled
 part over its nominal part, written with :func:`teleosand.files.excess.write_excess`, and the
 offline dwell-time bound on such a map.
 """
@@ -30,7 +30,7 @@ def _cmd_excess(args: argparse.Namespace) -> int:
     """
     from ..files.excess import write_excess
     from ..geometry.excess import plot_excess_map
-    from ..study import surface
+    from ..study import excess as study
 
     if args.demo is not None:
         given = [f for f in ("nominal", "scan", "out") if getattr(args, f) is not None]
@@ -38,7 +38,7 @@ def _cmd_excess(args: argparse.Namespace) -> int:
             raise InvalidParameterError(
                 f"--{given[0]}", getattr(args, given[0]), "absent with --demo (which writes them)"
             )
-        files = surface.write_demo(args.demo, seed=args.seed)
+        files = study.write_demo(args.demo, seed=args.seed)
         d = files.part.parent
         print(f"demo files written to {d}/: a filled part (40 and 30 um of filler), its scan "
               "with 5 um of noise in a scanner's frame, the scan's table with its transform, "
@@ -52,15 +52,15 @@ def _cmd_excess(args: argparse.Namespace) -> int:
     for flag in ("nominal", "scan", "out"):
         if getattr(args, flag) is None:
             raise InvalidParameterError(f"--{flag}", "missing", "given (or --demo DIR)")
-    nominal = surface.load_nominal(args.nominal, unit=args.nominal_unit)
-    excess, scan = surface.excess_from_files(
+    nominal = study.load_nominal(args.nominal, unit=args.nominal_unit)
+    excess, scan = study.excess_from_files(
         nominal, args.scan, spacing=args.spacing, window=args.window,
         min_points=args.min_points, max_residual=args.max_residual,
     )  # fmt: skip
     print(f"nominal       {nominal.label}")
     print(f"scan          {args.scan}")
     print(scan.summary())
-    print("\n".join(surface.summarize_excess(excess).lines()))
+    print("\n".join(study.summarize_excess(excess).lines()))
     written = write_excess(args.out, excess)
     print(f"written to    {written}")
     if args.figure:
@@ -83,18 +83,18 @@ def _cmd_dwell(args: argparse.Namespace) -> int:
     from ..files.excess import read_excess
     from ..files.presets import load_preset
     from ..parts import Part
-    from ..study import surface
+    from ..study import excess as study
     from ..study.dwell import plot_dwell
 
     excess = read_excess(args.map)
-    nominal = surface.load_nominal(args.part)
+    nominal = study.load_nominal(args.part)
     if not isinstance(nominal.surface, Part):
         raise InvalidParameterError(
             "--part", args.part, "a part table, a scenario or a built-in scenario (the "
             "simulator's footprints need a part, not a mesh)",
         )  # fmt: skip
     preset = nominal.preset if args.preset is None else load_preset(args.preset)
-    bound = surface.dwell_bound(
+    bound = study.dwell_bound(
         nominal.surface, excess, preset, force=args.force, spacing=args.raster,
         row_step=args.row_step, max_speed=args.max_speed, tolerance=args.tolerance,
         penalty=args.penalty,

@@ -503,7 +503,7 @@ def _surface(args: argparse.Namespace, mode: Mode, config: ControllerConfig) -> 
 
 def _surface_summary(config: ControllerConfig, removal: Any) -> dict[str, float]:
     """How close the run came to the nominal surface of its map (SI units)."""
-    from ..study.surface import surface_outcome
+    from ..study.excess import surface_outcome
 
     target = config.surface
     assert target is not None

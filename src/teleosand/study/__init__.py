@@ -8,7 +8,7 @@ One module a task, each above :mod:`teleosand.sim` and :mod:`teleosand.files`:
 - :mod:`.cycletime`: the fastest settings that sand a part to a depth within a tolerance;
 - :mod:`.dwell`: the offline dwell-time bound, a constant-force raster planned from an
   excess map by non-negative least squares, and its check through the simulator;
-- :mod:`.surface`: the excess map of a scan table over its nominal part, the dwell-time bound
+- :mod:`.excess`: the excess map of a scan table over its nominal part, the dwell-time bound
   on it planned and simulated, what a run left of it, and demo files to try them on;
 - :mod:`.sweep`: a parameter study of a scenario on a Dask cluster, into Parquet;
 - :mod:`.wear`: sandpaper wear fitted from coupons on one sheet, and a long depth-control
