@@ -94,7 +94,7 @@ def _cmd_dwell(args: argparse.Namespace) -> int:
             "simulator's footprints need a part, not a mesh)",
         )  # fmt: skip
     preset = nominal.preset if args.preset is None else load_preset(args.preset)
-    bound = study.dwell_bound(
+    bound = study.dwell_on_map(
         nominal.surface, excess, preset, force=args.force, spacing=args.raster,
         row_step=args.row_step, max_speed=args.max_speed, tolerance=args.tolerance,
         penalty=args.penalty,

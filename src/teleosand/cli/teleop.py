@@ -422,7 +422,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         "files": [str(out / n) for n in written],
     }
     if config.surface is not None:
-        summary["surface"] = _surface_summary(config, run.removal)
+        summary["surface"] = _surface_summary(config, run)
     eta = run.removal.efficiency
     if config.wear is not None and eta is not None:  # the simulated sheet's
         summary["wear"] = {
@@ -452,10 +452,11 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
         if "surface" in summary:
             sf = summary["surface"]
             print(
-                f"surface      {sf['remaining_max_m'] * 1e6:.3g} um left at most, "
-                f"{sf['remaining_rms_m'] * 1e6:.3g} um RMS over the filler; "
-                f"{sf['over_sanded_area_m2'] * 1e6:.4g} mm^2 below the {sf['tolerance_m'] * 1e6:g} "
-                f"um tolerance, deepest {sf['max_over_sanding_m'] * 1e6:.3g} um below the surface"
+                f"surface      residual {sf['residual_rms_m'] * 1e6:.3g} um RMS over the "
+                f"{sf['filled_area_m2'] * 1e6:.4g} mm^2 of filler the pad swept; "
+                f"{sf['over_sanded_area_m2'] * 1e6:.4g} mm^2 over-sanded beyond "
+                f"{sf['tolerance_m'] * 1e6:g} um, deepest {sf['max_over_sanding_m'] * 1e6:.3g} "
+                "um below"
             )
         if summary["centreline_rms"] is not None:
             print(f"centreline   RMS of h/h_max - 1 over the span: {summary['centreline_rms']:.4f}")
@@ -501,20 +502,26 @@ def _surface(args: argparse.Namespace, mode: Mode, config: ControllerConfig) -> 
     return config
 
 
-def _surface_summary(config: ControllerConfig, removal: Any) -> dict[str, float]:
-    """How close the run came to the nominal surface of its map (SI units)."""
-    from ..study.excess import surface_outcome
+def _surface_summary(config: ControllerConfig, run: Any) -> dict[str, float]:
+    """How close the run came to the nominal surface of its map (SI units), over the band
+    the pad swept."""
+    from ..sim.residual import residual_metrics, swept_band
+    from ..study.excess import removal_on_map
 
     target = config.surface
     assert target is not None
-    o = surface_outcome(target.excess, removal.x, removal.y, removal.depth, target.tolerance)
+    e, r = target.excess, run.removal
+    x, y = run.series["x_true"], run.series["y_true"]
+    band = swept_band(e.x, e.y, (float(x.min()), float(x.max())), config.sander.pad_radius,
+                      float(np.mean(y)))  # fmt: skip
+    removal = removal_on_map(e, r.x, r.y, r.depth)
+    m = residual_metrics(e, removal, tolerance=target.tolerance, band=band)
     return {
         "tolerance_m": target.tolerance,
-        "removed_volume_m3": o.removed_volume,
-        "remaining_max_m": o.remaining_max,
-        "remaining_rms_m": o.remaining_rms,
-        "over_sanded_area_m2": o.over_sanded_area,
-        "max_over_sanding_m": o.max_over_sanding,
+        "residual_rms_m": m.residual_rms,
+        "over_sanded_area_m2": m.over_sanded_area,
+        "max_over_sanding_m": m.max_over_sanding,
+        "filled_area_m2": m.filled_area,
     }
 
 

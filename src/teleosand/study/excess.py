@@ -7,9 +7,10 @@ What a process engineer runs before the operator sands, from the files the lab h
   filled part (its file and registration, :mod:`teleosand.files.scan`) give the
   :class:`~teleosand.parts.ExcessMap` (:func:`teleosand.geometry.excess_map`) and the
   registered scan it came from; :func:`summarize_excess` says what the map holds.
-- :func:`dwell_bound`: the offline dwell-time plan on that map
-  (:func:`~teleosand.study.dwell.plan_dwell`) and the same plan run through the simulator
-  (:func:`~teleosand.study.dwell.simulate_plan`), each judged by the plan's own metrics.
+- :func:`dwell_on_map`: the offline dwell-time bound over the whole map
+  (:func:`teleosand.study.surface.dwell_bound` with a full raster), its plan and its
+  simulated removal each judged by :func:`teleosand.sim.residual.residual_metrics`;
+  :func:`removal_on_map` puts a run's removal on the map's grid for the same numbers.
 - :func:`write_demo`: a synthetic filled part's scan in a scanner's frame, with its
   transform, the nominal part and a controller configuration that sands to its map: files a
   newcomer can run every command on.
@@ -29,15 +30,13 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import RegularGridInterpolator
 
-from ..checks import non_negative
 from ..errors import InvalidParameterError
 from ..files.excess import write_excess
 from ..files.presets import Preset, load_preset
@@ -50,24 +49,27 @@ from ..geometry.io import MESH_FORMATS, Mesh, read_mesh
 from ..geometry.registration import RegisteredScan, RigidTransform
 from ..parts import ConstantCurvaturePart, ExcessMap, Part
 from ..parts.filler import Dome, Strip, filled_excess
-from .dwell import DwellPlan, plan_dwell, simulate_plan
+from ..sim.residual import ResidualMetrics, residual_metrics
+from .dwell import DwellPlan
+from .surface import DwellBound, dwell_bound
 
 __all__ = [
     "DEMO_PATCHES",
     "DemoFiles",
-    "DwellBound",
     "ExcessSummary",
+    "MapDwell",
     "Nominal",
-    "SurfaceOutcome",
     "demo_pose",
-    "dwell_bound",
+    "dwell_on_map",
     "excess_from_files",
     "load_nominal",
     "load_scan_table",
+    "removal_on_map",
     "summarize_excess",
-    "surface_outcome",
     "write_demo",
 ]
+
+Array = NDArray[np.float64]
 
 #: The filler of :func:`write_demo`'s part: two thin patches on the centreline, within the
 #: band the teleoperation demo's sinusoidal passes sand (m).
@@ -266,20 +268,26 @@ def summarize_excess(excess: ExcessMap) -> ExcessSummary:
 
 
 @dataclass(frozen=True, eq=False)
-class DwellBound:
-    """A dwell-time plan and the same plan run through the simulator.
+class MapDwell:
+    """The dwell-time bound over a whole excess map, planned and simulated.
 
     Attributes
     ----------
-    plan : DwellPlan
-        The plan, its removal ``A @ t`` from the footprints.
-    simulated : DwellPlan
-        The plan with its removal replaced by the simulator's for its whole path (the pad
-        lifted between dwells): the same metrics, checked independently of ``A``.
+    bound : teleosand.study.surface.DwellBound
+        The plan and its simulated removal (:func:`teleosand.study.surface.dwell_bound`).
+    planned, simulated : ResidualMetrics
+        Of the plan's removal ``A @ t`` and of the simulator's, over every known cell of the
+        map (:func:`teleosand.sim.residual.residual_metrics`).
     """
 
-    plan: DwellPlan
-    simulated: DwellPlan
+    bound: DwellBound
+    planned: ResidualMetrics
+    simulated: ResidualMetrics
+
+    @property
+    def plan(self) -> DwellPlan:
+        """The plan."""
+        return self.bound.plan
 
     def lines(self) -> list[str]:
         """The bound as aligned lines, planned and simulated."""
@@ -290,16 +298,16 @@ class DwellBound:
             f"time          {p.total_time:.4g} s: {p.times.sum():.4g} s dwelling, "
             f"{p.travel_time:.4g} s travelling at {p.max_speed * 1e3:g} mm/s",
         ]
-        for name, d in (("planned", p), ("simulated", self.simulated)):
+        for name, m in (("planned", self.planned), ("simulated", self.simulated)):
             out.append(
-                f"{name:<13} residual {d.residual_rms * 1e6:.3g} um RMS over the filler; "
-                f"{d.over_sanded_area * 1e6:.4g} mm^2 over-sanded beyond "
-                f"{d.tolerance * 1e6:g} um, deepest {d.max_over_sanding * 1e6:.3g} um below"
+                f"{name:<13} residual {m.residual_rms * 1e6:.3g} um RMS over the filler; "
+                f"{m.over_sanded_area * 1e6:.4g} mm^2 over-sanded beyond "
+                f"{p.tolerance * 1e6:g} um, deepest {m.max_over_sanding * 1e6:.3g} um below"
             )
         return out
 
 
-def dwell_bound(
+def dwell_on_map(
     part: Part,
     excess: ExcessMap,
     preset: Preset,
@@ -310,8 +318,12 @@ def dwell_bound(
     max_speed: float = 0.3,
     tolerance: float = 2e-6,
     penalty: float | None = None,
-) -> DwellBound:
-    """The offline dwell-time bound on ``excess``, planned and checked in the simulator.
+) -> MapDwell:
+    """The offline dwell-time bound on a whole ``excess`` map, planned and simulated.
+
+    A raster of rows ``row_step`` apart over the filled region
+    (:func:`~teleosand.study.dwell.plan_dwell`), run through the simulator, both judged over
+    every known cell of the map.
 
     Parameters
     ----------
@@ -332,16 +344,20 @@ def dwell_bound(
 
     Returns
     -------
-    DwellBound
+    MapDwell
     """
-    sander = preset.sander
-    step = spacing if row_step is None else row_step
-    plan = plan_dwell(
-        part, excess, sander=sander, preston=preset.preston, force=force, spacing=spacing,
-        row_step=step, max_speed=max_speed, tolerance=tolerance, penalty=penalty,
+    bound = dwell_bound(
+        excess.source or "map", part, excess, sander=preset.sander, preston=preset.preston,
+        force=force, tolerance=tolerance, travel=(float(excess.x[0]), float(excess.x[-1])),
+        spacing=spacing, row_step=spacing if row_step is None else row_step,
+        max_speed=max_speed, penalty=penalty,
     )  # fmt: skip
-    removal = simulate_plan(part, plan, sander=sander, preston=preset.preston)
-    return DwellBound(plan, replace(plan, removal=removal))
+    everywhere = excess.known
+    return MapDwell(
+        bound,
+        residual_metrics(excess, bound.plan.removal, tolerance=tolerance, band=everywhere),
+        residual_metrics(excess, bound.removal, tolerance=tolerance, band=everywhere),
+    )
 
 
 @dataclass(frozen=True)
@@ -450,83 +466,38 @@ def write_demo(folder: str | Path, *, seed: int = 0) -> DemoFiles:
     return files
 
 
-@dataclass(frozen=True)
-class SurfaceOutcome:
-    """How close a sanded part came to its nominal surface, on the excess map's grid.
-
-    The definitions are those of :class:`~teleosand.study.dwell.DwellPlan`'s metrics, for a
-    removal that was sanded rather than planned.
-
-    Attributes
-    ----------
-    remaining : ndarray
-        Excess less removal, m, on the map's grid; NaN where the map is unknown or the
-        removal was not mapped.
-    removed_volume : float
-        Removal summed over the map's cells times the cell's area, m^3.
-    remaining_max : float
-        Thickest excess left, m.
-    remaining_rms : float
-        RMS of what is left over the filled cells (excess > 0), m.
-    over_sanded_area : float
-        Area removed deeper than ``excess + tolerance``, m^2.
-    max_over_sanding : float
-        Deepest removal below the nominal surface (removal less excess, >= 0), m.
-    """
-
-    remaining: np.ndarray[Any, np.dtype[np.float64]]
-    removed_volume: float
-    remaining_max: float
-    remaining_rms: float
-    over_sanded_area: float
-    max_over_sanding: float
-
-
-def surface_outcome(
-    excess: ExcessMap, x: ArrayLike, y: ArrayLike, depth: ArrayLike, tolerance: float
-) -> SurfaceOutcome:
-    """The :class:`SurfaceOutcome` of a removal map on ``excess``.
+def removal_on_map(excess: ExcessMap, x: ArrayLike, y: ArrayLike, depth: ArrayLike) -> Array:
+    """A removal map (a simulation's grid) on the excess map's grid, for
+    :func:`teleosand.sim.residual.residual_metrics`.
 
     Parameters
     ----------
     excess : ExcessMap
-        What was there to remove.
+        The map whose grid to sample.
     x, y : array_like
-        The removal map's axes, part frame, m (a simulation's grid).
+        The removal map's axes, part frame, m.
     depth : array_like
-        The removal, m, shape ``(y.size, x.size)``; interpolated bilinearly onto the map's
-        grid (NaN beyond the removal map).
-    tolerance : float
-        Removal beyond the excess allowed before it counts as over-sanding, m.
+        The removal, m, shape ``(y.size, x.size)``: bilinear between its grid points, 0
+        beyond them (nothing was removed where nothing was mapped).
+
+    Returns
+    -------
+    ndarray
+        Shape ``excess.shape``, m.
 
     Examples
     --------
     >>> g = np.arange(-5, 6) * 1e-3
     >>> e = ExcessMap(g, g, np.full((11, 11), 10e-6))
-    >>> fine = np.arange(-10, 11) * 0.5e-3
-    >>> cut = np.where(np.abs(fine)[None, :] <= 2e-3, 16e-6, 4e-6) * np.ones((21, 1))
-    >>> o = surface_outcome(e, fine, fine, cut, 2e-6)
-    >>> round(o.remaining_max * 1e6, 3), round(o.over_sanded_area * 1e6, 3)  # um, mm^2
-    (6.0, 55.0)
+    >>> fine = np.arange(-4, 5) * 0.5e-3
+    >>> cut = np.where(np.abs(fine)[None, :] <= 1e-3, 16e-6, 4e-6) * np.ones((9, 1))
+    >>> (removal_on_map(e, fine, fine, cut)[5, 2:9] * 1e6).round(3).tolist()  # x -3 to 3 mm
+    [0.0, 4.0, 16.0, 16.0, 16.0, 4.0, 0.0]
     """
-    tol = float(non_negative("tolerance", tolerance, "m"))
     xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     d = np.asarray(depth, dtype=np.float64)
     if d.shape != (ys.size, xs.size):
         raise InvalidParameterError("depth", f"shape {d.shape}", f"{(ys.size, xs.size)}")
-    f = RegularGridInterpolator((ys, xs), d, bounds_error=False, fill_value=np.nan)
+    f = RegularGridInterpolator((ys, xs), d, bounds_error=False, fill_value=0.0)
     Y, X = np.meshgrid(excess.y, excess.x, indexing="ij")
-    removed = f(np.column_stack([Y.ravel(), X.ravel()])).reshape(excess.shape)
-    remaining = excess.thickness - removed
-    ok = np.isfinite(remaining)
-    dx, dy = excess.spacing
-    filled = ok & (np.nan_to_num(excess.thickness) > 0.0)
-    below = np.where(ok, -remaining, 0.0)
-    return SurfaceOutcome(
-        remaining=remaining,
-        removed_volume=float(np.nansum(removed)) * dx * dy,
-        remaining_max=float(remaining[ok].max()) if ok.any() else math.nan,
-        remaining_rms=float(np.sqrt(np.mean(remaining[filled] ** 2))) if filled.any() else 0.0,
-        over_sanded_area=float((below > tol).sum()) * dx * dy,
-        max_over_sanding=float(max(0.0, below.max())),
-    )
+    return np.asarray(f(np.column_stack([Y.ravel(), X.ravel()])).reshape(excess.shape))
