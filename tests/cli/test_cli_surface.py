@@ -273,3 +273,21 @@ def test_a_cad_mesh_of_the_part_gives_the_same_map(
     assert both.mean() > 0.95
     # linear over 2 mm triangles: within h^2 k / 8 = 1 um of the exact surface
     assert np.abs(a.thickness - b.thickness)[both].max() < 1.5e-6
+
+
+def test_the_map_is_written_without_matplotlib(
+    demo: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    for name in [n for n in sys.modules if n.partition(".")[0] == "matplotlib"] + ["matplotlib"]:
+        monkeypatch.setitem(sys.modules, name, None)
+    argv = ["excess", "--nominal", str(demo / "part.toml"), "--scan", str(demo / "scan.toml"),
+            "--spacing", "5mm", "--out", str(demo / "plain.npz"),
+            "--figure", str(demo / "plain.png")]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "figure skipped" in out
+    assert "teleosand[plots]" in out
+    assert read_excess(demo / "plain.npz").spacing == pytest.approx((5e-3, 5e-3))
+    assert not (demo / "plain.png").exists()
