@@ -8,6 +8,8 @@ One module a task, each above :mod:`teleosand.sim` and :mod:`teleosand.files`:
 - :mod:`.cycletime`: the fastest settings that sand a part to a depth within a tolerance;
 - :mod:`.dwell`: the offline dwell-time bound, a constant-force raster planned from an
   excess map by non-negative least squares, and its check through the simulator;
+- :mod:`.excess`: the excess map of a scan table over its nominal part, the dwell-time bound
+  on it planned and simulated, what a run left of it, and demo files to try them on;
 - :mod:`.surface`: the acceptance study of sanding to the surface, scripted participants'
   trials beside the dwell-time bound on the same excess map: residual excess, over-sanded
   area and time per method, as a table and figures;
