@@ -251,7 +251,7 @@ def test_the_samples_table_is_the_loops_log(tmp_path: Path) -> None:
     raw = sqlite3.connect(tmp_path / "x.sqlite")
     (version,) = raw.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
     raw.close()
-    assert version == str(SCHEMA_VERSION) == "3"
+    assert version == str(SCHEMA_VERSION) == "4"
     # The version-2 columns, written out: a change to the log's columns is a new schema
     # version with its migration (storage._FROM_V1 shows how), not a silent change.
     assert TeleopLog.COLUMNS == (
@@ -344,7 +344,7 @@ def test_unknown_versions_and_foreign_sample_tables_are_refused(tmp_path: Path) 
     path = tmp_path / "x.sqlite"
     Storage(path).close()
     raw = sqlite3.connect(path)
-    raw.execute("UPDATE meta SET value = '4' WHERE key = 'schema'")
+    raw.execute("UPDATE meta SET value = '5' WHERE key = 'schema'")
     raw.commit()
     raw.close()
     with pytest.raises(StorageError, match="schema"):
@@ -459,7 +459,7 @@ def test_a_version_2_database_gains_labels_attempts_and_withdrawals(tmp_path: Pa
     raw.commit()
     raw.close()
     with Storage(path) as db:
-        assert _schema(path) == "3"
+        assert _schema(path) == "4"
         (who,) = db.participants()
         assert who.label is None
         assert len(db.trials()) == 1
@@ -533,3 +533,47 @@ def test_withdrawal_also_reaches_the_copies_kept_before_a_migration(tmp_path: Pa
     kept = sqlite3.connect(copy)
     assert kept.execute("SELECT number FROM participants").fetchall() == [(stays.number,)]
     assert kept.execute("SELECT COUNT(*) FROM trials").fetchone() == (0,)
+
+
+def _as_version_3(path: Path) -> None:
+    """Rewrite a database as version 3 wrote it: a trial's method force or depth only."""
+    raw = sqlite3.connect(path)
+    (sql,) = raw.execute("SELECT sql FROM sqlite_master WHERE name = 'trials'").fetchone()
+    old = sql.replace("'force', 'depth', 'surface'", "'force', 'depth'")
+    assert old != sql
+    raw.execute("PRAGMA foreign_keys = OFF")
+    raw.execute(old.replace("trials (", "trials_v3 (", 1))
+    raw.execute("INSERT INTO trials_v3 SELECT * FROM trials")
+    raw.execute("DROP TABLE trials")
+    raw.execute("ALTER TABLE trials_v3 RENAME TO trials")
+    raw.execute("UPDATE meta SET value = '3' WHERE key = 'schema'")
+    raw.commit()
+    raw.close()
+
+
+def test_a_version_3_database_takes_surface_trials_after_its_migration(tmp_path: Path) -> None:
+    """A laboratory's file from before the to-surface method: opened, its trials and samples
+    are all still there, a copy of it is kept, and a surface trial can then be stored."""
+    path = tmp_path / "lab.sqlite"
+    protocol = quick_protocol(practice=None)
+    db, s = consented(path, protocol)
+    first = run_trial(s)
+    depth_before = db.depth_map(first).depth.copy()
+    samples_before = db.samples(first)
+    db.close()
+    _as_version_3(path)
+    raw = sqlite3.connect(path)
+    with pytest.raises(sqlite3.IntegrityError, match="CHECK"):  # what version 3 refused
+        raw.execute("UPDATE trials SET method = 'surface'")
+    raw.close()
+    with Storage(path) as db:
+        assert _schema(path) == "4"
+        (trial,) = db.trials()
+        np.testing.assert_array_equal(db.depth_map(first).depth, depth_before)
+        for name, column in samples_before.items():
+            np.testing.assert_array_equal(db.samples(first)[name], column)
+        assert db.attempts()[0].trial_id == first  # the children's keys still resolve
+        record = dataclasses.replace(_record(position=1), method="surface")
+        assert db.save_trial(trial.participant_id, record) > first
+        assert [t.method for t in db.trials()] == [trial.method, "surface"]
+    assert _schema(tmp_path / "lab.schema3.sqlite") == "3"  # the copy kept before

@@ -22,6 +22,10 @@ Before migrating, a copy of the file is kept beside it (``NAME.schema1.sqlite``)
 migration checks that every sample row arrived. Version 2 gains, as version 3, the
 participant's ``label`` (the ID the experimenter gives, unique) and the ``attempts`` and
 ``withdrawals`` tables; nothing stored changes (copy kept as ``NAME.schema2.sqlite``).
+Version 4 lets a trial's method be ``surface`` (the controller's to-surface mode); SQLite
+cannot change a table's CHECK, so ``trials`` is built again with every row copied and
+counted, the foreign keys of ``samples`` and ``attempts`` checked against it before the
+change is committed (copy kept as ``NAME.schema3.sqlite``).
 
 Durability. A trial is written - its row, its samples and its depth map - in one transaction
 when it ends, committed with ``synchronous = FULL``; a trial in progress lives only in
@@ -77,7 +81,7 @@ __all__ = [
     "TrialRecord",
 ]
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 #: The columns of ``samples`` after ``trial_id`` and ``k``: the loop's log.
 COLUMNS = TeleopLog.COLUMNS
@@ -126,7 +130,34 @@ _FROM_V1 = {
 # One participant ID per person (NULLs, participants without one, are not compared).
 _LABEL_INDEX = "CREATE UNIQUE INDEX participants_label ON participants(label)"
 
-_SCHEMA = """
+#: The trials table, one row a trial; built again by the version 4 migration.
+_TRIALS_TABLE = """
+CREATE TABLE IF NOT EXISTS trials (
+    id INTEGER PRIMARY KEY,
+    participant_id INTEGER NOT NULL REFERENCES participants(id),
+    kind TEXT NOT NULL CHECK (kind IN ('practice', 'trial')),
+    position INTEGER NOT NULL,
+    condition_index INTEGER,
+    part TEXT NOT NULL,
+    method TEXT NOT NULL CHECK (method IN ('force', 'depth', 'surface')),
+    show_oversanded INTEGER NOT NULL,
+    comparison TEXT NOT NULL,
+    settings TEXT NOT NULL,
+    started_at REAL NOT NULL,
+    ended_at REAL NOT NULL,
+    duration REAL NOT NULL,
+    end_reason TEXT NOT NULL,
+    frames INTEGER NOT NULL,
+    grid_x0 REAL NOT NULL,
+    grid_y0 REAL NOT NULL,
+    grid_spacing REAL NOT NULL,
+    depth BLOB NOT NULL,
+    UNIQUE (participant_id, kind, position)
+)
+"""
+
+_SCHEMA = (
+    """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS protocols (
     id INTEGER PRIMARY KEY,
@@ -161,28 +192,9 @@ CREATE TABLE IF NOT EXISTS attempts (
     outcome TEXT NOT NULL,
     trial_id INTEGER REFERENCES trials(id)
 );
-CREATE TABLE IF NOT EXISTS trials (
-    id INTEGER PRIMARY KEY,
-    participant_id INTEGER NOT NULL REFERENCES participants(id),
-    kind TEXT NOT NULL CHECK (kind IN ('practice', 'trial')),
-    position INTEGER NOT NULL,
-    condition_index INTEGER,
-    part TEXT NOT NULL,
-    method TEXT NOT NULL CHECK (method IN ('force', 'depth', 'surface')),
-    show_oversanded INTEGER NOT NULL,
-    comparison TEXT NOT NULL,
-    settings TEXT NOT NULL,
-    started_at REAL NOT NULL,
-    ended_at REAL NOT NULL,
-    duration REAL NOT NULL,
-    end_reason TEXT NOT NULL,
-    frames INTEGER NOT NULL,
-    grid_x0 REAL NOT NULL,
-    grid_y0 REAL NOT NULL,
-    grid_spacing REAL NOT NULL,
-    depth BLOB NOT NULL,
-    UNIQUE (participant_id, kind, position)
-);
+"""
+    + _TRIALS_TABLE
+    + """;
 CREATE TABLE IF NOT EXISTS responses (
     id INTEGER PRIMARY KEY,
     participant_id INTEGER NOT NULL REFERENCES participants(id),
@@ -203,6 +215,7 @@ CREATE TABLE IF NOT EXISTS comments (
     answered_at REAL NOT NULL
 );
 """
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -433,6 +446,9 @@ class Storage:
             # A withdrawn person's data must leave the file, not only its tables.
             self._db.execute("PRAGMA secure_delete = ON")
             self._backup_before_migrating()
+            # Off while the schema is made or migrated: a table built again (version 4) is
+            # dropped and renamed under its children's keys, which are checked before commit.
+            self._db.execute("PRAGMA foreign_keys = OFF")
             with self._transaction():
                 # Statement by statement: executescript() would commit the open transaction.
                 for statement in _SCHEMA.split(";"):
@@ -445,10 +461,12 @@ class Storage:
                     self._db.execute(
                         "INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),)
                     )
-                elif row[0] in ("1", "2"):
+                elif row[0] in ("1", "2", "3"):
                     if row[0] == "1":
                         self._migrate_from_v1()
-                    self._migrate_from_v2()
+                    if row[0] in ("1", "2"):
+                        self._migrate_from_v2()
+                    self._migrate_from_v3()
                 elif row[0] != str(SCHEMA_VERSION):
                     raise StorageError("schema", row[0], f"version {SCHEMA_VERSION} or earlier")
                 info = self._db.execute("PRAGMA table_info(samples)").fetchall()
@@ -456,6 +474,7 @@ class Storage:
                     raise StorageError(
                         "samples", f"columns {[r[1] for r in info]}", f"the columns {COLUMNS}"
                     )
+            self._db.execute("PRAGMA foreign_keys = ON")
         except sqlite3.DatabaseError as err:
             raise StorageError("database", str(self.path), f"an SQLite file ({err})") from None
 
@@ -516,6 +535,31 @@ class Storage:
         if "label" not in columns:  # CREATE TABLE IF NOT EXISTS kept version 2's columns
             db.execute("ALTER TABLE participants ADD COLUMN label TEXT")
             db.execute(_LABEL_INDEX)
+        db.execute("UPDATE meta SET value = ? WHERE key = 'schema'", (str(SCHEMA_VERSION),))
+
+    def _migrate_from_v3(self) -> None:
+        """Version 3 to 4, inside the opening transaction (foreign keys off): ``trials``
+        built again so that its method may be ``surface``, every row copied and counted."""
+        db = self._db
+        (sql,) = db.execute(
+            "SELECT sql FROM sqlite_master WHERE type = 'table' AND name = 'trials'"
+        ).fetchone()
+        if "'surface'" not in sql:
+            (before,) = db.execute("SELECT COUNT(*) FROM trials").fetchone()
+            db.execute(_TRIALS_TABLE.replace("trials (", "trials_v4 (", 1))
+            columns = [r[1] for r in db.execute("PRAGMA table_info(trials)").fetchall()]
+            listed = ", ".join(columns)
+            db.execute(f"INSERT INTO trials_v4 ({listed}) SELECT {listed} FROM trials")
+            (after,) = db.execute("SELECT COUNT(*) FROM trials_v4").fetchone()
+            if after != before:  # raising rolls the whole migration back
+                raise StorageError("trials", f"{after} of {before} rows migrated", "every trial")
+            db.execute("DROP TABLE trials")
+            db.execute("ALTER TABLE trials_v4 RENAME TO trials")
+            broken = db.execute("PRAGMA foreign_key_check").fetchall()
+            if broken:
+                raise StorageError(
+                    "trials", f"{len(broken)} rows whose trial is gone", "every key kept"
+                )
         db.execute("UPDATE meta SET value = ? WHERE key = 'schema'", (str(SCHEMA_VERSION),))
 
     def close(self) -> None:
