@@ -140,8 +140,8 @@ def test_a_protocol_part_knows_its_extra_fields() -> None:
     err = _raises(parse_protocol, protocol, "p.toml")
     assert err.name == "parts.flat.goal_colour"
     known = (
-        "goal_depth, kind, length, max_depth, max_force, max_overhang, oversanded_depth, title, "
-        "width"
+        "filler, goal_depth, kind, length, max_depth, max_force, max_overhang, oversanded_depth, "
+        "title, tolerance, width"
     )
     assert f"(known: {known})" in err.allowed
 

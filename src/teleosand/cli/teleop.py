@@ -321,6 +321,17 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     plant = PLANTS[args.plant]
     if not args.config:  # the stationary detector's lead is the simulated robot's delay
         config = replace(config, cues=replace(config.cues, command_lead=plant.delay))
+    if config.surface is not None:
+        # Sanding to a tolerance, the controller is told the simulated unit it drives (unless
+        # its configuration says): its lag, which it tracks and looks ahead over, and the
+        # least force it presses.
+        bandwidth = plant.force_bandwidth
+        lag = 0.0 if bandwidth is None else 1.0 / (2.0 * math.pi * bandwidth)
+        config = replace(
+            config,
+            force_response=config.force_response or lag,
+            min_force=max(config.min_force, plant.min_force),
+        )
     R = config.sander.pad_radius
     # Keep the whole pad on the part, with room for the robot to brake from an instant stop
     # of the commanded path (0.18 m/s at 2 m/s^2 overshoots by 8 mm).

@@ -180,6 +180,13 @@ class ControllerConfig:
         own removal on the map's grid (:class:`~teleosand.control.RemovalTracker`) and asks
         for the depth that remains under the pad. Needs a round orbital pad whose abrasive
         speed is constant over it, and the level law (``moments = "none"``).
+    force_response : float
+        Time constant of the force unit's first-order response to a command, s
+        (``1 / (2 pi bandwidth)``: 26.5 ms for the thesis's 6 Hz unit, App. A); 0 (the
+        default): it presses with each command at once. With a surface target the
+        controller tracks the force the unit presses by this model, and keeps the decay
+        after a lift in its look-ahead on the tolerance. A unit that cannot press lightly
+        is told by ``min_force``.
 
     Examples
     --------
@@ -218,6 +225,7 @@ class ControllerConfig:
     wear: WearModel | None = None
     paper_used: float = 0.0
     surface: SurfaceTarget | None = None
+    force_response: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.tool, Sander):
@@ -293,6 +301,9 @@ class ControllerConfig:
         self._check_tool()
         self._check_wear()
         self._check_surface()
+        object.__setattr__(
+            self, "force_response", at_least("force_response", self.force_response, "s")
+        )
 
     def _check_surface(self) -> None:
         """A to-surface target the controller can track: a round orbital pad, level."""

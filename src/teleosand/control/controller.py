@@ -233,6 +233,10 @@ class TeleopController:
                 m.x, m.y, self._sander, c.preston, self._speed_model, max_step=spacing
             )
         self._demand: SurfaceDemand | None = None  # this tick's, for the guard
+        # The force the unit presses by its model (force_response): at the last tick, and
+        # at this one, from the last command held between them.
+        self._pressed = 0.0
+        self._pressing = 0.0
 
     @property
     def force(self) -> float:
@@ -354,6 +358,7 @@ class TeleopController:
         (the sheet's state is kept: :meth:`paper_changed` changes the sheet)."""
         self._force = 0.0
         self._t = None
+        self._pressed = self._pressing = 0.0
         self._filter.reset()
 
     def _safe(self, t: float, reason: CommandReason, detail: str = "") -> ForceCommand:
@@ -709,10 +714,23 @@ class TeleopController:
         """
         last = self._t
         self._demand = None
+        if self._tracker is not None:
+            self._pressing = self._pressing_at(t, last)
         cmd = self._step(t, inputs)
         if self._tracker is not None:
             self._track(cmd, inputs, last)
+            self._pressed = self._pressing
         return cmd
+
+    def _pressing_at(self, t: object, last: float | None) -> float:
+        """The force the unit presses at ``t`` (N): the last command, held since the last
+        tick, through the first-order response of ``force_response`` (at once for 0)."""
+        tau = self.config.force_response
+        now = _finite(t)
+        if tau == 0.0 or last is None or now is None or now <= last:
+            return self._pressed if tau > 0.0 else self._force
+        held = self._force
+        return held + (self._pressed - held) * math.exp(-(now - last) / tau)
 
     def _contact(self, inputs: ControlInputs) -> tuple[float, ...] | None:
         """``(x, y, vx, vy, k1, k2, heading, speed_scale)`` of the inputs, or None where any
@@ -756,8 +774,10 @@ class TeleopController:
         if previous is not None and not cmd.t > previous:
             return  # the same tick again: nothing has passed
         x, y, vx, vy, k1, k2, heading, scale = contact
+        # what presses at this tick: the new command at once, or the unit's lagged force
+        pressed = cmd.force if self.config.force_response == 0.0 else self._pressing
         try:
-            tracker.add(cmd.t, x, y, vx, vy, cmd.force, k1, k2, heading, scale)
+            tracker.add(cmd.t, x, y, vx, vy, pressed, k1, k2, heading, scale)
         except TeleosandError:  # an input out of the tracker's range: counted at the next
             return
 
@@ -812,11 +832,12 @@ class TeleopController:
     def _crosses_tolerance(self, t: float, force: float, dt: float, inputs: ControlInputs) -> str:
         """Why pressing ``force`` (N) from now could take a cell below the tolerance, or "".
 
-        The removal still to count at each cell under the pad - half of the interval since
-        the last tick at the last contact and force, half at this tick's contact and force
-        (the tracker's trapezoid), then the next interval, taken as at least
-        ``max_slew_gap``, at this one (:meth:`RemovalTracker.pending`) - against what
-        remains there plus the tolerance."""
+        The removal still to count at each cell the pad will reach - half of the interval
+        since the last tick at the last contact and force, half at this tick's contact and
+        force (the tracker's trapezoid), then the next interval, taken as at least
+        ``max_slew_gap``, and the fall of the force after a lift (``force_response``), the
+        pad going on at its measured velocity (:meth:`RemovalTracker.pending`) - against
+        what remains there plus the tolerance."""
         target, tracker = self._target, self._tracker
         assert target is not None
         assert tracker is not None
@@ -827,10 +848,14 @@ class TeleopController:
         last = tracker.last_time
         if last is not None and not t > last:
             return ""  # the same tick again: nothing more is pressed than was checked
+        # the next interval, then the decay of a lift commanded at the next tick: the
+        # force moves from what presses now towards the command, never beyond the larger
+        tau = self.config.force_response
         ahead = max(dt, self.config.max_slew_gap)
+        pressing = max(force, self._pressing) if tau > 0.0 else force
         try:
             rows, cols, extra = tracker.pending(
-                t, x, y, vx, vy, force, k1, k2, heading, scale, ahead=ahead
+                t, x, y, vx, vy, pressing, k1, k2, heading, scale, ahead=ahead, decay=tau
             )
         except TeleosandError as err:
             return f"surface: {err}"

@@ -27,6 +27,7 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, replace
 from typing import Literal
@@ -222,20 +223,28 @@ class RemovalTracker:
         speed_scale: float = 1.0,
         *,
         ahead: float = 0.0,
+        decay: float = 0.0,
     ) -> tuple[slice, slice, Array]:
         """The removal not counted yet if this tick's contact is added and then held on.
 
         What :meth:`add` of the same arguments would add (half of the interval since the last
         tick at the last contact, half at this one) plus ``ahead`` seconds more of this
-        contact, without changing the tracked state: the look-ahead of a controller that
-        must not let any cell go too deep before its next tick.
+        force, then its decay, with the pad going on at ``(vx, vy)`` (and, with a decay,
+        also back against it), without changing the tracked state: the look-ahead of a
+        controller that must not let any cell go too deep before its next tick, nor while
+        the force falls after it lifts the pad there.
 
         Parameters
         ----------
         t, x, y, vx, vy, force, k1, k2, heading, speed_scale
             As :meth:`add`.
         ahead : float
-            Time this contact is held after ``t``, s, ``>= 0``.
+            Time the force is held after ``t``, s, ``>= 0``.
+        decay : float
+            Time constant of the force's fall after that, s, ``>= 0`` (a force unit's
+            first-order response to a lift); the fall's removal is the trapezoidal rule at
+            0.5, 1, 2, 3, 4 and 6 time constants, which over-counts a convex fall, and the
+            rest beyond at the last.
 
         Returns
         -------
@@ -244,8 +253,26 @@ class RemovalTracker:
         """
         now = self._contact(t, x, y, vx, vy, force, k1, k2, heading, speed_scale)
         held = float(non_negative("ahead", ahead, "s"))
+        tau = float(non_negative("decay", decay, "s"))
         R = self.sander.pad_radius
-        centres = [(now[1], now[2])]
+        steps = [(held, 1.0)] if held > 0.0 else []
+        if tau > 0.0 and now[11] > 0.0:
+            steps += [(held + tau * k, math.exp(-k)) for k in (0.5, 1.0, 2.0, 3.0, 4.0, 6.0)]
+        # The contacts ahead, the force held and then falling: along the velocity, and (with
+        # a fall) back against it too, since a pad about to reverse at the end of a stroke
+        # comes back over its own track while the force falls.
+        paths = [[now]]
+        for sign in (1.0, -1.0) if tau > 0.0 else (1.0,):
+            path = paths[-1] if sign > 0.0 else [now]
+            for s_ahead, share in steps:
+                path.append(self._contact(
+                    now[0] + s_ahead, now[1] + sign * now[9] * s_ahead,
+                    now[2] + sign * now[10] * s_ahead, sign * now[9], sign * now[10],
+                    now[11] * share, now[5], now[6], heading, now[12],
+                ))  # fmt: skip
+            if sign < 0.0:
+                paths.append(path)
+        centres = [(c[1], c[2]) for path in paths for c in path]
         if self._last is not None:
             centres.append((self._last[1], self._last[2]))
         cols = slice(
@@ -261,7 +288,11 @@ class RemovalTracker:
             scratch = self._scratch = np.zeros_like(self._depth)
         if self._last is not None:
             self._interval(self._last, now, scratch)
-        self._press(now, held, scratch)
+        for path in paths:
+            for a, b in itertools.pairwise(path):
+                self._interval(a, b, scratch)
+            if len(path) > 1 and tau > 0.0:  # the fall beyond six time constants, at the last
+                self._press(path[-1], tau, scratch)
         window = scratch[rows, cols].copy()
         scratch[rows, cols] = 0.0  # the kernel touches the pads' windows only: all clean again
         return rows, cols, window

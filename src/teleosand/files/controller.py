@@ -28,6 +28,7 @@ plain numbers, read by the one reader of :mod:`teleosand.files.reader`::
     max_force = "60N"
     slew_rate = "500N/s"
     max_slew_gap = "20ms"             # the longest tick gap the slew limit counts
+    force_response = "26.5ms"         # the force unit's time constant (6 Hz), for [surface]
     trigger_release = 0.05
     max_overhang = 0.3                # share of the pad diameter allowed over the part's end
     law_orbital_floor = 0.8           # share of the nominal orbital speed the law compensates
@@ -113,6 +114,7 @@ _SECTIONS: dict[str, dict[str, tuple[str | None, str]]] = {
         "max_force": ("N", "max_force"),
         "slew_rate": ("N/s", "slew_rate"),
         "max_slew_gap": ("s", "max_slew_gap"),
+        "force_response": ("s", "force_response"),
         "trigger_release": (None, "trigger_release"),
         "max_overhang": (None, "max_overhang"),
         "law_orbital_floor": (None, "law_orbital_floor"),
