@@ -1,24 +1,28 @@
 """A re-scan against a wrong Preston coefficient in the to-surface mode: the drift and its fix.
 
-A flat 200 x 100 mm part carries a layer of fairing compound (an elliptical strip 170 x 80 mm,
-0.3 mm thick at its centre, and a dome of 0.15 mm on it). The whole teleoperation loop sands
-it in surface mode (the 57 mm pad, a scripted operator holding the trigger, strokes along x
-at 40 mm/s, rows 10 mm apart, sweeps up and down the part) with a controller whose Preston
-coefficient is the thesis's, while the part is sanded with ``factor`` times it: 0.7 (the
-controller believes it removes more than it does) and 1.3 (less). Each is run without a
-re-scan and with one after ``--rescan-after`` sweeps: a synthetic scan of the part as it then
-is, 0.5 mm of range noise, made into an excess map by local quadric fits with their sigma.
+A flat 200 x 120 mm part carries a skim coat of fairing compound, 0.25 mm at its centre and
+0.2 mm at the rim of the band the pad's centre covers (an elliptical patch larger than the
+part). The whole teleoperation loop sands it in surface mode: the 57 mm pad, a scripted
+operator holding the trigger, strokes along x at 40 mm/s, rows 10 mm apart across the part,
+five sweeps up and down, 30 um at most a pass, the controller ticking at 50 Hz. The
+controller's Preston coefficient is the thesis's, and the part is sanded with ``factor``
+times it: 0.7 (the controller believes it removes more than it does) and 1.3 (less). For each
+factor four sessions: the true coefficient (what the mode leaves without drift); no re-scan;
+a re-scan once the controller believes half the filler gone (a synthetic scan of the part as
+it then is, 0.5 mm range noise on 0.5 mm pixels, made into an excess map by local quadric fits
+over a ``--window`` square with their sigma); and the same re-scan without noise.
 
-It prints, per factor and session, the true residual filler (max and mean over the filled
-cells), the deepest point below the nominal surface and the area past the tolerance, the
-re-scan map's sigma and its error against the truth, and the controller's reasons; it draws
-the true remaining excess and the centreline (``--out``).
+It prints, per factor and session, the true filler left on the judged cells (max and mean),
+the deepest point below the nominal surface and the area past the tolerance, the re-scan
+map's sigma and its error against the truth, and the controller's reasons; it draws the true
+remaining excess and the centreline (``--out``).
 
-Run from the repository root (matplotlib is in the [plots] extra; about a minute)::
+Run from the repository root (matplotlib is in the [plots] extra; about 10 minutes on a
+loaded 2-core machine, most of it in the 40 mm fits)::
 
     .venv/bin/python scripts/rescan_drift.py [--out docs/img/rescan_drift.png]
-        [--factors 0.7,1.3] [--sweeps 6] [--rescan-after 3] [--tolerance 30um]
-        [--max-depth 20um] [--noise 0.5mm] [--window 20mm]
+        [--factors 0.7,1.3] [--sweeps 5] [--rescan-left 0.5] [--tolerance 30um]
+        [--max-depth 30um] [--noise 0.5mm] [--window 40mm] [--rate 50Hz]
 """
 
 from __future__ import annotations
@@ -65,8 +69,8 @@ def main() -> None:
                         help="the re-scan's range noise (default 0.5mm)")  # fmt: skip
     parser.add_argument("--rate", type=q("Hz", "--rate", require_unit=True), default=50.0,
                         help="controller ticks a second (default 50Hz)")  # fmt: skip
-    parser.add_argument("--window", type=q("m", "--window", require_unit=True), default=20e-3,
-                        help="the re-scan map's fitting window (default 20mm)")  # fmt: skip
+    parser.add_argument("--window", type=q("m", "--window", require_unit=True), default=40e-3,
+                        help="the re-scan map's fitting window (default 40mm)")  # fmt: skip
     args = parser.parse_args()
     try:
         factors = [float(f) for f in args.factors.split(",")]

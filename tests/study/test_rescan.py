@@ -211,6 +211,32 @@ def test_setting_refuses_bad_values(curved_pad: Sander) -> None:
         drift_session(_setting(curved_pad, 1.0), rescan_left=1.0)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("factor", [0.7, 1.3])
+def test_the_full_demonstration(curved_pad: Sander, factor: float) -> None:
+    # scripts/rescan_drift.py: the 200 x 120 mm skim coat, five sweeps, a 40 mm window
+    part = FlatPart(0.2, 0.12)
+    raster = Raster.over(part, curved_pad, row_step=0.01, speed=0.04, margin=1.5e-3)
+    coat = (Strip(0.0, 0.0, length=0.6, width=0.36, height=0.25e-3),)
+    setting = DriftSetting(part, coat, curved_pad, Preston(KP), factor, raster, 5, 30e-6,
+                           30e-6, window=40e-3, rate=50.0)  # fmt: skip
+    study = drift_study(setting, rescan_left=0.5)
+    ref, a, b = study.reference, study.without, study.with_rescan
+    assert ref is not None
+    assert ref.residual_mean < 2e-6  # without drift the mode sands the judged cells down
+    assert ref.crossed == 0
+    assert 8e-6 < study.sigma < 16e-6
+    for s in (a, b):
+        assert np.allclose(s.removed, _simulated(s, setting), rtol=0, atol=1e-12)
+    if factor < 1.0:  # filler left that the controller believes gone; the re-scan finds it
+        assert a.residual_mean > 40e-6
+        assert b.residual_mean < 0.8 * a.residual_mean
+        assert b.crossed == 0
+    else:  # sanded past the tolerance; the re-scan stops much of it
+        assert a.crossed_area > 3e-3
+        assert b.crossed_area < 0.5 * a.crossed_area
+
+
 def test_imports_without_the_plotting_extra() -> None:
     code = "import sys, teleosand.study.rescan; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

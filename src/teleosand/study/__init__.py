@@ -8,6 +8,8 @@ One module a task, each above :mod:`teleosand.sim` and :mod:`teleosand.files`:
 - :mod:`.cycletime`: the fastest settings that sand a part to a depth within a tolerance;
 - :mod:`.dwell`: the offline dwell-time bound, a constant-force raster planned from an
   excess map by non-negative least squares, and its check through the simulator;
+- :mod:`.rescan`: a re-scan mid-session against the drift of a wrong Preston coefficient in
+  the controller's to-surface mode, the whole loop simulated;
 - :mod:`.sweep`: a parameter study of a scenario on a Dask cluster, into Parquet;
 - :mod:`.wear`: sandpaper wear fitted from coupons on one sheet, and a long depth-control
   session on a dulling sheet with and without the controller's compensation.

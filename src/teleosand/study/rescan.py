@@ -680,7 +680,7 @@ def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
     figure = require("plots", "matplotlib.figure")
     agg = require("plots", "matplotlib.backends.backend_agg")
     colors = require("plots", "matplotlib.colors")
-    fig = figure.Figure(figsize=(14.0, 3.7 * len(studies)), layout="constrained")
+    fig = figure.Figure(figsize=(14.0, 4.4 * len(studies)), layout="constrained")
     agg.FigureCanvasAgg(fig)
     axes = np.atleast_2d(
         fig.subplots(len(studies), 3, gridspec_kw={"width_ratios": [1.0, 1.0, 1.15]})
@@ -700,7 +700,7 @@ def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
             ax.set_xlabel("x (mm)")
             ax.set_ylabel("y (mm)")
             ax.set_title(
-                f"k true/believed {s.factor:g}, {s.label}: residual max "
+                f"true/believed Preston {s.factor:g}, {s.label}: residual max "
                 f"{s.residual_max * 1e6:.0f} µm,\ndeepest {s.deepest * 1e6:.0f} µm below "
                 f"(tolerance {tol:.0f} µm, black: crossed)",
                 fontsize=9,
@@ -720,11 +720,17 @@ def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
                             label="re-scan map ± sigma")  # fmt: skip
         ax.plot(x_mm, a.remaining[i] * 1e6, color="tab:red", label="end, no re-scan")
         ax.plot(x_mm, b.remaining[i] * 1e6, color="tab:blue", label="end, re-scan")
+        if study.noiseless is not None:
+            ax.plot(x_mm, study.noiseless.remaining[i] * 1e6, color="tab:blue", ls=":",
+                    label="end, noiseless re-scan")  # fmt: skip
+        if study.reference is not None:
+            ax.plot(x_mm, study.reference.remaining[i] * 1e6, color="0.3", ls="--", lw=0.9,
+                    label="end, true coefficient")  # fmt: skip
         ax.axhline(0.0, color="k", lw=0.6)
         ax.axhline(-tol, color="k", lw=0.6, ls="--", label="tolerance")
         ax.set_xlabel("x (mm), y = 0")
         ax.set_ylabel("excess over the surface (µm)")
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
         ax.grid(alpha=0.3)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
