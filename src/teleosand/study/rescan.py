@@ -14,14 +14,14 @@ the sander along a :class:`Raster` (strokes along x, steps in y), the controller
 mode believes a Preston coefficient ``preston`` while the part is sanded with ``factor``
 times it, and the true removal is the simulator's (:func:`teleosand.teleop.run.removal_map`
 with the true coefficient). Optionally, once the controller believes that no more than a
-share ``rescan_left`` of the filler is left (the operator's cue that the job is nearly done),
-the part as it then is
+share ``rescan_left`` of the filler is left (a cue the operator has), the part as it then is
 (nominal surface + the true remaining excess) is scanned with range noise
-(:func:`scan_as_sanded`), turned into an excess map by
-:func:`teleosand.geometry.excess_map` (the local quadric fits, with their sigma), and handed
-to :meth:`TeleopController.rescanned <teleosand.control.TeleopController.rescanned>`: the
-map replaced, the tracked removal reset; the session then goes on. :func:`drift_study` runs
-the same session without and with the re-scan, and :func:`plot_drift` draws both.
+(:func:`scan_as_sanded`), turned into an excess map by :func:`teleosand.geometry.excess_map`
+(the local quadric fits, with their sigma), and handed to :meth:`TeleopController.rescanned
+<teleosand.control.TeleopController.rescanned>`: the map replaced, the tracked removal
+reset; the session then goes on. :func:`drift_study` runs the same session without and with
+the re-scan (and with the true coefficient, and with a noiseless re-scan), and
+:func:`plot_drift` draws them.
 
 Examples
 --------
