@@ -662,7 +662,8 @@ def drift_study(
 
 def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
     """Per study a row: the true remaining excess at the end without and with the re-scan
-    (µm, below the nominal surface negative), and the centreline's profiles.
+    (µm, below the nominal surface negative; the colour scale that of the judged cells, the
+    unsanded rim beyond them saturated), and the centreline's profiles.
 
     Parameters
     ----------
@@ -689,23 +690,27 @@ def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
         a, b = study.without, study.with_rescan
         x_mm, y_mm = a.excess.x * 1e3, a.excess.y * 1e3
         tol = study.setting.tolerance * 1e6
-        top = max(float(np.abs(s.remaining).max()) for s in (a, b)) * 1e6
+        # the scale of the judged cells: the unsanded rim beyond them saturates
+        top = max(float(np.abs(s.remaining[s.region]).max()) for s in (a, b)) * 1.1e6
         norm = colors.TwoSlopeNorm(vmin=-top, vcenter=0.0, vmax=top)
+        rows, cols = np.flatnonzero(a.region.any(axis=1)), np.flatnonzero(a.region.any(axis=0))
+        box_x = x_mm[[cols[0], cols[-1], cols[-1], cols[0], cols[0]]]
+        box_y = y_mm[[rows[0], rows[0], rows[-1], rows[-1], rows[0]]]
         for ax, s in zip(row[:2], (a, b), strict=True):
             mesh = ax.pcolormesh(x_mm, y_mm, s.remaining * 1e6, cmap="RdBu_r", norm=norm,
                                  shading="nearest")  # fmt: skip
             ax.contour(x_mm, y_mm, s.remaining * 1e6, levels=[-tol], colors="k",
                        linewidths=0.8)  # fmt: skip
+            ax.plot(box_x, box_y, color="k", lw=0.6, ls=":")
             ax.set_aspect("equal")
             ax.set_xlabel("x (mm)")
             ax.set_ylabel("y (mm)")
             ax.set_title(
-                f"true/believed Preston {s.factor:g}, {s.label}: residual max "
-                f"{s.residual_max * 1e6:.0f} µm,\ndeepest {s.deepest * 1e6:.0f} µm below "
-                f"(tolerance {tol:.0f} µm, black: crossed)",
+                f"true/believed Preston {s.factor:g}, {s.label}:\nfiller left up to "
+                f"{s.residual_max * 1e6:.0f} µm, deepest {s.deepest * 1e6:.0f} µm below",
                 fontsize=9,
             )
-        fig.colorbar(mesh, ax=row[1], label="true remaining (µm)", shrink=0.9)
+        fig.colorbar(mesh, ax=row[1], label="true remaining (µm)", shrink=0.9, extend="both")
         ax = row[2]
         i = int(np.argmin(np.abs(a.excess.y)))
         ax.plot(x_mm, a.excess.thickness[i] * 1e6, color="0.5", label="filler as applied")
@@ -732,6 +737,12 @@ def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
         ax.set_ylabel("excess over the surface (µm)")
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
         ax.grid(alpha=0.3)
+    tol = studies[0].setting.tolerance * 1e6
+    fig.suptitle(
+        f"True remaining excess at the end (tolerance {tol:.0f} µm; dashed contour: past it; "
+        "dotted box: the judged cells)",
+        fontsize=10,
+    )
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
