@@ -13,6 +13,8 @@ One module a task, each above :mod:`teleosand.sim` and :mod:`teleosand.files`:
 - :mod:`.surface`: the acceptance study of sanding to the surface, scripted participants'
   trials beside the dwell-time bound on the same excess map: residual excess, over-sanded
   area and time per method, as a table and figures;
+- :mod:`.rescan`: a re-scan mid-session against the drift of a wrong Preston coefficient in
+  the controller's to-surface mode, the whole loop simulated;
 - :mod:`.sweep`: a parameter study of a scenario on a Dask cluster, into Parquet;
 - :mod:`.wear`: sandpaper wear fitted from coupons on one sheet, and a long depth-control
   session on a dulling sheet with and without the controller's compensation.
