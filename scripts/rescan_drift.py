@@ -46,7 +46,7 @@ FILLER = (Strip(0.0, 0.0, length=0.6, width=0.36, height=0.25e-3),)  # a skim co
 
 def _line(s: DriftSession) -> str:
     return (
-        f"  {s.label:<18} residual max {s.residual_max * 1e6:6.1f} um, mean "
+        f"  {s.label:<31} residual max {s.residual_max * 1e6:6.1f} um, mean "
         f"{s.residual_mean * 1e6:5.1f} um; deepest below {s.deepest * 1e6:5.1f} um; past the "
         f"tolerance {s.crossed_area * 1e6:6.0f} mm^2; ticks {s.reasons}"
     )
@@ -85,7 +85,7 @@ def main() -> None:
             PART, FILLER, PAD, KP, factor, raster, args.sweeps, args.max_depth,
             args.tolerance, noise=args.noise, window=args.window, rate=args.rate,
         )  # fmt: skip
-        study = drift_study(setting, rescan_left=args.rescan_left, noiseless=True)
+        study = drift_study(setting, rescan_left=args.rescan_left, noiseless=True, refit=True)
         studies.append(study)
         b = study.with_rescan
         assert b.rescan is not None
@@ -101,9 +101,13 @@ def main() -> None:
         print(f"  re-scan map: sigma {study.sigma * 1e6:.1f} um (median), error against the "
               f"truth {err.mean() * 1e6:+.1f} um mean, {err.std() * 1e6:.1f} um sd, "
               f"{np.abs(err).max() * 1e6:.1f} um at most")  # fmt: skip
-        for session in (study.reference, study.without, b, study.noiseless):
+        for session in (study.reference, study.without, b, study.noiseless, study.refitted):
             assert session is not None
             print(_line(session))
+        fit = study.refitted.fit if study.refitted is not None else None
+        if fit is not None:
+            print(f"  refitted: measured over tracked removal {fit.factor:.3f} "
+                  f"± {fit.standard_error:.3f}, {fit.cells} cells (true {factor:g})")  # fmt: skip
     out = plot_drift(studies, args.out)
     print(f"wrote {out} in {time.perf_counter() - start:.0f} s")
 

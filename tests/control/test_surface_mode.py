@@ -20,13 +20,14 @@ from teleosand.control import (
     Mode,
     SurfaceTarget,
     TeleopController,
+    fit_removal_factor,
 )
 from teleosand.errors import FieldError, InvalidParameterError, ScanError
 from teleosand.geometry.excess import excess_map, filled_scan
 from teleosand.geometry.registration import RegisteredScan, Registration, RigidTransform
 from teleosand.parts import ConstantCurvaturePart, ExcessMap, FlatPart, Part
 from teleosand.parts.filler import Dome, Strip
-from teleosand.removal import BeltMotion, RectangularPad, Tool
+from teleosand.removal import BeltMotion, Preston, RectangularPad, Tool, force_for_depth
 from teleosand.sim import GivenForces, grid_axis, simulate
 from teleosand.sim.trajectory import Recorded
 
@@ -264,12 +265,18 @@ def test_a_failed_registration_raises_before_anything_changes() -> None:
     np.testing.assert_array_equal(ctl.tracker.removed, before)
 
 
-def test_a_rescan_replaces_the_tracked_estimate() -> None:
+def _sanded_for_two_seconds() -> tuple[Part, ExcessMap, TeleopController]:
+    """A controller after 2 s of strokes over a 40 um dome on a flat part."""
     part = FlatPart(0.24, 0.12)
     excess = _excess(part, [Dome(0.0, 0.0, radius=0.06, height=40e-6)])
     ctl = _controller(excess)
     t, x, y = _strokes(2.0)
     _run(part, ctl, t, x, y)
+    return part, excess, ctl
+
+
+def test_a_rescan_replaces_the_tracked_estimate() -> None:
+    _, excess, ctl = _sanded_for_two_seconds()
     assert ctl.tracker is not None
     assert ctl.tracker.removed.max() > 1e-6
     measured = ExcessMap(excess.x, excess.y, np.full(excess.shape, 10e-6))
@@ -304,3 +311,52 @@ def test_the_configuration_refuses_what_the_tracker_cannot_follow() -> None:
     with pytest.raises(InvalidParameterError, match="SurfaceTarget"):
         ControllerConfig(PAD, KP, surface="map.npz")  # type: ignore[arg-type]
     assert dataclasses.replace(ControllerConfig(PAD, KP), surface=target).surface is target
+
+
+def test_the_removal_factor_between_two_scans_is_found_within_its_error() -> None:
+    """Two noisy maps of a part sanded with a coefficient 0.8 of the tracker's: the fitted
+    factor lies within three standard errors of 0.8, its error the maps' sigma over the
+    tracked removal's size (independent cells here)."""
+    rng = np.random.default_rng(5)
+    g = np.arange(-0.05, 0.0501, 1e-3)
+    X, Y = np.meshgrid(g, g)
+    tracked = 20e-6 * np.exp(-(X**2 + Y**2) / 0.03**2)
+    sigma = np.full(X.shape, 2e-6)
+    before = ExcessMap(g, g, 40e-6 + rng.normal(0.0, 2e-6, X.shape), sigma=sigma)
+    after_true = 40e-6 - 0.8 * tracked
+    after = ExcessMap(g, g, after_true + rng.normal(0.0, 2e-6, X.shape), sigma=sigma)
+    fit = fit_removal_factor(before, after, tracked)
+    used = tracked >= 0.2 * tracked.max()
+    assert fit.cells == int(used.sum())
+    expected_se = 1.0 / math.sqrt(float(np.sum(tracked[used] ** 2)) / (2 * (2e-6) ** 2))
+    assert fit.standard_error == pytest.approx(expected_se, rel=1e-9)
+    assert abs(fit.factor - 0.8) < 3.0 * fit.standard_error
+    with pytest.raises(InvalidParameterError, match="no removal"):
+        fit_removal_factor(before, after, np.zeros(X.shape))
+
+
+def test_a_refitted_coefficient_drives_the_law_and_the_tracker_from_then_on() -> None:
+    part, excess, ctl = _sanded_for_two_seconds()
+    assert ctl.tracker is not None
+    measured = ExcessMap(excess.x, excess.y, excess.thickness - 0.5 * ctl.tracker.removed)
+    fit = ctl.rescanned(measured, scanned_at=2.0, refit_preston=True)
+    assert fit is not None
+    assert fit.factor == pytest.approx(0.5, rel=1e-9)
+    assert ctl.config.preston.coefficient == pytest.approx(0.5 * KP.coefficient, rel=1e-9)
+    assert ctl.tracker.preston == ctl.config.preston
+    # removal is linear in k_p: the law now asks the force the old one asked for twice the
+    # depth, and the tracker counts half the removal of the same force
+    half = Preston(0.5 * KP.coefficient)
+    assert force_for_depth(5e-6, 0.05, 0.0, 0.0, 0.0, sander=PAD, preston=half).force == (
+        pytest.approx(force_for_depth(10e-6, 0.05, 0.0, 0.0, 0.0, sander=PAD, preston=KP).force)
+    )
+    again = ctl.step(2.11, _inputs(part, 2.11, 0.0, 0.0, 0.05, 0.0))
+    assert again.reason is CommandReason.TO_SURFACE
+    # a factor beyond the range believed changes nothing
+    target = ctl.surface
+    ctl.step(2.2, _inputs(part, 2.2, 0.005, 0.0, 0.05, 0.0))
+    wild = ExcessMap(excess.x, excess.y, measured.thickness - 10.0 * ctl.tracker.removed)
+    with pytest.raises(InvalidParameterError, match="preston factor"):
+        ctl.rescanned(wild, refit_preston=True)
+    assert ctl.surface is target
+    assert ctl.config.preston.coefficient == pytest.approx(0.5 * KP.coefficient, rel=1e-9)

@@ -220,9 +220,13 @@ def test_the_full_demonstration(curved_pad: Sander, factor: float) -> None:
     coat = (Strip(0.0, 0.0, length=0.6, width=0.36, height=0.25e-3),)
     setting = DriftSetting(part, coat, curved_pad, Preston(KP), factor, raster, 5, 30e-6,
                            30e-6, window=40e-3, rate=50.0)  # fmt: skip
-    study = drift_study(setting, rescan_left=0.5)
-    ref, a, b = study.reference, study.without, study.with_rescan
+    study = drift_study(setting, rescan_left=0.5, refit=True)
+    ref, a, b, c = study.reference, study.without, study.with_rescan, study.refitted
     assert ref is not None
+    assert c is not None
+    assert c.fit is not None
+    # the removal the maps measured over the tracked one is the factor, to the maps' error
+    assert c.fit.factor == pytest.approx(factor, rel=0.1)
     assert ref.residual_mean < 2e-6  # without drift the mode sands the judged cells down
     assert ref.crossed == 0
     assert 8e-6 < study.sigma < 16e-6
@@ -232,9 +236,11 @@ def test_the_full_demonstration(curved_pad: Sander, factor: float) -> None:
         assert a.residual_mean > 40e-6
         assert b.residual_mean < 0.8 * a.residual_mean
         assert b.crossed == 0
+        assert c.residual_mean < 0.25 * a.residual_mean  # the refitted coefficient: most
     else:  # sanded past the tolerance; the re-scan stops much of it
         assert a.crossed_area > 3e-3
         assert b.crossed_area < 0.5 * a.crossed_area
+        assert c.crossed_area < 0.1 * a.crossed_area
 
 
 def test_imports_without_the_plotting_extra() -> None:

@@ -25,7 +25,7 @@ from .signals import (
     Mode,
     axis_reading,
 )
-from .surface import RemovalTracker, SurfaceDemand, SurfaceTarget
+from .surface import RemovalFit, RemovalTracker, SurfaceDemand, SurfaceTarget, fit_removal_factor
 
 __all__ = [
     "AXIS_TOLERANCE",
@@ -43,6 +43,7 @@ __all__ = [
     "MotionCueDetector",
     "MotionCueTracker",
     "OperatorProfile",
+    "RemovalFit",
     "RemovalTracker",
     "StationaryDetector",
     "StationaryFilter",
@@ -52,6 +53,7 @@ __all__ = [
     "TeleopController",
     "TriggerScale",
     "axis_reading",
+    "fit_removal_factor",
     "fit_stationary_detector",
     "heading_between",
     "load_default_detector",

@@ -78,6 +78,7 @@ from ..removal import (
     Edge,
     LawResult,
     OrbitalMotion,
+    Preston,
     RectangularPad,
     Sander,
     Tool,
@@ -99,7 +100,7 @@ from .signals import (
     Mode,
     axis_reading,
 )
-from .surface import RemovalTracker, SurfaceDemand, SurfaceTarget
+from .surface import RemovalFit, RemovalTracker, SurfaceDemand, SurfaceTarget, fit_removal_factor
 
 __all__ = ["TeleopController", "heading_between"]
 
@@ -330,7 +331,14 @@ class TeleopController:
             raise InvalidParameterError("surface", None, "a SurfaceTarget in the configuration")
         return self._target.remaining(self._tracker)
 
-    def rescanned(self, excess: ExcessMap, *, scanned_at: float | None = None) -> None:
+    def rescanned(
+        self,
+        excess: ExcessMap,
+        *,
+        scanned_at: float | None = None,
+        refit_preston: bool = False,
+        factor_range: tuple[float, float] = (0.25, 4.0),
+    ) -> RemovalFit | None:
         """A new measurement of the excess (a re-scan, registered and differenced): what
         remains is now ``excess``, and the tracked removal counts from it.
 
@@ -340,18 +348,61 @@ class TeleopController:
             On the grid of the map in use.
         scanned_at : float, optional
             When it was measured, s, on the controller's clock (for ``max_age``).
+        refit_preston : bool
+            Also correct the Preston coefficient: the removal the two scans measured over the
+            removal tracked between them (:func:`~teleosand.control.surface.
+            fit_removal_factor`) is the factor it is off by, and the law and the tracker take
+            the coefficient times it from now on.
+        factor_range : (float, float)
+            The factors believed (a larger one is a scan or a registration gone wrong).
+
+        Returns
+        -------
+        RemovalFit or None
+            The fit, with ``refit_preston``.
 
         Raises
         ------
         InvalidParameterError, FieldError
-            Without a surface target, or for a map on another grid; the target in use and
-            the tracked removal are then kept as they were.
+            Without a surface target, for a map on another grid, or a fitted factor outside
+            ``factor_range``; the target, the coefficient and the tracked removal in use are
+            then kept as they were.
         """
         if self._target is None or self._tracker is None:
             raise InvalidParameterError("surface", None, "a SurfaceTarget in the configuration")
         if not isinstance(excess, ExcessMap):
             raise FieldError("excess", repr(excess), "a teleosand.parts.ExcessMap")
-        self._target = self._target.rescanned(excess, self._tracker, scanned_at=scanned_at)
+        fit = None
+        if refit_preston:
+            fit = fit_removal_factor(self._target.excess, excess, self._tracker.removed)
+            lo, hi = factor_range
+            if not lo <= fit.factor <= hi:
+                raise InvalidParameterError(
+                    "preston factor", fit.factor,
+                    f"between {lo:g} and {hi:g} (measured removal over tracked, "
+                    f"{fit.cells} cells)",
+                )  # fmt: skip
+        target = self._target.rescanned(excess, self._tracker, scanned_at=scanned_at)
+        self._target = target
+        if fit is not None:
+            self._set_preston(Preston(self.config.preston.coefficient * fit.factor))
+        return fit
+
+    def _set_preston(self, preston: Preston) -> None:
+        """Take ``preston`` from now on: the configuration, the law and the tracker."""
+        self.config = replace(self.config, preston=preston)
+        if isinstance(self._law, BoundLaw):
+            assert self._sander is not None
+            self._law = BoundLaw(
+                self._sander, preston, speed_model=self._speed_model,
+                width=self.config.width, beyond_model="flag",
+            )  # fmt: skip
+        else:
+            self._law = ToolLaw(self._law.tool, preston, width=self.config.width,
+                                beyond_model="flag")  # fmt: skip
+        self._turned = None
+        if self._tracker is not None:
+            self._tracker.preston = preston
 
     def reset(self) -> None:
         """Back to the state before the first tick: zero force, detector history cleared

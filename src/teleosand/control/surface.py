@@ -41,7 +41,7 @@ from ..errors import FieldError, InvalidParameterError
 from ..parts import ExcessMap
 from ..removal import OrbitSpeed, PadRotationSpeed, Preston, Sander, SpeedModel, _accumulate
 
-__all__ = ["RemovalTracker", "SurfaceDemand", "SurfaceTarget"]
+__all__ = ["RemovalFit", "RemovalTracker", "SurfaceDemand", "SurfaceTarget", "fit_removal_factor"]
 
 Array = NDArray[np.float64]
 Reason = Literal["remaining", "done", "hole", "off_map", "stale_map"]
@@ -616,3 +616,98 @@ class SurfaceTarget:
             new._removed(tracker)  # the same grid, checked before anything changes
             tracker.reset()
         return new
+
+
+@dataclass(frozen=True, slots=True)
+class RemovalFit:
+    """How much more the part lost than the tracker counted, between two scans.
+
+    Attributes
+    ----------
+    factor : float
+        Measured removal over tracked removal (weighted least squares through the origin):
+        the factor the Preston coefficient in use is off by.
+    standard_error : float
+        Its standard error, from the maps' sigma (or, without sigma, the scatter about the
+        fit), taking the cells' errors as independent. A map fitted over a window shares
+        points between neighbouring cells and smooths the removal's edges, so its error is
+        larger: of the re-scans with 0.5 mm of range noise through a 40 mm window, 0.002
+        stated against 0.04 found.
+    cells : int
+        The cells the fit used: known in both maps, with a tracked removal of at least
+        ``min_share`` of the largest.
+    """
+
+    factor: float
+    standard_error: float
+    cells: int
+
+
+def fit_removal_factor(
+    before: ExcessMap, after: ExcessMap, tracked: ArrayLike, *, min_share: float = 0.2
+) -> RemovalFit:
+    """The factor between the removal two scans measured and the removal tracked between them.
+
+    Preston's removal is linear in its coefficient, so where the tracker counted ``r`` with a
+    coefficient off by ``f`` the part lost ``f r``: the measured removal ``m = before -
+    after`` on each cell is ``f r`` plus the two maps' errors, and ``f`` is their weighted
+    least-squares slope through the origin, ``sum(w m r) / sum(w r^2)``, weights ``1 /
+    (sigma_before^2 + sigma_after^2)``.
+
+    Parameters
+    ----------
+    before, after : ExcessMap
+        The excess when the tracked removal started counting, and now; the same grid.
+    tracked : array_like
+        The removal tracked between them, m, on that grid.
+    min_share : float
+        Cells whose tracked removal is below this share of the largest are left out (their
+        measured removal is mostly the maps' noise).
+
+    Raises
+    ------
+    FieldError
+        Maps on other grids, or a tracked removal of another shape.
+    InvalidParameterError
+        Nothing tracked, or fewer than ten cells to fit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = np.arange(-0.02, 0.0201, 1e-3)
+    >>> r = np.full((g.size, g.size), 10e-6)
+    >>> fit = fit_removal_factor(ExcessMap(g, g, r * 3), ExcessMap(g, g, r * 3 - 0.7 * r), r)
+    >>> round(fit.factor, 6), fit.cells
+    (0.7, 1681)
+    """
+    if not (np.array_equal(before.x, after.x) and np.array_equal(before.y, after.y)):
+        raise FieldError("after", "a map on another grid", "the grid of the map before")
+    r = np.asarray(tracked, dtype=np.float64)
+    if r.shape != before.shape:
+        raise FieldError("tracked", f"shape {r.shape}", f"the maps' shape {before.shape}")
+    share = float(non_negative("min_share", min_share, ""))
+    top = float(np.nanmax(r)) if r.size else 0.0
+    if not top > 0.0:
+        raise InvalidParameterError("tracked", "no removal", "a removal tracked since the scan")
+    m = before.thickness - after.thickness
+    var = np.zeros(r.shape)
+    for sigma in (before.sigma, after.sigma):
+        if sigma is not None:
+            var = var + np.asarray(sigma, dtype=np.float64) ** 2
+    use = np.isfinite(m) & np.isfinite(var) & (r >= share * top)
+    with_sigma = before.sigma is not None or after.sigma is not None
+    if with_sigma:
+        use &= var > 0.0
+    n = int(use.sum())
+    if n < 10:
+        raise InvalidParameterError("tracked", f"{n} cells to fit", "at least 10 cells")
+    w = 1.0 / var[use] if with_sigma else np.ones(n)
+    ru, mu = r[use], m[use]
+    srr = float(np.sum(w * ru * ru))
+    factor = float(np.sum(w * mu * ru) / srr)
+    if with_sigma:
+        se = math.sqrt(1.0 / srr)
+    else:
+        scatter = float(np.sum((mu - factor * ru) ** 2)) / max(n - 1, 1)
+        se = math.sqrt(scatter / srr)
+    return RemovalFit(factor, se, n)

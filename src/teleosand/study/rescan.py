@@ -51,6 +51,7 @@ from ..control import (
     ControllerConfig,
     Mode,
     MotionCueDetector,
+    RemovalFit,
     SurfaceTarget,
     TeleopController,
     TriggerScale,
@@ -313,11 +314,14 @@ class DriftSession:
         The true remaining excess at the re-scan, and the controller's belief just before, m.
     reasons : dict of str to int
         Ticks by the controller's command reason.
+    fit : RemovalFit or None
+        With the coefficient refitted at the re-scan: the measured over the tracked removal
+        (:func:`~teleosand.control.surface.fit_removal_factor`).
     region : ndarray of bool
         The cells judged for residual filler: the raster's band of pad centres less half a
         pad radius on every side. Nearer the band's rim fewer strokes cover a cell, and the
-        mode's bound by the lowest cell under the pad stops the pad there once the cells
-        inside are down to the tolerance: filler the pad leaves whatever the coefficient.
+        mode's look-ahead lifts the pad there once the cells inside are down to the
+        tolerance: filler the pad leaves whatever the coefficient.
     """
 
     label: str
@@ -333,6 +337,7 @@ class DriftSession:
     remaining_at_rescan: Array | None = None
     believed_at_rescan: Array | None = None
     reasons: dict[str, int] = field(default_factory=dict)
+    fit: RemovalFit | None = None
 
     @property
     def remaining(self) -> Array:
@@ -392,6 +397,9 @@ class DriftStudy:
         without any drift.
     noiseless : DriftSession or None
         The session with a re-scan without range noise: what the noise costs.
+    refitted : DriftSession or None
+        The session with the re-scan that also refits the coefficient
+        (``TeleopController.rescanned(..., refit_preston=True)``).
     """
 
     setting: DriftSetting
@@ -400,6 +408,7 @@ class DriftStudy:
     sigma: float
     reference: DriftSession | None = None
     noiseless: DriftSession | None = None
+    refitted: DriftSession | None = None
 
 
 def _count(name: str, value: int, low: int) -> int:
@@ -504,7 +513,11 @@ class DriftSetting:
 
 
 def drift_session(
-    setting: DriftSetting, *, rescan_left: float | None = None, label: str = ""
+    setting: DriftSetting,
+    *,
+    rescan_left: float | None = None,
+    label: str = "",
+    refit: bool = False,
 ) -> DriftSession:
     """Sand the filled part to the surface, optionally re-scanning it once on the way.
 
@@ -518,6 +531,9 @@ def drift_session(
         never.
     label : str
         The session's name.
+    refit : bool
+        At the re-scan, also refit the controller's Preston coefficient from the removal the
+        two maps measured against the removal it tracked.
 
     Returns
     -------
@@ -575,7 +591,7 @@ def drift_session(
         new = excess_map(part, pts, spacing=grid, window=s.window, source=f"re-scan at {t:.1f} s")
         seen["believed_at_rescan"] = np.array(loop.controller.remaining())
         seen["remaining_at_rescan"] = excess.thickness - removed.depth
-        loop.controller.rescanned(new, scanned_at=t)
+        seen["fit"] = loop.controller.rescanned(new, scanned_at=t, refit_preston=refit)
         seen["rescan"], seen["rescan_at"] = new, t
 
     run = run_teleop_sim(
@@ -608,6 +624,7 @@ def drift_session(
         remaining_at_rescan=_array_or_none(seen.get("remaining_at_rescan")),
         believed_at_rescan=_array_or_none(seen.get("believed_at_rescan")),
         reasons=dict(Counter(r.value for r in run.reasons())),
+        fit=fit if isinstance(fit := seen.get("fit"), RemovalFit) else None,
     )
 
 
@@ -620,7 +637,12 @@ def _array_or_none(value: object) -> Array | None:
 
 
 def drift_study(
-    setting: DriftSetting, *, rescan_left: float, reference: bool = True, noiseless: bool = False
+    setting: DriftSetting,
+    *,
+    rescan_left: float,
+    reference: bool = True,
+    noiseless: bool = False,
+    refit: bool = False,
 ) -> DriftStudy:
     """The same session without and with a re-scan once ``rescan_left`` is believed left.
 
@@ -634,6 +656,8 @@ def drift_study(
         Also run the session with the true coefficient (``factor`` 1) and no re-scan.
     noiseless : bool
         Also run the session with a re-scan without range noise.
+    refit : bool
+        Also run the session whose re-scan refits the Preston coefficient.
 
     Returns
     -------
@@ -656,8 +680,16 @@ def drift_study(
             dataclasses.replace(setting, noise=0.0), rescan_left=rescan_left,
             label="noiseless re-scan",
         )  # fmt: skip
+    refitted = None
+    if refit:
+        refitted = drift_session(
+            setting, rescan_left=rescan_left, label="re-scan, coefficient refitted", refit=True
+        )
     sigma = float(np.median(m.sigma[filled]))
-    return DriftStudy(setting, without, with_rescan, sigma, reference=exact, noiseless=perfect)
+    return DriftStudy(
+        setting, without, with_rescan, sigma, reference=exact, noiseless=perfect,
+        refitted=refitted,
+    )  # fmt: skip
 
 
 def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
@@ -728,6 +760,9 @@ def plot_drift(studies: Sequence[DriftStudy], path: str | Path) -> Path:
         if study.noiseless is not None:
             ax.plot(x_mm, study.noiseless.remaining[i] * 1e6, color="tab:blue", ls=":",
                     label="end, noiseless re-scan")  # fmt: skip
+        if study.refitted is not None:
+            ax.plot(x_mm, study.refitted.remaining[i] * 1e6, color="tab:purple",
+                    label="end, re-scan, coefficient refitted")  # fmt: skip
         if study.reference is not None:
             ax.plot(x_mm, study.reference.remaining[i] * 1e6, color="0.3", ls="--", lw=0.9,
                     label="end, true coefficient")  # fmt: skip
