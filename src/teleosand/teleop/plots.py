@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..control import SAFE_REASONS
 from ..extras import optional_imports
 from .loop import REASONS
 
@@ -44,14 +45,8 @@ def plot_teleop(run: TeleopRun, path: str | Path, title: str = "") -> Path:
     ax2 = ax.twinx()
     ax2.plot(t, speed * 1e3, color="0.5", linewidth=0.7, label="speed (mm/s)")
     ax2.set_ylabel("speed (mm/s)")
-    safe = np.isin(
-        s["reason"],
-        [
-            REASONS.index(r)
-            for r in REASONS
-            if r.name != "DEPTH_CONTROL" and r.name not in ("CONSTANT_FORCE", "STATIONARY")
-        ],
-    )
+    # the pad lifted: every reason of the safe state, the surface reached included
+    safe = np.isin(s["reason"], [REASONS.index(r) for r in REASONS if r in SAFE_REASONS])
     ax.fill_between(
         t,
         0,
