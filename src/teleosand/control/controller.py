@@ -910,7 +910,8 @@ class TeleopController:
             )
         except TeleosandError as err:
             return f"surface: {err}"
-        left = target.remaining(tracker)[rows, cols]
+        # the window only: the whole map's difference each tick would cost the map's size
+        left = target.excess.thickness[rows, cols] - tracker.removed[rows, cols]
         pressed = extra > 0.0
         if not pressed.any():
             return ""
