@@ -10,6 +10,8 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
+import signal
 import time
 from typing import Any
 
@@ -265,7 +267,12 @@ def test_a_recorded_session_played_with_its_clock_gives_fresh_inputs_and_distinc
     script = [[0.0, *joy(trigger=0.0)], [1.0, *joy(stick=0.5, trigger=1.0)]]
     probe, _ = ros.probe({"duration": 4.0, "joy": {"topic": "joy", "rate": 50, "script": script}})
     ros.wait_exit(probe, 30.0)
-    ros.stop(recorder)  # SIGINT: rosbag closes the bag
+    # SIGINT to the group, then wait for the bag: the `rosbag` wrapper can exit before its
+    # recorder has renamed `session.bag.active`, and stop() kills what is left of the group
+    os.killpg(recorder.pid, signal.SIGINT)
+    active = bag.with_name(bag.name + ".active")
+    ros.wait(lambda: bag.is_file() and not active.exists(), 20.0, "rosbag to close the bag")
+    ros.stop(recorder)
     ros.stop(live)
     ros.stop(ros.procs[1])  # the plant: the bag holds its measurements
     assert bag.is_file()
