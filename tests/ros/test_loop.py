@@ -182,11 +182,17 @@ def test_closed_loop_matches_the_controller_offline(ros: Ros) -> None:
     poses = {p[1]: p for p in wire["tool_pose"]}
     part = load_part(PART)
     max_age = controller_config_from_params({}).max_input_age
+    # the probe's two subscriptions start and stop apart: a message either side of both is
+    # one the probe may not have seen
+    recorded_from = max(wire["tool_twist"][0][1], wire["tool_pose"][0][1])
     recorded_until = min(wire["tool_twist"][-1][1], wire["tool_pose"][-1][1])
     checked = 0
     for row in rows:
         used, u = row["used"], row["inputs"]
-        if u is None or used["joy"] not in joys or used["twist"] > recorded_until:
+        if u is None or used["joy"] not in joys:
+            continue
+        stamps = (used["twist"], used["pose"])
+        if min(stamps) < recorded_from or max(stamps) > recorded_until:
             continue
         assert used["twist"] in twists, used
         assert used["pose"] in poses, used
